@@ -1,0 +1,1 @@
+//! Segment R-tree (rstar) and the intersection queries built on it (in progress).
