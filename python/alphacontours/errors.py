@@ -1,0 +1,27 @@
+"""The exception family of alphacontours.
+
+Every error the library raises on purpose is an :class:`AlphaContoursError`. Bad input
+(unreadable files, malformed data, NaN coordinates, arrays of the wrong shape) raises
+:class:`SketchError`, which is also a :class:`ValueError`.
+"""
+
+from __future__ import annotations
+
+
+class AlphaContoursError(Exception):
+    """Base class of every alphacontours error.
+
+    Attributes
+    ----------
+    stage : str or None
+        The pipeline stage that failed, when known (``"preprocess"``, ``"gaps"``, ...).
+    """
+
+    def __init__(self, message: str, *, stage: str | None = None) -> None:
+        super().__init__(message)
+        self.stage = stage
+
+
+class SketchError(AlphaContoursError, ValueError):
+    """The input sketch (file, array, option value) is unusable; the message names the
+    file, the stroke and the problem when known."""
