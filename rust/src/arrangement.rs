@@ -1,1 +1,322 @@
-//! (in progress)
+//! The planar arrangement of strokes and gap segments, and its faces.
+//!
+//! The arrangement is stored as a constrained Delaunay triangulation (spade) whose
+//! constraint edges are the stroke segments and gap segments. Crossing constraints are
+//! split at their intersection points by spade (`add_constraint_and_split`), and a
+//! constraint passing exactly through a vertex is split there, so the constraint edges
+//! always form a planar straight-line graph: spade's predicates are exact, so no two
+//! edges of the triangulation cross, whatever the input.
+//!
+//! A *face* of the arrangement is a connected component of triangles, where two triangles
+//! are connected if they share a non-constraint edge. Faces therefore come with their
+//! holes (nested components) for free, and dangling strokes simply lie inside a face with
+//! the same face on both sides. Four frame vertices far outside the sketch make the
+//! triangulation two-dimensional even for collinear input; the face containing the frame
+//! is the unbounded face ([`UNBOUNDED`]).
+
+use spade::handles::{FixedDirectedEdgeHandle, FixedVertexHandle};
+use spade::{ConstrainedDelaunayTriangulation, Point2, PositionInTriangulation, Triangulation};
+
+use crate::geom::{Point, Polyline};
+use crate::{Error, Result};
+
+/// Face id of the unbounded face.
+pub const UNBOUNDED: u32 = 0;
+
+pub(crate) type Cdt = ConstrainedDelaunayTriangulation<Point2<f64>>;
+
+/// Per-face data.
+#[derive(Debug, Clone, Default)]
+pub struct FaceInfo {
+    /// Area in sketch units squared (for the unbounded face: the area inside the frame).
+    pub area: f64,
+    /// Number of triangles.
+    pub n_triangles: usize,
+}
+
+/// A planar arrangement of polylines and extra segments, with its faces.
+pub struct Arrangement {
+    pub(crate) cdt: Cdt,
+    /// Face id of every spade face, indexed by `FixedFaceHandle::index()`; the outer face
+    /// of the triangulation (index 0) belongs to [`UNBOUNDED`].
+    pub(crate) face_of: Vec<u32>,
+    /// Per face id.
+    pub faces: Vec<FaceInfo>,
+    /// Number of frame vertices (the first vertices of the triangulation).
+    pub(crate) n_frame: usize,
+}
+
+fn to_spade(p: Point) -> Point2<f64> {
+    Point2::new(p[0], p[1])
+}
+
+fn insert(cdt: &mut Cdt, p: Point, hint: FixedVertexHandle) -> Result<FixedVertexHandle> {
+    cdt.insert_with_hint(to_spade(p), hint)
+        .map_err(|e| Error::input(format!("coordinate ({}, {}) rejected by the triangulation: {e:?}", p[0], p[1])))
+}
+
+impl Arrangement {
+    /// Build the arrangement of `curves` (consecutive samples joined) and `segments`.
+    ///
+    /// Coordinates must be finite (the preprocessing stage guarantees it).
+    pub fn build(curves: &[Polyline], segments: &[[Point; 2]]) -> Result<Arrangement> {
+        let all = curves.iter().flatten().chain(segments.iter().flatten());
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in all {
+            if !(p[0].is_finite() && p[1].is_finite()) {
+                return Err(Error::input("non-finite coordinate reached the arrangement"));
+            }
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        if lo[0] > hi[0] {
+            return Err(Error::input("no samples"));
+        }
+        let diag = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2)).sqrt();
+        let pad = if diag > 0.0 { diag } else { 1.0_f64.max(lo[0].abs().max(lo[1].abs()) * 1e-6) };
+        let frame = [
+            [lo[0] - pad, lo[1] - pad],
+            [hi[0] + pad, lo[1] - pad],
+            [hi[0] + pad, hi[1] + pad],
+            [lo[0] - pad, hi[1] + pad],
+        ];
+
+        let mut cdt = Cdt::new();
+        let mut hint = FixedVertexHandle::from_index(0);
+        for p in frame {
+            hint = insert(&mut cdt, p, hint)?;
+        }
+        // Vertices first (each polyline in order gives good locality for the hint), then
+        // constraints.
+        let mut handles: Vec<Vec<FixedVertexHandle>> = Vec::with_capacity(curves.len());
+        for c in curves {
+            let mut hs = Vec::with_capacity(c.len());
+            for &p in c {
+                hint = insert(&mut cdt, p, hint)?;
+                hs.push(hint);
+            }
+            handles.push(hs);
+        }
+        let mut seg_handles = Vec::with_capacity(segments.len());
+        for s in segments {
+            let a = insert(&mut cdt, s[0], hint)?;
+            let b = insert(&mut cdt, s[1], a)?;
+            hint = b;
+            seg_handles.push([a, b]);
+        }
+        let split = |p: Point2<f64>| p;
+        for hs in &handles {
+            for w in hs.windows(2) {
+                if w[0] != w[1] {
+                    add_constraint(&mut cdt, w[0], w[1], split);
+                }
+            }
+        }
+        for &[a, b] in &seg_handles {
+            if a != b {
+                add_constraint(&mut cdt, a, b, split);
+            }
+        }
+
+        let mut arr = Arrangement {
+            cdt,
+            face_of: Vec::new(),
+            faces: Vec::new(),
+            n_frame: 4,
+        };
+        arr.label_faces();
+        Ok(arr)
+    }
+
+    /// Union-find over spade faces across non-constraint edges.
+    fn label_faces(&mut self) {
+        let n = self.cdt.num_all_faces();
+        let mut parent: Vec<u32> = (0..n as u32).collect();
+        fn find(parent: &mut [u32], mut x: u32) -> u32 {
+            while parent[x as usize] != x {
+                let p = parent[x as usize];
+                parent[x as usize] = parent[p as usize];
+                x = p;
+            }
+            x
+        }
+        for e in self.cdt.undirected_edges() {
+            if e.is_constraint_edge() {
+                continue;
+            }
+            let d = e.as_directed();
+            let (f1, f2) = (d.face().fix().index() as u32, d.rev().face().fix().index() as u32);
+            let (r1, r2) = (find(&mut parent, f1), find(&mut parent, f2));
+            if r1 != r2 {
+                // Keep the smaller root so that the outer face (0) stays the root of its set.
+                let (a, b) = if r1 < r2 { (r1, r2) } else { (r2, r1) };
+                parent[b as usize] = a;
+            }
+        }
+        let mut id_of_root = vec![u32::MAX; n];
+        id_of_root[find(&mut parent, 0) as usize] = UNBOUNDED;
+        let mut face_of = vec![0u32; n];
+        let mut next = 1u32;
+        for f in 0..n as u32 {
+            let r = find(&mut parent, f) as usize;
+            if id_of_root[r] == u32::MAX {
+                id_of_root[r] = next;
+                next += 1;
+            }
+            face_of[f as usize] = id_of_root[r];
+        }
+        let mut faces = vec![FaceInfo::default(); next as usize];
+        for f in self.cdt.inner_faces() {
+            let id = face_of[f.fix().index()] as usize;
+            faces[id].area += f.area();
+            faces[id].n_triangles += 1;
+        }
+        self.face_of = face_of;
+        self.faces = faces;
+    }
+
+    /// Number of faces (the unbounded one included).
+    pub fn num_faces(&self) -> usize {
+        self.faces.len()
+    }
+
+    /// Face id to the left of a directed edge.
+    pub(crate) fn left_face(&self, e: FixedDirectedEdgeHandle) -> u32 {
+        self.face_of[self.cdt.directed_edge(e).face().fix().index()]
+    }
+
+    /// The face containing `p`; `None` when `p` lies on a constraint edge or a vertex.
+    pub fn locate(&self, p: Point, hint: &mut FixedVertexHandle) -> Option<u32> {
+        let pos = self.cdt.locate_with_hint(to_spade(p), *hint);
+        match pos {
+            PositionInTriangulation::OnFace(f) => {
+                let face = self.cdt.face(f);
+                *hint = face.vertices()[0].fix();
+                Some(self.face_of[f.index()])
+            }
+            PositionInTriangulation::OnEdge(e) => {
+                let edge = self.cdt.directed_edge(e);
+                *hint = edge.from().fix();
+                if edge.as_undirected().is_constraint_edge() {
+                    None
+                } else {
+                    Some(self.face_of[edge.face().fix().index()])
+                }
+            }
+            PositionInTriangulation::OnVertex(_) => None,
+            PositionInTriangulation::OutsideOfConvexHull(_) => Some(UNBOUNDED),
+            PositionInTriangulation::NoTriangulation => Some(UNBOUNDED),
+        }
+    }
+
+    /// The constraint edges (the noded stroke and gap segments), once each.
+    pub fn constraint_segments(&self) -> Vec<[Point; 2]> {
+        self.cdt
+            .undirected_edges()
+            .filter(|e| e.is_constraint_edge())
+            .map(|e| {
+                let [a, b] = e.positions();
+                [[a.x, a.y], [b.x, b.y]]
+            })
+            .collect()
+    }
+
+    /// Positions of all non-frame vertices (samples, gap endpoints, split points).
+    pub fn vertex_positions(&self) -> Vec<Point> {
+        self.cdt
+            .vertices()
+            .skip(self.n_frame)
+            .map(|v| {
+                let p = v.position();
+                [p.x, p.y]
+            })
+            .collect()
+    }
+}
+
+/// Add a constraint, splitting crossings. Degenerate requests (a constraint through a
+/// vertex, overlapping an existing constraint) are handled by spade.
+fn add_constraint<C>(cdt: &mut Cdt, a: FixedVertexHandle, b: FixedVertexHandle, split: C)
+where
+    C: Fn(Point2<f64>) -> Point2<f64>,
+{
+    if cdt.can_add_constraint(a, b) {
+        cdt.add_constraint(a, b);
+    } else {
+        cdt.add_constraint_and_split(a, b, split);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(x0: f64, y0: f64, s: f64, n: usize) -> Polyline {
+        let mut p = Vec::new();
+        let c = [[x0, y0], [x0 + s, y0], [x0 + s, y0 + s], [x0, y0 + s]];
+        for k in 0..4 {
+            let (a, b) = (c[k], c[(k + 1) % 4]);
+            for i in 0..n {
+                let t = i as f64 / n as f64;
+                p.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
+            }
+        }
+        p.push(p[0]);
+        p
+    }
+
+    #[test]
+    fn closed_square_has_one_bounded_face() {
+        let arr = Arrangement::build(&[square(0., 0., 10., 5)], &[]).unwrap();
+        assert_eq!(arr.num_faces(), 2);
+        assert!((arr.faces[1].area - 100.0).abs() < 1e-9);
+        let mut h = FixedVertexHandle::from_index(0);
+        assert_eq!(arr.locate([5., 5.], &mut h), Some(1));
+        assert_eq!(arr.locate([50., 5.], &mut h), Some(UNBOUNDED));
+    }
+
+    #[test]
+    fn nested_squares_give_annulus_and_hole() {
+        let arr = Arrangement::build(&[square(0., 0., 10., 5), square(3., 3., 4., 3)], &[]).unwrap();
+        assert_eq!(arr.num_faces(), 3);
+        let mut h = FixedVertexHandle::from_index(0);
+        let ring = arr.locate([1., 1.], &mut h).unwrap();
+        let hole = arr.locate([5., 5.], &mut h).unwrap();
+        assert_ne!(ring, hole);
+        assert!((arr.faces[ring as usize].area - 84.0).abs() < 1e-9);
+        assert!((arr.faces[hole as usize].area - 16.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn crossing_segments_are_split_and_dangling_strokes_stay_in_their_face() {
+        // A square cut by a diagonal segment that is given as an extra segment, plus a
+        // dangling stroke inside the lower-right half.
+        let curves = vec![square(0., 0., 10., 1), vec![[6., 2.], [8., 3.]]];
+        let seg = [[[-1., -1.], [11., 11.]]];
+        let arr = Arrangement::build(&curves, &seg).unwrap();
+        // faces: unbounded, two triangles of the square
+        assert_eq!(arr.num_faces(), 3);
+        let mut h = FixedVertexHandle::from_index(0);
+        let a = arr.locate([2., 8.], &mut h).unwrap();
+        let b = arr.locate([8., 2.], &mut h).unwrap();
+        assert!(a != b && a != UNBOUNDED && b != UNBOUNDED);
+        assert!((arr.faces[a as usize].area - 50.0).abs() < 1e-9);
+        assert!((arr.faces[b as usize].area - 50.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn collinear_input_is_fine() {
+        let arr = Arrangement::build(&[vec![[0., 0.], [1., 0.], [2., 0.]]], &[]).unwrap();
+        assert_eq!(arr.num_faces(), 1);
+        assert_eq!(arr.constraint_segments().len(), 2);
+    }
+
+    #[test]
+    fn overlapping_collinear_strokes_merge() {
+        let curves = vec![vec![[0., 0.], [2., 0.]], vec![[1., 0.], [3., 0.]], vec![[0., 0.], [2., 0.]]];
+        let arr = Arrangement::build(&curves, &[]).unwrap();
+        assert_eq!(arr.constraint_segments().len(), 3);
+    }
+}

@@ -1,1 +1,167 @@
-//! (in progress)
+//! The empty-ball test: which faces of the arrangement contain an empty disc of radius
+//! alpha (and are therefore exterior).
+//!
+//! The largest empty disc inside a face is centred on the face's medial axis. As in the
+//! paper, candidate centres are Voronoi vertices of the boundary samples: here the
+//! circumcentres of one Delaunay triangulation (spade) of *all* arrangement vertices,
+//! each located in the arrangement to find its face. For a point `c` inside face `f`,
+//! the distance from `c` to the whole sketch equals its distance to the boundary of `f`
+//! (the closest sketch point is reached without crossing the boundary), so one global
+//! diagram serves every face.
+//!
+//! The distance from a candidate to the sketch is measured, by default, exactly to the
+//! sketch *segments* (an R-tree nearest-neighbour query): the disc it certifies is truly
+//! empty. The original code measures to the boundary *vertices*, which overestimates the
+//! clearance by up to half a segment length; [`BallDistance::Vertices`] reproduces that
+//! (the circumradius, i.e. the distance to the nearest vertex).
+//!
+//! Faces of area below `pi alpha^2` cannot contain such a disc and are skipped (an exact
+//! shortcut, not an approximation). The unbounded face is exterior by definition.
+
+use rstar::primitives::Line;
+use rstar::{PointDistance, RTree};
+use spade::handles::FixedVertexHandle;
+use spade::{DelaunayTriangulation, Point2, Triangulation};
+
+use crate::arrangement::{Arrangement, UNBOUNDED};
+use crate::pipeline::BallDistance;
+use crate::{Error, Result};
+
+/// Result of the empty-ball test.
+#[derive(Debug, Clone, Default)]
+pub struct BallTest {
+    /// `true` for exterior faces, indexed by face id.
+    pub exterior: Vec<bool>,
+    /// Largest clearance found per face (sketch units; 0 when skipped or none found).
+    pub clearance: Vec<f64>,
+    /// Centre of the largest empty disc found per face.
+    pub centre: Vec<Option<[f64; 2]>>,
+    /// Number of faces that were tested (large enough, bounded).
+    pub n_tested: usize,
+}
+
+/// Classify the faces of `arr` at radius `alpha`.
+pub fn empty_ball_test(arr: &Arrangement, alpha: f64, distance: BallDistance) -> Result<BallTest> {
+    let nf = arr.num_faces();
+    let mut out = BallTest {
+        exterior: vec![false; nf],
+        clearance: vec![0.0; nf],
+        centre: vec![None; nf],
+        n_tested: 0,
+    };
+    out.exterior[UNBOUNDED as usize] = true;
+    let min_area = std::f64::consts::PI * alpha * alpha;
+    let candidate_face: Vec<bool> = arr
+        .faces
+        .iter()
+        .enumerate()
+        .map(|(i, f)| i as u32 != UNBOUNDED && f.area >= min_area)
+        .collect();
+    out.n_tested = candidate_face.iter().filter(|&&b| b).count();
+    if out.n_tested == 0 {
+        return Ok(out);
+    }
+
+    let pts: Vec<Point2<f64>> = arr
+        .vertex_positions()
+        .into_iter()
+        .map(|p| Point2::new(p[0], p[1]))
+        .collect();
+    let dt: DelaunayTriangulation<Point2<f64>> = DelaunayTriangulation::bulk_load(pts)
+        .map_err(|e| Error::stage("ball", format!("Delaunay triangulation failed: {e:?}")))?;
+
+    let segs: Vec<Line<[f64; 2]>> = arr
+        .constraint_segments()
+        .into_iter()
+        .map(|[a, b]| Line::new(a, b))
+        .collect();
+    let tree = RTree::bulk_load(segs);
+
+    let alpha2 = alpha * alpha;
+    let mut hint = FixedVertexHandle::from_index(0);
+    for f in dt.inner_faces() {
+        let [a, _, _] = f.positions();
+        let c = f.circumcenter();
+        if !(c.x.is_finite() && c.y.is_finite()) {
+            continue;
+        }
+        let r2 = (c.x - a.x).powi(2) + (c.y - a.y).powi(2);
+        // The segment distance never exceeds the vertex distance: prune early.
+        if r2 < alpha2 {
+            continue;
+        }
+        let Some(face) = arr.locate([c.x, c.y], &mut hint) else {
+            continue;
+        };
+        if !candidate_face[face as usize] {
+            continue;
+        }
+        let d2 = match distance {
+            BallDistance::Vertices => r2,
+            BallDistance::Segments => match tree.nearest_neighbor(&[c.x, c.y]) {
+                Some(l) => l.distance_2(&[c.x, c.y]),
+                None => r2,
+            },
+        };
+        let fi = face as usize;
+        let d = d2.sqrt();
+        if d > out.clearance[fi] {
+            out.clearance[fi] = d;
+            out.centre[fi] = Some([c.x, c.y]);
+        }
+        let hit = match distance {
+            BallDistance::Vertices => d2 > alpha2,
+            BallDistance::Segments => d2 >= alpha2,
+        };
+        if hit {
+            out.exterior[fi] = true;
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::Polyline;
+
+    fn circle(cx: f64, cy: f64, r: f64, n: usize) -> Polyline {
+        let mut p: Polyline = (0..n)
+            .map(|i| {
+                let t = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
+                [cx + r * t.cos(), cy + r * t.sin()]
+            })
+            .collect();
+        p.push(p[0]);
+        p
+    }
+
+    #[test]
+    fn circle_interior_is_exterior_only_below_its_radius() {
+        let arr = Arrangement::build(&[circle(0., 0., 10., 200)], &[]).unwrap();
+        let t = empty_ball_test(&arr, 9.0, BallDistance::Segments).unwrap();
+        assert!(t.exterior[1]);
+        assert!((t.clearance[1] - 10.0).abs() < 0.01, "{}", t.clearance[1]);
+        let t = empty_ball_test(&arr, 10.5, BallDistance::Segments).unwrap();
+        assert!(!t.exterior[1]);
+        // area below pi alpha^2 is skipped entirely
+        let t = empty_ball_test(&arr, 11.0, BallDistance::Segments).unwrap();
+        assert_eq!(t.n_tested, 0);
+    }
+
+    #[test]
+    fn vertex_distance_overestimates_segment_distance() {
+        // A coarse square: 4 vertices. The vertex distance from the centre is the
+        // half-diagonal, the segment distance the half-side.
+        let sq = vec![[0., 0.], [10., 0.], [10., 10.], [0., 10.], [0., 0.]];
+        let arr = Arrangement::build(&[sq], &[]).unwrap();
+        let tv = empty_ball_test(&arr, 1.0, BallDistance::Vertices).unwrap();
+        let ts = empty_ball_test(&arr, 1.0, BallDistance::Segments).unwrap();
+        assert!((tv.clearance[1] - 50f64.sqrt()).abs() < 1e-9, "{:?} {:?}", tv.clearance, ts.clearance);
+        assert!((ts.clearance[1] - 5.0).abs() < 1e-9);
+        // At alpha = 5.5 (area 100 > pi 5.5^2, so the face is tested) only the vertex
+        // measure calls the square exterior, wrongly: no disc of radius 5.5 fits in it.
+        assert!(empty_ball_test(&arr, 5.5, BallDistance::Vertices).unwrap().exterior[1]);
+        assert!(!empty_ball_test(&arr, 5.5, BallDistance::Segments).unwrap().exterior[1]);
+    }
+}
