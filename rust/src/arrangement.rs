@@ -51,8 +51,12 @@ fn to_spade(p: Point) -> Point2<f64> {
 }
 
 fn insert(cdt: &mut Cdt, p: Point, hint: FixedVertexHandle) -> Result<FixedVertexHandle> {
-    cdt.insert_with_hint(to_spade(p), hint)
-        .map_err(|e| Error::input(format!("coordinate ({}, {}) rejected by the triangulation: {e:?}", p[0], p[1])))
+    cdt.insert_with_hint(to_spade(p), hint).map_err(|e| {
+        Error::input(format!(
+            "coordinate ({}, {}) rejected by the triangulation: {e:?}",
+            p[0], p[1]
+        ))
+    })
 }
 
 impl Arrangement {
@@ -64,7 +68,9 @@ impl Arrangement {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for p in all {
             if !(p[0].is_finite() && p[1].is_finite()) {
-                return Err(Error::input("non-finite coordinate reached the arrangement"));
+                return Err(Error::input(
+                    "non-finite coordinate reached the arrangement",
+                ));
             }
             for k in 0..2 {
                 lo[k] = lo[k].min(p[k]);
@@ -75,7 +81,11 @@ impl Arrangement {
             return Err(Error::input("no samples"));
         }
         let diag = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2)).sqrt();
-        let pad = if diag > 0.0 { diag } else { 1.0_f64.max(lo[0].abs().max(lo[1].abs()) * 1e-6) };
+        let pad = if diag > 0.0 {
+            diag
+        } else {
+            1.0_f64.max(lo[0].abs().max(lo[1].abs()) * 1e-6)
+        };
         let frame = [
             [lo[0] - pad, lo[1] - pad],
             [hi[0] + pad, lo[1] - pad],
@@ -147,7 +157,10 @@ impl Arrangement {
                 continue;
             }
             let d = e.as_directed();
-            let (f1, f2) = (d.face().fix().index() as u32, d.rev().face().fix().index() as u32);
+            let (f1, f2) = (
+                d.face().fix().index() as u32,
+                d.rev().face().fix().index() as u32,
+            );
             let (r1, r2) = (find(&mut parent, f1), find(&mut parent, f2));
             if r1 != r2 {
                 // Keep the smaller root so that the outer face (0) stays the root of its set.
@@ -279,7 +292,8 @@ mod tests {
 
     #[test]
     fn nested_squares_give_annulus_and_hole() {
-        let arr = Arrangement::build(&[square(0., 0., 10., 5), square(3., 3., 4., 3)], &[]).unwrap();
+        let arr =
+            Arrangement::build(&[square(0., 0., 10., 5), square(3., 3., 4., 3)], &[]).unwrap();
         assert_eq!(arr.num_faces(), 3);
         let mut h = FixedVertexHandle::from_index(0);
         let ring = arr.locate([1., 1.], &mut h).unwrap();
@@ -315,7 +329,11 @@ mod tests {
 
     #[test]
     fn overlapping_collinear_strokes_merge() {
-        let curves = vec![vec![[0., 0.], [2., 0.]], vec![[1., 0.], [3., 0.]], vec![[0., 0.], [2., 0.]]];
+        let curves = vec![
+            vec![[0., 0.], [2., 0.]],
+            vec![[1., 0.], [3., 0.]],
+            vec![[0., 0.], [2., 0.]],
+        ];
         let arr = Arrangement::build(&curves, &[]).unwrap();
         assert_eq!(arr.constraint_segments().len(), 3);
     }

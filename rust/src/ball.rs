@@ -157,11 +157,24 @@ mod tests {
         let arr = Arrangement::build(&[sq], &[]).unwrap();
         let tv = empty_ball_test(&arr, 1.0, BallDistance::Vertices).unwrap();
         let ts = empty_ball_test(&arr, 1.0, BallDistance::Segments).unwrap();
-        assert!((tv.clearance[1] - 50f64.sqrt()).abs() < 1e-9, "{:?} {:?}", tv.clearance, ts.clearance);
+        assert!(
+            (tv.clearance[1] - 50f64.sqrt()).abs() < 1e-9,
+            "{:?} {:?}",
+            tv.clearance,
+            ts.clearance
+        );
         assert!((ts.clearance[1] - 5.0).abs() < 1e-9);
         // At alpha = 5.5 (area 100 > pi 5.5^2, so the face is tested) only the vertex
         // measure calls the square exterior, wrongly: no disc of radius 5.5 fits in it.
-        assert!(empty_ball_test(&arr, 5.5, BallDistance::Vertices).unwrap().exterior[1]);
-        assert!(!empty_ball_test(&arr, 5.5, BallDistance::Segments).unwrap().exterior[1]);
+        assert!(
+            empty_ball_test(&arr, 5.5, BallDistance::Vertices)
+                .unwrap()
+                .exterior[1]
+        );
+        assert!(
+            !empty_ball_test(&arr, 5.5, BallDistance::Segments)
+                .unwrap()
+                .exterior[1]
+        );
     }
 }

@@ -64,7 +64,11 @@ pub fn extract_contours(
     let stroke_tree: RTree<Line<[f64; 2]>> = RTree::bulk_load(
         strokes
             .iter()
-            .flat_map(|c| c.windows(2).filter(|w| w[0] != w[1]).map(|w| Line::new(w[0], w[1])))
+            .flat_map(|c| {
+                c.windows(2)
+                    .filter(|w| w[0] != w[1])
+                    .map(|w| Line::new(w[0], w[1]))
+            })
             .collect(),
     );
     let diag = crate::geom::bbox_diagonal(strokes).max(f64::MIN_POSITIVE);
@@ -131,7 +135,10 @@ pub fn extract_contours(
                 break;
             }
             if visited[h.index()] {
-                return Err(Error::stage("contours", "boundary walk entered a visited edge"));
+                return Err(Error::stage(
+                    "contours",
+                    "boundary walk entered a visited edge",
+                ));
             }
         }
         cycles.push(cyc);
@@ -173,7 +180,10 @@ pub fn extract_contours(
             if boundary[d.fix().index()] || boundary[d.rev().fix().index()] {
                 let [a, b] = e.positions();
                 let (va, vb) = (d.from().fix().index() as u32, d.to().fix().index() as u32);
-                segs.push(GeomWithData::new(Line::new([a.x, a.y], [b.x, b.y]), (va, vb)));
+                segs.push(GeomWithData::new(
+                    Line::new([a.x, a.y], [b.x, b.y]),
+                    (va, vb),
+                ));
             }
         }
         let tree = RTree::bulk_load(segs);
@@ -186,7 +196,8 @@ pub fn extract_contours(
             }
             let p = pos(FixedVertexHandle::from_index(vi));
             let v32 = vi as u32;
-            let env = AABB::from_corners([p[0] - reach, p[1] - reach], [p[0] + reach, p[1] + reach]);
+            let env =
+                AABB::from_corners([p[0] - reach, p[1] - reach], [p[0] + reach, p[1] + reach]);
             for s in tree.locate_in_envelope_intersecting(&env) {
                 let (a, b) = s.data;
                 let l = s.geom();
@@ -204,7 +215,8 @@ pub fn extract_contours(
             }
             let p = pos(FixedVertexHandle::from_index(vi));
             let v32 = vi as u32;
-            let env = AABB::from_corners([p[0] - reach, p[1] - reach], [p[0] + reach, p[1] + reach]);
+            let env =
+                AABB::from_corners([p[0] - reach, p[1] - reach], [p[0] + reach, p[1] + reach]);
             for s in tree.locate_in_envelope_intersecting(&env) {
                 let (a, b) = s.data;
                 if a == v32 || b == v32 {
@@ -295,7 +307,13 @@ mod tests {
     }
 
     fn square(x0: f64, y0: f64, s: f64) -> Polyline {
-        vec![[x0, y0], [x0 + s, y0], [x0 + s, y0 + s], [x0, y0 + s], [x0, y0]]
+        vec![
+            [x0, y0],
+            [x0 + s, y0],
+            [x0 + s, y0 + s],
+            [x0, y0 + s],
+            [x0, y0],
+        ]
     }
 
     #[test]

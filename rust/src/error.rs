@@ -12,7 +12,10 @@ pub enum Error {
     Input { context: String, message: String },
     /// A stage of the algorithm failed on valid input (a bug or an unhandled degeneracy).
     #[error("stage '{stage}' failed: {message}")]
-    Stage { stage: &'static str, message: String },
+    Stage {
+        stage: &'static str,
+        message: String,
+    },
 }
 
 impl Error {

@@ -1,1 +1,361 @@
-//! (in progress)
+//! Gap segments: the extra edges of the Sketch Complex (paper, section 3.3 and Alg. 1).
+//!
+//! For every stroke endpoint `p` (closed strokes have none), the candidates are the sketch
+//! vertices `q` with `0 < |q - p| < alpha`, found with an R-tree (rstar). A candidate is
+//! dropped when
+//! * it is *alpha-connected* to `p` along the sketch: connected to `p` by a path of stroke
+//!   segments inside the ball `B(p, alpha)` (strokes meet at their shared intersection
+//!   samples, so paths may run over several strokes). The original code uses the same ball
+//!   but only follows one stroke, or two strokes through one intersection;
+//! * or the segment `pq` meets the sketch anywhere but at `p` and `q` (exact orientation
+//!   predicates; touching and collinear overlap count as meeting).
+//!
+//! Among the remaining candidates, grouped into their alpha-connected components (the
+//! connected components of the sketch inside `B(p, alpha)`), the paper keeps for each
+//! component the segments of minimal and maximal angle with the stroke tangent
+//! ([`GapRule::PerComponent`], the default). The original code keeps only the minimal- and
+//! maximal-angle segments over all candidates ([`GapRule::TwoPerEndpoint`]). Angles are
+//! measured counter-clockwise from the outward tangent at `p`, in `(0, 2 pi]`, as in the
+//! original code.
+
+use std::collections::HashMap;
+
+use rstar::primitives::{GeomWithData, Line};
+use rstar::{RTree, AABB};
+
+use crate::geom::{cross, dot, orient_sign, segments_intersect, sub, Point, Polyline};
+use crate::pipeline::GapRule;
+
+/// The sketch as a graph: distinct points (bit-exact) and stroke edges between them.
+pub(crate) struct SketchGraph {
+    pub points: Vec<Point>,
+    /// CSR adjacency.
+    adj_start: Vec<u32>,
+    adj: Vec<u32>,
+    /// Vertex id of every sample of every curve.
+    pub ids: Vec<Vec<u32>>,
+}
+
+impl SketchGraph {
+    pub fn new(curves: &[Polyline]) -> Self {
+        let mut index: HashMap<(u64, u64), u32> = HashMap::new();
+        let mut points = Vec::new();
+        let mut ids = Vec::with_capacity(curves.len());
+        for c in curves {
+            let mut v = Vec::with_capacity(c.len());
+            for p in c {
+                // +0.0 and -0.0 are the same point
+                let key = ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits());
+                let id = *index.entry(key).or_insert_with(|| {
+                    points.push(*p);
+                    (points.len() - 1) as u32
+                });
+                v.push(id);
+            }
+            ids.push(v);
+        }
+        let n = points.len();
+        let mut deg = vec![0u32; n + 1];
+        let mut edges = Vec::new();
+        for v in &ids {
+            for w in v.windows(2) {
+                if w[0] != w[1] {
+                    edges.push((w[0], w[1]));
+                    deg[w[0] as usize] += 1;
+                    deg[w[1] as usize] += 1;
+                }
+            }
+        }
+        let mut adj_start = vec![0u32; n + 1];
+        for i in 0..n {
+            adj_start[i + 1] = adj_start[i] + deg[i];
+        }
+        let mut fill = adj_start.clone();
+        let mut adj = vec![0u32; adj_start[n] as usize];
+        for (a, b) in edges {
+            adj[fill[a as usize] as usize] = b;
+            fill[a as usize] += 1;
+            adj[fill[b as usize] as usize] = a;
+            fill[b as usize] += 1;
+        }
+        SketchGraph {
+            points,
+            adj_start,
+            adj,
+            ids,
+        }
+    }
+
+    pub fn neighbours(&self, v: u32) -> &[u32] {
+        &self.adj[self.adj_start[v as usize] as usize..self.adj_start[v as usize + 1] as usize]
+    }
+
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+}
+
+type PointObj = GeomWithData<[f64; 2], u32>;
+type SegObj = GeomWithData<Line<[f64; 2]>, (u32, u32)>;
+
+/// Does the segment `p q` meet a stroke segment anywhere but at `p` and `q`?
+fn meets_sketch(tree: &RTree<SegObj>, g: &SketchGraph, vp: u32, vq: u32) -> bool {
+    let (p, q) = (g.points[vp as usize], g.points[vq as usize]);
+    let env = AABB::from_corners(
+        [p[0].min(q[0]), p[1].min(q[1])],
+        [p[0].max(q[0]), p[1].max(q[1])],
+    );
+    let d = sub(q, p);
+    for s in tree.locate_in_envelope_intersecting(&env) {
+        let (a, b) = s.data;
+        let (pa, pb) = (g.points[a as usize], g.points[b as usize]);
+        let shared_p = a == vp || b == vp;
+        let shared_q = a == vq || b == vq;
+        if shared_p && shared_q {
+            // the stroke edge p-q itself: the candidates are not alpha-connected, so this
+            // cannot happen, but never add a gap along a stroke
+            return true;
+        }
+        if shared_p || shared_q {
+            let (base, other) = if shared_p {
+                (p, if a == vp { pb } else { pa })
+            } else {
+                (q, if a == vq { pb } else { pa })
+            };
+            // Two segments sharing one endpoint meet elsewhere only if they overlap
+            // collinearly, i.e. the other end lies on the ray towards the gap segment.
+            let dir = if shared_p { d } else { sub(p, q) };
+            let far = if shared_p { q } else { p };
+            if orient_sign(base, far, other) == 0 && dot(dir, sub(other, base)) > 0.0 {
+                return true;
+            }
+            continue;
+        }
+        if segments_intersect(p, q, pa, pb) {
+            return true;
+        }
+    }
+    false
+}
+
+/// Compute the gap segments of `curves` (preprocessed, with their intersection points
+/// inserted so that crossing strokes share vertices) at radius `alpha`.
+pub fn gap_segments(curves: &[Polyline], alpha: f64, rule: GapRule) -> Vec<[Point; 2]> {
+    let g = SketchGraph::new(curves);
+    if g.len() < 2 || !(alpha > 0.0) {
+        return Vec::new();
+    }
+    let point_tree: RTree<PointObj> = RTree::bulk_load(
+        g.points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| GeomWithData::new(*p, i as u32))
+            .collect(),
+    );
+    let mut segs = Vec::new();
+    for v in &g.ids {
+        for w in v.windows(2) {
+            if w[0] != w[1] {
+                let (a, b) = (g.points[w[0] as usize], g.points[w[1] as usize]);
+                segs.push(GeomWithData::new(Line::new(a, b), (w[0], w[1])));
+            }
+        }
+    }
+    let seg_tree = RTree::bulk_load(segs);
+
+    // Endpoints with their outward tangents.
+    let mut endpoints: Vec<(u32, Point)> = Vec::new();
+    for v in &g.ids {
+        if v.len() < 2 || v.first() == v.last() {
+            continue; // closed (or degenerate) stroke: no endpoints
+        }
+        let n = v.len();
+        let (s0, s1) = (g.points[v[0] as usize], g.points[v[1] as usize]);
+        let (e0, e1) = (g.points[v[n - 1] as usize], g.points[v[n - 2] as usize]);
+        endpoints.push((v[0], sub(s0, s1)));
+        endpoints.push((v[n - 1], sub(e0, e1)));
+    }
+
+    let alpha2 = alpha * alpha;
+    let mut out: Vec<(u32, u32)> = Vec::new();
+    // Scratch space reused across endpoints: component label per vertex (u32::MAX = none).
+    let mut label = vec![u32::MAX; g.len()];
+    let mut in_ball = vec![false; g.len()];
+    let mut stack = Vec::new();
+    for &(vp, tangent) in &endpoints {
+        let p = g.points[vp as usize];
+        let ball: Vec<u32> = point_tree
+            .locate_within_distance(p, alpha2)
+            .filter(|o| {
+                let d2 = crate::geom::dist2(*o.geom(), p);
+                d2 < alpha2
+            })
+            .map(|o| o.data)
+            .collect();
+        for &v in &ball {
+            in_ball[v as usize] = true;
+        }
+        // Components of the sketch inside the ball; p's component gets label 0.
+        let mut n_comp = 0u32;
+        let mut seeds = vec![vp];
+        seeds.extend(ball.iter().copied());
+        for s in seeds {
+            if label[s as usize] != u32::MAX || !in_ball[s as usize] {
+                continue;
+            }
+            label[s as usize] = n_comp;
+            stack.push(s);
+            while let Some(x) = stack.pop() {
+                for &y in g.neighbours(x) {
+                    if in_ball[y as usize] && label[y as usize] == u32::MAX {
+                        label[y as usize] = n_comp;
+                        stack.push(y);
+                    }
+                }
+            }
+            n_comp += 1;
+        }
+        // Candidates not alpha-connected to p, with their angles.
+        let mut cands: Vec<(u32, f64, u32)> = Vec::new(); // (component, angle, vertex)
+        for &q in &ball {
+            if q == vp || label[q as usize] == 0 {
+                continue;
+            }
+            let d = sub(g.points[q as usize], p);
+            if d == [0.0, 0.0] {
+                continue;
+            }
+            let mut angle = cross(tangent, d).atan2(dot(tangent, d));
+            if angle < 1e-10 {
+                angle += std::f64::consts::TAU;
+            }
+            let comp = match rule {
+                GapRule::PerComponent => label[q as usize],
+                GapRule::TwoPerEndpoint => 1,
+            };
+            cands.push((comp, angle, q));
+        }
+        for &v in &ball {
+            in_ball[v as usize] = false;
+            label[v as usize] = u32::MAX;
+        }
+        label[vp as usize] = u32::MAX;
+        in_ball[vp as usize] = false;
+
+        cands.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
+        let mut i = 0;
+        while i < cands.len() {
+            let mut j = i;
+            while j < cands.len() && cands[j].0 == cands[i].0 {
+                j += 1;
+            }
+            let group = &cands[i..j];
+            // minimal angle: first candidate whose segment does not meet the sketch
+            let lo = group
+                .iter()
+                .position(|c| !meets_sketch(&seg_tree, &g, vp, c.2));
+            if let Some(lo) = lo {
+                out.push((vp, group[lo].2));
+                if let Some(hi) = group[lo + 1..]
+                    .iter()
+                    .rposition(|c| !meets_sketch(&seg_tree, &g, vp, c.2))
+                {
+                    out.push((vp, group[lo + 1 + hi].2));
+                }
+            }
+            i = j;
+        }
+    }
+    // The same segment may come from both of its ends.
+    for s in out.iter_mut() {
+        if s.0 > s.1 {
+            *s = (s.1, s.0);
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out.into_iter()
+        .map(|(a, b)| [g.points[a as usize], g.points[b as usize]])
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line(a: Point, b: Point, n: usize) -> Polyline {
+        (0..=n)
+            .map(|i| {
+                let t = i as f64 / n as f64;
+                [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn samples_on_the_same_stroke_inside_the_ball_are_connected() {
+        let c = vec![line([0., 0.], [10., 0.], 10)];
+        assert!(gap_segments(&c, 3.0, GapRule::PerComponent).is_empty());
+    }
+
+    #[test]
+    fn a_parallel_stroke_gets_min_and_max_angle_segments() {
+        // Endpoint (0,0) of the lower stroke, tangent pointing to -x; the upper stroke at
+        // y = 1 has samples within alpha = 2.5 at x = 0, 1, 2 (and -1, -2 beyond).
+        let c = vec![line([0., 0.], [10., 0.], 10), line([-5., 1.], [5., 1.], 10)];
+        let g = gap_segments(&c, 2.5, GapRule::PerComponent);
+        // from (0,0): the extreme angles reach (-2,1) and (2,1); from (5,1), the upper
+        // stroke's end, (3,0) and (7,0); from (10,0) and (-5,1) nothing is within alpha.
+        let has = |a: Point, b: Point| g.contains(&[a, b]) || g.contains(&[b, a]);
+        assert!(has([0., 0.], [-2., 1.]) && has([0., 0.], [2., 1.]), "{g:?}");
+        assert!(has([5., 1.], [3., 0.]) && has([5., 1.], [7., 0.]), "{g:?}");
+        assert_eq!(g.len(), 4, "{g:?}");
+    }
+
+    #[test]
+    fn segments_crossing_a_stroke_are_rejected() {
+        // A wall between the endpoint and the other stroke.
+        let c = vec![
+            line([0., 0.], [-10., 0.], 10),
+            line([3., -5.], [3., 5.], 10),
+            line([4., -5.], [4., 5.], 10),
+        ];
+        let g = gap_segments(&c, 4.5, GapRule::PerComponent);
+        let from_origin: Vec<_> = g.iter().filter(|s| s.contains(&[0., 0.])).collect();
+        assert!(
+            !from_origin.is_empty(),
+            "the endpoint reaches the wall: {g:?}"
+        );
+        for s in from_origin {
+            for p in s {
+                assert!(p[0] <= 3.0, "a segment crossed the wall: {s:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn per_component_keeps_more_than_the_original_rule() {
+        // Endpoint facing two separate strokes inside its ball.
+        let c = vec![
+            line([0., 0.], [-10., 0.], 10),
+            line([1., -3.], [1., -1.], 4),
+            line([1., 1.], [1., 3.], 4),
+        ];
+        let a = gap_segments(&c, 3.5, GapRule::PerComponent);
+        let b = gap_segments(&c, 3.5, GapRule::TwoPerEndpoint);
+        assert!(a.len() > b.len(), "{a:?} vs {b:?}");
+    }
+
+    #[test]
+    fn crossing_strokes_are_connected_through_their_shared_sample() {
+        // Two strokes crossing at (0,0), the crossing inserted as a shared sample; the
+        // endpoint of the short stroke is within alpha of the other stroke's samples but
+        // connected to them through the crossing.
+        let c = vec![
+            vec![[-2., 0.], [-1., 0.], [0., 0.], [1., 0.], [2., 0.]],
+            vec![[0., -3.], [0., -1.5], [0., 0.], [0., 0.8]],
+        ];
+        let g = gap_segments(&c, 2.5, GapRule::PerComponent);
+        assert!(!g.iter().any(|s| s.contains(&[0., 0.8])), "{g:?}");
+    }
+}

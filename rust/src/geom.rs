@@ -112,7 +112,10 @@ pub fn dist(a: Point, b: Point) -> f64 {
 /// comparisons of coordinates).
 #[inline]
 fn on_segment_collinear(a: Point, b: Point, c: Point) -> bool {
-    c[0] >= a[0].min(b[0]) && c[0] <= a[0].max(b[0]) && c[1] >= a[1].min(b[1]) && c[1] <= a[1].max(b[1])
+    c[0] >= a[0].min(b[0])
+        && c[0] <= a[0].max(b[0])
+        && c[1] >= a[1].min(b[1])
+        && c[1] <= a[1].max(b[1])
 }
 
 /// Closed segments `ab` and `cd` share at least one point (touching and collinear overlap
@@ -247,11 +250,21 @@ mod tests {
 
     #[test]
     fn segment_predicates() {
-        assert!(segments_cross_properly([0., 0.], [2., 2.], [0., 2.], [2., 0.]));
+        assert!(segments_cross_properly(
+            [0., 0.],
+            [2., 2.],
+            [0., 2.],
+            [2., 0.]
+        ));
         assert!(segments_intersect([0., 0.], [2., 2.], [0., 2.], [2., 0.]));
         // touching at an endpoint: intersects, not a proper crossing
         assert!(segments_intersect([0., 0.], [1., 1.], [1., 1.], [2., 0.]));
-        assert!(!segments_cross_properly([0., 0.], [1., 1.], [1., 1.], [2., 0.]));
+        assert!(!segments_cross_properly(
+            [0., 0.],
+            [1., 1.],
+            [1., 1.],
+            [2., 0.]
+        ));
         // collinear overlap
         assert!(segments_intersect([0., 0.], [2., 0.], [1., 0.], [3., 0.]));
         // collinear disjoint
@@ -266,7 +279,10 @@ mod tests {
     fn distances_and_area() {
         assert_eq!(point_segment_dist2([1., 1.], [0., 0.], [2., 0.]), 1.0);
         assert_eq!(point_segment_dist2([3., 0.], [0., 0.], [2., 0.]), 1.0);
-        assert_eq!(segment_segment_dist2([0., 0.], [1., 0.], [0., 2.], [1., 2.]), 4.0);
+        assert_eq!(
+            segment_segment_dist2([0., 0.], [1., 0.], [0., 2.], [1., 2.]),
+            4.0
+        );
         let sq = [[0., 0.], [1., 0.], [1., 1.], [0., 1.]];
         assert_eq!(signed_area(&sq), 1.0);
         let t = line_intersection_param([0., 0.], [2., 2.], [0., 2.], [2., 0.]).unwrap();

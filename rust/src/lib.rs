@@ -18,7 +18,8 @@
 //!    Delaunay triangulation from spade) and its faces;
 //! 7. [`ball`]: the empty-ball (maximum inscribed circle) test of every face;
 //! 8. [`contours`]: the boundary of the union of interior faces and the manifold fix;
-//! 9. [`pipeline`]: all of the above, timed.
+//! 9. [`pipeline`]: all of the above, timed;
+//! 10. [`validate`]: checks of the output invariants (simple, disjoint contours; containment).
 
 pub mod alpha;
 pub mod arrangement;
@@ -30,7 +31,9 @@ pub mod geom;
 pub mod intersect;
 pub mod io;
 pub mod pipeline;
+pub mod validate;
 pub mod preprocess;
+pub mod snap;
 
 #[cfg(feature = "python")]
 mod python;

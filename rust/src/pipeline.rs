@@ -1,9 +1,17 @@
 //! The whole Alpha Contours pipeline, stage by stage, timed.
-//! (API fixed; implementation in progress.)
 
-use crate::geom::{Point, Polyline, Stroke};
-use crate::preprocess::PreprocessOptions;
-use crate::Result;
+use std::time::Instant;
+
+use crate::alpha::automatic_alpha;
+use crate::arrangement::Arrangement;
+use crate::ball::empty_ball_test;
+use crate::contours::extract_contours;
+use crate::gaps::gap_segments;
+use crate::geom::{bbox_diagonal, dist, signed_area, Point, Polyline, Stroke};
+use crate::intersect::insert_intersections;
+use crate::preprocess::{preprocess, PreprocessOptions};
+use crate::snap::snap_curves;
+use crate::{Error, Result};
 
 /// Which gap segments to keep for each stroke endpoint.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -36,6 +44,9 @@ pub struct ShapeOptions {
     pub ball_distance: BallDistance,
     /// Manifold-fix offset as a fraction of the bounding-box diagonal (paper: 1e-5).
     pub manifold_eps: f64,
+    /// Snapping tolerance as a fraction of the bounding-box diagonal (1e-9): vertices
+    /// closer than this are merged, vertices closer to a segment are inserted into it.
+    pub snap_tol: f64,
 }
 
 impl Default for ShapeOptions {
@@ -46,6 +57,7 @@ impl Default for ShapeOptions {
             gap_rule: GapRule::default(),
             ball_distance: BallDistance::default(),
             manifold_eps: 1e-5,
+            snap_tol: 1e-9,
         }
     }
 }
@@ -78,8 +90,287 @@ pub struct SketchShape {
     pub warnings: Vec<String>,
 }
 
-/// Raw strokes to sketch shape.
+/// Raw strokes to sketch shape: preprocessing, automatic alpha (unless given),
+/// intersection insertion, then [`alpha_contours_curves`].
 pub fn alpha_contours(strokes: &[Stroke], opts: &ShapeOptions) -> Result<SketchShape> {
-    let _ = (strokes, opts);
-    Err(crate::Error::stage("pipeline", "not implemented yet"))
+    let t0 = Instant::now();
+    let mut clock = Clock::new();
+    // Alpha is computed on the resampled curves before intersection points are inserted,
+    // as in the original code.
+    let mut popts = opts.preprocess.clone();
+    let insert = popts.insert_intersections;
+    popts.insert_intersections = false;
+    let pre = preprocess(strokes, &popts)?;
+    clock.lap("preprocess");
+    let alpha = match opts.alpha {
+        Some(a) => a,
+        None => automatic_alpha(&pre.curves),
+    };
+    clock.lap("alpha");
+    let curves = if insert {
+        insert_intersections(&pre.curves)
+    } else {
+        pre.curves
+    };
+    clock.lap("intersections");
+    let mut shape = alpha_contours_curves(curves, alpha, opts)?;
+    shape.step = pre.step;
+    let mut timings = clock.laps;
+    timings.extend(shape.timings.into_iter().filter(|(k, _)| *k != "total"));
+    timings.push(("total", t0.elapsed().as_secs_f64()));
+    shape.timings = timings;
+    let mut warnings = pre.warnings;
+    warnings.append(&mut shape.warnings);
+    shape.warnings = warnings;
+    Ok(shape)
+}
+
+/// The sketch shape of curves that are already preprocessed (and, normally, have their
+/// intersection points inserted), at radius `alpha` (sketch units).
+pub fn alpha_contours_curves(
+    mut curves: Vec<Polyline>,
+    alpha: f64,
+    opts: &ShapeOptions,
+) -> Result<SketchShape> {
+    let t0 = Instant::now();
+    let mut clock = Clock::new();
+    if !(alpha.is_finite() && alpha > 0.0) {
+        return Err(Error::input(format!(
+            "alpha must be a positive finite number, got {alpha}"
+        )));
+    }
+    if curves.iter().all(|c| c.len() < 2) {
+        return Err(Error::input("no stroke with two or more samples"));
+    }
+    for (i, c) in curves.iter().enumerate() {
+        if let Some(j) = c
+            .iter()
+            .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            return Err(Error::input(format!(
+                "stroke {i}: non-finite coordinate at sample {j}"
+            )));
+        }
+    }
+    let mut warnings = Vec::new();
+    let diag = bbox_diagonal(&curves);
+    snap_curves(&mut curves, opts.snap_tol * diag);
+    clock.lap("snap");
+    let max_spacing = curves
+        .iter()
+        .flat_map(|c| c.windows(2).map(|w| dist(w[0], w[1])))
+        .fold(0.0f64, f64::max);
+    if alpha <= max_spacing {
+        warnings.push(format!(
+            "alpha = {alpha} is not larger than the largest sample spacing {max_spacing}: consecutive samples of a stroke are \
+             not alpha-connected, so gaps are closed less than the method intends (the shape is still valid)"
+        ));
+    }
+    let gaps = gap_segments(&curves, alpha, opts.gap_rule);
+    clock.lap("gaps");
+    let arr = Arrangement::build(&curves, &gaps)?;
+    clock.lap("arrangement");
+    let test = empty_ball_test(&arr, alpha, opts.ball_distance)?;
+    clock.lap("ball");
+    let eps = opts.manifold_eps * diag.max(f64::MIN_POSITIVE);
+    let (contours, _stats) = extract_contours(&arr, &test.exterior, &curves, eps)?;
+    clock.lap("contours");
+    let area = contours.iter().map(|c| signed_area(&c.points)).sum();
+    let mut timings = clock.laps;
+    timings.push(("total", t0.elapsed().as_secs_f64()));
+    Ok(SketchShape {
+        alpha,
+        step: f64::NAN,
+        strokes: curves,
+        contours,
+        gap_segments: gaps,
+        area,
+        timings,
+        warnings,
+    })
+}
+
+struct Clock {
+    last: Instant,
+    laps: Vec<(&'static str, f64)>,
+}
+
+impl Clock {
+    fn new() -> Self {
+        Clock {
+            last: Instant::now(),
+            laps: Vec::new(),
+        }
+    }
+    fn lap(&mut self, name: &'static str) {
+        let now = Instant::now();
+        self.laps.push((name, (now - self.last).as_secs_f64()));
+        self.last = now;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::validate::validate;
+    use std::f64::consts::{PI, TAU};
+
+    fn arc(cx: f64, cy: f64, r: f64, t0: f64, t1: f64, n: usize) -> Polyline {
+        (0..=n)
+            .map(|i| {
+                let t = t0 + (t1 - t0) * i as f64 / n as f64;
+                [cx + r * t.cos(), cy + r * t.sin()]
+            })
+            .collect()
+    }
+
+    fn line(a: Point, b: Point, n: usize) -> Polyline {
+        (0..=n)
+            .map(|i| {
+                let t = i as f64 / n as f64;
+                [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+            })
+            .collect()
+    }
+
+    /// Run the core on hand-made curves (intersections inserted) and check the invariants.
+    fn run(curves: Vec<Polyline>, alpha: f64) -> SketchShape {
+        let curves = insert_intersections(&curves);
+        let s = alpha_contours_curves(curves, alpha, &ShapeOptions::default()).unwrap();
+        let tol = 1e-9 * bbox_diagonal(&s.strokes);
+        let rep = validate(&s.contours, &s.strokes, tol);
+        assert!(rep.is_valid(), "{}", rep.summary());
+        s
+    }
+
+    fn kinds(s: &SketchShape) -> (usize, usize) {
+        let e = s.contours.iter().filter(|c| c.exterior).count();
+        (e, s.contours.len() - e)
+    }
+
+    #[test]
+    fn closed_circle_is_a_ring_or_a_disc() {
+        let c = || vec![arc(0., 0., 10., 0., TAU, 200)];
+        let ring = run(c(), 2.0);
+        assert_eq!(kinds(&ring), (1, 1));
+        assert!(ring.area > 0.0 && ring.area < 0.1);
+        let disc = run(c(), 15.0);
+        assert_eq!(kinds(&disc), (1, 0));
+        assert!((disc.area - PI * 100.0).abs() < 0.01 * PI * 100.0);
+    }
+
+    #[test]
+    fn concentric_circles_give_an_annulus_with_one_hole() {
+        let s = run(
+            vec![
+                arc(0., 0., 20., 0., TAU, 300),
+                arc(0., 0., 24., 0., TAU, 360),
+            ],
+            3.0,
+        );
+        assert_eq!(kinds(&s), (1, 1));
+        let expect = PI * (24.0f64.powi(2) - 20.0f64.powi(2));
+        assert!(
+            (s.area - expect).abs() < 0.01 * expect,
+            "{} vs {expect}",
+            s.area
+        );
+    }
+
+    #[test]
+    fn c_shape_closes_narrow_openings_only() {
+        // Circle of radius 10 with an opening of chord w at angle 0.
+        let c_shape = |w: f64| {
+            let half = (w / 20.0).asin();
+            vec![arc(0., 0., 10., half, TAU - half, 300)]
+        };
+        let closed = run(c_shape(2.0), 3.0); // opening 2 < alpha = 3
+        assert_eq!(kinds(&closed).1, 1, "the interior is a hole");
+        assert!(closed.gap_segments.len() >= 1);
+        let open = run(c_shape(7.0), 3.0); // opening 7 > 2 alpha
+        assert_eq!(kinds(&open), (1, 0), "only a sliver along the stroke");
+        assert!(open.area < 0.1);
+    }
+
+    #[test]
+    fn hatched_square_is_filled() {
+        let mut c = vec![vec![[0., 0.], [20., 0.], [20., 20.], [0., 20.], [0., 0.]]];
+        for k in 1..20 {
+            let x = k as f64;
+            c.push(line([x, 0.5], [x, 19.5], 20));
+        }
+        let c: Vec<Polyline> = c
+            .into_iter()
+            .map(|p| {
+                // resample the outline too
+                let mut out = Vec::new();
+                for w in p.windows(2) {
+                    let l = line(w[0], w[1], 20);
+                    out.extend_from_slice(&l[..l.len() - 1]);
+                }
+                out.push(*p.last().unwrap());
+                out
+            })
+            .collect();
+        let s = run(c, 2.5);
+        assert_eq!(kinds(&s), (1, 0));
+        assert!((s.area - 400.0).abs() < 1e-6, "{}", s.area);
+    }
+
+    #[test]
+    fn far_strokes_are_two_components_and_isolated_strokes_slivers() {
+        let s = run(
+            vec![
+                line([0., 0.], [10., 0.], 10),
+                line([0., 50.], [10., 50.], 10),
+            ],
+            2.0,
+        );
+        assert_eq!(kinds(&s), (2, 0));
+        assert!(s.area > 0.0 && s.area < 0.1);
+    }
+
+    #[test]
+    fn t_junction_and_many_strokes_through_one_point() {
+        let mut c = vec![
+            line([-10., 0.], [10., 0.], 20),
+            line([0., 0.], [0., 10.], 10),
+        ];
+        for k in 0..8 {
+            let t = k as f64 * PI / 8.0 + 0.1;
+            c.push(line(
+                [-8. * t.cos(), 20. - 8. * t.sin()],
+                [8. * t.cos(), 20. + 8. * t.sin()],
+                16,
+            ));
+        }
+        let s = run(c, 1.5);
+        assert!(!s.contours.is_empty());
+    }
+
+    #[test]
+    fn spiral_is_closed_only_when_alpha_spans_its_arms() {
+        // Archimedean spiral r = 3 theta / (2 pi): arms 3 apart, 4 turns.
+        let n = 800;
+        let spiral: Polyline = (0..=n)
+            .map(|i| {
+                let t = 4.0 * TAU * i as f64 / n as f64 + 0.5;
+                let r = 3.0 * t / TAU;
+                [r * t.cos(), r * t.sin()]
+            })
+            .collect();
+        let thin = run(vec![spiral.clone()], 1.0);
+        assert!(thin.area < 1.0, "{}", thin.area);
+        let full = run(vec![spiral], 4.0);
+        assert!(full.area > 0.7 * PI * 12.0f64.powi(2), "{}", full.area);
+    }
+
+    #[test]
+    fn bad_alpha_is_an_input_error() {
+        let c = vec![line([0., 0.], [1., 0.], 2)];
+        for a in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let e = alpha_contours_curves(c.clone(), a, &ShapeOptions::default()).unwrap_err();
+            assert!(e.is_input());
+        }
+    }
 }
