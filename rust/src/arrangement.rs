@@ -1,11 +1,16 @@
 //! The planar arrangement of strokes and gap segments, and its faces.
 //!
 //! The arrangement is stored as a constrained Delaunay triangulation (spade) whose
-//! constraint edges are the stroke segments and gap segments. Crossing constraints are
-//! split at their intersection points by spade (`add_constraint_and_split`), and a
-//! constraint passing exactly through a vertex is split there, so the constraint edges
-//! always form a planar straight-line graph: spade's predicates are exact, so no two
-//! edges of the triangulation cross, whatever the input.
+//! constraint edges are the stroke segments and gap segments. Before spade sees them, the
+//! segments are *noded* here: every crossing (found with the R-tree and exact predicates
+//! of [`crate::intersect`]) becomes a shared vertex, and the result is snapped
+//! ([`crate::snap`]) so that no vertex is closer than the snapping tolerance to another
+//! vertex or segment; this repeats until no unnoded crossing is left (one or two rounds).
+//! spade then only receives non-crossing constraints (a constraint through a vertex is
+//! split there by spade itself); its own splitting of crossing constraints, which can
+//! fail on near-degenerate input, is a last resort whose failure is reported as an error,
+//! never a crash. Since spade's predicates are exact, the constraint edges form a planar
+//! straight-line graph.
 //!
 //! A *face* of the arrangement is a connected component of triangles, where two triangles
 //! are connected if they share a non-constraint edge. Faces therefore come with their
@@ -18,6 +23,8 @@ use spade::handles::{FixedDirectedEdgeHandle, FixedVertexHandle};
 use spade::{ConstrainedDelaunayTriangulation, Point2, PositionInTriangulation, Triangulation};
 
 use crate::geom::{Point, Polyline};
+use crate::intersect::{insert_intersections, SegmentIndex, SegmentIntersection};
+use crate::snap::snap_curves;
 use crate::{Error, Result};
 
 /// Face id of the unbounded face.
@@ -64,7 +71,25 @@ impl Arrangement {
     ///
     /// Coordinates must be finite (the preprocessing stage guarantees it).
     pub fn build(curves: &[Polyline], segments: &[[Point; 2]]) -> Result<Arrangement> {
-        let all = curves.iter().flatten().chain(segments.iter().flatten());
+        Self::build_with_tol(curves, segments, 0.0)
+    }
+
+    /// [`Arrangement::build`] with the noding snapped at `snap_tol` (sketch units).
+    pub fn build_with_tol(
+        curves: &[Polyline],
+        segments: &[[Point; 2]],
+        snap_tol: f64,
+    ) -> Result<Arrangement> {
+        let mut polys: Vec<Polyline> = curves.to_vec();
+        polys.extend(segments.iter().map(|s| vec![s[0], s[1]]));
+        for _round in 0..4 {
+            polys = insert_intersections(&polys);
+            snap_curves(&mut polys, snap_tol);
+            if !has_unnoded_crossings(&polys) {
+                break;
+            }
+        }
+        let all = polys.iter().flatten();
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for p in all {
             if !(p[0].is_finite() && p[1].is_finite()) {
@@ -100,8 +125,8 @@ impl Arrangement {
         }
         // Vertices first (each polyline in order gives good locality for the hint), then
         // constraints.
-        let mut handles: Vec<Vec<FixedVertexHandle>> = Vec::with_capacity(curves.len());
-        for c in curves {
+        let mut handles: Vec<Vec<FixedVertexHandle>> = Vec::with_capacity(polys.len());
+        for c in &polys {
             let mut hs = Vec::with_capacity(c.len());
             for &p in c {
                 hint = insert(&mut cdt, p, hint)?;
@@ -109,24 +134,11 @@ impl Arrangement {
             }
             handles.push(hs);
         }
-        let mut seg_handles = Vec::with_capacity(segments.len());
-        for s in segments {
-            let a = insert(&mut cdt, s[0], hint)?;
-            let b = insert(&mut cdt, s[1], a)?;
-            hint = b;
-            seg_handles.push([a, b]);
-        }
-        let split = |p: Point2<f64>| p;
         for hs in &handles {
             for w in hs.windows(2) {
                 if w[0] != w[1] {
-                    add_constraint(&mut cdt, w[0], w[1], split);
+                    add_constraint(&mut cdt, w[0], w[1])?;
                 }
-            }
-        }
-        for &[a, b] in &seg_handles {
-            if a != b {
-                add_constraint(&mut cdt, a, b, split);
             }
         }
 
@@ -249,17 +261,35 @@ impl Arrangement {
     }
 }
 
-/// Add a constraint, splitting crossings. Degenerate requests (a constraint through a
-/// vertex, overlapping an existing constraint) are handled by spade.
-fn add_constraint<C>(cdt: &mut Cdt, a: FixedVertexHandle, b: FixedVertexHandle, split: C)
-where
-    C: Fn(Point2<f64>) -> Point2<f64>,
-{
+/// Add a constraint. After noding it crosses no other constraint; if rounding left a
+/// crossing anyway, spade splits it, and a failure there becomes an error.
+fn add_constraint(cdt: &mut Cdt, a: FixedVertexHandle, b: FixedVertexHandle) -> Result<()> {
     if cdt.can_add_constraint(a, b) {
         cdt.add_constraint(a, b);
-    } else {
-        cdt.add_constraint_and_split(a, b, split);
+        return Ok(());
     }
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        cdt.add_constraint_and_split(a, b, |p| p);
+    }));
+    r.map_err(|_| {
+        Error::stage(
+            "arrangement",
+            "the triangulation could not split a crossing constraint (near-degenerate input)",
+        )
+    })
+}
+
+/// Do two segments meet anywhere but at a shared end point?
+fn has_unnoded_crossings(polys: &[Polyline]) -> bool {
+    let idx = SegmentIndex::new(polys);
+    idx.all_intersections().iter().any(|c| {
+        let (a0, a1) = (polys[c.a.curve][c.a.seg], polys[c.a.curve][c.a.seg + 1]);
+        let (b0, b1) = (polys[c.b.curve][c.b.seg], polys[c.b.curve][c.b.seg + 1]);
+        match c.what {
+            SegmentIntersection::Point(p) => !((p == a0 || p == a1) && (p == b0 || p == b1)),
+            SegmentIntersection::Overlap(_, _) => true,
+        }
+    })
 }
 
 #[cfg(test)]

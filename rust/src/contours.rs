@@ -72,7 +72,8 @@ pub fn extract_contours(
             .collect(),
     );
     let diag = crate::geom::bbox_diagonal(strokes).max(f64::MIN_POSITIVE);
-    let on_stroke_tol2 = (1e-9 * diag).powi(2);
+    // generous: stroke vertices may have been snapped by up to 1e-9 of the diagonal
+    let on_stroke_tol2 = (1e-8 * diag).powi(2);
     let is_stroke_edge = |a: Point, b: Point| -> bool {
         let m = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
         stroke_tree
