@@ -23,9 +23,13 @@ use spade::handles::{FixedDirectedEdgeHandle, FixedVertexHandle};
 use spade::{ConstrainedDelaunayTriangulation, Point2, PositionInTriangulation, Triangulation};
 
 use crate::geom::{Point, Polyline};
-use crate::intersect::{insert_intersections, SegmentIndex, SegmentIntersection};
+use crate::intersect::{
+    insert_intersections, param_along, segment_intersection, SegmentIntersection,
+};
 use crate::snap::snap_curves;
 use crate::{Error, Result};
+use rstar::primitives::{GeomWithData, Line};
+use rstar::{RTree, AABB};
 
 /// Face id of the unbounded face.
 pub const UNBOUNDED: u32 = 0;
@@ -71,24 +75,29 @@ impl Arrangement {
     ///
     /// Coordinates must be finite (the preprocessing stage guarantees it).
     pub fn build(curves: &[Polyline], segments: &[[Point; 2]]) -> Result<Arrangement> {
-        Self::build_with_tol(curves, segments, 0.0)
+        let mut polys: Vec<Polyline> = curves.to_vec();
+        polys.extend(segments.iter().map(|s| vec![s[0], s[1]]));
+        let polys = insert_intersections(&polys);
+        Self::from_noded(polys)
     }
 
-    /// [`Arrangement::build`] with the noding snapped at `snap_tol` (sketch units).
-    pub fn build_with_tol(
+    /// The arrangement of `curves` that are already noded among themselves (their
+    /// crossings inserted as shared samples, as the pipeline does) and gap `segments`
+    /// that meet the curves only at their end points: only the crossings among the
+    /// segments are computed here, then everything is snapped at `snap_tol` (sketch
+    /// units).
+    pub fn build_noded(
         curves: &[Polyline],
         segments: &[[Point; 2]],
         snap_tol: f64,
     ) -> Result<Arrangement> {
         let mut polys: Vec<Polyline> = curves.to_vec();
-        polys.extend(segments.iter().map(|s| vec![s[0], s[1]]));
-        for _round in 0..4 {
-            polys = insert_intersections(&polys);
-            snap_curves(&mut polys, snap_tol);
-            if !has_unnoded_crossings(&polys) {
-                break;
-            }
-        }
+        polys.extend(node_segments(segments));
+        snap_curves(&mut polys, snap_tol);
+        Self::from_noded(polys)
+    }
+
+    fn from_noded(polys: Vec<Polyline>) -> Result<Arrangement> {
         let all = polys.iter().flatten();
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for p in all {
@@ -279,17 +288,55 @@ fn add_constraint(cdt: &mut Cdt, a: FixedVertexHandle, b: FixedVertexHandle) -> 
     })
 }
 
-/// Do two segments meet anywhere but at a shared end point?
-fn has_unnoded_crossings(polys: &[Polyline]) -> bool {
-    let idx = SegmentIndex::new(polys);
-    idx.all_intersections().iter().any(|c| {
-        let (a0, a1) = (polys[c.a.curve][c.a.seg], polys[c.a.curve][c.a.seg + 1]);
-        let (b0, b1) = (polys[c.b.curve][c.b.seg], polys[c.b.curve][c.b.seg + 1]);
-        match c.what {
-            SegmentIntersection::Point(p) => !((p == a0 || p == a1) && (p == b0 || p == b1)),
-            SegmentIntersection::Overlap(_, _) => true,
+/// Split segments at their mutual intersections (pairs sharing an end point only touch
+/// there and are skipped); each segment becomes a polyline through its split points.
+fn node_segments(segments: &[[Point; 2]]) -> Vec<Polyline> {
+    let tree: RTree<GeomWithData<Line<[f64; 2]>, usize>> = RTree::bulk_load(
+        segments
+            .iter()
+            .enumerate()
+            .map(|(i, s)| GeomWithData::new(Line::new(s[0], s[1]), i))
+            .collect(),
+    );
+    let mut splits: Vec<Vec<Point>> = vec![Vec::new(); segments.len()];
+    for (i, s) in segments.iter().enumerate() {
+        let env = AABB::from_corners(s[0], s[1]);
+        for o in tree.locate_in_envelope_intersecting(&env) {
+            let j = o.data;
+            if j <= i {
+                continue;
+            }
+            let t = segments[j];
+            if s[0] == t[0] || s[0] == t[1] || s[1] == t[0] || s[1] == t[1] {
+                continue;
+            }
+            match segment_intersection(s[0], s[1], t[0], t[1]) {
+                Some(SegmentIntersection::Point(p)) => {
+                    splits[i].push(p);
+                    splits[j].push(p);
+                }
+                Some(SegmentIntersection::Overlap(p, q)) => {
+                    splits[i].extend([p, q]);
+                    splits[j].extend([p, q]);
+                }
+                None => {}
+            }
         }
-    })
+    }
+    segments
+        .iter()
+        .zip(splits)
+        .map(|(s, mut pts)| {
+            pts.retain(|p| *p != s[0] && *p != s[1]);
+            pts.sort_by(|p, q| param_along(s[0], s[1], *p).total_cmp(&param_along(s[0], s[1], *q)));
+            let mut out = Vec::with_capacity(pts.len() + 2);
+            out.push(s[0]);
+            out.extend(pts);
+            out.push(s[1]);
+            out.dedup();
+            out
+        })
+        .collect()
 }
 
 #[cfg(test)]

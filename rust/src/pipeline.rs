@@ -168,7 +168,7 @@ pub fn alpha_contours_curves(
     }
     let gaps = gap_segments(&curves, alpha, opts.gap_rule);
     clock.lap("gaps");
-    let arr = Arrangement::build_with_tol(&curves, &gaps, opts.snap_tol * diag)?;
+    let arr = Arrangement::build_noded(&curves, &gaps, opts.snap_tol * diag)?;
     clock.lap("arrangement");
     let test = empty_ball_test(&arr, alpha, opts.ball_distance)?;
     clock.lap("ball");
