@@ -210,8 +210,8 @@ pub fn extract_contours(
             }
         }
         // (b) any boundary vertex close to an edge: the edge's endpoints move less.
-        for vi in 0..nv {
-            if count[vi] == 0 {
+        for (vi, &cnt) in count.iter().enumerate() {
+            if cnt == 0 {
                 continue;
             }
             let p = pos(FixedVertexHandle::from_index(vi));

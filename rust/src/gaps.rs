@@ -142,7 +142,7 @@ fn meets_sketch(tree: &RTree<SegObj>, g: &SketchGraph, vp: u32, vq: u32) -> bool
 /// inserted so that crossing strokes share vertices) at radius `alpha`.
 pub fn gap_segments(curves: &[Polyline], alpha: f64, rule: GapRule) -> Vec<[Point; 2]> {
     let g = SketchGraph::new(curves);
-    if g.len() < 2 || !(alpha > 0.0) {
+    if g.len() < 2 || alpha.is_nan() || alpha <= 0.0 {
         return Vec::new();
     }
     let point_tree: RTree<PointObj> = RTree::bulk_load(

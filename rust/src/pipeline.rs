@@ -286,7 +286,7 @@ mod tests {
         };
         let closed = run(c_shape(2.0), 3.0); // opening 2 < alpha = 3
         assert_eq!(kinds(&closed).1, 1, "the interior is a hole");
-        assert!(closed.gap_segments.len() >= 1);
+        assert!(!closed.gap_segments.is_empty());
         let open = run(c_shape(7.0), 3.0); // opening 7 > 2 alpha
         assert_eq!(kinds(&open), (1, 0), "only a sliver along the stroke");
         assert!(open.area < 0.1);

@@ -35,7 +35,7 @@ pub struct SnapStats {
 /// Snap `curves` in place with tolerance `tol` (sketch units).
 pub fn snap_curves(curves: &mut Vec<Polyline>, tol: f64) -> SnapStats {
     let mut stats = SnapStats::default();
-    if !(tol > 0.0) {
+    if tol.is_nan() || tol <= 0.0 {
         return stats;
     }
     let tol2 = tol * tol;
