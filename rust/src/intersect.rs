@@ -1,1 +1,887 @@
-//! Segment R-tree (rstar) and the intersection queries built on it (in progress).
+//! Segment R-tree (rstar) over the segments of a set of polylines, and the intersection
+//! queries built on it:
+//!
+//! * [`SegmentIndex::all_intersections`]: every intersecting pair of segments (between
+//!   different curves, and between non-adjacent segments of one curve), with the
+//!   intersection point or, for collinear overlaps, the overlap's end points;
+//! * [`SegmentIndex::first_hit`]: the first indexed segment met along a query segment
+//!   (ray casting);
+//! * [`SegmentIndex::any_hit`]: does a query segment meet any indexed segment;
+//! * [`insert_intersections`]: every intersection inserted as a sample of both curves,
+//!   the same `f64` point in both.
+//!
+//! Every crossing and side test uses the exact predicates of [`crate::geom`]; only the
+//! coordinates of proper crossing points are constructed in plain `f64`.
+
+use std::collections::HashMap;
+
+use rstar::{RTree, RTreeObject, AABB};
+
+use crate::geom::{dist2, dot, lerp, orient_sign, sub, Point, Polyline};
+
+/// A segment of an indexed polyline: `curves[curve][seg] -> curves[curve][seg + 1]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct SegId {
+    pub curve: usize,
+    pub seg: usize,
+}
+
+/// How two closed segments meet.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SegmentIntersection {
+    /// One common point: a proper crossing (constructed), or an end point of one segment
+    /// lying on the other (that end point, exactly).
+    Point(Point),
+    /// Collinear overlap between these two points (both are input end points, exactly).
+    Overlap(Point, Point),
+}
+
+/// An intersecting pair found by [`SegmentIndex::all_intersections`] (`a < b`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Crossing {
+    pub a: SegId,
+    pub b: SegId,
+    pub what: SegmentIntersection,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct IndexedSeg {
+    a: Point,
+    b: Point,
+    id: SegId,
+}
+
+impl RTreeObject for IndexedSeg {
+    type Envelope = AABB<[f64; 2]>;
+    fn envelope(&self) -> Self::Envelope {
+        AABB::from_corners(self.a, self.b)
+    }
+}
+
+/// `c` lies in the bounding box of `ab` (for a `c` known to be collinear with `ab`, this
+/// means on the closed segment). Exact.
+#[inline]
+fn in_box(a: Point, b: Point, c: Point) -> bool {
+    c[0] >= a[0].min(b[0])
+        && c[0] <= a[0].max(b[0])
+        && c[1] >= a[1].min(b[1])
+        && c[1] <= a[1].max(b[1])
+}
+
+/// Parameter of `p` along `ab` (orthogonal projection, not clamped).
+#[inline]
+pub fn param_along(a: Point, b: Point, p: Point) -> f64 {
+    let ab = sub(b, a);
+    let l2 = dot(ab, ab);
+    if l2 == 0.0 {
+        0.0
+    } else {
+        dot(sub(p, a), ab) / l2
+    }
+}
+
+/// Intersection of the closed segments `ab` and `cd`, decided with exact predicates.
+/// End points on the other segment (T-junctions, shared end points) are returned exactly;
+/// collinear overlaps are returned as their two extreme points (input end points); only
+/// proper crossings are constructed (rounded) points. Degenerate (zero-length) segments
+/// are treated as points.
+pub fn segment_intersection(a: Point, b: Point, c: Point, d: Point) -> Option<SegmentIntersection> {
+    if a == b {
+        return point_on_segment(a, c, d).then_some(SegmentIntersection::Point(a));
+    }
+    if c == d {
+        return point_on_segment(c, a, b).then_some(SegmentIntersection::Point(c));
+    }
+    let o1 = orient_sign(a, b, c);
+    let o2 = orient_sign(a, b, d);
+    if o1 == o2 && o1 != 0 {
+        return None;
+    }
+    if o1 == 0 && o2 == 0 {
+        return collinear_overlap(a, b, c, d);
+    }
+    let o3 = orient_sign(c, d, a);
+    let o4 = orient_sign(c, d, b);
+    if o3 == o4 && o3 != 0 {
+        return None;
+    }
+    if o1 == 0 {
+        return in_box(a, b, c).then_some(SegmentIntersection::Point(c));
+    }
+    if o2 == 0 {
+        return in_box(a, b, d).then_some(SegmentIntersection::Point(d));
+    }
+    if o3 == 0 {
+        return in_box(c, d, a).then_some(SegmentIntersection::Point(a));
+    }
+    if o4 == 0 {
+        return in_box(c, d, b).then_some(SegmentIntersection::Point(b));
+    }
+    // Proper crossing: o1 * o2 < 0 and o3 * o4 < 0.
+    Some(SegmentIntersection::Point(crossing_point(a, b, c, d)))
+}
+
+/// `p` on the closed segment `cd` (exact).
+#[inline]
+fn point_on_segment(p: Point, c: Point, d: Point) -> bool {
+    if c == d {
+        return p == c;
+    }
+    orient_sign(c, d, p) == 0 && in_box(c, d, p)
+}
+
+/// Overlap of two collinear, non-degenerate segments.
+fn collinear_overlap(a: Point, b: Point, c: Point, d: Point) -> Option<SegmentIntersection> {
+    // Order along the dominant axis of ab (monotone along the common line).
+    let axis = if (b[0] - a[0]).abs() >= (b[1] - a[1]).abs() {
+        0
+    } else {
+        1
+    };
+    let key = |p: Point| (p[axis], p[1 - axis]);
+    let (lo1, hi1) = if key(a) <= key(b) { (a, b) } else { (b, a) };
+    let (lo2, hi2) = if key(c) <= key(d) { (c, d) } else { (d, c) };
+    let start = if key(lo1) >= key(lo2) { lo1 } else { lo2 };
+    let end = if key(hi1) <= key(hi2) { hi1 } else { hi2 };
+    match key(start).partial_cmp(&key(end)) {
+        Some(std::cmp::Ordering::Less) => Some(SegmentIntersection::Overlap(start, end)),
+        Some(std::cmp::Ordering::Equal) => Some(SegmentIntersection::Point(start)),
+        _ => None,
+    }
+}
+
+/// The crossing point of two properly crossing segments, constructed from the end points
+/// closest to it (to keep the rounding error small), clamped into both bounding boxes.
+fn crossing_point(a: Point, b: Point, c: Point, d: Point) -> Point {
+    let r = sub(b, a);
+    let s = sub(d, c);
+    let den = r[0] * s[1] - r[1] * s[0];
+    let t = ((c[0] - a[0]) * s[1] - (c[1] - a[1]) * s[0]) / den;
+    let u = ((c[0] - a[0]) * r[1] - (c[1] - a[1]) * r[0]) / den;
+    let t = t.clamp(0.0, 1.0);
+    let u = u.clamp(0.0, 1.0);
+    // Interpolate from the nearer end of each segment, then average the two estimates.
+    let p1 = if t <= 0.5 {
+        lerp(a, b, t)
+    } else {
+        lerp(b, a, 1.0 - t)
+    };
+    let p2 = if u <= 0.5 {
+        lerp(c, d, u)
+    } else {
+        lerp(d, c, 1.0 - u)
+    };
+    let mut p = [0.5 * (p1[0] + p2[0]), 0.5 * (p1[1] + p2[1])];
+    for k in 0..2 {
+        let lo = a[k].min(b[k]).max(c[k].min(d[k]));
+        let hi = a[k].max(b[k]).min(c[k].max(d[k]));
+        if lo <= hi {
+            p[k] = p[k].clamp(lo, hi);
+        }
+    }
+    p
+}
+
+/// An R-tree of the segments of a set of polylines.
+pub struct SegmentIndex {
+    tree: RTree<IndexedSeg>,
+    /// Number of segments of each curve.
+    nseg: Vec<usize>,
+    /// The curve is a closed loop (first point == last point, at least 3 segments): its
+    /// first and last segments are adjacent.
+    closed: Vec<bool>,
+    /// Mean length of the indexed segments (chunk size of long ray queries).
+    mean_len: f64,
+}
+
+impl SegmentIndex {
+    /// Index every segment of `curves` (zero-length segments are skipped).
+    pub fn new(curves: &[Polyline]) -> Self {
+        let mut segs = Vec::with_capacity(curves.iter().map(|c| c.len().saturating_sub(1)).sum());
+        for (ci, c) in curves.iter().enumerate() {
+            for (k, w) in c.windows(2).enumerate() {
+                if w[0] != w[1] {
+                    segs.push(IndexedSeg {
+                        a: w[0],
+                        b: w[1],
+                        id: SegId { curve: ci, seg: k },
+                    });
+                }
+            }
+        }
+        let mean_len = if segs.is_empty() {
+            0.0
+        } else {
+            segs.iter()
+                .map(|s| crate::geom::dist(s.a, s.b))
+                .sum::<f64>()
+                / segs.len() as f64
+        };
+        SegmentIndex {
+            mean_len,
+            tree: RTree::bulk_load(segs),
+            nseg: curves.iter().map(|c| c.len().saturating_sub(1)).collect(),
+            closed: curves
+                .iter()
+                .map(|c| c.len() >= 4 && c.first() == c.last())
+                .collect(),
+        }
+    }
+
+    /// Number of indexed segments.
+    pub fn len(&self) -> usize {
+        self.tree.size()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.tree.size() == 0
+    }
+
+    /// The two segments share a vertex as consecutive segments of one curve (including
+    /// the last and first segments of a closed curve).
+    pub fn adjacent(&self, x: SegId, y: SegId) -> bool {
+        if x.curve != y.curve {
+            return false;
+        }
+        let (i, j) = if x.seg <= y.seg {
+            (x.seg, y.seg)
+        } else {
+            (y.seg, x.seg)
+        };
+        j == i + 1 || (self.closed[x.curve] && i == 0 && j + 1 == self.nseg[x.curve])
+    }
+
+    /// Segments whose bounding box meets the box spanned by `lo`, `hi`:
+    /// `(id, start, end)`.
+    pub fn segments_in_box(
+        &self,
+        lo: Point,
+        hi: Point,
+    ) -> impl Iterator<Item = (SegId, Point, Point)> + '_ {
+        self.tree
+            .locate_in_envelope_intersecting(&AABB::from_corners(lo, hi))
+            .map(|s| (s.id, s.a, s.b))
+    }
+
+    /// Every pair of intersecting indexed segments, once each (`a < b`), except pairs of
+    /// adjacent segments of one curve. Sorted by `(a, b)`.
+    pub fn all_intersections(&self) -> Vec<Crossing> {
+        let mut out = Vec::new();
+        for s in self.tree.iter() {
+            for t in self.tree.locate_in_envelope_intersecting(&s.envelope()) {
+                if t.id <= s.id || self.adjacent(s.id, t.id) {
+                    continue;
+                }
+                if let Some(what) = segment_intersection(s.a, s.b, t.a, t.b) {
+                    out.push(Crossing {
+                        a: s.id,
+                        b: t.id,
+                        what,
+                    });
+                }
+            }
+        }
+        out.sort_by_key(|x| (x.a, x.b));
+        out
+    }
+
+    /// The smallest parameter `t` in the open range `(t_lo, t_hi)` at which the query
+    /// segment `a -> b` (`a + t (b - a)`) meets an indexed segment whose id is not
+    /// skipped by `skip`, with that segment. For a collinear overlap both ends of the
+    /// overlap are candidates.
+    pub fn first_hit(
+        &self,
+        a: Point,
+        b: Point,
+        t_lo: f64,
+        t_hi: f64,
+        mut skip: impl FnMut(SegId) -> bool,
+    ) -> Option<(f64, SegId)> {
+        // A long query is walked in chunks (each a few segment lengths long): the first
+        // chunk holding a hit holds the first hit, and each chunk's box query returns
+        // few candidates.
+        let len = crate::geom::dist(a, b);
+        let chunks = if self.mean_len > 0.0 && len > 4.0 * self.mean_len {
+            ((len / (2.0 * self.mean_len)).ceil() as usize).min(256)
+        } else {
+            1
+        };
+        let pad = 1e-9 * len;
+        for k in 0..chunks {
+            let (t0, t1) = (k as f64 / chunks as f64, (k + 1) as f64 / chunks as f64);
+            if t1 <= t_lo || t0 >= t_hi {
+                continue;
+            }
+            let (p0, p1) = if chunks == 1 {
+                (a, b)
+            } else {
+                (lerp(a, b, t0), lerp(a, b, t1))
+            };
+            let env = AABB::from_corners(
+                [p0[0].min(p1[0]) - pad, p0[1].min(p1[1]) - pad],
+                [p0[0].max(p1[0]) + pad, p0[1].max(p1[1]) + pad],
+            );
+            // Hits accepted in this chunk (the first and last chunks are open-ended).
+            let lo = if k == 0 { f64::NEG_INFINITY } else { t0 };
+            let hi = if k + 1 == chunks { f64::INFINITY } else { t1 };
+            let mut best: Option<(f64, SegId)> = None;
+            for s in self.tree.locate_in_envelope_intersecting(&env) {
+                if skip(s.id) {
+                    continue;
+                }
+                let Some(what) = segment_intersection(a, b, s.a, s.b) else {
+                    continue;
+                };
+                let mut consider = |p: Point| {
+                    let t = param_along(a, b, p);
+                    if t > t_lo
+                        && t < t_hi
+                        && t >= lo
+                        && t <= hi
+                        && best.is_none_or(|(bt, bid)| t < bt || (t == bt && s.id < bid))
+                    {
+                        best = Some((t, s.id));
+                    }
+                };
+                match what {
+                    SegmentIntersection::Point(p) => consider(p),
+                    SegmentIntersection::Overlap(p, q) => {
+                        consider(p);
+                        consider(q);
+                    }
+                }
+            }
+            if best.is_some() {
+                return best;
+            }
+        }
+        None
+    }
+
+    /// Does the closed query segment `a -> b` meet any indexed segment not skipped by
+    /// `skip`? Exact.
+    pub fn any_hit(&self, a: Point, b: Point, mut skip: impl FnMut(SegId) -> bool) -> bool {
+        let env = AABB::from_corners(a, b);
+        self.tree
+            .locate_in_envelope_intersecting(&env)
+            .any(|s| !skip(s.id) && crate::geom::segments_intersect(a, b, s.a, s.b))
+    }
+}
+
+/// Union-find with path halving.
+struct Dsu(Vec<usize>);
+
+impl Dsu {
+    fn add(&mut self) -> usize {
+        self.0.push(self.0.len());
+        self.0.len() - 1
+    }
+    fn find(&mut self, mut x: usize) -> usize {
+        while self.0[x] != x {
+            self.0[x] = self.0[self.0[x]];
+            x = self.0[x];
+        }
+        x
+    }
+    fn union(&mut self, x: usize, y: usize) {
+        let (rx, ry) = (self.find(x), self.find(y));
+        if rx != ry {
+            // Keep the smaller id as root: deterministic representatives.
+            let (lo, hi) = if rx < ry { (rx, ry) } else { (ry, rx) };
+            self.0[hi] = lo;
+        }
+    }
+}
+
+/// Tolerance under which an intersection point is taken to be an existing sample (or
+/// another intersection point on the same segment): `1e-12` of the sketch's scale.
+fn snap_tolerance(curves: &[Polyline]) -> f64 {
+    let mut scale: f64 = 0.0;
+    for p in curves.iter().flatten() {
+        scale = scale.max(p[0].abs()).max(p[1].abs());
+    }
+    scale = scale.max(crate::geom::bbox_diagonal(curves));
+    1e-12 * scale.max(f64::MIN_POSITIVE)
+}
+
+/// Insert every intersection between segments of the curves (between different curves,
+/// and between non-adjacent segments of one curve) as a sample of both curves.
+///
+/// * Both curves receive the same `f64` point, so they share a vertex.
+/// * A point within `1e-12` (relative to the sketch scale) of an existing sample is not
+///   inserted into that curve: the sample is reused, and the other curve receives that
+///   sample's exact coordinates. Several points on one segment within that tolerance of
+///   each other (e.g. many strokes through one point) become one sample.
+/// * Points are inserted sorted by their parameter along each segment.
+/// * Collinear overlaps insert the overlap's two end points.
+///
+/// `O((n + k) log n)` for `n` segments and `k` intersections.
+pub fn insert_intersections(curves: &[Polyline]) -> Vec<Polyline> {
+    let index = SegmentIndex::new(curves);
+    let crossings = index.all_intersections();
+    if crossings.is_empty() {
+        return curves.to_vec();
+    }
+    let tol2 = {
+        let t = snap_tolerance(curves);
+        t * t
+    };
+    let closed: Vec<bool> = curves
+        .iter()
+        .map(|c| c.len() >= 4 && c.first() == c.last())
+        .collect();
+    // Canonical vertex index (the closing vertex of a closed curve is vertex 0).
+    let canon = |curve: usize, v: usize| -> usize {
+        if closed[curve] && v + 1 == curves[curve].len() {
+            0
+        } else {
+            v
+        }
+    };
+
+    let mut dsu = Dsu(Vec::new());
+    // Event nodes: intersection points.
+    let mut ev_point: Vec<Point> = Vec::new();
+    // Vertex nodes.
+    let mut vertex_node: HashMap<(usize, usize), usize> = HashMap::new();
+    let mut node_vertex: HashMap<usize, (usize, usize)> = HashMap::new();
+    // Interior entries: (segment, parameter, node).
+    let mut interior: Vec<(SegId, f64, usize)> = Vec::new();
+
+    let mut add_event = |p: Point,
+                         sides: [SegId; 2],
+                         dsu: &mut Dsu,
+                         ev_point: &mut Vec<Point>,
+                         interior: &mut Vec<(SegId, f64, usize)>| {
+        let node = dsu.add();
+        ev_point.push(p);
+        debug_assert_eq!(ev_point.len(), dsu.0.len());
+        for s in sides {
+            let c = &curves[s.curve];
+            let (a, b) = (c[s.seg], c[s.seg + 1]);
+            let da = dist2(p, a);
+            let db = dist2(p, b);
+            let snapped = if da <= tol2 && da <= db {
+                Some(s.seg)
+            } else if db <= tol2 {
+                Some(s.seg + 1)
+            } else {
+                None
+            };
+            match snapped {
+                Some(v) => {
+                    let key = (s.curve, canon(s.curve, v));
+                    let vn = *vertex_node.entry(key).or_insert_with(|| {
+                        let n = dsu.add();
+                        ev_point.push(curves[key.0][key.1]);
+                        node_vertex.insert(n, key);
+                        n
+                    });
+                    dsu.union(node, vn);
+                }
+                None => interior.push((s, param_along(a, b, p), node)),
+            }
+        }
+    };
+
+    for cr in &crossings {
+        match cr.what {
+            SegmentIntersection::Point(p) => {
+                add_event(p, [cr.a, cr.b], &mut dsu, &mut ev_point, &mut interior)
+            }
+            SegmentIntersection::Overlap(p, q) => {
+                add_event(p, [cr.a, cr.b], &mut dsu, &mut ev_point, &mut interior);
+                add_event(q, [cr.a, cr.b], &mut dsu, &mut ev_point, &mut interior);
+            }
+        }
+    }
+
+    // Merge nearby points on one segment.
+    interior.sort_by(|x, y| {
+        (x.0, x.1)
+            .partial_cmp(&(y.0, y.1))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    for w in interior.windows(2) {
+        if w[0].0 == w[1].0 && dist2(ev_point[w[0].2], ev_point[w[1].2]) <= tol2 {
+            dsu.union(w[0].2, w[1].2);
+        }
+    }
+
+    // Representative coordinates: the smallest existing vertex of the cluster, else the
+    // first intersection point computed.
+    let n_nodes = dsu.0.len();
+    let mut rep_vertex: HashMap<usize, (usize, usize)> = HashMap::new();
+    let mut cluster_vertices: HashMap<usize, Vec<(usize, usize)>> = HashMap::new();
+    let mut keys: Vec<(&(usize, usize), &usize)> = vertex_node.iter().collect();
+    keys.sort();
+    for (key, &n) in keys {
+        let r = dsu.find(n);
+        rep_vertex.entry(r).or_insert(*key);
+        cluster_vertices.entry(r).or_default().push(*key);
+    }
+    let mut rep: Vec<Option<Point>> = vec![None; n_nodes];
+    for n in 0..n_nodes {
+        let r = dsu.find(n);
+        if rep[r].is_none() {
+            rep[r] = Some(match rep_vertex.get(&r) {
+                Some(&(c, v)) => curves[c][v],
+                None => ev_point[r],
+            });
+        }
+    }
+
+    let mut out: Vec<Polyline> = curves.to_vec();
+    // Vertices of one cluster all get the representative's coordinates.
+    for (r, verts) in &cluster_vertices {
+        let p = rep[*r].expect("cluster representative");
+        for &(c, v) in verts {
+            out[c][v] = p;
+            if closed[c] && v == 0 {
+                let last = out[c].len() - 1;
+                out[c][last] = p;
+            }
+        }
+    }
+
+    // Insertions per segment: unique clusters, sorted by parameter.
+    let mut per_seg: HashMap<SegId, Vec<(f64, usize)>> = HashMap::new();
+    for &(s, _, node) in &interior {
+        let r = dsu.find(node);
+        // A cluster already represented by an end vertex of this segment adds nothing.
+        if let Some(verts) = cluster_vertices.get(&r) {
+            let ends = [canon(s.curve, s.seg), canon(s.curve, s.seg + 1)];
+            if verts
+                .iter()
+                .any(|&(c, v)| c == s.curve && ends.contains(&v))
+            {
+                continue;
+            }
+        }
+        per_seg.entry(s).or_default().push((0.0, r));
+    }
+    let mut by_curve: Vec<Vec<(usize, Vec<Point>)>> = vec![Vec::new(); curves.len()];
+    for (s, mut list) in per_seg {
+        let (a, b) = (out[s.curve][s.seg], out[s.curve][s.seg + 1]);
+        list.sort_by_key(|x| x.1);
+        list.dedup_by_key(|x| x.1);
+        for item in list.iter_mut() {
+            item.0 = param_along(a, b, rep[item.1].expect("representative"));
+        }
+        list.sort_by(|x, y| {
+            x.0.partial_cmp(&y.0)
+                .unwrap_or(std::cmp::Ordering::Equal)
+                .then(x.1.cmp(&y.1))
+        });
+        let pts: Vec<Point> = list
+            .iter()
+            .map(|x| rep[x.1].expect("representative"))
+            .collect();
+        by_curve[s.curve].push((s.seg, pts));
+    }
+    for (c, mut segs) in by_curve.into_iter().enumerate() {
+        if segs.is_empty() {
+            continue;
+        }
+        segs.sort_by_key(|x| x.0);
+        let old = std::mem::take(&mut out[c]);
+        let mut poly =
+            Vec::with_capacity(old.len() + segs.iter().map(|x| x.1.len()).sum::<usize>());
+        let mut next = segs.into_iter().peekable();
+        for (k, p) in old.iter().enumerate() {
+            poly.push(*p);
+            while let Some((seg, _)) = next.peek() {
+                if *seg != k {
+                    break;
+                }
+                let (_, pts) = next.next().expect("peeked");
+                poly.extend(pts);
+            }
+        }
+        poly.dedup();
+        out[c] = poly;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Tiny deterministic PRNG (xorshift64*).
+    struct Rng(u64);
+    impl Rng {
+        fn next_u64(&mut self) -> u64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+        }
+        fn f(&mut self) -> f64 {
+            (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    #[test]
+    fn segment_intersection_cases() {
+        use SegmentIntersection::*;
+        assert_eq!(
+            segment_intersection([0., 0.], [2., 2.], [0., 2.], [2., 0.]),
+            Some(Point([1., 1.]))
+        );
+        // T-junction: the end point is returned exactly
+        assert_eq!(
+            segment_intersection([0., 0.], [2., 0.], [0.3, 0.], [1., 1.]),
+            Some(Point([0.3, 0.]))
+        );
+        // shared end point
+        assert_eq!(
+            segment_intersection([0., 0.], [1., 1.], [1., 1.], [2., 0.]),
+            Some(Point([1., 1.]))
+        );
+        // collinear overlap
+        assert_eq!(
+            segment_intersection([0., 0.], [2., 0.], [3., 0.], [1., 0.]),
+            Some(Overlap([1., 0.], [2., 0.]))
+        );
+        // collinear touching at one point
+        assert_eq!(
+            segment_intersection([0., 0.], [1., 1.], [1., 1.], [2., 2.]),
+            Some(Point([1., 1.]))
+        );
+        // collinear disjoint, parallel, apart
+        assert_eq!(
+            segment_intersection([0., 0.], [1., 0.], [2., 0.], [3., 0.]),
+            None
+        );
+        assert_eq!(
+            segment_intersection([0., 0.], [1., 0.], [0., 1.], [1., 1.]),
+            None
+        );
+        assert_eq!(
+            segment_intersection([0., 0.], [1., 0.], [2., -1.], [2., 1.]),
+            None
+        );
+        // vertical overlap
+        assert_eq!(
+            segment_intersection([0., 0.], [0., 2.], [0., 1.], [0., 5.]),
+            Some(Overlap([0., 1.], [0., 2.]))
+        );
+    }
+
+    fn brute_force(curves: &[Polyline]) -> Vec<(SegId, SegId)> {
+        let index = SegmentIndex::new(curves);
+        let mut segs = Vec::new();
+        for (ci, c) in curves.iter().enumerate() {
+            for k in 0..c.len() - 1 {
+                segs.push((SegId { curve: ci, seg: k }, c[k], c[k + 1]));
+            }
+        }
+        let mut out = Vec::new();
+        for i in 0..segs.len() {
+            for j in i + 1..segs.len() {
+                let (x, y) = (segs[i], segs[j]);
+                if index.adjacent(x.0, y.0) {
+                    continue;
+                }
+                if crate::geom::segments_intersect(x.1, x.2, y.1, y.2) {
+                    out.push((x.0, y.0));
+                }
+            }
+        }
+        out
+    }
+
+    fn random_curves(rng: &mut Rng, n: usize, len: usize) -> Vec<Polyline> {
+        (0..n)
+            .map(|_| {
+                let mut p = [rng.f() * 10.0, rng.f() * 10.0];
+                let mut c = vec![p];
+                for _ in 0..len {
+                    // Snap some coordinates to a coarse grid to create degeneracies.
+                    let mut q = [p[0] + rng.f() * 2.0 - 1.0, p[1] + rng.f() * 2.0 - 1.0];
+                    if rng.f() < 0.3 {
+                        q = [(q[0] * 2.0).round() / 2.0, (q[1] * 2.0).round() / 2.0];
+                    }
+                    if q != p {
+                        c.push(q);
+                        p = q;
+                    }
+                }
+                c
+            })
+            .filter(|c| c.len() >= 2)
+            .collect()
+    }
+
+    #[test]
+    fn rtree_matches_brute_force() {
+        let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+        for round in 0..5 {
+            let curves = random_curves(&mut rng, 20 + round * 5, 12);
+            let index = SegmentIndex::new(&curves);
+            let fast: Vec<(SegId, SegId)> = index
+                .all_intersections()
+                .iter()
+                .map(|c| (c.a, c.b))
+                .collect();
+            let slow = brute_force(&curves);
+            assert_eq!(fast, slow, "round {round}");
+            assert!(!fast.is_empty());
+
+            // first_hit and any_hit against brute force on random query segments
+            for _ in 0..200 {
+                let a = [rng.f() * 12.0 - 1.0, rng.f() * 12.0 - 1.0];
+                let b = [rng.f() * 12.0 - 1.0, rng.f() * 12.0 - 1.0];
+                let skip_curve = (rng.next_u64() % 4) as usize;
+                let got = index.first_hit(a, b, 1e-7, 1.0 - 1e-7, |id| id.curve == skip_curve);
+                let mut want: Option<(f64, SegId)> = None;
+                let mut any = false;
+                for (ci, c) in curves.iter().enumerate() {
+                    for k in 0..c.len() - 1 {
+                        let id = SegId { curve: ci, seg: k };
+                        if ci == skip_curve {
+                            continue;
+                        }
+                        any |= crate::geom::segments_intersect(a, b, c[k], c[k + 1]);
+                        let ts: Vec<f64> = match segment_intersection(a, b, c[k], c[k + 1]) {
+                            None => vec![],
+                            Some(SegmentIntersection::Point(p)) => vec![param_along(a, b, p)],
+                            Some(SegmentIntersection::Overlap(p, q)) => {
+                                vec![param_along(a, b, p), param_along(a, b, q)]
+                            }
+                        };
+                        for t in ts {
+                            if t > 1e-7
+                                && t < 1.0 - 1e-7
+                                && want.is_none_or(|(wt, wid)| t < wt || (t == wt && id < wid))
+                            {
+                                want = Some((t, id));
+                            }
+                        }
+                    }
+                }
+                assert_eq!(got, want);
+                assert_eq!(index.any_hit(a, b, |id| id.curve == skip_curve), any);
+            }
+        }
+    }
+
+    fn count(c: &Polyline, p: Point) -> usize {
+        c.iter().filter(|&&q| q == p).count()
+    }
+
+    #[test]
+    fn insert_crossing_x() {
+        let curves = vec![vec![[0., 0.], [2., 2.]], vec![[0., 2.], [2., 0.]]];
+        let out = insert_intersections(&curves);
+        assert_eq!(out[0], vec![[0., 0.], [1., 1.], [2., 2.]]);
+        assert_eq!(out[1], vec![[0., 2.], [1., 1.], [2., 0.]]);
+    }
+
+    #[test]
+    fn insert_t_junction_reuses_sample() {
+        // Curve 1 ends exactly on the interior of curve 0's segment.
+        let curves = vec![
+            vec![[0., 0.], [3., 0.]],
+            vec![[1., 2.], [1.25, 1.], [1.5, 0.]],
+        ];
+        let out = insert_intersections(&curves);
+        assert_eq!(out[0], vec![[0., 0.], [1.5, 0.], [3., 0.]]);
+        assert_eq!(out[1], curves[1]);
+        // Crossing within 1e-12 relative of a sample (not exactly at it): the sample is
+        // reused and the other curve receives its exact coordinates.
+        let curves = vec![
+            vec![[0., 0.], [3., 0.]],
+            vec![[1., 2.], [1.5, -1e-15], [1.6, -1.]],
+        ];
+        let out = insert_intersections(&curves);
+        assert_eq!(out[0], vec![[0., 0.], [1.5, -1e-15], [3., 0.]]);
+        assert_eq!(out[1], curves[1]);
+    }
+
+    #[test]
+    fn insert_collinear_overlap() {
+        let curves = vec![vec![[0., 0.], [4., 0.]], vec![[1., 0.], [6., 0.], [6., 1.]]];
+        let out = insert_intersections(&curves);
+        assert_eq!(out[0], vec![[0., 0.], [1., 0.], [4., 0.]]);
+        assert_eq!(out[1], vec![[1., 0.], [4., 0.], [6., 0.], [6., 1.]]);
+    }
+
+    #[test]
+    fn insert_many_strokes_through_one_point() {
+        // 7 lines through a common point that is not representable exactly in all of them.
+        let c = [1.0 / 3.0, 2.0 / 7.0];
+        let mut curves = Vec::new();
+        for k in 0..7 {
+            let ang = 0.3 + k as f64 * std::f64::consts::PI / 7.0;
+            let d = [ang.cos(), ang.sin()];
+            curves.push(vec![
+                [c[0] - d[0], c[1] - d[1]],
+                [c[0] + 1.3 * d[0], c[1] + 1.3 * d[1]],
+            ]);
+        }
+        let out = insert_intersections(&curves);
+        let mid: Vec<Point> = out.iter().map(|o| o[1]).collect();
+        for o in &out {
+            assert!(o.len() >= 3);
+        }
+        // All the crossing points within 1e-12 of each other collapse into one shared point
+        // (or a few, if rounding separates them more) that every stroke contains.
+        for p in &mid {
+            assert!(dist2(*p, c).sqrt() < 1e-14);
+            let holders = out.iter().filter(|o| count(o, *p) == 1).count();
+            assert!(holders >= 2);
+        }
+        let mut uniq = mid.clone();
+        uniq.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        uniq.dedup();
+        for p in &uniq {
+            // every stroke passing within tolerance of p holds p exactly
+            let holders = out.iter().filter(|o| o.contains(p)).count();
+            assert_eq!(holders, 7, "point {p:?} shared by {holders} strokes");
+        }
+    }
+
+    #[test]
+    fn shared_vertex_identity_and_order() {
+        // A zig-zag crossing a line several times: points in order, shared exactly.
+        let line = vec![[0., 0.], [10., 0.]];
+        let zig = vec![[0.5, 1.], [1.5, -1.], [2.5, 1.], [3.5, -1.], [4.5, 1.]];
+        let out = insert_intersections(&[line, zig]);
+        assert_eq!(out[0].len(), 2 + 4);
+        for w in out[0].windows(2) {
+            assert!(w[0][0] < w[1][0]);
+        }
+        for p in &out[0][1..5] {
+            assert!(out[1].contains(p));
+            assert_eq!(p[1], 0.0);
+        }
+        assert_eq!(out[1].len(), 5 + 4);
+    }
+
+    #[test]
+    fn insert_is_fast_on_dense_hatching() {
+        // 200 horizontal x 200 vertical lines, each sampled with 101 points: 40k samples,
+        // 40k crossings, none at an existing sample.
+        let mut curves = Vec::new();
+        for i in 0..200 {
+            let y = i as f64 + 0.5;
+            curves.push(
+                (0..101)
+                    .map(|k| [k as f64 * 2.0 + 0.1, y])
+                    .collect::<Polyline>(),
+            );
+            curves.push(
+                (0..101)
+                    .map(|k| [y, k as f64 * 2.0 + 0.25])
+                    .collect::<Polyline>(),
+            );
+        }
+        let t0 = std::time::Instant::now();
+        let out = insert_intersections(&curves);
+        eprintln!("hatching: {:?}", t0.elapsed());
+        let added: usize = out.iter().map(|c| c.len()).sum::<usize>() - 400 * 101;
+        assert_eq!(added, 2 * 200 * 200);
+    }
+}
