@@ -19,6 +19,8 @@
 //! triangulation two-dimensional even for collinear input; the face containing the frame
 //! is the unbounded face ([`UNBOUNDED`]).
 
+use std::collections::HashMap;
+
 use spade::handles::{FixedDirectedEdgeHandle, FixedVertexHandle};
 use spade::{ConstrainedDelaunayTriangulation, Point2, PositionInTriangulation, Triangulation};
 
@@ -127,28 +129,69 @@ impl Arrangement {
             [lo[0] - pad, hi[1] + pad],
         ];
 
-        let mut cdt = Cdt::new();
-        let mut hint = FixedVertexHandle::from_index(0);
+        // Distinct vertices (frame first) and deduplicated edges, bulk loaded: after noding
+        // no two edges cross, so spade's bulk CDT loader applies. Any conflict it reports
+        // (rounding) is added afterwards through the splitting path.
+        let mut index: HashMap<(u64, u64), usize> = HashMap::new();
+        let mut verts: Vec<Point2<f64>> =
+            Vec::with_capacity(polys.iter().map(|c| c.len()).sum::<usize>() + 4);
+        let mut id = |p: Point, verts: &mut Vec<Point2<f64>>| -> usize {
+            let key = ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits());
+            *index.entry(key).or_insert_with(|| {
+                verts.push(to_spade(p));
+                verts.len() - 1
+            })
+        };
         for p in frame {
-            hint = insert(&mut cdt, p, hint)?;
+            id(p, &mut verts);
         }
-        // Vertices first (each polyline in order gives good locality for the hint), then
-        // constraints.
-        let mut handles: Vec<Vec<FixedVertexHandle>> = Vec::with_capacity(polys.len());
+        let mut edges: Vec<[usize; 2]> = Vec::new();
         for c in &polys {
-            let mut hs = Vec::with_capacity(c.len());
+            let mut prev = None;
             for &p in c {
-                hint = insert(&mut cdt, p, hint)?;
-                hs.push(hint);
-            }
-            handles.push(hs);
-        }
-        for hs in &handles {
-            for w in hs.windows(2) {
-                if w[0] != w[1] {
-                    add_constraint(&mut cdt, w[0], w[1])?;
+                let v = id(p, &mut verts);
+                if let Some(u) = prev {
+                    if u != v {
+                        edges.push(if u < v { [u, v] } else { [v, u] });
+                    }
                 }
+                prev = Some(v);
             }
+        }
+        edges.sort_unstable();
+        edges.dedup();
+        for v in &verts {
+            spade::validate_vertex(v).map_err(|e| {
+                Error::input(format!(
+                    "coordinate ({}, {}) rejected by the triangulation: {e:?}",
+                    v.x, v.y
+                ))
+            })?;
+        }
+        let mut conflicts = Vec::new();
+        let bulk = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            Cdt::try_bulk_load_cdt(verts.clone(), edges.clone(), |e| conflicts.push(e))
+        }));
+        let mut cdt = match bulk {
+            Ok(Ok(cdt)) if cdt.num_vertices() == verts.len() => cdt,
+            _ => {
+                // Fallback: incremental insertion.
+                conflicts.clear();
+                let mut cdt = Cdt::new();
+                let mut hint = FixedVertexHandle::from_index(0);
+                for v in &verts {
+                    hint = insert(&mut cdt, [v.x, v.y], hint)?;
+                }
+                conflicts.extend(edges.iter().copied());
+                cdt
+            }
+        };
+        for [a, b] in conflicts {
+            add_constraint(
+                &mut cdt,
+                FixedVertexHandle::from_index(a),
+                FixedVertexHandle::from_index(b),
+            )?;
         }
 
         let mut arr = Arrangement {

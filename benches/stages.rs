@@ -1,0 +1,186 @@
+//! `cargo bench --bench stages`: time of every pipeline stage on corpus sketches (when
+//! `../shared` is present) and on generated sketches, so a profile shows where time goes.
+//!
+//! Stages: preprocess (validation, merge, splits, resampling), intersections (insertion of
+//! every stroke-stroke crossing), alpha (automatic alpha), gaps (gap segments), arrangement
+//! (noding + constrained Delaunay triangulation + faces), ball (empty-ball test), contours
+//! (boundary walk + manifold fix), and the whole pipeline.
+
+use std::path::Path;
+use std::time::Duration;
+
+use alphacontours::alpha::automatic_alpha;
+use alphacontours::arrangement::Arrangement;
+use alphacontours::ball::empty_ball_test;
+use alphacontours::contours::extract_contours;
+use alphacontours::gaps::gap_segments;
+use alphacontours::geom::{bbox_diagonal, Polyline, Stroke};
+use alphacontours::intersect::insert_intersections;
+use alphacontours::pipeline::{alpha_contours, BallDistance, GapRule, ShapeOptions};
+use alphacontours::preprocess::{preprocess, PreprocessOptions};
+use alphacontours::snap::snap_curves;
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+
+/// A deterministic generated sketch: `n_strokes` wiggly open strokes and a block of
+/// hatching in a square of side `size`.
+pub fn generated_sketch(n_strokes: usize, size: f64, seed: u64) -> Vec<Stroke> {
+    let mut s = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    let mut rnd = move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((s >> 11) as f64) / ((1u64 << 53) as f64)
+    };
+    let mut out = Vec::with_capacity(n_strokes);
+    for k in 0..n_strokes {
+        let mut pts = Vec::new();
+        if k % 3 == 0 {
+            // hatching line across a cell
+            let (cx, cy) = (rnd() * size, rnd() * size);
+            let len = size * (0.02 + 0.03 * rnd());
+            for i in 0..=20 {
+                let t = i as f64 / 20.0;
+                pts.push([cx + t * len, cy + t * len * 0.6 + 0.3 * rnd()]);
+            }
+        } else {
+            let (mut x, mut y) = (rnd() * size, rnd() * size);
+            let mut a = rnd() * std::f64::consts::TAU;
+            for _ in 0..60 {
+                pts.push([x, y]);
+                a += 0.3 * (rnd() - 0.5);
+                x += 0.004 * size * a.cos();
+                y += 0.004 * size * a.sin();
+            }
+        }
+        out.push(Stroke::open(pts));
+    }
+    out
+}
+
+struct Prepared {
+    name: String,
+    strokes: Vec<Stroke>,
+    curves: Vec<Polyline>,
+    noded: Vec<Polyline>,
+    alpha: f64,
+}
+
+fn prepare(name: &str, strokes: Vec<Stroke>) -> Prepared {
+    let popts = PreprocessOptions {
+        insert_intersections: false,
+        ..Default::default()
+    };
+    let curves = preprocess(&strokes, &popts).unwrap().curves;
+    let alpha = automatic_alpha(&curves);
+    let mut noded = insert_intersections(&curves);
+    let diag = bbox_diagonal(&noded);
+    snap_curves(&mut noded, 1e-9 * diag);
+    Prepared {
+        name: name.to_string(),
+        strokes,
+        curves,
+        noded,
+        alpha,
+    }
+}
+
+fn inputs() -> Vec<Prepared> {
+    let mut v = Vec::new();
+    let shared =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/sketches/alphacontours-paper");
+    for f in [
+        "Art_freeform_DR_05_norm_full.svg",
+        "Toucan.svg",
+        "Letter_A.svg",
+    ] {
+        let p = shared.join(f);
+        if let Ok(s) = alphacontours::io::read_path(&p) {
+            v.push(prepare(f, s));
+        }
+    }
+    if v.is_empty() {
+        eprintln!("../shared is absent: benchmarking generated sketches only");
+    }
+    v.push(prepare(
+        "generated_2k_strokes",
+        generated_sketch(2000, 2000.0, 7),
+    ));
+    v
+}
+
+fn stages(c: &mut Criterion) {
+    let mut g = c.benchmark_group("stage");
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(3))
+        .warm_up_time(Duration::from_millis(500));
+    for p in inputs() {
+        let n: usize = p.noded.iter().map(|c| c.len()).sum();
+        let id = |stage: &str| BenchmarkId::new(stage, format!("{} ({n} samples)", p.name));
+        let opts = ShapeOptions::default();
+        g.bench_function(id("preprocess"), |b| {
+            b.iter(|| {
+                preprocess(
+                    &p.strokes,
+                    &PreprocessOptions {
+                        insert_intersections: false,
+                        ..Default::default()
+                    },
+                )
+                .unwrap()
+            })
+        });
+        g.bench_function(id("intersections"), |b| {
+            b.iter(|| insert_intersections(&p.curves))
+        });
+        g.bench_function(id("alpha"), |b| b.iter(|| automatic_alpha(&p.curves)));
+        g.bench_function(id("gaps"), |b| {
+            b.iter(|| gap_segments(&p.noded, p.alpha, GapRule::PerComponent))
+        });
+        let gaps = gap_segments(&p.noded, p.alpha, GapRule::PerComponent);
+        let tol = 1e-9 * bbox_diagonal(&p.noded);
+        g.bench_function(id("arrangement"), |b| {
+            b.iter(|| Arrangement::build_noded(&p.noded, &gaps, tol).unwrap())
+        });
+        let arr = Arrangement::build_noded(&p.noded, &gaps, tol).unwrap();
+        g.bench_function(id("ball"), |b| {
+            b.iter(|| empty_ball_test(&arr, p.alpha, BallDistance::Segments).unwrap())
+        });
+        let t = empty_ball_test(&arr, p.alpha, BallDistance::Segments).unwrap();
+        let eps = 1e-5 * bbox_diagonal(&p.noded);
+        g.bench_function(id("contours"), |b| {
+            b.iter(|| extract_contours(&arr, &t.exterior, &p.noded, eps).unwrap())
+        });
+        g.bench_function(id("pipeline"), |b| {
+            b.iter(|| alpha_contours(&p.strokes, &opts).unwrap())
+        });
+    }
+    g.finish();
+}
+
+/// Whole pipeline on generated sketches of growing size (10k to 1M samples after
+/// preprocessing): `cargo bench --bench stages -- scaling`.
+fn scaling(c: &mut Criterion) {
+    let mut g = c.benchmark_group("scaling");
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(5))
+        .warm_up_time(Duration::from_millis(200));
+    for n_strokes in [250usize, 2_500, 25_000] {
+        // the square grows with the stroke count so that the density stays comparable and
+        // the 0.5 % step keeps about 60 samples per stroke
+        let size = 2000.0 * (n_strokes as f64 / 2500.0).sqrt();
+        let strokes = generated_sketch(n_strokes, size, 11);
+        let mut opts = ShapeOptions::default();
+        opts.preprocess.step = alphacontours::preprocess::Step::Absolute(size * 0.004 * 0.5);
+        let shape = alpha_contours(&strokes, &opts).unwrap();
+        let n: usize = shape.strokes.iter().map(|c| c.len()).sum();
+        g.bench_function(BenchmarkId::new("pipeline", format!("{n} samples")), |b| {
+            b.iter(|| alpha_contours(&strokes, &opts).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, stages, scaling);
+criterion_main!(benches);
