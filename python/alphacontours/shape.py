@@ -1,14 +1,30 @@
 """The sketch shape: contours of a 2-manifold region with holes.
 
-(Core data model; rendering, containment and export methods are added by the shape
-module's owners.)
+Conventions
+-----------
+Coordinates are the sketch's own (SVG: y down). Orientation is stated in the x-right,
+y-up frame: exterior contours are counter-clockwise (positive signed area), holes
+clockwise, so the shape is on the left of every contour. Contours do not repeat their
+first point.
 """
 
 from __future__ import annotations
 
+import json
+import math
+import os
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Union
 
 import numpy as np
+
+from . import _core
+from .errors import AlphaContoursError, SketchError
+
+if TYPE_CHECKING:
+    from .mesh import SketchMesh
+
+PathLike = Union[str, "os.PathLike[str]"]
 
 
 @dataclass(frozen=True)
@@ -55,6 +71,8 @@ class SketchShape:
         Resampling step in sketch units (NaN when not applicable).
     timings : dict of str to float
         Seconds per stage, ``"total"`` included.
+    warnings : list of str
+        Notes from preprocessing (dropped strokes, ...).
     """
 
     alpha: float
@@ -63,8 +81,304 @@ class SketchShape:
     gap_segments: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 2)))
     step: float = float("nan")
     timings: dict[str, float] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
+
+    # -- construction -------------------------------------------------------------------
+
+    @classmethod
+    def from_core(cls, d: dict[str, Any]) -> SketchShape:
+        """Build from the dict returned by ``alphacontours._core.alpha_contours``."""
+        return cls(
+            alpha=float(d["alpha"]),
+            contours=[
+                Contour(kind, np.asarray(pts, dtype=np.float64)) for kind, pts in d["contours"]
+            ],
+            strokes=[np.asarray(s, dtype=np.float64) for s in d["strokes"]],
+            gap_segments=np.asarray(d["gap_segments"], dtype=np.float64).reshape(-1, 2, 2),
+            step=float(d["step"]),
+            timings={str(k): float(v) for k, v in d["timings"].items()},
+            warnings=[str(w) for w in d.get("warnings", [])],
+        )
+
+    @classmethod
+    def from_json(cls, path: PathLike) -> SketchShape:
+        """Read a shape written by :meth:`to_json` (``alphacontours shape -o OUT.json``)."""
+        name = os.fspath(path)
+        try:
+            with open(name, encoding="utf-8") as f:
+                d = json.load(f)
+            step = d.get("step")
+            return cls(
+                alpha=float(d["alpha"]),
+                contours=[
+                    Contour(c["kind"], np.asarray(c["points"], dtype=np.float64).reshape(-1, 2))
+                    for c in d["contours"]
+                ],
+                strokes=[np.asarray(s, dtype=np.float64).reshape(-1, 2) for s in d["strokes"]],
+                gap_segments=np.asarray(d.get("gap_segments", []), dtype=np.float64).reshape(
+                    -1, 2, 2
+                ),
+                step=float("nan") if step is None else float(step),
+                timings={str(k): float(v) for k, v in d.get("timings", {}).items()},
+            )
+        except FileNotFoundError:
+            raise SketchError(f"{name}: no such file") from None
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            raise SketchError(f"{name}: not a sketch-shape JSON file ({e!r})") from None
+
+    # -- simple properties ----------------------------------------------------------------
 
     @property
     def area(self) -> float:
         """Exterior areas minus hole areas (sketch units squared)."""
         return float(sum(c.signed_area for c in self.contours))
+
+    @property
+    def exteriors(self) -> list[Contour]:
+        """The exterior contours."""
+        return [c for c in self.contours if c.kind == "exterior"]
+
+    @property
+    def interiors(self) -> list[Contour]:
+        """The interior contours (hole boundaries)."""
+        return [c for c in self.contours if c.kind == "interior"]
+
+    @property
+    def bbox(self) -> tuple[float, float, float, float]:
+        """Bounding box ``(xmin, ymin, xmax, ymax)`` of the contours and strokes."""
+        parts = [c.points for c in self.contours] + list(self.strokes)
+        parts = [p for p in parts if len(p)]
+        if not parts:
+            nan = float("nan")
+            return (nan, nan, nan, nan)
+        pts = np.concatenate(parts)
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        return (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+
+    def _diagonal(self) -> float:
+        x0, y0, x1, y1 = self.bbox
+        d = math.hypot(x1 - x0, y1 - y0)
+        return d if math.isfinite(d) and d > 0 else 1.0
+
+    def __repr__(self) -> str:
+        return (
+            f"SketchShape(alpha={self.alpha:.6g}, exteriors={len(self.exteriors)}, "
+            f"interiors={len(self.interiors)}, area={self.area:.6g}, "
+            f"strokes={len(self.strokes)})"
+        )
+
+    # -- geometry -------------------------------------------------------------------------
+
+    def _contour_arrays(self, contours: list[Contour] | None = None) -> list[np.ndarray]:
+        cs = self.contours if contours is None else contours
+        return [np.ascontiguousarray(c.points, dtype=np.float64) for c in cs]
+
+    def contains(self, points: Any, *, tol: float | None = None) -> np.ndarray:
+        """Which points lie in the shape (holes excluded).
+
+        Even-odd test over all contours at once (exact orientation predicates, an R-tree
+        of the contour edges; in Rust, vectorised over the points). Points within
+        distance ``tol`` of a contour (on the boundary) count as inside.
+
+        Parameters
+        ----------
+        points : array_like, shape (N, 2) or (2,)
+            Query points in sketch units.
+        tol : float, optional
+            Boundary tolerance in sketch units; default ``1e-9`` times the diagonal of the
+            shape's bounding box.
+
+        Returns
+        -------
+        (N,) bool array (a bool for a single point)
+        """
+        pts = np.asarray(points, dtype=np.float64)
+        single = pts.shape == (2,)
+        if single:
+            pts = pts.reshape(1, 2)
+        if pts.ndim != 2 or pts.shape[1] != 2:
+            raise SketchError(f"points: expected an (N, 2) array, got shape {np.shape(points)}")
+        t = 1e-9 * self._diagonal() if tol is None else float(tol)
+        inside = _core.contains_points(self._contour_arrays(), np.ascontiguousarray(pts), t)
+        return bool(inside[0]) if single else inside
+
+    def polygons(self) -> list[tuple[np.ndarray, list[np.ndarray]]]:
+        """The shape as polygons with holes: ``[(exterior, [hole, ...]), ...]``.
+
+        Each hole is assigned to the smallest exterior contour that contains it (most of
+        its vertices). Holes inside no exterior (only in invalid shapes) are dropped.
+        Rings are ``(n, 2)`` arrays without the closing point, oriented as the contours.
+        """
+        exteriors, interiors = self.exteriors, self.interiors
+        holes: list[list[np.ndarray]] = [[] for _ in exteriors]
+        if not interiors or not exteriors:
+            return [(ext.points, hs) for ext, hs in zip(exteriors, holes)]
+        probes = [h.points[:: max(1, len(h.points) // 16)] for h in interiors]
+        probe_of = np.repeat(np.arange(len(interiors)), [len(p) for p in probes])
+        n_probes = np.bincount(probe_of, minlength=len(interiors))
+        all_probes = np.ascontiguousarray(np.concatenate(probes), dtype=np.float64)
+        best = np.full(len(interiors), -1)
+        best_area = np.full(len(interiors), np.inf)
+        for k, ext in enumerate(exteriors):
+            inside = _core.contains_points(self._contour_arrays([ext]), all_probes, 0.0)
+            hits = np.bincount(probe_of, weights=inside, minlength=len(interiors))
+            area = abs(ext.signed_area)
+            better = (hits > 0.5 * n_probes) & (area < best_area)
+            best[better], best_area[better] = k, area
+        for h, k in zip(interiors, best):
+            if k >= 0:
+                holes[k].append(h.points)
+        return [(ext.points, hs) for ext, hs in zip(exteriors, holes)]
+
+    def validate(self, *, tol: float | None = None) -> None:
+        """Check that the shape is a valid 2-manifold region containing its strokes.
+
+        Every contour must be simple (no two of its edges meet, except consecutive edges
+        at their shared vertex), no two contours may meet, every contour has at least 3
+        vertices and is oriented as its kind says, and every stroke sample lies inside
+        the shape or within ``tol`` of its boundary. Exact orientation predicates and an
+        R-tree of the edges (the core's validator, in Rust).
+
+        Parameters
+        ----------
+        tol : float, optional
+            Boundary tolerance in sketch units; default ``1e-9`` times the bounding-box
+            diagonal.
+
+        Raises
+        ------
+        AlphaContoursError
+            With ``stage="validate"`` and a one-line summary of what is wrong.
+        """
+        for k, c in enumerate(self.contours):
+            if c.kind not in ("exterior", "interior"):
+                raise AlphaContoursError(
+                    f"invalid sketch shape: contour {k} has kind {c.kind!r} "
+                    "(expected 'exterior' or 'interior')",
+                    stage="validate",
+                )
+        t = 1e-9 * self._diagonal() if tol is None else float(tol)
+        report = _core.validate_shape(
+            self._contour_arrays(),
+            [c.kind == "exterior" for c in self.contours],
+            [np.ascontiguousarray(s, dtype=np.float64) for s in self.strokes],
+            t,
+        )
+        if not report["valid"]:
+            raise AlphaContoursError(f"invalid sketch shape: {report['summary']}", stage="validate")
+
+    # -- export -------------------------------------------------------------------------
+
+    def to_dict(self) -> dict[str, Any]:
+        """The contract JSON document as a dict (see :meth:`to_json`)."""
+        timings = dict(self.timings)
+        timings.setdefault("total", float(sum(timings.values())))
+        return {
+            "alpha": _num(self.alpha),
+            "step": _num(self.step),
+            "strokes": [np.asarray(s).tolist() for s in self.strokes],
+            "contours": [{"kind": c.kind, "points": c.points.tolist()} for c in self.contours],
+            "gap_segments": np.asarray(self.gap_segments).reshape(-1, 2, 2).tolist(),
+            "area": _num(self.area),
+            "timings": {k: _num(v) for k, v in timings.items()},
+        }
+
+    def to_json(self, path: PathLike | None = None) -> str:
+        """The shape as the contract JSON document.
+
+        Keys: ``alpha``, ``step`` (``null`` when not applicable), ``strokes`` (preprocessed
+        samples), ``contours`` (``[{"kind", "points"}]``), ``gap_segments``, ``area``,
+        ``timings`` (seconds; ``total`` always present). Written to ``path`` if given.
+        """
+        text = json.dumps(self.to_dict(), allow_nan=False)
+        if path is not None:
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(text)
+        return text
+
+    def to_geojson(self, path: PathLike | None = None) -> str:
+        """The shape as a GeoJSON FeatureCollection with one MultiPolygon Feature.
+
+        Coordinates are raw sketch coordinates (no geographic meaning); rings are closed
+        and follow RFC 7946 orientation in the x-right, y-up frame (exterior
+        counter-clockwise). Properties: ``alpha``, ``step``, ``area``.
+        """
+
+        def ring(p: np.ndarray) -> list:
+            return np.vstack([p, p[:1]]).tolist()
+
+        geometry = {
+            "type": "MultiPolygon",
+            "coordinates": [[ring(e)] + [ring(h) for h in hs] for e, hs in self.polygons()],
+        }
+        doc = {
+            "type": "FeatureCollection",
+            "features": [
+                {
+                    "type": "Feature",
+                    "geometry": geometry,
+                    "properties": {
+                        "alpha": _num(self.alpha),
+                        "step": _num(self.step),
+                        "area": _num(self.area),
+                    },
+                }
+            ],
+        }
+        text = json.dumps(doc, allow_nan=False)
+        if path is not None:
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(text)
+        return text
+
+    def to_shapely(self) -> Any:
+        """The shape as a ``shapely.MultiPolygon`` (holes assigned by containment, see
+        :meth:`polygons`). Needs shapely (``pip install shapely``)."""
+        try:
+            import shapely
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("SketchShape.to_shapely needs shapely: pip install shapely") from e
+        return shapely.MultiPolygon([shapely.Polygon(e, hs) for e, hs in self.polygons()])
+
+    def to_svg(self, path: PathLike | None = None, **style: Any) -> str:
+        """An SVG picture: the strokes over the filled shape (holes cut out with
+        ``fill-rule="evenodd"``), in the sketch's coordinates (y down).
+
+        Keyword arguments are passed to :func:`alphacontours.render.shape_svg` (colours,
+        ``gaps=True`` to draw the gap segments, ``width`` in pixels). Written to ``path``
+        if given.
+        """
+        from .render import shape_svg
+
+        text = shape_svg(self, **style)
+        if path is not None:
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(text)
+        return text
+
+    def _repr_svg_(self) -> str:
+        return self.to_svg(width=480)
+
+    def save_png(self, path: PathLike, **style: Any) -> None:
+        """Render to a PNG file with matplotlib (Agg; no display needed). Keyword arguments
+        go to :func:`alphacontours.render.save_png`."""
+        from .render import save_png
+
+        save_png(path, shape=self, **style)
+
+    # -- meshing ------------------------------------------------------------------------
+
+    def triangulate(self, **kw: Any) -> SketchMesh:
+        """A triangle mesh of the shape whose vertices include every stroke sample; see
+        :func:`alphacontours.mesh.triangulate_shape` for the options."""
+        from .mesh import triangulate_shape
+
+        return triangulate_shape(self, **kw)
+
+
+# -- helpers ------------------------------------------------------------------------------
+
+
+def _num(v: float) -> float | None:
+    v = float(v)
+    return v if math.isfinite(v) else None

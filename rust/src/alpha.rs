@@ -8,11 +8,15 @@
 //! mean is 0. The tangent at sample `j` is `p[j+1] - p[j]` (`p[j] - p[j-1]` at the last
 //! sample) and the normal is the tangent turned clockwise, normalised.
 //!
-//! Ray casting uses the segment R-tree ([`SegmentIndex::first_hit`]) instead of the
-//! original's loop over all segments. Runs on the curves before intersection insertion.
+//! Rays are cast with a [`SegmentGrid`] ([`SegmentGrid::first_hit`], the same answers as
+//! the R-tree's [`SegmentIndex::first_hit`], which is used when the segments are too
+//! unevenly spread for a grid) instead of the original's loop over all segments, on 2
+//! threads for large inputs. The hit distances are summed in the original order, so the
+//! result does not depend on the thread count. Runs on the curves before intersection
+//! insertion.
 
 use crate::geom::{bbox_diagonal, dist2, norm, sub, Point, Polyline};
-use crate::intersect::SegmentIndex;
+use crate::intersect::{worker_threads, SegmentGrid, SegmentIndex};
 
 /// Fraction of the bounding-box diagonal: the length of the normal rays.
 pub const RAY_LENGTH_FRACTION: f64 = 0.03;
@@ -40,6 +44,86 @@ pub fn automatic_alpha(curves: &[Polyline]) -> f64 {
     alpha_stats(curves).alpha
 }
 
+/// The ray caster: a grid, or the R-tree when a grid would be inefficient.
+enum Caster {
+    Grid(SegmentGrid),
+    Tree(SegmentIndex),
+}
+
+impl Caster {
+    fn new(curves: &[Polyline]) -> Self {
+        match SegmentGrid::new(curves) {
+            Some(g) => Caster::Grid(g),
+            None => Caster::Tree(SegmentIndex::new(curves)),
+        }
+    }
+
+    fn is_empty(&self) -> bool {
+        match self {
+            Caster::Grid(g) => g.is_empty(),
+            Caster::Tree(t) => t.is_empty(),
+        }
+    }
+
+    /// Ray parameter of the first hit along `p -> q`.
+    #[inline]
+    fn hit(&self, p: Point, q: Point) -> Option<f64> {
+        let h = match self {
+            Caster::Grid(g) => g.first_hit(p, q, RAY_T_EPS, 1.0 - RAY_T_EPS, |_| false),
+            Caster::Tree(t) => t.first_hit(p, q, RAY_T_EPS, 1.0 - RAY_T_EPS, |_| false),
+        };
+        h.map(|(t, _)| t)
+    }
+}
+
+/// Samples with fewer than this many rays in total are cast on one thread.
+const PARALLEL_MIN_RAYS: usize = 4096;
+
+/// Hit distances of the two rays of every sample `g` in `range` (global sample numbers,
+/// `offsets[c]` the first sample of curve `c`), written to `out[2 (g - range.start)]` (the
+/// `+` normal) and `out[2 (g - range.start) + 1]` (the `-` normal); `NaN`: no hit (or no
+/// tangent).
+fn cast_range(
+    curves: &[Polyline],
+    offsets: &[usize],
+    range: std::ops::Range<usize>,
+    caster: &Caster,
+    len: f64,
+    out: &mut [f64],
+) {
+    let mut ci = offsets.partition_point(|&o| o <= range.start) - 1;
+    for (slot, g) in out.chunks_exact_mut(2).zip(range) {
+        while offsets[ci + 1] <= g {
+            ci += 1;
+        }
+        let c = &curves[ci];
+        let n = c.len();
+        let j = g - offsets[ci];
+        slot[0] = f64::NAN;
+        slot[1] = f64::NAN;
+        if n < 2 {
+            continue;
+        }
+        let tau = if j == n - 1 {
+            sub(c[j], c[j - 1])
+        } else {
+            sub(c[j + 1], c[j])
+        };
+        let l = norm(tau);
+        if l <= 0.0 || l.is_nan() {
+            continue;
+        }
+        let nrm: Point = [tau[1] / l, -tau[0] / l];
+        let p = c[j];
+        for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
+            let q = [p[0] + sign * nrm[0] * len, p[1] + sign * nrm[1] * len];
+            if let Some(t) = caster.hit(p, q) {
+                slot[k] = t * len;
+            }
+        }
+    }
+}
+
 /// [`automatic_alpha`] with its intermediate statistics.
 pub fn alpha_stats(curves: &[Polyline]) -> AlphaStats {
     let mut max_sq: f64 = 0.0;
@@ -51,35 +135,35 @@ pub fn alpha_stats(curves: &[Polyline]) -> AlphaStats {
     let max_spacing = max_sq.sqrt();
     let diag = bbox_diagonal(curves);
     let len = RAY_LENGTH_FRACTION * diag;
-    let index = SegmentIndex::new(curves);
     let mut sum = 0.0;
     let mut hits = 0usize;
-    if len > 0.0 && !index.is_empty() {
-        for c in curves {
-            let n = c.len();
-            if n < 2 {
-                continue;
+    if len > 0.0 {
+        let caster = Caster::new(curves);
+        if !caster.is_empty() {
+            let mut offsets = Vec::with_capacity(curves.len() + 1);
+            offsets.push(0usize);
+            for c in curves {
+                offsets.push(offsets[offsets.len() - 1] + c.len());
             }
-            for j in 0..n {
-                let tau = if j == n - 1 {
-                    sub(c[j], c[j - 1])
-                } else {
-                    sub(c[j + 1], c[j])
-                };
-                let l = norm(tau);
-                if l <= 0.0 || l.is_nan() {
-                    continue;
-                }
-                let nrm: Point = [tau[1] / l, -tau[0] / l];
-                let p = c[j];
-                for sign in [1.0, -1.0] {
-                    let q = [p[0] + sign * nrm[0] * len, p[1] + sign * nrm[1] * len];
-                    if let Some((t, _)) =
-                        index.first_hit(p, q, RAY_T_EPS, 1.0 - RAY_T_EPS, |_| false)
-                    {
-                        sum += t * len;
-                        hits += 1;
-                    }
+            let total = offsets[curves.len()];
+            let mut dists = vec![f64::NAN; 2 * total];
+            if worker_threads(2 * total, PARALLEL_MIN_RAYS) >= 2 {
+                let mid = total / 2;
+                let (d0, d1) = dists.split_at_mut(2 * mid);
+                std::thread::scope(|sc| {
+                    let caster = &caster;
+                    let offsets = &offsets;
+                    sc.spawn(move || cast_range(curves, offsets, mid..total, caster, len, d1));
+                    cast_range(curves, offsets, 0..mid, caster, len, d0);
+                });
+            } else {
+                cast_range(curves, &offsets, 0..total, &caster, len, &mut dists);
+            }
+            // Summed in the original order: curve, sample, + then - normal.
+            for &d in &dists {
+                if !d.is_nan() {
+                    sum += d;
+                    hits += 1;
                 }
             }
         }

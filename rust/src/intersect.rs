@@ -13,8 +13,6 @@
 //! Every crossing and side test uses the exact predicates of [`crate::geom`]; only the
 //! coordinates of proper crossing points are constructed in plain `f64`.
 
-use std::collections::HashMap;
-
 use rstar::{RTree, RTreeObject, AABB};
 
 use crate::geom::{dist2, dot, lerp, orient_sign, sub, Point, Polyline};
@@ -221,10 +219,7 @@ impl SegmentIndex {
             mean_len,
             tree: RTree::bulk_load(segs),
             nseg: curves.iter().map(|c| c.len().saturating_sub(1)).collect(),
-            closed: curves
-                .iter()
-                .map(|c| c.len() >= 4 && c.first() == c.last())
-                .collect(),
+            closed: curves.iter().map(|c| is_loop(c)).collect(),
         }
     }
 
@@ -368,6 +363,409 @@ impl SegmentIndex {
     }
 }
 
+/// A closed loop: first point == last point, at least 3 segments (its first and last
+/// segments are adjacent).
+#[inline]
+fn is_loop(c: &[Point]) -> bool {
+    c.len() >= 4 && c.first() == c.last()
+}
+
+/// A segment of a [`SegmentGrid`] with its bounding box and the grid cell of the box's
+/// lower corner.
+#[derive(Debug, Clone, Copy)]
+struct GridSeg {
+    a: Point,
+    b: Point,
+    lo: Point,
+    hi: Point,
+    id: SegId,
+    cx: u32,
+    cy: u32,
+}
+
+/// Segments per cell above which [`SegmentGrid::new`] gives up (the R-tree copes better
+/// with very uneven densities): the grid is refused when the sum over cells of the squared
+/// number of segments exceeds `GRID_MAX_LOAD * n + 65536` for `n` segments.
+const GRID_MAX_LOAD: usize = 64;
+
+/// A uniform grid over the segments of a set of polylines: a flat, allocation-free
+/// alternative to the R-tree of [`SegmentIndex`] for the two bulk queries of the
+/// pipeline, with the same answers:
+///
+/// * [`SegmentGrid::first_hit`] returns exactly what [`SegmentIndex::first_hit`] returns
+///   (the same query boxes are examined, and the candidates of a box are the segments
+///   whose bounding box meets it, as in the R-tree);
+/// * [`SegmentGrid::all_intersections`] returns exactly
+///   [`SegmentIndex::all_intersections`] (each pair of segments with overlapping boxes is
+///   examined once, in the cell that holds the lower corner of the boxes' intersection).
+///
+/// The cell size is twice the mean segment length (more when that would give more than
+/// about `2n + 64` cells). Every segment is registered in each cell its bounding box
+/// meets; a segment is reported once per query because only the first cell of the query
+/// range that holds it reports it.
+#[derive(Debug, Clone)]
+pub struct SegmentGrid {
+    segs: Vec<GridSeg>,
+    origin: Point,
+    inv_cell: f64,
+    nx: usize,
+    ny: usize,
+    /// Segments of cell `iy * nx + ix`: `entries[start[k]..start[k + 1]]`, in id order.
+    start: Vec<u32>,
+    entries: Vec<u32>,
+    nseg: Vec<usize>,
+    closed: Vec<bool>,
+    /// Mean length of the segments, computed as in [`SegmentIndex`] (same chunking of
+    /// long ray queries).
+    mean_len: f64,
+}
+
+impl SegmentGrid {
+    /// Grid of every non-degenerate segment of `curves`; `None` when a uniform grid would
+    /// be inefficient (very uneven density, non-finite coordinates) or too large for `u32`
+    /// indices: use [`SegmentIndex`] then.
+    pub fn new(curves: &[Polyline]) -> Option<Self> {
+        let total: usize = curves.iter().map(|c| c.len().saturating_sub(1)).sum();
+        if total >= u32::MAX as usize / 16 {
+            return None;
+        }
+        let mut segs = Vec::with_capacity(total);
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        for (ci, c) in curves.iter().enumerate() {
+            for (k, w) in c.windows(2).enumerate() {
+                let (a, b) = (w[0], w[1]);
+                if a != b {
+                    let slo = [a[0].min(b[0]), a[1].min(b[1])];
+                    let shi = [a[0].max(b[0]), a[1].max(b[1])];
+                    lo = [lo[0].min(slo[0]), lo[1].min(slo[1])];
+                    hi = [hi[0].max(shi[0]), hi[1].max(shi[1])];
+                    segs.push(GridSeg {
+                        a,
+                        b,
+                        lo: slo,
+                        hi: shi,
+                        id: SegId { curve: ci, seg: k },
+                        cx: 0,
+                        cy: 0,
+                    });
+                }
+            }
+        }
+        let nseg = curves.iter().map(|c| c.len().saturating_sub(1)).collect();
+        let closed = curves.iter().map(|c| is_loop(c)).collect();
+        if segs.is_empty() {
+            return Some(SegmentGrid {
+                segs,
+                origin: [0.0, 0.0],
+                inv_cell: 1.0,
+                nx: 1,
+                ny: 1,
+                start: vec![0, 0],
+                entries: Vec::new(),
+                nseg,
+                closed,
+                mean_len: 0.0,
+            });
+        }
+        // Same summation as `SegmentIndex::new`.
+        let mean_len = segs
+            .iter()
+            .map(|s| crate::geom::dist(s.a, s.b))
+            .sum::<f64>()
+            / segs.len() as f64;
+        let (w, h) = (hi[0] - lo[0], hi[1] - lo[1]);
+        if !(w.is_finite() && h.is_finite() && mean_len.is_finite()) {
+            return None;
+        }
+        let n = segs.len() as f64;
+        let max_cells = 2.0 * n + 64.0;
+        let cells = |c: f64| ((w / c).floor() + 1.0) * ((h / c).floor() + 1.0);
+        let mut cell = 2.0 * mean_len;
+        if !(cell > 0.0) || cells(cell) > max_cells {
+            cell = (w * h / max_cells).sqrt().max(w.max(h) / max_cells);
+        }
+        if !(cell > 0.0 && cell.is_finite()) {
+            return None;
+        }
+        while cells(cell) > max_cells {
+            cell *= 1.25;
+        }
+        let nx = (w / cell).floor() as usize + 1;
+        let ny = (h / cell).floor() as usize + 1;
+        let mut grid = SegmentGrid {
+            segs,
+            origin: lo,
+            inv_cell: 1.0 / cell,
+            nx,
+            ny,
+            start: vec![0; nx * ny + 1],
+            entries: Vec::new(),
+            nseg,
+            closed,
+            mean_len,
+        };
+        // Count, then fill (in id order) the cells of every segment's box.
+        let mut n_entries = 0usize;
+        for k in 0..grid.segs.len() {
+            let s = grid.segs[k];
+            let (x0, x1) = (grid.col(s.lo[0]), grid.col(s.hi[0]));
+            let (y0, y1) = (grid.row(s.lo[1]), grid.row(s.hi[1]));
+            grid.segs[k].cx = x0 as u32;
+            grid.segs[k].cy = y0 as u32;
+            n_entries += (x1 - x0 + 1) * (y1 - y0 + 1);
+            if n_entries > 8 * grid.segs.len() + 4096 {
+                return None;
+            }
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    grid.start[y * nx + x + 1] += 1;
+                }
+            }
+        }
+        let mut load = 0usize;
+        for k in 0..nx * ny {
+            let c = grid.start[k + 1] as usize;
+            load += c * c;
+            grid.start[k + 1] += grid.start[k];
+        }
+        if load > GRID_MAX_LOAD * grid.segs.len() + 65536 {
+            return None;
+        }
+        let mut fill: Vec<u32> = grid.start[..nx * ny].to_vec();
+        grid.entries = vec![0; n_entries];
+        for (k, s) in grid.segs.iter().enumerate() {
+            let (x0, x1) = (s.cx as usize, grid.col(s.hi[0]));
+            let (y0, y1) = (s.cy as usize, grid.row(s.hi[1]));
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    let f = &mut fill[y * nx + x];
+                    grid.entries[*f as usize] = k as u32;
+                    *f += 1;
+                }
+            }
+        }
+        Some(grid)
+    }
+
+    /// Grid column of abscissa `x`, clamped into the grid (monotone in `x`).
+    #[inline]
+    fn col(&self, x: f64) -> usize {
+        let t = (x - self.origin[0]) * self.inv_cell;
+        if t > 0.0 {
+            (t as usize).min(self.nx - 1)
+        } else {
+            0
+        }
+    }
+
+    /// Grid row of ordinate `y`, clamped into the grid (monotone in `y`).
+    #[inline]
+    fn row(&self, y: f64) -> usize {
+        let t = (y - self.origin[1]) * self.inv_cell;
+        if t > 0.0 {
+            (t as usize).min(self.ny - 1)
+        } else {
+            0
+        }
+    }
+
+    #[inline]
+    fn cell(&self, x: usize, y: usize) -> &[u32] {
+        let k = y * self.nx + x;
+        &self.entries[self.start[k] as usize..self.start[k + 1] as usize]
+    }
+
+    /// Number of indexed segments.
+    pub fn len(&self) -> usize {
+        self.segs.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.segs.is_empty()
+    }
+
+    /// See [`SegmentIndex::adjacent`].
+    pub fn adjacent(&self, x: SegId, y: SegId) -> bool {
+        if x.curve != y.curve {
+            return false;
+        }
+        let (i, j) = if x.seg <= y.seg {
+            (x.seg, y.seg)
+        } else {
+            (y.seg, x.seg)
+        };
+        j == i + 1 || (self.closed[x.curve] && i == 0 && j + 1 == self.nseg[x.curve])
+    }
+
+    /// Exactly [`SegmentIndex::first_hit`] on the same curves.
+    pub fn first_hit(
+        &self,
+        a: Point,
+        b: Point,
+        t_lo: f64,
+        t_hi: f64,
+        mut skip: impl FnMut(SegId) -> bool,
+    ) -> Option<(f64, SegId)> {
+        if self.segs.is_empty() {
+            return None;
+        }
+        let len = crate::geom::dist(a, b);
+        let chunks = if self.mean_len > 0.0 && len > 4.0 * self.mean_len {
+            ((len / (2.0 * self.mean_len)).ceil() as usize).min(256)
+        } else {
+            1
+        };
+        let pad = 1e-9 * len;
+        for k in 0..chunks {
+            let (t0, t1) = (k as f64 / chunks as f64, (k + 1) as f64 / chunks as f64);
+            if t1 <= t_lo || t0 >= t_hi {
+                continue;
+            }
+            let (p0, p1) = if chunks == 1 {
+                (a, b)
+            } else {
+                (lerp(a, b, t0), lerp(a, b, t1))
+            };
+            // The query box, as `AABB::from_corners` of the R-tree version builds it.
+            let qa = [p0[0].min(p1[0]) - pad, p0[1].min(p1[1]) - pad];
+            let qb = [p0[0].max(p1[0]) + pad, p0[1].max(p1[1]) + pad];
+            let elo = [qa[0].min(qb[0]), qa[1].min(qb[1])];
+            let ehi = [qa[0].max(qb[0]), qa[1].max(qb[1])];
+            let lo = if k == 0 { f64::NEG_INFINITY } else { t0 };
+            let hi = if k + 1 == chunks { f64::INFINITY } else { t1 };
+            let (x0, x1) = (self.col(elo[0]), self.col(ehi[0]));
+            let (y0, y1) = (self.row(elo[1]), self.row(ehi[1]));
+            let mut best: Option<(f64, SegId)> = None;
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    for &e in self.cell(x, y) {
+                        let s = &self.segs[e as usize];
+                        // Reported by the first cell of the query range that holds it.
+                        if (s.cx as usize).max(x0) != x || (s.cy as usize).max(y0) != y {
+                            continue;
+                        }
+                        if s.lo[0] > ehi[0]
+                            || s.lo[1] > ehi[1]
+                            || s.hi[0] < elo[0]
+                            || s.hi[1] < elo[1]
+                        {
+                            continue;
+                        }
+                        if skip(s.id) {
+                            continue;
+                        }
+                        let Some(what) = segment_intersection(a, b, s.a, s.b) else {
+                            continue;
+                        };
+                        let mut consider = |p: Point| {
+                            let t = param_along(a, b, p);
+                            if t > t_lo
+                                && t < t_hi
+                                && t >= lo
+                                && t <= hi
+                                && best.is_none_or(|(bt, bid)| t < bt || (t == bt && s.id < bid))
+                            {
+                                best = Some((t, s.id));
+                            }
+                        };
+                        match what {
+                            SegmentIntersection::Point(p) => consider(p),
+                            SegmentIntersection::Overlap(p, q) => {
+                                consider(p);
+                                consider(q);
+                            }
+                        }
+                    }
+                }
+            }
+            if best.is_some() {
+                return best;
+            }
+        }
+        None
+    }
+
+    /// The intersecting pairs whose box-intersection corner lies in rows `rows`.
+    fn intersections_in_rows(&self, rows: std::ops::Range<usize>, out: &mut Vec<Crossing>) {
+        for y in rows {
+            for x in 0..self.nx {
+                let cell = self.cell(x, y);
+                for (i, &ei) in cell.iter().enumerate() {
+                    let s = &self.segs[ei as usize];
+                    for &ej in &cell[i + 1..] {
+                        let t = &self.segs[ej as usize];
+                        if s.lo[0] > t.hi[0]
+                            || s.lo[1] > t.hi[1]
+                            || s.hi[0] < t.lo[0]
+                            || s.hi[1] < t.lo[1]
+                        {
+                            continue;
+                        }
+                        // Examined once: in the cell of the lower corner of the boxes'
+                        // intersection.
+                        if s.cx.max(t.cx) as usize != x || s.cy.max(t.cy) as usize != y {
+                            continue;
+                        }
+                        // Entries are in id order: s.id < t.id.
+                        if self.adjacent(s.id, t.id) {
+                            continue;
+                        }
+                        if let Some(what) = segment_intersection(s.a, s.b, t.a, t.b) {
+                            out.push(Crossing {
+                                a: s.id,
+                                b: t.id,
+                                what,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Exactly [`SegmentIndex::all_intersections`] on the same curves (sorted by
+    /// `(a, b)`). Uses 2 threads on large inputs; the result does not depend on it.
+    pub fn all_intersections(&self) -> Vec<Crossing> {
+        let mut out = Vec::new();
+        let threads = worker_threads(self.segs.len(), 20_000);
+        if threads < 2 || self.ny < 2 {
+            self.intersections_in_rows(0..self.ny, &mut out);
+        } else {
+            // Split the rows so that both halves hold about as many entries.
+            let half = self.entries.len() / 2;
+            let mut mid = 1;
+            while mid + 1 < self.ny && (self.start[mid * self.nx] as usize) < half {
+                mid += 1;
+            }
+            let mut second = Vec::new();
+            std::thread::scope(|sc| {
+                let h = sc.spawn(|| {
+                    let mut v = Vec::new();
+                    self.intersections_in_rows(mid..self.ny, &mut v);
+                    v
+                });
+                self.intersections_in_rows(0..mid, &mut out);
+                second = h.join().expect("intersection worker panicked");
+            });
+            out.append(&mut second);
+        }
+        out.sort_unstable_by_key(|x| (x.a, x.b));
+        out
+    }
+}
+
+/// Number of threads for a bulk query over `work` items: 2 when the machine has 2 or more
+/// cores and `work >= min_work`, else 1. Results never depend on it.
+pub(crate) fn worker_threads(work: usize, min_work: usize) -> usize {
+    if work < min_work {
+        return 1;
+    }
+    std::thread::available_parallelism()
+        .map(|n| n.get().min(2))
+        .unwrap_or(1)
+}
+
 /// Union-find with path halving.
 struct Dsu(Vec<usize>);
 
@@ -415,10 +813,14 @@ fn snap_tolerance(curves: &[Polyline]) -> f64 {
 /// * Points are inserted sorted by their parameter along each segment.
 /// * Collinear overlaps insert the overlap's two end points.
 ///
+/// The crossings come from a [`SegmentGrid`] (or the R-tree when the segments are too
+/// unevenly spread for a grid); the result does not depend on which.
 /// `O((n + k) log n)` for `n` segments and `k` intersections.
 pub fn insert_intersections(curves: &[Polyline]) -> Vec<Polyline> {
-    let index = SegmentIndex::new(curves);
-    let crossings = index.all_intersections();
+    let crossings = match SegmentGrid::new(curves) {
+        Some(grid) => grid.all_intersections(),
+        None => SegmentIndex::new(curves).all_intersections(),
+    };
     if crossings.is_empty() {
         return curves.to_vec();
     }
@@ -426,10 +828,7 @@ pub fn insert_intersections(curves: &[Polyline]) -> Vec<Polyline> {
         let t = snap_tolerance(curves);
         t * t
     };
-    let closed: Vec<bool> = curves
-        .iter()
-        .map(|c| c.len() >= 4 && c.first() == c.last())
-        .collect();
+    let closed: Vec<bool> = curves.iter().map(|c| is_loop(c)).collect();
     // Canonical vertex index (the closing vertex of a closed curve is vertex 0).
     let canon = |curve: usize, v: usize| -> usize {
         if closed[curve] && v + 1 == curves[curve].len() {
@@ -438,13 +837,19 @@ pub fn insert_intersections(curves: &[Polyline]) -> Vec<Polyline> {
             v
         }
     };
+    // Global vertex numbering: vertex v of curve c is `offset[c] + v`.
+    let mut offset = Vec::with_capacity(curves.len() + 1);
+    offset.push(0usize);
+    for c in curves {
+        offset.push(offset.last().copied().unwrap_or(0) + c.len());
+    }
+    const NONE: usize = usize::MAX;
 
     let mut dsu = Dsu(Vec::new());
-    // Event nodes: intersection points.
+    // Event nodes: intersection points (and the coordinates of vertex nodes).
     let mut ev_point: Vec<Point> = Vec::new();
-    // Vertex nodes.
-    let mut vertex_node: HashMap<(usize, usize), usize> = HashMap::new();
-    let mut node_vertex: HashMap<usize, (usize, usize)> = HashMap::new();
+    // Vertex nodes, by global vertex number (NONE: no node).
+    let mut vertex_node: Vec<usize> = vec![NONE; offset[curves.len()]];
     // Interior entries: (segment, parameter, node).
     let mut interior: Vec<(SegId, f64, usize)> = Vec::new();
 
@@ -470,14 +875,13 @@ pub fn insert_intersections(curves: &[Polyline]) -> Vec<Polyline> {
             };
             match snapped {
                 Some(v) => {
-                    let key = (s.curve, canon(s.curve, v));
-                    let vn = *vertex_node.entry(key).or_insert_with(|| {
-                        let n = dsu.add();
-                        ev_point.push(curves[key.0][key.1]);
-                        node_vertex.insert(n, key);
-                        n
-                    });
-                    dsu.union(node, vn);
+                    let v = canon(s.curve, v);
+                    let slot = &mut vertex_node[offset[s.curve] + v];
+                    if *slot == NONE {
+                        *slot = dsu.add();
+                        ev_point.push(curves[s.curve][v]);
+                    }
+                    dsu.union(node, *slot);
                 }
                 None => interior.push((s, param_along(a, b, p), node)),
             }
@@ -508,66 +912,72 @@ pub fn insert_intersections(curves: &[Polyline]) -> Vec<Polyline> {
         }
     }
 
-    // Representative coordinates: the smallest existing vertex of the cluster, else the
-    // first intersection point computed.
+    // Representative coordinates: the smallest existing vertex (in (curve, vertex) order)
+    // of the cluster, else the first intersection point computed.
     let n_nodes = dsu.0.len();
-    let mut rep_vertex: HashMap<usize, (usize, usize)> = HashMap::new();
-    let mut cluster_vertices: HashMap<usize, Vec<(usize, usize)>> = HashMap::new();
-    let mut keys: Vec<(&(usize, usize), &usize)> = vertex_node.iter().collect();
-    keys.sort();
-    for (key, &n) in keys {
-        let r = dsu.find(n);
-        rep_vertex.entry(r).or_insert(*key);
-        cluster_vertices.entry(r).or_default().push(*key);
-    }
     let mut rep: Vec<Option<Point>> = vec![None; n_nodes];
+    // The vertices with a node, in (curve, vertex) order.
+    let mut vertices: Vec<(usize, usize, usize)> = Vec::new();
+    for (c, w) in offset.windows(2).enumerate() {
+        for v in 0..w[1] - w[0] {
+            let n = vertex_node[w[0] + v];
+            if n != NONE {
+                vertices.push((c, v, n));
+            }
+        }
+    }
+    for &(c, v, n) in &vertices {
+        let r = dsu.find(n);
+        if rep[r].is_none() {
+            rep[r] = Some(curves[c][v]);
+        }
+    }
     for n in 0..n_nodes {
         let r = dsu.find(n);
         if rep[r].is_none() {
-            rep[r] = Some(match rep_vertex.get(&r) {
-                Some(&(c, v)) => curves[c][v],
-                None => ev_point[r],
-            });
+            rep[r] = Some(ev_point[r]);
         }
     }
 
     let mut out: Vec<Polyline> = curves.to_vec();
     // Vertices of one cluster all get the representative's coordinates.
-    for (r, verts) in &cluster_vertices {
-        let p = rep[*r].expect("cluster representative");
-        for &(c, v) in verts {
-            out[c][v] = p;
-            if closed[c] && v == 0 {
-                let last = out[c].len() - 1;
-                out[c][last] = p;
-            }
+    for &(c, v, n) in &vertices {
+        let p = rep[dsu.find(n)].expect("cluster representative");
+        out[c][v] = p;
+        if closed[c] && v == 0 {
+            let last = out[c].len() - 1;
+            out[c][last] = p;
         }
     }
 
     // Insertions per segment: unique clusters, sorted by parameter.
-    let mut per_seg: HashMap<SegId, Vec<(f64, usize)>> = HashMap::new();
+    let mut per_seg: Vec<(SegId, usize)> = Vec::with_capacity(interior.len());
     for &(s, _, node) in &interior {
         let r = dsu.find(node);
         // A cluster already represented by an end vertex of this segment adds nothing.
-        if let Some(verts) = cluster_vertices.get(&r) {
-            let ends = [canon(s.curve, s.seg), canon(s.curve, s.seg + 1)];
-            if verts
-                .iter()
-                .any(|&(c, v)| c == s.curve && ends.contains(&v))
-            {
-                continue;
-            }
+        let at_end = [canon(s.curve, s.seg), canon(s.curve, s.seg + 1)]
+            .iter()
+            .any(|&v| {
+                let vn = vertex_node[offset[s.curve] + v];
+                vn != NONE && dsu.find(vn) == r
+            });
+        if !at_end {
+            per_seg.push((s, r));
         }
-        per_seg.entry(s).or_default().push((0.0, r));
     }
+    per_seg.sort_unstable();
+    per_seg.dedup();
     let mut by_curve: Vec<Vec<(usize, Vec<Point>)>> = vec![Vec::new(); curves.len()];
-    for (s, mut list) in per_seg {
+    let mut list: Vec<(f64, usize)> = Vec::new();
+    for group in per_seg.chunk_by(|x, y| x.0 == y.0) {
+        let s = group[0].0;
         let (a, b) = (out[s.curve][s.seg], out[s.curve][s.seg + 1]);
-        list.sort_by_key(|x| x.1);
-        list.dedup_by_key(|x| x.1);
-        for item in list.iter_mut() {
-            item.0 = param_along(a, b, rep[item.1].expect("representative"));
-        }
+        list.clear();
+        list.extend(
+            group
+                .iter()
+                .map(|&(_, r)| (param_along(a, b, rep[r].expect("representative")), r)),
+        );
         list.sort_by(|x, y| {
             x.0.partial_cmp(&y.0)
                 .unwrap_or(std::cmp::Ordering::Equal)
@@ -579,11 +989,11 @@ pub fn insert_intersections(curves: &[Polyline]) -> Vec<Polyline> {
             .collect();
         by_curve[s.curve].push((s.seg, pts));
     }
-    for (c, mut segs) in by_curve.into_iter().enumerate() {
+    for (c, segs) in by_curve.into_iter().enumerate() {
         if segs.is_empty() {
             continue;
         }
-        segs.sort_by_key(|x| x.0);
+        // `segs` is sorted by segment (per_seg is sorted by SegId).
         let old = std::mem::take(&mut out[c]);
         let mut poly =
             Vec::with_capacity(old.len() + segs.iter().map(|x| x.1.len()).sum::<usize>());

@@ -31,9 +31,9 @@ pub mod geom;
 pub mod intersect;
 pub mod io;
 pub mod pipeline;
-pub mod validate;
 pub mod preprocess;
 pub mod snap;
+pub mod validate;
 
 #[cfg(feature = "python")]
 mod python;

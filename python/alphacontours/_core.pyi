@@ -1,0 +1,92 @@
+"""Type stub of the compiled module ``alphacontours._core`` (Rust, PyO3).
+
+Private: use the public API in :mod:`alphacontours`. Arrays going in are read in place
+(zero-copy) and must be ``(n, 2)`` float64 numpy arrays (any strides); arrays coming out are
+new float64 arrays owned by numpy. Errors: ``SketchError`` for bad input, ``AlphaContoursError``
+(``.stage`` set) for stage failures and for Rust panics ("internal error in stage ...").
+"""
+
+from os import PathLike
+from typing import Literal, TypedDict
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+_Points = npt.NDArray[np.float64]  # shape (n, 2)
+_StrokeLists = tuple[list[_Points], list[bool], list[int]]
+
+class ShapeDict(TypedDict):
+    alpha: float
+    step: float
+    strokes: list[_Points]
+    contours: list[tuple[Literal["exterior", "interior"], _Points]]
+    gap_segments: npt.NDArray[np.float64]  # shape (m, 2, 2)
+    area: float
+    timings: dict[str, float]  # seconds per stage, "total" last
+    warnings: list[str]
+
+def read_sketch(path: str | PathLike[str]) -> _StrokeLists:
+    """Read ``.svg``, ``.scap``, ``.m`` or ``_curves.m``: (strokes, closed, clusters)."""
+
+def read_svg_str(text: str, file: str = "") -> _StrokeLists:
+    """Parse SVG text; ``file`` names the source in error messages."""
+
+def read_scap_str(text: str, file: str = "") -> _StrokeLists:
+    """Parse ``.scap`` text; ``file`` names the source in error messages."""
+
+def preprocess(
+    strokes: list[_Points],
+    closed: list[bool] | None = None,
+    clusters: list[int] | None = None,
+    *,
+    step_abs: float | None = None,
+    step_frac: float = 0.005,
+    merge_tol: float = 1e-10,
+    split_sharp_angles: bool = True,
+    split_self_intersections: bool = True,
+    insert_intersections: bool = True,
+) -> tuple[list[_Points], float, list[str]]:
+    """(curves, absolute step, warnings); closed curves repeat their first point."""
+
+def automatic_alpha(curves: list[_Points]) -> float:
+    """The original code's automatic alpha of preprocessed curves."""
+
+def alpha_contours(
+    strokes: list[_Points],
+    closed: list[bool] | None = None,
+    clusters: list[int] | None = None,
+    *,
+    alpha: float | None = None,
+    step: float | None = None,
+    step_frac: float = 0.005,
+    gap_rule: Literal["paper", "original"] = "paper",
+    ball_distance: Literal["segments", "vertices"] = "segments",
+    manifold_eps: float = 1e-5,
+    merge_tol: float = 1e-10,
+    split_sharp_angles: bool = True,
+    split_self_intersections: bool = True,
+    insert_intersections: bool = True,
+) -> ShapeDict:
+    """The whole pipeline. ``alpha=None``: automatic; ``step``: absolute step or None."""
+
+def contains_points(
+    contours: list[_Points], points: _Points, tol: float, exterior: list[bool] | None = None
+) -> npt.NDArray[np.bool_]:
+    """Even-odd containment; points within ``tol`` of a contour count as inside."""
+
+class ValidationDict(TypedDict):
+    valid: bool
+    summary: str
+    intersecting_edges: list[tuple[int, int, int, int]]  # (contour, edge, contour, edge)
+    outside_samples: list[tuple[int, int]]  # (stroke, sample)
+    bad_contours: list[int]
+
+def validate_shape(
+    contours: list[_Points], exterior: list[bool], strokes: list[_Points], tol: float
+) -> ValidationDict:
+    """The core's checks of a shape's invariants."""
+
+def _panic_for_tests(message: str) -> None:
+    """Panic inside a guarded call (raises AlphaContoursError)."""

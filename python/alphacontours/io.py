@@ -1,0 +1,229 @@
+"""Reading and writing sketches.
+
+:func:`load` picks the reader by the file name's suffix:
+
+``.svg``
+    SVG paths, lines, polylines and polygons; curves are flattened, every transform is
+    applied; coordinates are SVG user units, y down. (Rust reader.)
+``.scap``
+    StrokeAggregator / StrokeStrip stroke files, with cluster ids. (Rust reader.)
+``.m``, ``_curves.m``
+    The original code's MATLAB/C++ exchange files. (Rust reader.)
+``.json``
+    Either a list of polylines ``[[[x, y], ...], ...]``, or an object with a ``"strokes"``
+    list (each a polyline, or an object ``{"points": [[x, y], ...], "closed": bool,
+    "cluster": int}``) and optional ``"closed"`` / ``"clusters"`` lists. The JSON that
+    ``alphacontours shape -o OUT.json`` writes is such an object, so it loads as a sketch
+    of its preprocessed strokes.
+``.npz``
+    Either arrays ``stroke_0``, ``stroke_1``, ... (each ``(n_i, 2)``), or one ``points``
+    array ``(N, 2)`` with ``offsets`` ``(n + 1,)`` (stroke ``i`` is
+    ``points[offsets[i]:offsets[i + 1]]``, ``offsets[0] == 0``, ``offsets[-1] == N``);
+    optional ``closed`` ``(n,)`` bool and ``clusters`` ``(n,)`` int.
+    :meth:`Sketch.save_npz` writes the second layout. Pickled objects are never loaded.
+
+Every problem with the input raises :class:`~alphacontours.SketchError` with a message
+that starts with the file name.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from . import _core
+from .errors import SketchError
+from .sketch import PathLike, Sketch
+
+#: Suffixes handled by the Rust readers.
+RUST_SUFFIXES = (".svg", ".scap", ".m")
+#: Every suffix :func:`load` accepts.
+SUFFIXES = (*RUST_SUFFIXES, ".json", ".npz")
+
+
+def load(path: PathLike) -> Sketch:
+    """Read a sketch file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.svg``, ``.scap``, ``.m`` / ``_curves.m``, ``.json`` or ``.npz`` file (see the
+        module documentation for the layouts).
+
+    Returns
+    -------
+    Sketch
+        The raw strokes in the file's own coordinates (SVG: y down), ``source`` set.
+
+    Raises
+    ------
+    SketchError
+        Missing or unreadable file, unknown suffix, malformed content, no strokes,
+        non-finite coordinates; the message starts with the file name.
+    """
+    name = os.fspath(path)
+    p = Path(name)
+    suffix = p.suffix.lower()
+    if suffix not in SUFFIXES:
+        raise SketchError(
+            f"{name}: unknown sketch format {p.suffix or '(no suffix)'!r} "
+            f"(expected one of {', '.join(SUFFIXES)})"
+        )
+    if not p.exists():
+        raise SketchError(f"{name}: no such file")
+    if p.is_dir():
+        raise SketchError(f"{name}: is a directory, not a sketch file")
+    if suffix == ".json":
+        strokes, closed, clusters = _read_json(p, name)
+    elif suffix == ".npz":
+        strokes, closed, clusters = _read_npz(p, name)
+    else:
+        strokes, closed, clusters = _core.read_sketch(name)
+    return Sketch(strokes, closed=closed, clusters=clusters, source=name)
+
+
+# -- JSON ---------------------------------------------------------------------------------
+
+
+def _read_json(p: Path, name: str) -> tuple[list, list[bool] | None, list[int] | None]:
+    try:
+        with open(p, encoding="utf-8") as f:
+            data = json.load(f)
+    except UnicodeDecodeError as e:
+        raise SketchError(f"{name}: not a UTF-8 text file ({e.reason})") from None
+    except json.JSONDecodeError as e:
+        raise SketchError(f"{name}: invalid JSON: {e}") from None
+    except OSError as e:
+        raise SketchError(f"{name}: cannot read: {e.strerror or e}") from None
+
+    closed: list[bool] | None = None
+    clusters: list[int] | None = None
+    if isinstance(data, dict):
+        if "strokes" not in data:
+            raise SketchError(
+                f"{name}: expected a list of polylines or an object with a 'strokes' list, "
+                f"got an object with keys {sorted(data)[:8]}"
+            )
+        items = data["strokes"]
+        closed, clusters = data.get("closed"), data.get("clusters")
+    else:
+        items = data
+    if not isinstance(items, list):
+        raise SketchError(
+            f"{name}: expected a list of polylines [[[x, y], ...], ...], got {type(items).__name__}"
+        )
+
+    strokes = []
+    per_closed: list[bool] = []
+    per_cluster: list[int] = []
+    for i, item in enumerate(items):
+        if isinstance(item, dict):
+            if "points" not in item:
+                raise SketchError(f"{name}: stroke {i}: object without 'points'")
+            strokes.append(item["points"])
+            per_closed.append(bool(item.get("closed", False)))
+            per_cluster.append(int(item.get("cluster", -1)))
+        else:
+            strokes.append(item)
+            per_closed.append(False)
+            per_cluster.append(-1)
+    for key, values in (("closed", closed), ("clusters", clusters)):
+        if values is not None and not isinstance(values, list):
+            raise SketchError(f"{name}: '{key}' must be a list with one value per stroke")
+    return (
+        strokes,
+        closed if closed is not None else per_closed,
+        (clusters if clusters is not None else per_cluster),
+    )
+
+
+def write_json(sketch: Sketch, path: PathLike) -> None:
+    """Write ``sketch`` as ``{"strokes": [...], "closed": [...], "clusters": [...]}``."""
+    data = {
+        "strokes": [s.tolist() for s in sketch.strokes],
+        "closed": list(sketch.closed),
+        "clusters": list(sketch.clusters),
+    }
+    with open(path, "w", encoding="utf-8") as f:
+        json.dump(data, f)
+
+
+# -- NPZ ----------------------------------------------------------------------------------
+
+
+def _read_npz(p: Path, name: str) -> tuple[list, list[bool] | None, list[int] | None]:
+    try:
+        with np.load(p, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+    except (zipfile.BadZipFile, EOFError) as e:
+        raise SketchError(f"{name}: not a valid .npz file ({e})") from None
+    except ValueError as e:  # pickled object arrays, bad headers
+        raise SketchError(f"{name}: cannot read .npz: {e}") from None
+    except OSError as e:
+        raise SketchError(f"{name}: cannot read: {e.strerror or e}") from None
+
+    if "points" in arrays:
+        if "offsets" not in arrays:
+            raise SketchError(f"{name}: has 'points' but no 'offsets' array")
+        points, offsets = arrays["points"], arrays["offsets"]
+        if points.ndim != 2 or points.shape[1] != 2:
+            raise SketchError(
+                f"{name}: 'points': expected an (N, 2) array, got shape {points.shape}"
+            )
+        if offsets.ndim != 1 or not np.issubdtype(offsets.dtype, np.integer):
+            raise SketchError(
+                f"{name}: 'offsets': expected a 1-D integer array, got shape "
+                f"{offsets.shape} of {offsets.dtype}"
+            )
+        if (
+            len(offsets) < 2
+            or offsets[0] != 0
+            or offsets[-1] != len(points)
+            or np.any(np.diff(offsets) < 0)
+        ):
+            raise SketchError(
+                f"{name}: 'offsets' must be non-decreasing, start at 0 and end at "
+                f"len(points) = {len(points)} (n_strokes + 1 values)"
+            )
+        strokes = [points[a:b] for a, b in zip(offsets[:-1], offsets[1:])]
+    else:
+        keys = [k for k in arrays if k.startswith("stroke_")]
+        if not keys:
+            raise SketchError(
+                f"{name}: expected arrays 'stroke_0', 'stroke_1', ... or 'points' + "
+                f"'offsets', found {sorted(arrays)[:8]}"
+            )
+        try:
+            index = sorted(int(k[len("stroke_") :]) for k in keys)
+        except ValueError:
+            raise SketchError(f"{name}: stroke arrays must be named stroke_<int>") from None
+        if index != list(range(len(index))):
+            raise SketchError(f"{name}: stroke arrays must be numbered stroke_0 ... stroke_<n-1>")
+        strokes = [arrays[f"stroke_{i}"] for i in index]
+    closed = arrays.get("closed")
+    clusters = arrays.get("clusters")
+    return (
+        strokes,
+        None if closed is None else [bool(c) for c in np.atleast_1d(closed)],
+        None if clusters is None else [int(c) for c in np.atleast_1d(clusters)],
+    )
+
+
+def write_npz(sketch: Sketch, path: PathLike) -> None:
+    """Write ``sketch`` as ``.npz`` with ``points``, ``offsets``, ``closed``, ``clusters``
+    (compressed). ``path`` is used as given (numpy does not append ``.npz`` to an open
+    file)."""
+    lengths = [len(s) for s in sketch.strokes]
+    offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
+    with open(path, "wb") as f:
+        np.savez_compressed(
+            f,
+            points=np.concatenate(sketch.strokes).reshape(-1, 2),
+            offsets=offsets,
+            closed=np.asarray(sketch.closed, dtype=bool),
+            clusters=np.asarray(sketch.clusters, dtype=np.int64),
+        )

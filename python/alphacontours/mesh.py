@@ -1,0 +1,864 @@
+"""Triangulating a sketch shape (paper Sec. 5.1).
+
+The mesh is a constrained Delaunay triangulation (CDT, Shewchuk's Triangle) whose
+constrained segments are the contour edges and whose vertices include every stroke
+sample, so that a function on the mesh restricts to the strokes by indexing.
+
+Pipeline of :func:`triangulate_shape`
+-------------------------------------
+1. Validation: every contour and stroke is an ``(n, 2)`` array of finite floats.
+2. A clean planar straight-line graph (PSLG) is built before Triangle sees anything:
+   exact and near duplicate points (closer than ``merge_tol`` times the bounding-box
+   diagonal) are merged (contour points win, stroke samples map to the merged
+   vertex); zero-length edges are dropped; a vertex lying on a contour edge (a stroke
+   sample on the boundary, a touching contour, a collinear overlap) splits that edge
+   there; proper crossings of contour edges are split at the crossing point; edges
+   that then occur an even number of times (overlaps traversed twice, zero-width
+   "antennas") are removed, since they do not change the region. Only contour edges
+   are segments; stroke samples are free vertices unless they split a segment. This
+   avoids Triangle's fatal "Topological inconsistency after splitting a segment".
+3. Inside/outside: the PSLG is triangulated once with its convex hull and every
+   triangle is labelled by the even-odd rule, computed combinatorially: triangles are
+   grouped into components that are connected without crossing a segment, and the
+   parity flips across every segment, starting from 0 beyond the convex hull. Holes
+   and the outside are the parity-0 components. No geometric point-in-polygon test and
+   no guessed hole seeds are involved; when quality refinement is asked for, the
+   centroid of one triangle of each parity-0 component is the hole seed of a second
+   Triangle run (a centroid lies strictly inside its triangle, so the seed is robust).
+4. Thin slivers (Sec. 4.2 of the paper: contours that run at ~1e-5 bbox from an
+   isolated stroke): see :func:`triangulate_shape`, parameter ``conforming``.
+
+Conventions: x right, y up; triangles counter-clockwise (positive signed area);
+boundary loops oriented with the shape on their left, like the contours.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from .errors import AlphaContoursError, SketchError
+from .shape import Contour, SketchShape
+
+__all__ = ["SketchMesh", "shape_from_polygons", "triangulate_shape"]
+
+
+# --------------------------------------------------------------------------------------
+# The mesh
+# --------------------------------------------------------------------------------------
+
+
+@dataclass
+class SketchMesh:
+    """A triangle mesh of a sketch shape.
+
+    Attributes
+    ----------
+    vertices : (V, 2) float64 array
+        Vertex positions, in sketch units, x right / y up.
+    triangles : (F, 3) int64 array
+        Vertex indices, counter-clockwise (every triangle has positive signed area).
+    stroke_vertices : list of (n_i,) int64 arrays
+        For stroke ``i`` of ``shape.strokes``, the mesh vertex of each of its samples
+        (near-duplicate samples share a vertex).
+    boundary_loops : list of (m_j,) int64 arrays
+        Closed boundary vertex loops, first vertex not repeated, oriented with the mesh
+        on the left (exterior loops counter-clockwise, hole loops clockwise).
+    info : dict
+        Diagnostics of the meshing run: ``"merged_points"``, ``"split_segments"``,
+        ``"crossings"``, ``"dropped_segments"``, ``"conforming_points"``,
+        ``"conforming_rounds"``, ``"obtuse_boundary_edges"``,
+        ``"outside_samples"``, ``"seconds"``.
+    """
+
+    vertices: np.ndarray
+    triangles: np.ndarray
+    stroke_vertices: list[np.ndarray] = field(default_factory=list)
+    boundary_loops: list[np.ndarray] = field(default_factory=list)
+    info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def n_vertices(self) -> int:
+        """Number of vertices ``V``."""
+        return len(self.vertices)
+
+    @property
+    def n_triangles(self) -> int:
+        """Number of triangles ``F``."""
+        return len(self.triangles)
+
+    def triangle_areas(self) -> np.ndarray:
+        """Signed triangle areas, ``(F,)``, sketch units squared (positive: CCW)."""
+        p = self.vertices
+        t = self.triangles
+        e1 = p[t[:, 1]] - p[t[:, 0]]
+        e2 = p[t[:, 2]] - p[t[:, 0]]
+        return 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+
+    @property
+    def area(self) -> float:
+        """Total area, sketch units squared."""
+        return float(self.triangle_areas().sum())
+
+    @property
+    def boundary_edges(self) -> np.ndarray:
+        """Directed boundary edges ``(E_b, 2)`` (mesh on the left), in loop order."""
+        if not self.boundary_loops:
+            return np.zeros((0, 2), dtype=np.int64)
+        return np.concatenate(
+            [np.stack([lp, np.roll(lp, -1)], axis=1) for lp in self.boundary_loops]
+        )
+
+    @property
+    def boundary_vertices(self) -> np.ndarray:
+        """Sorted unique indices of the vertices on the boundary."""
+        if not self.boundary_loops:
+            return np.zeros(0, dtype=np.int64)
+        return np.unique(np.concatenate(self.boundary_loops))
+
+    # ---------------------------------------------------------------- export / import
+
+    def save(self, path: str | Path) -> None:
+        """Write the mesh; the suffix picks the format.
+
+        ``.obj`` (Wavefront: ``v x y 0``, ``f`` records 1-based, strokes as ``l``
+        polylines), ``.ply`` (ASCII, faces only) or ``.npz`` (everything, lossless; read
+        back with :meth:`load`).
+        """
+        path = Path(path)
+        suffix = path.suffix.lower()
+        if suffix == ".obj":
+            self._write_obj(path)
+        elif suffix == ".ply":
+            self._write_ply(path)
+        elif suffix == ".npz":
+            self._write_npz(path)
+        else:
+            raise SketchError(
+                f"{path}: unknown mesh format {suffix!r}; expected .obj, .ply or .npz"
+            )
+
+    def _write_obj(self, path: Path) -> None:
+        lines = ["# alphacontours SketchMesh: x right, y up, z = 0"]
+        lines += [f"v {x:.17g} {y:.17g} 0" for x, y in self.vertices]
+        lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in self.triangles]
+        for sv in self.stroke_vertices:
+            if len(sv) >= 2:
+                lines.append("l " + " ".join(str(int(i) + 1) for i in sv))
+        path.write_text("\n".join(lines) + "\n")
+
+    def _write_ply(self, path: Path) -> None:
+        head = [
+            "ply",
+            "format ascii 1.0",
+            "comment alphacontours SketchMesh",
+            f"element vertex {self.n_vertices}",
+            "property double x",
+            "property double y",
+            "property double z",
+            f"element face {self.n_triangles}",
+            "property list uchar int vertex_indices",
+            "end_header",
+        ]
+        body = [f"{x:.17g} {y:.17g} 0" for x, y in self.vertices]
+        body += [f"3 {a} {b} {c}" for a, b, c in self.triangles]
+        path.write_text("\n".join(head + body) + "\n")
+
+    def _write_npz(self, path: Path) -> None:
+        def ragged(arrs: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+            sizes = [len(a) for a in arrs]
+            flat = np.concatenate(arrs) if arrs else np.zeros(0, dtype=np.int64)
+            return flat.astype(np.int64), np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+
+        sv, sv_off = ragged(self.stroke_vertices)
+        bl, bl_off = ragged(self.boundary_loops)
+        np.savez_compressed(
+            path,
+            vertices=self.vertices,
+            triangles=self.triangles,
+            stroke_vertices=sv,
+            stroke_offsets=sv_off,
+            boundary_loops=bl,
+            boundary_offsets=bl_off,
+        )
+
+    @classmethod
+    def load(cls, path: str | Path) -> SketchMesh:
+        """Read a mesh written by :meth:`save` to ``.npz``."""
+        path = Path(path)
+        if path.suffix.lower() != ".npz":
+            raise SketchError(f"{path}: SketchMesh.load reads .npz files only")
+        with np.load(path) as z:
+
+            def split(flat: np.ndarray, off: np.ndarray) -> list[np.ndarray]:
+                return [flat[off[i] : off[i + 1]].copy() for i in range(len(off) - 1)]
+
+            return cls(
+                vertices=z["vertices"].astype(np.float64),
+                triangles=z["triangles"].astype(np.int64),
+                stroke_vertices=split(z["stroke_vertices"], z["stroke_offsets"]),
+                boundary_loops=split(z["boundary_loops"], z["boundary_offsets"]),
+            )
+
+
+# --------------------------------------------------------------------------------------
+# Polygons -> SketchShape
+# --------------------------------------------------------------------------------------
+
+
+def _as_ring(obj: Any, what: str) -> np.ndarray:
+    """An ``(n, 2)`` float array of a closed ring, the repeated last point removed."""
+    coords = getattr(obj, "coords", obj)
+    try:
+        arr = np.asarray(coords, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise SketchError(f"{what}: expected an (n, 2) array of floats ({exc})") from exc
+    if arr.ndim != 2 or arr.shape[1] < 2:
+        raise SketchError(f"{what}: expected an (n, 2) array, got shape {arr.shape}")
+    arr = np.ascontiguousarray(arr[:, :2])
+    if not np.all(np.isfinite(arr)):
+        raise SketchError(f"{what}: contains NaN or infinite coordinates")
+    if len(arr) >= 2 and np.array_equal(arr[0], arr[-1]):
+        arr = arr[:-1]
+    if len(arr) < 3:
+        raise SketchError(f"{what}: a ring needs at least 3 distinct points, got {len(arr)}")
+    return arr
+
+
+def _is_polygon_like(obj: Any) -> bool:
+    return hasattr(obj, "exterior") and hasattr(obj, "interiors")
+
+
+def shape_from_polygons(
+    exteriors: Any,
+    holes: Sequence[Any] | None = None,
+    *,
+    strokes: Sequence[Any] | None = None,
+    alpha: float = float("nan"),
+) -> SketchShape:
+    """Build a :class:`SketchShape` from any polygon-with-holes domain.
+
+    Parameters
+    ----------
+    exteriors : array, sequence of arrays, or shapely-like polygon(s)
+        One ``(n, 2)`` ring, a sequence of rings, or objects with ``.exterior`` and
+        ``.interiors`` (shapely ``Polygon``), or with ``.geoms`` (``MultiPolygon``); the
+        interiors of such polygons become holes. A repeated closing point is dropped.
+    holes : sequence of arrays, or of sequences of arrays, optional
+        Hole rings (flat, or grouped per exterior; the grouping is not needed because a
+        sketch shape is a flat list of contours).
+    strokes : sequence of (n_i, 2) arrays, optional
+        Polylines to attach as ``shape.strokes`` (their samples become mesh vertices);
+        default none.
+    alpha : float, optional
+        Stored as ``shape.alpha`` (NaN by default: not an alpha-contours result).
+
+    Returns
+    -------
+    SketchShape
+        Exterior contours counter-clockwise, holes clockwise (orientation normalised
+        whatever the input orientation).
+
+    Raises
+    ------
+    SketchError
+        Malformed rings (wrong shape, NaN, fewer than 3 points, zero area).
+    """
+    ext_rings: list[np.ndarray] = []
+    hole_rings: list[np.ndarray] = []
+
+    def add_polygon(poly: Any, label: str) -> None:
+        ext_rings.append(_as_ring(poly.exterior, f"{label}.exterior"))
+        for j, ring in enumerate(poly.interiors):
+            hole_rings.append(_as_ring(ring, f"{label}.interiors[{j}]"))
+
+    if hasattr(exteriors, "geoms"):
+        exteriors = list(exteriors.geoms)
+    if _is_polygon_like(exteriors):
+        add_polygon(exteriors, "polygon")
+    elif isinstance(exteriors, np.ndarray) and exteriors.ndim == 2:
+        ext_rings.append(_as_ring(exteriors, "exterior"))
+    else:
+        items = list(exteriors)
+        if items and not _is_polygon_like(items[0]) and np.ndim(items[0]) == 1:
+            ext_rings.append(_as_ring(items, "exterior"))  # a single ring given as a list
+        else:
+            for i, item in enumerate(items):
+                if _is_polygon_like(item):
+                    add_polygon(item, f"polygons[{i}]")
+                else:
+                    ext_rings.append(_as_ring(item, f"exteriors[{i}]"))
+    for i, h in enumerate(holes or []):
+        if (isinstance(h, np.ndarray) and h.ndim == 2) or (len(h) and np.ndim(h[0]) == 1):
+            hole_rings.append(_as_ring(h, f"holes[{i}]"))
+        else:
+            for j, hh in enumerate(h):
+                hole_rings.append(_as_ring(hh, f"holes[{i}][{j}]"))
+    if not ext_rings:
+        raise SketchError("shape_from_polygons: no exterior ring given")
+
+    contours = []
+    for kind, rings in (("exterior", ext_rings), ("interior", hole_rings)):
+        for ring in rings:
+            c = Contour(kind, ring)
+            a = c.signed_area
+            if a == 0.0:
+                raise SketchError(f"shape_from_polygons: an {kind} ring has zero area")
+            if (a < 0) == (kind == "exterior"):
+                c = Contour(kind, np.ascontiguousarray(ring[::-1]))
+            contours.append(c)
+    stroke_list = [_as_points(s, f"strokes[{i}]") for i, s in enumerate(strokes or [])]
+    return SketchShape(alpha=float(alpha), contours=contours, strokes=stroke_list)
+
+
+# --------------------------------------------------------------------------------------
+# PSLG cleaning
+# --------------------------------------------------------------------------------------
+
+
+def _as_points(obj: Any, what: str, min_points: int = 1) -> np.ndarray:
+    try:
+        arr = np.asarray(obj, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise SketchError(f"{what}: expected an (n, 2) array of floats ({exc})") from exc
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise SketchError(f"{what}: expected an (n, 2) array, got shape {arr.shape}")
+    if len(arr) < min_points:
+        raise SketchError(f"{what}: expected at least {min_points} points, got {len(arr)}")
+    if not np.all(np.isfinite(arr)):
+        bad = int(np.flatnonzero(~np.all(np.isfinite(arr), axis=1))[0])
+        raise SketchError(f"{what}: point {bad} is NaN or infinite ({arr[bad].tolist()})")
+    return arr
+
+
+def _merge_points(points: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Merge points closer than ``tol`` (transitively).
+
+    Returns the representative index of each point (the smallest index of its group,
+    so earlier points win) and the compacted labels ``0..K-1`` in order of first
+    appearance.
+    """
+    n = len(points)
+    pairs = cKDTree(points).query_pairs(tol, output_type="ndarray")
+    if len(pairs) == 0:
+        return np.arange(n), np.arange(n)
+    g = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    _, comp = connected_components(g, directed=False)
+    rep_of_comp = np.full(comp.max() + 1, n, dtype=np.int64)
+    np.minimum.at(rep_of_comp, comp, np.arange(n))
+    rep = rep_of_comp[comp]
+    _, labels = np.unique(rep, return_inverse=True)
+    return rep, labels
+
+
+def _split_segments_at_vertices(
+    points: np.ndarray, segs: np.ndarray, tol: float
+) -> tuple[np.ndarray, int]:
+    """Split every segment at the vertices lying on it (closer than ``tol``).
+
+    Returns the new segments and the number of split points inserted.
+    """
+    if len(segs) == 0:
+        return segs, 0
+    a = points[segs[:, 0]]
+    b = points[segs[:, 1]]
+    ab = b - a
+    length = np.hypot(ab[:, 0], ab[:, 1])
+    cands = cKDTree(points).query_ball_point(0.5 * (a + b), 0.5 * length + tol, return_sorted=False)
+    sizes = np.fromiter((len(c) for c in cands), dtype=np.int64, count=len(cands))
+    if sizes.sum() == 0:
+        return segs, 0
+    e = np.repeat(np.arange(len(segs)), sizes)
+    v = np.fromiter((i for c in cands for i in c), dtype=np.int64, count=int(sizes.sum()))
+    keep = (v != segs[e, 0]) & (v != segs[e, 1])
+    e, v = e[keep], v[keep]
+    av = points[v] - a[e]
+    t = np.einsum("ij,ij->i", av, ab[e]) / length[e] ** 2
+    dist = np.abs(av[:, 0] * ab[e, 1] - av[:, 1] * ab[e, 0]) / length[e]
+    on = (dist <= tol) & (t * length[e] > tol) & ((1.0 - t) * length[e] > tol)
+    e, v, t = e[on], v[on], t[on]
+    if len(e) == 0:
+        return segs, 0
+    order = np.lexsort((t, e))
+    e, v = e[order], v[order]
+    # chain a -> v1 -> ... -> vk -> b for every split segment
+    first = np.r_[True, e[1:] != e[:-1]]
+    last = np.r_[e[1:] != e[:-1], True]
+    prev = np.where(first, segs[e, 0], np.r_[-1, v[:-1]])
+    chain = np.stack([prev, v], axis=1)
+    tail = np.stack([v[last], segs[e[last], 1]], axis=1)
+    untouched = np.ones(len(segs), dtype=bool)
+    untouched[e] = False
+    return np.concatenate([segs[untouched], chain, tail]), len(v)
+
+
+def _segment_crossings(points: np.ndarray, segs: np.ndarray) -> np.ndarray:
+    """Proper crossing points of segments that share no endpoint, ``(K, 2)``."""
+    import shapely
+
+    if len(segs) < 2:
+        return np.zeros((0, 2))
+    lines = shapely.linestrings(points[segs])
+    tree = shapely.STRtree(lines)
+    i, j = tree.query(lines, predicate="intersects")
+    keep = i < j
+    i, j = i[keep], j[keep]
+    share = (
+        (segs[i, 0] == segs[j, 0])
+        | (segs[i, 0] == segs[j, 1])
+        | (segs[i, 1] == segs[j, 0])
+        | (segs[i, 1] == segs[j, 1])
+    )
+    i, j = i[~share], j[~share]
+    if len(i) == 0:
+        return np.zeros((0, 2))
+    p, r = points[segs[i, 0]], points[segs[i, 1]] - points[segs[i, 0]]
+    q, s = points[segs[j, 0]], points[segs[j, 1]] - points[segs[j, 0]]
+    den = r[:, 0] * s[:, 1] - r[:, 1] * s[:, 0]
+    qp = q - p
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (qp[:, 0] * s[:, 1] - qp[:, 1] * s[:, 0]) / den
+        u = (qp[:, 0] * r[:, 1] - qp[:, 1] * r[:, 0]) / den
+    ok = (den != 0) & (t > 0) & (t < 1) & (u > 0) & (u < 1)
+    return p[ok] + t[ok, None] * r[ok]
+
+
+@dataclass
+class _Pslg:
+    points: np.ndarray  # (P, 2)
+    segments: np.ndarray  # (E, 2), every one a boundary edge (odd multiplicity)
+    stroke_ids: list[np.ndarray]  # per stroke, index into points
+    info: dict[str, Any]
+
+
+def _clean_pslg(contours: list[np.ndarray], strokes: list[np.ndarray], tol: float) -> _Pslg:
+    """Steps 2 of the module docstring: a PSLG Triangle can digest."""
+    info: dict[str, Any] = {"merged_points": 0, "split_segments": 0, "crossings": 0}
+    pts = np.concatenate(contours + strokes) if strokes else np.concatenate(contours)
+    sizes_c = [len(c) for c in contours]
+    offs = np.concatenate([[0], np.cumsum(sizes_c)])
+    segs = np.concatenate(
+        [
+            np.stack([np.arange(o, o + n), o + (np.arange(n) + 1) % n], axis=1)
+            for o, n in zip(offs[:-1], sizes_c)
+        ]
+    )
+    n_c = int(offs[-1])
+    stroke_sizes = [len(s) for s in strokes]
+    stroke_idx = n_c + np.arange(int(sum(stroke_sizes)), dtype=np.int64)
+    for _round in range(6):
+        rep, labels = _merge_points(pts, tol)
+        n_before = len(pts)
+        pts = pts[np.unique(rep)]  # np.unique(rep) is in label order
+        info["merged_points"] += n_before - len(pts)
+        segs = labels[segs]
+        stroke_idx = labels[stroke_idx]
+        segs = segs[segs[:, 0] != segs[:, 1]]
+        segs, n_split = _split_segments_at_vertices(pts, segs, tol)
+        info["split_segments"] += n_split
+        crossings = _segment_crossings(pts, segs)
+        if len(crossings) == 0:
+            break
+        info["crossings"] += len(crossings)
+        pts = np.concatenate([pts, crossings])
+    else:
+        raise AlphaContoursError(
+            "contour edges still cross after 6 rounds of splitting; the contours are "
+            "too degenerate to triangulate",
+            stage="mesh",
+        )
+    # drop edges occurring an even number of times: they do not change the region
+    key = np.sort(segs, axis=1)
+    _, first, counts = np.unique(key, axis=0, return_index=True, return_counts=True)
+    odd = counts % 2 == 1
+    info["dropped_segments"] = int(len(segs) - odd.sum())
+    segs = segs[np.sort(first[odd])]
+    if len(segs) < 3:
+        raise SketchError("the contours enclose no area (fewer than 3 boundary edges left)")
+    # keep only segment endpoints and stroke samples
+    used = np.zeros(len(pts), dtype=bool)
+    used[segs.ravel()] = True
+    used[stroke_idx] = True
+    remap = np.cumsum(used) - 1
+    pts = pts[used]
+    segs = remap[segs]
+    stroke_idx = remap[stroke_idx]
+    stroke_ids = np.split(stroke_idx, np.cumsum(stroke_sizes)[:-1]) if strokes else []
+    return _Pslg(pts, segs, stroke_ids, info)
+
+
+# --------------------------------------------------------------------------------------
+# Triangulation and even-odd classification
+# --------------------------------------------------------------------------------------
+
+
+def _edge_keys(u: np.ndarray, v: np.ndarray, n: int) -> np.ndarray:
+    return np.minimum(u, v).astype(np.int64) * n + np.maximum(u, v)
+
+
+def _classify(tri: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Even-odd labels of the triangles of a convex-hull triangulation.
+
+    Returns ``(inside, seeds)``: a boolean per triangle, and one interior point of each
+    outside component (hole seeds).
+    """
+    t = tri["triangles"]
+    nb = tri["neighbors"]
+    nv = len(tri["vertices"])
+    seg = tri["segments"]
+    mark = tri["segment_markers"].ravel()
+    seg = seg[mark >= 2]  # ours (markers 2..); the convex-hull ones ('c') are marker 1
+    seg_keys = np.unique(_edge_keys(seg[:, 0], seg[:, 1], nv))
+    nt = len(t)
+    tid = np.repeat(np.arange(nt), 3)
+    opp_u = t[:, [1, 2, 0]].ravel()
+    opp_v = t[:, [2, 0, 1]].ravel()
+    nbr = nb.ravel()
+    is_seg = np.isin(_edge_keys(opp_u, opp_v, nv), seg_keys)
+    free = (nbr >= 0) & ~is_seg
+    g = sp.coo_matrix((np.ones(free.sum()), (tid[free], nbr[free])), shape=(nt, nt))
+    n_comp, comp = connected_components(g, directed=False)
+    # parity constraints: hull edges against the outside (parity 0), segments flip
+    parity = np.full(n_comp, -1, dtype=np.int64)
+    hull = nbr < 0
+    hull_comp = comp[tid[hull]]
+    hull_par = is_seg[hull].astype(np.int64)
+    adj: list[list[int]] = [[] for _ in range(n_comp)]
+    cross = is_seg & (nbr >= 0)
+    ca, cb = comp[tid[cross]], comp[nbr[cross]]
+    pairs = np.unique(np.stack([ca, cb], axis=1), axis=0)
+    for a, b in pairs:
+        adj[a].append(int(b))
+    queue = []
+    for c, p in zip(hull_comp, hull_par):
+        if parity[c] == -1:
+            parity[c] = p
+            queue.append(int(c))
+        elif parity[c] != p:
+            raise AlphaContoursError(
+                "inconsistent even-odd labelling at the convex hull", stage="mesh"
+            )
+    while queue:
+        c = queue.pop()
+        for d in adj[c]:
+            if parity[d] == -1:
+                parity[d] = 1 - parity[c]
+                queue.append(d)
+            elif parity[d] == parity[c]:
+                raise AlphaContoursError(
+                    "inconsistent even-odd labelling: the boundary edges do not form closed curves",
+                    stage="mesh",
+                )
+    if np.any(parity < 0):  # cannot happen: the dual graph of a hull triangulation is connected
+        raise AlphaContoursError("unlabelled triangles in the even-odd pass", stage="mesh")
+    inside = parity[comp] == 1
+    p = tri["vertices"]
+    cen = p[t].mean(axis=1)
+    outside_comps = np.flatnonzero(parity == 0)
+    first_tri = np.full(n_comp, -1, dtype=np.int64)
+    first_tri[comp[::-1]] = np.arange(nt)[::-1]
+    seeds = cen[first_tri[outside_comps]]
+    return inside, seeds
+
+
+def _triangle(
+    pslg_points: np.ndarray, segs: np.ndarray, opts: str, holes: np.ndarray | None = None
+) -> dict:
+    import triangle
+
+    data: dict[str, np.ndarray] = {
+        "vertices": pslg_points,
+        "segments": segs.astype(np.int32),
+        "segment_markers": (np.arange(len(segs)) + 2).astype(np.int32)[:, None],
+    }
+    if holes is not None and len(holes):
+        data["holes"] = holes
+    out = triangle.triangulate(data, opts)
+    if "triangles" not in out or len(out["triangles"]) == 0:
+        raise AlphaContoursError("Triangle returned no triangles", stage="mesh")
+    return out
+
+
+def _triangulate_pslg(
+    points: np.ndarray, segs: np.ndarray, quality: float | None, max_area: float | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Triangulate the inside of a clean PSLG; returns ``(vertices, triangles)``.
+
+    Input vertices keep their indices (Triangle appends Steiner points after them).
+    """
+    first = _triangle(points, segs, "pcn")
+    inside, seeds = _classify(first)
+    if not np.any(inside):
+        raise SketchError("the contours enclose no area: no triangle is inside the shape")
+    if quality is None and max_area is None:
+        return first["vertices"], first["triangles"][inside].astype(np.int64)
+    opts = "pD"  # D: conforming Delaunay, no encroached subsegment
+    if quality is not None:
+        opts += "q" + np.format_float_positional(float(quality), trim="-")
+    if max_area is not None:
+        opts += "a" + np.format_float_positional(float(max_area), trim="-")  # no exponent
+    second = _triangle(points, segs, opts, holes=seeds)
+    return second["vertices"], second["triangles"].astype(np.int64)
+
+
+def _obtuse_boundary_feet(
+    verts: np.ndarray, tris: np.ndarray, cos_tol: float = 1e-10
+) -> np.ndarray:
+    """Feet of the apexes of boundary edges whose opposite angle exceeds 90 degrees."""
+    nv = len(verts)
+    u = tris.ravel()
+    v = tris[:, [1, 2, 0]].ravel()
+    w = tris[:, [2, 0, 1]].ravel()
+    fwd = u.astype(np.int64) * nv + v
+    rev = v.astype(np.int64) * nv + u
+    bnd = ~np.isin(fwd, rev)
+    u, v, w = u[bnd], v[bnd], w[bnd]
+    pu, pv, pw = verts[u], verts[v], verts[w]
+    a, b = pu - pw, pv - pw
+    cosang = np.einsum("ij,ij->i", a, b) / (np.hypot(a[:, 0], a[:, 1]) * np.hypot(b[:, 0], b[:, 1]))
+    bad = cosang < -cos_tol
+    if not np.any(bad):
+        return np.zeros((0, 2))
+    pu, pv, pw = pu[bad], pv[bad], pw[bad]
+    d = pv - pu
+    t = np.einsum("ij,ij->i", pw - pu, d) / np.einsum("ij,ij->i", d, d)
+    return pu + np.clip(t, 0.0, 1.0)[:, None] * d
+
+
+def _boundary_loops(tris: np.ndarray, nv: int) -> list[np.ndarray]:
+    """Chain the boundary half-edges into loops (mesh on the left).
+
+    At a vertex with several outgoing boundary edges (a pinch) the next edge is found by
+    walking the triangle fan from the incoming edge, so loops never cross.
+    """
+    u = tris.ravel()
+    v = tris[:, [1, 2, 0]].ravel()
+    w = tris[:, [2, 0, 1]].ravel()
+    fwd = u.astype(np.int64) * nv + v
+    rev = v.astype(np.int64) * nv + u
+    bnd = ~np.isin(fwd, rev)
+    bu, bv = u[bnd], v[bnd]
+    if len(bu) == 0:
+        return []
+    out_count = np.bincount(bu, minlength=nv)
+    # simple case: the unique outgoing boundary edge of each vertex
+    next_of_vertex = np.full(nv, -1, dtype=np.int64)
+    next_of_vertex[bu] = np.arange(len(bu))
+    third = dict(zip(fwd.tolist(), w.tolist()))  # half-edge (a,b) -> third vertex
+    bnd_set = set(fwd[bnd].tolist())
+    edge_id = {int(k): i for i, k in enumerate(fwd[bnd].tolist())}
+
+    def next_edge(i: int) -> int:
+        a, b = int(bu[i]), int(bv[i])
+        if out_count[b] == 1:
+            return int(next_of_vertex[b])
+        # rotate around b through the fan, starting in the triangle of (a, b)
+        c = third[a * nv + b]
+        for _ in range(len(tris) + 1):
+            key = b * nv + c
+            if key in bnd_set:
+                return edge_id[key]
+            c = third[c * nv + b]  # the triangle on the other side of (b, c) is (c, b, x)
+        raise AlphaContoursError("boundary fan walk did not terminate", stage="mesh")
+
+    visited = np.zeros(len(bu), dtype=bool)
+    loops = []
+    for start in range(len(bu)):
+        if visited[start]:
+            continue
+        loop = []
+        i = start
+        while not visited[i]:
+            visited[i] = True
+            loop.append(int(bu[i]))
+            i = next_edge(i)
+        if i != start:
+            raise AlphaContoursError("boundary edges do not form closed loops", stage="mesh")
+        loops.append(np.asarray(loop, dtype=np.int64))
+    return loops
+
+
+# --------------------------------------------------------------------------------------
+# Public entry point
+# --------------------------------------------------------------------------------------
+
+
+def triangulate_shape(
+    shape: SketchShape,
+    *,
+    quality: float | bool | None = None,
+    max_area: float | None = None,
+    conforming: bool = True,
+    merge_tol: float = 1e-9,
+    outside: str = "raise",
+    max_conforming_rounds: int = 12,
+) -> SketchMesh:
+    """Constrained Delaunay triangulation of a sketch shape.
+
+    Parameters
+    ----------
+    shape : SketchShape
+        Contours (any orientation: inside is decided by the even-odd rule over all
+        contours) and strokes (every sample becomes a mesh vertex).
+    quality : float or bool, optional
+        Minimum angle in degrees for Triangle's quality refinement (``True``: 20);
+        ``None`` (default): no refinement, the plain CDT of the contour points and stroke
+        samples, as in the paper. Angles above ~33 may not terminate. Refinement inserts
+        Steiner vertices, also on the contour edges.
+    max_area : float, optional
+        Maximum triangle area in sketch units squared (implies refinement).
+    conforming : bool, default True
+        Split boundary edges whose opposite angle is obtuse at the foot of the apex,
+        until no boundary angle exceeds 90 degrees (at most ``max_conforming_rounds``
+        rounds). Together with the Delaunay property of the interior edges this makes
+        every cotangent weight non-negative (see Notes).
+    merge_tol : float, default 1e-9
+        Points closer than ``merge_tol`` times the bounding-box diagonal are merged, and
+        a vertex that close to a contour edge splits it. Must stay far below the
+        manifold-fix offset (1e-5 of the bounding box).
+    outside : {"raise", "nearest"}
+        What to do with a stroke sample that is not in the meshed region: raise a
+        :class:`SketchError` (default) or map it to the nearest mesh vertex (counted in
+        ``mesh.info["outside_samples"]``).
+    max_conforming_rounds : int, default 12
+
+    Returns
+    -------
+    SketchMesh
+
+    Raises
+    ------
+    SketchError
+        NaN/inf or malformed arrays; contours enclosing no area; a stroke sample outside
+        the shape (with ``outside="raise"``).
+    AlphaContoursError
+        The contours are too degenerate for a consistent even-odd labelling.
+
+    Notes
+    -----
+    *Thin slivers.* The manifold fix leaves contours running ~1e-5 bbox on either side
+    of isolated strokes. A plain CDT there has triangles made of a contour edge (length
+    ~ the sampling step h) and a stroke sample at distance w ~ 1e-5 bbox: the angle at
+    the sample is close to 180 degrees and the cotangent weight of the boundary edge is
+    ~ -h / (4 w), hugely negative. Interior edges of a CDT are already Delaunay (the
+    intrinsic Delaunay triangulation of a flat domain with the same vertices and only
+    boundary constraints *is* this CDT, so intrinsic edge flips would change nothing),
+    and boundary edges cannot be flipped. Minimum-angle refinement would fix it but
+    needs elements of size ~w along the whole sliver (~ L/w = 10^5 triangles per
+    stroke). Instead ``conforming=True`` inserts, on each boundary edge with an obtuse
+    opposite angle, the orthogonal projection of the apex: the two new triangles have a
+    right angle at the foot, so every boundary angle is at most 90 degrees (maximum
+    angle condition) for the cost of about one vertex per sample per side. With all
+    cotangent weights >= 0 the Laplacian is an M-matrix; it is positive semi-definite
+    in any case, and no weight is infinite because no triangle is degenerate.
+    """
+    t0 = time.perf_counter()
+    if not isinstance(shape, SketchShape):
+        raise SketchError(f"triangulate_shape: expected a SketchShape, got {type(shape).__name__}")
+    if outside not in ("raise", "nearest"):
+        raise SketchError(f"outside must be 'raise' or 'nearest', got {outside!r}")
+    if quality is True:
+        quality = 20.0
+    elif quality is False:
+        quality = None
+    if quality is not None and not (0.0 < float(quality) < 60.0):
+        raise SketchError(f"quality is a minimum angle in degrees in (0, 60), got {quality}")
+    if max_area is not None and not (np.isfinite(max_area) and max_area > 0):
+        raise SketchError(f"max_area must be a positive finite number, got {max_area}")
+    if not shape.contours:
+        raise SketchError("the shape has no contours: nothing to triangulate")
+    contours = []
+    for i, c in enumerate(shape.contours):
+        p = _as_points(c.points, f"contour {i} ({c.kind})", min_points=1)
+        if len(p) >= 2 and np.array_equal(p[0], p[-1]):
+            p = p[:-1]
+        contours.append(p)
+    strokes = [_as_points(s, f"stroke {i}") for i, s in enumerate(shape.strokes)]
+    allpts = np.concatenate(contours)
+    lo, hi = allpts.min(axis=0), allpts.max(axis=0)
+    diag = float(np.hypot(*(hi - lo)))
+    if diag == 0.0:
+        raise SketchError("the contours enclose no area: all contour points coincide")
+    tol = merge_tol * diag
+
+    pslg = _clean_pslg(contours, strokes, tol)
+    points, segs = pslg.points, pslg.segments
+    info = dict(pslg.info)
+    info["conforming_points"] = 0
+    info["conforming_rounds"] = 0
+    for rnd in range(max_conforming_rounds + 1):
+        verts, tris = _triangulate_pslg(points, segs, quality, max_area)
+        feet = _obtuse_boundary_feet(verts, tris) if conforming else np.zeros((0, 2))
+        info["obtuse_boundary_edges"] = len(feet)
+        if len(feet) == 0 or rnd == max_conforming_rounds:
+            break
+        n0 = len(points)
+        points = np.concatenate([points, feet])
+        segs, n_split = _split_segments_at_vertices(points, segs, tol)
+        used = np.zeros(len(points), dtype=bool)
+        used[:n0] = True
+        used[segs.ravel()] = True
+        if not used.all():  # a foot that did not split anything (closer than tol to a vertex)
+            remap = np.cumsum(used) - 1
+            points, segs = points[used], remap[segs]
+        info["conforming_points"] += n_split
+        info["conforming_rounds"] = rnd + 1
+        if n_split == 0:
+            break
+
+    # orientation, orphan vertices, stroke mapping
+    p = verts
+    e1 = p[tris[:, 1]] - p[tris[:, 0]]
+    e2 = p[tris[:, 2]] - p[tris[:, 0]]
+    cross = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    tris = np.where((cross < 0)[:, None], tris[:, [0, 2, 1]], tris)
+    if np.any(cross == 0):
+        raise AlphaContoursError(
+            f"{int(np.sum(cross == 0))} degenerate (zero-area) triangles in the mesh",
+            stage="mesh",
+        )
+    used = np.zeros(len(p), dtype=bool)
+    used[tris.ravel()] = True
+    remap = np.cumsum(used) - 1
+    new_verts = p[used]
+    new_tris = remap[tris]
+    stroke_vertices = []
+    n_out = 0
+    tree = None
+    for i, ids in enumerate(pslg.stroke_ids):
+        ok = used[ids]
+        if not ok.all():
+            bad = np.flatnonzero(~ok)
+            if outside == "raise":
+                j = int(bad[0])
+                raise SketchError(
+                    f"stroke {i} sample {j} at {strokes[i][j].tolist()} lies outside the "
+                    f"shape ({len(bad)} sample(s) of this stroke do); a sketch shape must "
+                    "contain its strokes (use outside='nearest' to snap them)"
+                )
+            if tree is None:
+                tree = cKDTree(new_verts)
+            mapped = remap[ids]
+            mapped[bad] = tree.query(strokes[i][bad])[1]
+            n_out += len(bad)
+            stroke_vertices.append(mapped.astype(np.int64))
+        else:
+            stroke_vertices.append(remap[ids].astype(np.int64))
+    info["outside_samples"] = n_out
+    loops = _boundary_loops(new_tris, len(new_verts))
+    info["seconds"] = time.perf_counter() - t0
+    return SketchMesh(
+        vertices=np.ascontiguousarray(new_verts, dtype=np.float64),
+        triangles=np.ascontiguousarray(new_tris, dtype=np.int64),
+        stroke_vertices=stroke_vertices,
+        boundary_loops=loops,
+        info=info,
+    )

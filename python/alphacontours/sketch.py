@@ -1,0 +1,357 @@
+"""The input sketch and the main entry point, :func:`alpha_contours`.
+
+Conventions
+-----------
+Coordinates are in the sketch's own units and frame: for SVG files that is the SVG user
+space (x to the right, **y down**) with every transform applied; ``.scap`` and ``.m`` files
+use their own pixel coordinates. Nothing is rescaled or flipped.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Union
+
+import numpy as np
+
+from . import _core
+from .errors import SketchError
+
+if TYPE_CHECKING:
+    from .shape import SketchShape
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+#: Default resampling step, as a fraction of the bounding-box diagonal (the paper's 0.5 %).
+DEFAULT_STEP_FRACTION = 0.005
+
+_GAP_RULES = ("paper", "original")
+_BALL_DISTANCES = ("segments", "vertices")
+
+
+def _prefix(source: str | None) -> str:
+    return f"{source}: " if source else ""
+
+
+def _as_stroke_array(data: object, index: int, source: str | None) -> np.ndarray:
+    """One stroke as a C-contiguous ``(n, 2)`` float64 array, or a :class:`SketchError`
+    that states the expected and the actual shape."""
+    where = f"{_prefix(source)}stroke {index}"
+    try:
+        a = np.array(data, dtype=np.float64)  # a copy: the Sketch owns its arrays
+    except (TypeError, ValueError) as e:
+        raise SketchError(f"{where}: expected an (n, 2) array of numbers ({e})") from None
+    if a.ndim != 2 or a.shape[1] != 2:
+        raise SketchError(f"{where}: expected an (n, 2) array, got shape {a.shape}")
+    if not np.isfinite(a).all():
+        bad = int(np.flatnonzero(~np.isfinite(a).all(axis=1))[0])
+        raise SketchError(
+            f"{where}: non-finite coordinate (NaN or infinity) at sample {bad}: {a[bad].tolist()}"
+        )
+    return np.ascontiguousarray(a)
+
+
+def _check_positive(name: str, value: float) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise SketchError(f"{name}: expected a positive number, got {value!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise SketchError(f"{name}: expected a positive number, got {value!r}")
+    return v
+
+
+@dataclass
+class Preprocessed:
+    """Result of :meth:`Sketch.preprocess`.
+
+    Attributes
+    ----------
+    curves : list of (n_i, 2) float64 arrays
+        The preprocessed curves; a closed curve repeats its first point at the end.
+    step : float
+        The absolute resampling step used, in sketch units.
+    warnings : list of str
+        What was dropped or fixed (one-point strokes, ...).
+    """
+
+    curves: list[np.ndarray]
+    step: float
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def n_samples(self) -> int:
+        """Total number of samples over all curves."""
+        return int(sum(len(c) for c in self.curves))
+
+
+class Sketch:
+    """A vector sketch: a list of strokes, each a polyline of ``(x, y)`` samples.
+
+    Use :func:`alphacontours.load` to read a file and :meth:`from_polylines` to wrap arrays.
+    The constructor validates its input once: every stroke must be an ``(n, 2)`` array of
+    finite numbers.
+
+    Attributes
+    ----------
+    strokes : list of (n_i, 2) float64 arrays
+        The raw samples, in the file's own coordinates (SVG: y down, transforms applied).
+    closed : list of bool
+        ``closed[i]``: stroke ``i`` is a closed loop (its first point need not be repeated).
+    clusters : list of int
+        Cluster id of each stroke (``.scap`` files), ``-1`` when unknown.
+    source : str or None
+        The file the sketch was read from, if any (used in error messages).
+    """
+
+    def __init__(
+        self,
+        strokes: Sequence[object],
+        closed: bool | Sequence[bool] | None = None,
+        clusters: Sequence[int] | None = None,
+        source: PathLike | None = None,
+    ) -> None:
+        self.source: str | None = None if source is None else os.fspath(source)
+        if isinstance(strokes, np.ndarray) and strokes.ndim == 2:
+            raise SketchError(
+                f"{_prefix(self.source)}expected a list of (n, 2) arrays (one per stroke), "
+                f"got one array of shape {strokes.shape}; wrap it in a list for a single stroke"
+            )
+        self.strokes: list[np.ndarray] = [
+            _as_stroke_array(s, i, self.source) for i, s in enumerate(strokes)
+        ]
+        n = len(self.strokes)
+        if n == 0:
+            raise SketchError(f"{_prefix(self.source)}the sketch has no strokes")
+        if closed is None or isinstance(closed, (bool, np.bool_)):
+            self.closed: list[bool] = [bool(closed)] * n
+        else:
+            self.closed = [bool(c) for c in closed]
+        self.clusters: list[int] = [-1] * n if clusters is None else [int(c) for c in clusters]
+        for name, values in (("closed", self.closed), ("clusters", self.clusters)):
+            if len(values) != n:
+                raise SketchError(
+                    f"{_prefix(self.source)}{name}: expected {n} values (one per stroke), "
+                    f"got {len(values)}"
+                )
+
+    # -- construction -------------------------------------------------------------------
+
+    @classmethod
+    def from_polylines(
+        cls,
+        polylines: Sequence[object],
+        closed: bool | Sequence[bool] | None = None,
+        clusters: Sequence[int] | None = None,
+    ) -> Sketch:
+        """A sketch from a list of polylines.
+
+        Parameters
+        ----------
+        polylines : sequence of array_like, each of shape (n_i, 2)
+            The samples of each stroke, in any units.
+        closed : bool or sequence of bool, optional
+            Which strokes are closed loops (default: none; a single bool applies to all).
+        clusters : sequence of int, optional
+            Cluster ids (default ``-1``).
+
+        Raises
+        ------
+        SketchError
+            If a polyline is not an ``(n, 2)`` array of finite numbers (the message gives
+            the expected and the actual shape) or there are no polylines.
+        """
+        return cls(polylines, closed=closed, clusters=clusters)
+
+    # -- properties ---------------------------------------------------------------------
+
+    @property
+    def n_strokes(self) -> int:
+        """Number of strokes."""
+        return len(self.strokes)
+
+    @property
+    def n_samples(self) -> int:
+        """Total number of raw samples over all strokes."""
+        return int(sum(len(s) for s in self.strokes))
+
+    @property
+    def bbox(self) -> tuple[float, float, float, float]:
+        """Bounding box ``(xmin, ymin, xmax, ymax)`` of the raw samples, in sketch units."""
+        pts = np.concatenate(self.strokes)
+        if len(pts) == 0:
+            nan = float("nan")
+            return (nan, nan, nan, nan)
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        return (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+
+    @property
+    def bbox_diagonal(self) -> float:
+        """Length of the bounding-box diagonal, in sketch units."""
+        x0, y0, x1, y1 = self.bbox
+        return float(math.hypot(x1 - x0, y1 - y0))
+
+    def __len__(self) -> int:
+        return self.n_strokes
+
+    def __repr__(self) -> str:
+        src = f", source={self.source!r}" if self.source else ""
+        return f"Sketch(n_strokes={self.n_strokes}, n_samples={self.n_samples}{src})"
+
+    # -- computations -------------------------------------------------------------------
+
+    def preprocess(
+        self,
+        step: float | None = None,
+        *,
+        step_frac: float = DEFAULT_STEP_FRACTION,
+        insert_intersections: bool = True,
+        split_sharp_angles: bool = True,
+        split_self_intersections: bool = True,
+        merge_tol: float = 1e-10,
+    ) -> Preprocessed:
+        """Validate, merge, split and resample the strokes (the paper's Sec. 4 preprocessing).
+
+        Parameters
+        ----------
+        step : float, optional
+            Absolute resampling step in sketch units (``4.0`` is the original code's).
+            Default: ``step_frac`` times the bounding-box diagonal.
+        step_frac : float
+            Step as a fraction of the bounding-box diagonal when ``step`` is None (0.005).
+        insert_intersections : bool
+            Insert every stroke-stroke intersection as a sample of both strokes.
+        split_sharp_angles, split_self_intersections : bool
+            Split strokes at turns sharper than 90 degrees / at self-intersections.
+        merge_tol : float
+            Strokes whose endpoints are closer than this (sketch units) are merged.
+        """
+        step_abs = None if step is None else _check_positive("step", step)
+        curves, used_step, warnings = _core.preprocess(
+            self.strokes,
+            self.closed,
+            self.clusters,
+            step_abs=step_abs,
+            step_frac=_check_positive("step_frac", step_frac),
+            merge_tol=float(merge_tol),
+            split_sharp_angles=bool(split_sharp_angles),
+            split_self_intersections=bool(split_self_intersections),
+            insert_intersections=bool(insert_intersections),
+        )
+        return Preprocessed(list(curves), float(used_step), list(warnings))
+
+    def automatic_alpha(self, step: float | None = None) -> float:
+        """The automatic alpha of the original code (paper Sec. 4.3): twice the mean
+        distance between strokes along normal rays, at least 1.01 times the largest sample
+        spacing. In sketch units; computed on the preprocessed curves before intersection
+        points are inserted."""
+        pre = self.preprocess(step, insert_intersections=False)
+        return float(_core.automatic_alpha(pre.curves))
+
+    # -- saving -------------------------------------------------------------------------
+
+    def save_npz(self, path: PathLike) -> None:
+        """Write the sketch as ``.npz``: ``points`` (N, 2) float64, ``offsets`` (n+1,) int64
+        (stroke ``i`` is ``points[offsets[i]:offsets[i+1]]``), ``closed`` (n,) bool,
+        ``clusters`` (n,) int64. :func:`alphacontours.load` reads it back."""
+        from .io import write_npz
+
+        write_npz(self, path)
+
+    def save_json(self, path: PathLike) -> None:
+        """Write the sketch as JSON ``{"strokes": [[[x, y], ...], ...], "closed": [...],
+        "clusters": [...]}``; :func:`alphacontours.load` reads it back."""
+        from .io import write_json
+
+        write_json(self, path)
+
+
+def _as_sketch(sketch: Sketch | Sequence[object]) -> Sketch:
+    return sketch if isinstance(sketch, Sketch) else Sketch.from_polylines(sketch)
+
+
+def alpha_contours(
+    sketch: Sketch | Sequence[object],
+    alpha: float | str | None = None,
+    step: float | None = None,
+    gap_rule: str = "paper",
+    *,
+    ball_distance: str = "segments",
+    manifold_eps: float = 1e-5,
+    step_frac: float = DEFAULT_STEP_FRACTION,
+    insert_intersections: bool = True,
+    split_sharp_angles: bool = True,
+    split_self_intersections: bool = True,
+    merge_tol: float = 1e-10,
+) -> SketchShape:
+    """The sketch shape of ``sketch`` (Alpha Contours, Myronova et al. 2023).
+
+    Parameters
+    ----------
+    sketch : Sketch or sequence of (n_i, 2) array_like
+        The input strokes.
+    alpha : float or "auto" or None
+        The alpha radius in sketch units. ``None`` or ``"auto"``: the automatic alpha.
+    step : float, optional
+        Absolute resampling step in sketch units; default ``step_frac`` (0.5 %) of the
+        bounding-box diagonal. ``step=4.0`` is the original code's resampling.
+    gap_rule : {"paper", "original"}
+        ``"paper"``: per endpoint, the minimal- and maximal-angle gap segments of each
+        alpha-connected component; ``"original"``: only the minimal and maximal ones.
+    ball_distance : {"segments", "vertices"}
+        Distance used by the empty-ball test: to the sketch segments (exact) or to the
+        sketch vertices (the original code's).
+    manifold_eps : float
+        Offset of the manifold fix, as a fraction of the bounding-box diagonal (1e-5).
+    step_frac, insert_intersections, split_sharp_angles, split_self_intersections, merge_tol
+        Preprocessing options, see :meth:`Sketch.preprocess`.
+
+    Returns
+    -------
+    SketchShape
+        Contours (exterior counter-clockwise and holes clockwise in the x-right, y-up
+        frame), the preprocessed strokes, gap segments, alpha, step and timings.
+
+    Raises
+    ------
+    SketchError
+        Bad input or option value.
+    AlphaContoursError
+        A pipeline stage failed (``.stage`` names it).
+    """
+    from .shape import SketchShape
+
+    sk = _as_sketch(sketch)
+    if alpha is None or (isinstance(alpha, str) and alpha == "auto"):
+        alpha_v = None
+    else:
+        alpha_v = _check_positive("alpha", alpha)
+    step_v = None if step is None else _check_positive("step", step)
+    if gap_rule not in _GAP_RULES:
+        raise SketchError(f"gap_rule: expected one of {_GAP_RULES}, got {gap_rule!r}")
+    if ball_distance not in _BALL_DISTANCES:
+        raise SketchError(
+            f"ball_distance: expected one of {_BALL_DISTANCES}, got {ball_distance!r}"
+        )
+    manifold_eps = float(manifold_eps)
+    if not (math.isfinite(manifold_eps) and manifold_eps >= 0):
+        raise SketchError(f"manifold_eps: expected a number >= 0, got {manifold_eps!r}")
+    out = _core.alpha_contours(
+        sk.strokes,
+        sk.closed,
+        sk.clusters,
+        alpha=alpha_v,
+        step=step_v,
+        step_frac=_check_positive("step_frac", step_frac),
+        gap_rule=gap_rule,
+        ball_distance=ball_distance,
+        manifold_eps=manifold_eps,
+        merge_tol=float(merge_tol),
+        split_sharp_angles=bool(split_sharp_angles),
+        split_self_intersections=bool(split_self_intersections),
+        insert_intersections=bool(insert_intersections),
+    )
+    return SketchShape.from_core(out)

@@ -1,0 +1,727 @@
+"""The Steklov (Dirichlet-to-Neumann) operator of a sketch shape by boundary elements
+(paper Sec. 5.2).
+
+Discretisation
+--------------
+Constant elements on the oriented contours (all of them: exteriors and holes, every
+component), collocation at the element midpoints. With the 2D fundamental solution
+``G(x, y) = -(1 / 2 pi) log |x - y|`` (so that ``-Delta G = delta``; the paper's
+``1 / (4 pi |x - y|)`` is the 3D kernel) and the outward normal ``n`` (the contours have
+the shape on their left, so ``n`` is the tangent turned clockwise):
+
+* single layer ``V[i, j] = int_{e_j} G(x_i, y) ds_y``,
+* double layer ``K[i, j] = int_{e_j} dG/dn_y (x_i, y) ds_y``,
+
+both integrated *exactly* for every pair (self, near and far): over a straight segment
+``int log|x - y| ds`` has a closed form (``s/2 log(s^2 + h^2) - s + |h| atan(s/|h|)`` in
+the segment's frame) and ``int dG/dn_y ds = -theta / (2 pi)``, ``theta`` the signed angle
+the segment subtends at ``x``. No quadrature, so near-singular pairs (slivers, points close
+to the boundary) are as accurate as far ones; ``K[i, i] = 0`` on a flat element.
+
+Green's representation of a harmonic ``u`` gives, at an interior point,
+``u(x) = [V du/dn](x) - [K u](x)``, and at a smooth boundary point
+``u / 2 = V du/dn - K u``, hence the Dirichlet-to-Neumann map
+``S = V^{-1} (I / 2 + K)``, ``du/dn = S u`` (outward derivative), ``S >= 0`` with the
+constants (one per connected component) in its kernel.
+
+Logarithmic capacity
+--------------------
+The log kernel makes ``V`` singular when the boundary's logarithmic capacity is 1 (the
+unit circle is the classic case) and indefinite above. Every operator is therefore built
+in a normalised frame: translated to the bounding-box centre and scaled by
+``scale = 0.5 / bbox_diagonal``, so the diameter is at most 0.5 and the capacity at most
+0.5 / sqrt(3) < 0.29, far from 1 (``V`` is then positive definite). Scaling multiplies
+``S`` by ``1 / scale``; it is undone on the way out, so every returned quantity is in
+sketch units (``S``, eigenvalues: 1 / sketch unit).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+import warnings
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.sparse.csgraph import connected_components
+
+from .errors import AlphaContoursError, SketchError
+from .shape import SketchShape
+
+__all__ = [
+    "BoundaryElements",
+    "SteklovOperator",
+    "boundary_elements",
+    "fem_steklov_eigenpairs",
+    "harmonic_extension",
+    "layer_potentials",
+    "refine_elements",
+    "steklov",
+    "steklov_eigenpairs",
+]
+
+_TWO_PI = 2.0 * np.pi
+
+
+@dataclass
+class BoundaryElements:
+    """Straight constant elements on the contours, in sketch units.
+
+    Attributes
+    ----------
+    nodes : (N, 2) float64
+        Element start points (the contour vertices, zero-length edges removed).
+    end : (N,) int64
+        Index into ``nodes`` of each element's end point (the next vertex of its contour).
+    contour : (N,) int64
+        Index of the closed boundary curve of each element (the connected pieces of the
+        cleaned boundary; usually one per contour of the shape).
+    """
+
+    nodes: np.ndarray
+    end: np.ndarray
+    contour: np.ndarray
+
+    @property
+    def n(self) -> int:
+        """Number of elements ``N``."""
+        return len(self.nodes)
+
+    @property
+    def starts(self) -> np.ndarray:
+        """Start points, ``(N, 2)``."""
+        return self.nodes
+
+    @property
+    def ends(self) -> np.ndarray:
+        """End points, ``(N, 2)``."""
+        return self.nodes[self.end]
+
+    @property
+    def midpoints(self) -> np.ndarray:
+        """Collocation points (element midpoints), ``(N, 2)``: where boundary values live."""
+        return 0.5 * (self.nodes + self.ends)
+
+    @property
+    def lengths(self) -> np.ndarray:
+        """Element lengths, ``(N,)``, sketch units (the boundary mass)."""
+        d = self.ends - self.nodes
+        return np.hypot(d[:, 0], d[:, 1])
+
+    @property
+    def normals(self) -> np.ndarray:
+        """Unit outward normals, ``(N, 2)`` (tangent turned clockwise)."""
+        d = (self.ends - self.nodes) / self.lengths[:, None]
+        return np.stack([d[:, 1], -d[:, 0]], axis=1)
+
+
+def boundary_elements(shape: SketchShape, *, merge_tol: float = 1e-6) -> BoundaryElements:
+    """Constant boundary elements on every contour of ``shape``.
+
+    Contours are oriented by their ``kind`` (exterior counter-clockwise, interior
+    clockwise; a contour whose signed area disagrees is reversed); a repeated closing
+    point and zero-length edges are dropped. Points closer than ``merge_tol`` times the
+    bounding-box diagonal are merged, an edge is split where a vertex lies closer than
+    that to it, and edges that then occur an even number of times (a zero-width
+    "antenna" traversed out and back, two contours sharing an edge) are removed, exactly
+    as the mesher cleans its input: they do not change the region but would make the
+    single-layer matrix singular. The default ``merge_tol = 1e-6`` (coarser than the
+    mesher's 1e-9, still 10x below the manifold fix's 1e-5 offset) also cancels
+    antennas whose two sides are sampled differently (they would be slivers of width
+    ~1e-7 bbox that no affordable element size resolves); the area changes by at most
+    ``merge_tol * diagonal * perimeter``.
+
+    Raises
+    ------
+    SketchError
+        No contours, NaN/inf coordinates, a contour with fewer than 3 distinct points,
+        nothing left after the clean-up.
+    """
+    from .mesh import _clean_pslg
+
+    if not isinstance(shape, SketchShape):
+        raise SketchError(f"expected a SketchShape, got {type(shape).__name__}")
+    if not shape.contours:
+        raise SketchError("the shape has no contours: no boundary to discretise")
+    pts = []
+    for ci, c in enumerate(shape.contours):
+        p = np.asarray(c.points, dtype=np.float64)
+        if p.ndim != 2 or p.shape[1] != 2:
+            raise SketchError(f"contour {ci}: expected an (n, 2) array, got shape {p.shape}")
+        if not np.all(np.isfinite(p)):
+            raise SketchError(f"contour {ci}: contains NaN or infinite coordinates")
+        if len(p) >= 2 and np.array_equal(p[0], p[-1]):
+            p = p[:-1]
+        p = p[np.any(p != np.roll(p, -1, axis=0), axis=1)]
+        if len(p) < 3:
+            raise SketchError(f"contour {ci}: fewer than 3 distinct points ({len(p)})")
+        q = p - p[0]
+        area = 0.5 * np.sum(q[:-1, 0] * q[1:, 1] - q[1:, 0] * q[:-1, 1])
+        if (area < 0) == (c.kind == "exterior"):
+            p = p[::-1]
+        pts.append(p)
+    P = np.concatenate(pts)
+    tol = merge_tol * float(np.hypot(*np.ptp(P, axis=0)))
+    pslg = _clean_pslg(pts, [], tol)  # merged, split at touching vertices, pairs cancelled
+    points, segs = pslg.points, pslg.segments
+    start_of = np.full(len(points), -1, dtype=np.int64)
+    start_of[segs[:, 0]] = np.arange(len(segs))
+    end = start_of[segs[:, 1]]
+    if np.any(end < 0):
+        raise SketchError("the contours are not closed after merging near-duplicate points")
+    # label the closed curves (the connected pieces of the boundary)
+    g = sp.coo_matrix((np.ones(len(segs)), (segs[:, 0], segs[:, 1])), shape=(len(points),) * 2)
+    _, curve = connected_components(g, directed=False)
+    return BoundaryElements(
+        nodes=np.ascontiguousarray(points[segs[:, 0]]),
+        end=end,
+        contour=curve[segs[:, 0]].astype(np.int64),
+    )
+
+
+def refine_elements(
+    elements: BoundaryElements, *, gap_ratio: float = 1.0, max_elements: int = 4000
+) -> tuple[BoundaryElements, dict[str, Any]]:
+    """Subdivide elements that are long compared with their distance to the rest.
+
+    Constant-element collocation needs elements no longer than (about) their distance to
+    the non-adjacent boundary: where the contour passes close to itself (pinches, thin
+    necks, the manifold fix's slivers) a long element sees a near-singular kernel
+    through its single collocation point, and the discrete operator loses symmetry and
+    positivity. Element ``j`` is split into ``length_j / (gap_ratio * d_j)``
+    equal pieces (rounded to the nearest integer), ``d_j`` its distance to the nearest
+    element not sharing a node with it, or, for a neighbour meeting it at less than 60
+    degrees (a thin spike), the distance from its midpoint to that neighbour.
+
+    Parameters
+    ----------
+    elements : BoundaryElements
+    gap_ratio : float
+        Target ratio of sub-element length to gap.
+    max_elements : int
+        Budget: if the subdivision asks for more, the extra pieces of every element are
+        scaled down to fit (the closest gaps are then under-resolved; ``info["capped"]``
+        is set and a ``RuntimeWarning`` is issued). A boundary that already has more
+        elements is not refined.
+
+    Returns
+    -------
+    elements : BoundaryElements
+        Same geometry, more elements (the curve label of each piece is its parent's).
+    info : dict
+        ``"elements_before"``, ``"elements_after"``, ``"min_gap_over_length"``,
+        ``"capped"``.
+    """
+    import shapely
+
+    n = elements.n
+    a, b = elements.starts, elements.ends
+    ln = elements.lengths
+    lines = shapely.linestrings(np.stack([a, b], axis=1))
+    tree = shapely.STRtree(lines)
+    i, j = tree.query(lines, predicate="dwithin", distance=ln / gap_ratio)
+    # adjacency: sharing a node (same coordinates). Adjacent pairs only count when they
+    # make a sharp wedge (angle < 60 degrees at the shared node); the gap is then the
+    # distance from the element's midpoint to the other element.
+    _, sid = np.unique(a, axis=0, return_inverse=True)
+    sid = sid.ravel()
+    eid = sid[elements.end]
+    keep = i != j
+    i, j = i[keep], j[keep]
+    shared = np.where(
+        (sid[i] == sid[j]) | (sid[i] == eid[j]),
+        sid[i],
+        np.where((eid[i] == sid[j]) | (eid[i] == eid[j]), eid[i], -1),
+    )
+    adj = shared >= 0
+    mid = 0.5 * (a + b)
+    gap = np.full(n, np.inf)
+    if len(i):
+        dist = shapely.distance(lines[i], lines[j])
+        # for adjacent pairs: midpoint-to-segment distance, if the wedge is sharp
+        ia, ja = i[adj], j[adj]
+        node_is_start_i = sid[ia] == shared[adj]
+        far_i = np.where(node_is_start_i[:, None], b[ia], a[ia])
+        node_is_start_j = sid[ja] == shared[adj]
+        far_j = np.where(node_is_start_j[:, None], b[ja], a[ja])
+        node = np.where(node_is_start_i[:, None], a[ia], b[ia])
+        u, v = far_i - node, far_j - node
+        cosang = np.einsum("ij,ij->i", u, v)
+        cosang /= np.hypot(u[:, 0], u[:, 1]) * np.hypot(v[:, 0], v[:, 1])
+        dm = shapely.distance(shapely.points(mid[ia]), lines[ja])
+        dist[adj] = np.where(cosang > 0.5, dm, np.inf)
+        np.minimum.at(gap, i, dist)
+    tiny = 1e-12 * float(ln.max())
+    counts = np.ones(n, dtype=np.int64)
+    near = np.isfinite(gap)
+    # rounded, not ceiled: elements about one gap long (e.g. two apart on a smooth
+    # curve) stay whole
+    want = ln[near] / (gap_ratio * np.maximum(gap[near], tiny))
+    counts[near] = np.maximum(1, np.rint(np.minimum(want, 1e9))).astype(np.int64)
+    info: dict[str, Any] = {
+        "elements_before": n,
+        "min_gap_over_length": float(np.min(gap / ln)) if near.any() else float("inf"),
+        "capped": False,
+    }
+    extra = counts - 1
+    budget = max(0, max_elements - n)
+    if extra.sum() > budget:
+        counts = 1 + np.floor(extra * (budget / extra.sum())).astype(np.int64)
+        info["capped"] = True
+        warnings.warn(
+            f"boundary elements capped at {max(max_elements, n)}: near-touching parts of "
+            f"the contours (gap / length down to {info['min_gap_over_length']:.2g}) are "
+            "under-resolved; raise max_elements for an accurate operator",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+    info["elements_after"] = int(counts.sum())
+    if info["elements_after"] == n:
+        return elements, info
+    first = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    parent = np.repeat(np.arange(n), counts)
+    k = np.arange(len(parent)) - first[parent]
+    t = (k / counts[parent])[:, None]
+    nodes = a[parent] + t * (b[parent] - a[parent])
+    end = np.arange(len(parent)) + 1
+    last = k == counts[parent] - 1
+    end[last] = first[elements.end[parent[last]]]
+    return BoundaryElements(nodes, end, elements.contour[parent]), info
+
+
+def layer_potentials(
+    elements: BoundaryElements,
+    targets: np.ndarray,
+    *,
+    self_targets: bool = False,
+    block: int = 1_000_000,
+    workers: int | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Exact single- and double-layer integrals of unit densities over each element.
+
+    Parameters
+    ----------
+    elements : BoundaryElements
+        In the frame the kernel is to be evaluated in (see the module notes on capacity).
+    targets : (m, 2) array
+        Evaluation points.
+    self_targets : bool
+        ``True`` when ``targets`` are the element midpoints (row ``i`` on element ``i``):
+        the principal value ``K[i, i] = 0`` is used there.
+    block : int
+        Matrix entries per work item (memory ~ 10 * 8 * block bytes per worker).
+    workers : int, optional
+        Threads (numpy releases the GIL in its kernels); default ``os.cpu_count()``.
+
+    Returns
+    -------
+    V, K : (m, N) float64 arrays
+        ``V[i, j] = int_{e_j} G(x_i, y) ds``, ``K[i, j] = int_{e_j} dG/dn_y(x_i, y) ds``.
+    """
+    x = np.asarray(targets, dtype=np.float64)
+    p = elements.nodes
+    b_idx = elements.end
+    d = p[b_idx] - p
+    ln = np.hypot(d[:, 0], d[:, 1])
+    tx, ty = d[:, 0] / ln, d[:, 1] / ln
+    m, n = len(x), len(p)
+    if self_targets and m != n:
+        raise SketchError(f"self_targets needs {n} targets (one per element), got {m}")
+    V = np.empty((m, n))
+    K = np.empty((m, n))
+
+    def rows(r0: int, r1: int) -> None:
+        xs = x[r0:r1]
+        dx = p[None, :, 0] - xs[:, None, 0]  # node - target
+        dy = p[None, :, 1] - xs[:, None, 1]
+        r2 = dx * dx + dy * dy
+        zero = r2 == 0.0
+        with np.errstate(divide="ignore"):
+            la = np.log(r2, out=r2)
+        if zero.any():
+            la[zero] = 0.0  # s * log r^2 -> 0 where the target is a node (s = 0 there)
+        phi = np.arctan2(dy, dx)
+        # element j runs from node j (a) to node end[j] (b); s along t, h along n
+        s1 = dx * tx
+        s1 += dy * ty
+        h = dx * ty
+        h -= dy * tx
+        theta = np.take(phi, b_idx, axis=1)
+        theta -= phi
+        theta -= _TWO_PI * np.round(theta / _TWO_PI)  # signed subtended angle, (-pi, pi]
+        vb = np.take(la, b_idx, axis=1)
+        vb *= s1 + ln  # s2 * log r_b^2
+        la *= s1  # s1 * log r_a^2
+        vb -= la
+        vb *= 0.5
+        vb -= ln
+        h *= theta
+        vb += np.abs(h, out=h)
+        vb *= -1.0 / _TWO_PI
+        V[r0:r1] = vb
+        theta *= -1.0 / _TWO_PI
+        K[r0:r1] = theta
+
+    step = max(1, block // max(n, 1))
+    spans = [(r0, min(m, r0 + step)) for r0 in range(0, m, step)]
+    nw = workers or os.cpu_count() or 1
+    if nw > 1 and len(spans) > 1:
+        with ThreadPoolExecutor(max_workers=nw) as pool:
+            list(pool.map(lambda s: rows(*s), spans))
+    else:
+        for s in spans:
+            rows(*s)
+    if self_targets:
+        K[np.arange(n), np.arange(n)] = 0.0
+    return V, K
+
+
+@dataclass
+class SteklovOperator:
+    """A factorised boundary-element Steklov operator (build once, apply many times).
+
+    Attributes
+    ----------
+    elements : BoundaryElements
+        In sketch units.
+    S : (N, N) float64
+        Dirichlet-to-Neumann matrix in sketch units: ``S @ u`` is the outward normal
+        derivative (1 / sketch unit times the unit of ``u``) at the element midpoints of
+        the harmonic function with boundary values ``u`` there.
+    center, scale : (2,) float64, float
+        The normalised frame: ``x' = (x - center) * scale``.
+    asymmetry : float
+        ``||A - A^T||_F / ||A||_F`` for ``A = diag(lengths) @ S`` (0 for the exact
+        operator; the collocation error).
+    kernel : (N, c) float64
+        Basis of the constants of the ``c`` connected components of the shape
+        (piecewise constant over the contours), orthonormal for ``diag(lengths)``;
+        ``S @ kernel = 0`` up to round-off.
+    info : dict
+        Element refinement diagnostics, see :func:`refine_elements`.
+    seconds : dict of str to float
+        ``"build"`` (elements and the layer matrices) and ``"solve"`` (``V^{-1} (I/2 + K)``).
+    """
+
+    elements: BoundaryElements
+    S: np.ndarray
+    center: np.ndarray
+    scale: float
+    asymmetry: float
+    kernel: np.ndarray
+    info: dict[str, Any] = field(default_factory=dict)
+    seconds: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        """Number of elements."""
+        return self.elements.n
+
+    def neumann(self, u: np.ndarray) -> np.ndarray:
+        """Outward normal derivative ``S @ u`` of the harmonic extension of ``u``."""
+        u = _boundary_values(self, u)
+        return self.S @ u
+
+    def symmetric_matrix(self) -> np.ndarray:
+        """The Steklov energy form: symmetrised ``A = diag(lengths) @ S``.
+
+        ``P^T (A + A^T) / 2 P`` with ``P`` the ``diag(lengths)``-orthogonal projection
+        off :attr:`kernel`, so that the component constants stay exactly in the kernel
+        (plain symmetrisation would move them by the asymmetry).
+        """
+        w = self.elements.lengths
+        A = w[:, None] * self.S
+        A = 0.5 * (A + A.T)
+        Z = self.kernel
+        AZ = A @ Z  # P = I - Z Z^T W;  P^T A P = A - WZ (AZ)^T - AZ (WZ)^T + WZ (Z^T A Z) (WZ)^T
+        WZ = w[:, None] * Z
+        A -= WZ @ AZ.T + AZ @ WZ.T
+        A += WZ @ (Z.T @ AZ) @ WZ.T
+        return 0.5 * (A + A.T)
+
+
+def _frame(elements: BoundaryElements) -> tuple[np.ndarray, float]:
+    p = elements.nodes
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    diag = float(np.hypot(*(hi - lo)))
+    if diag == 0.0:
+        raise SketchError("the contours have zero extent")
+    return 0.5 * (lo + hi), 0.5 / diag
+
+
+def steklov(
+    shape: SketchShape,
+    *,
+    refine: float | None = 1.0,
+    max_elements: int = 4000,
+    normalize: bool = True,
+) -> SteklovOperator:
+    """Boundary-element Steklov (Dirichlet-to-Neumann) operator of a shape.
+
+    Parameters
+    ----------
+    shape : SketchShape
+        Its contours are the boundary (every component and hole); one element per
+        contour edge, see :func:`boundary_elements`.
+    refine : float or None, default 1.0
+        Subdivide elements longer than ``refine`` times their gap to the rest of the
+        boundary (:func:`refine_elements`); a no-op on boundaries without near-touching
+        parts. ``None``: one element per contour edge, as in the paper; on thin slivers
+        (the manifold fix's, gap / length ~ 1e-3) that operator is not positive
+        semi-definite.
+    max_elements : int, default 4000
+        Element budget of the refinement (a ``RuntimeWarning`` says when it binds; even
+        a capped refinement restores positivity on the manifold-fix slivers we tested).
+    normalize : bool, default True
+        Build in the capacity-safe frame (see the module notes). ``False`` builds in the
+        sketch's own coordinates, which fails (singular ``V``) on a boundary of
+        logarithmic capacity 1 such as the unit circle: for diagnosis only.
+
+    Returns
+    -------
+    SteklovOperator
+        ``O(N^2)`` memory, ``O(N^3)`` time (about 7 s for N = 5000 on 2 cores).
+    """
+    t0 = time.perf_counter()
+    el = boundary_elements(shape)
+    info: dict[str, Any] = {"elements_before": el.n, "elements_after": el.n, "capped": False}
+    if refine is not None:
+        el, info = refine_elements(el, gap_ratio=refine, max_elements=max_elements)
+    if normalize:
+        center, scale = _frame(el)
+    else:
+        center, scale = np.zeros(2), 1.0
+    local = BoundaryElements((el.nodes - center) * scale, el.end, el.contour)
+    V, K = layer_potentials(local, local.midpoints, self_targets=True)
+    t1 = time.perf_counter()
+    rhs = K
+    rhs[np.diag_indices_from(rhs)] += 0.5
+    try:
+        lu = sla.lu_factor(V, check_finite=False)
+    except (sla.LinAlgError, ValueError) as exc:  # pragma: no cover - singular V
+        raise AlphaContoursError(
+            f"single-layer matrix is singular: {exc}", stage="steklov"
+        ) from exc
+    if not np.all(np.isfinite(lu[0])) or np.min(np.abs(np.diag(lu[0]))) == 0.0:
+        raise AlphaContoursError("single-layer matrix is singular", stage="steklov")
+    kernel = _component_constants(rhs, el)
+    S = sla.lu_solve(lu, rhs, check_finite=False) * scale
+    t2 = time.perf_counter()
+    A = el.lengths[:, None] * S
+    asym = float(np.linalg.norm(A - A.T) / np.linalg.norm(A))
+    return SteklovOperator(
+        elements=el,
+        S=S,
+        center=center,
+        scale=scale,
+        asymmetry=asym,
+        kernel=kernel,
+        info=info,
+        seconds={"build": t1 - t0, "solve": t2 - t1},
+    )
+
+
+def _component_constants(rhs: np.ndarray, el: BoundaryElements) -> np.ndarray:
+    """Null space of ``I/2 + K`` among the contour-wise constant vectors.
+
+    ``(I/2 + K) 1_c`` is, up to round-off, 0 / 1 / -1 valued (winding numbers), and the
+    combinations of contour indicators that it annihilates are the constants of the
+    connected components (an exterior with its holes). Returned ``diag(lengths)``-
+    orthonormal.
+    """
+    n_c = int(el.contour.max()) + 1
+    ind = np.zeros((el.n, n_c))
+    ind[np.arange(el.n), el.contour] = 1.0
+    R = rhs @ ind  # (N, n_c)
+    _, sv, vt = np.linalg.svd(R, full_matrices=False)  # N >= n_c: vt is (n_c, n_c)
+    null = vt[sv <= 1e-6 * max(1.0, sv.max()) * np.sqrt(el.n)]
+    if len(null) == 0:
+        raise AlphaContoursError(
+            "the boundary operator has no constant in its kernel: are the contours closed "
+            "and consistently nested?",
+            stage="steklov",
+        )
+    Z = ind @ null.T
+    w = el.lengths
+    q, _ = np.linalg.qr(np.sqrt(w)[:, None] * Z)  # W-orthonormal basis of the same span
+    return q / np.sqrt(w)[:, None]
+
+
+def _operator(obj: SketchShape | SteklovOperator) -> SteklovOperator:
+    if isinstance(obj, SteklovOperator):
+        return obj
+    if isinstance(obj, SketchShape):
+        return steklov(obj)
+    raise SketchError(f"expected a SketchShape or a SteklovOperator, got {type(obj).__name__}")
+
+
+def steklov_eigenpairs(
+    shape: SketchShape | SteklovOperator, k: int = 10, *, sigma: float | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Smallest Steklov eigenpairs: ``du/dn = lambda u`` on the boundary.
+
+    Solves ``A u = lambda W u`` with ``W = diag(lengths)`` (the boundary mass) and ``A``
+    the mass-symmetrised ``W S`` (``(W S + (W S)^T) / 2``; the asymmetry removed is
+    ``operator.asymmetry``).
+
+    Parameters
+    ----------
+    shape : SketchShape or SteklovOperator
+        A prebuilt operator avoids the ``O(N^3)`` set-up.
+    k : int, default 10
+    sigma : float, optional
+        Negative shift of the shift-invert Lanczos iteration (Cholesky-factorised), used
+        when ``N > 600`` and ``k <= N / 8``; default ``-1e-6`` times the mean diagonal of
+        the symmetrised operator. Otherwise (or if the shifted matrix is not positive
+        definite) a dense symmetric solver computes the ``k`` smallest pairs.
+
+    Returns
+    -------
+    evals : (k,) float64
+        Ascending, 1 / sketch unit; 0 once per connected component, then positive.
+    evecs : (N, k) float64
+        Values at the element midpoints, ``W``-orthonormal
+        (``evecs.T @ diag(lengths) @ evecs = I``), largest-magnitude entry positive.
+    """
+    op = _operator(shape)
+    n = op.n
+    if not isinstance(k, (int, np.integer)) or not 1 <= k <= n:
+        raise SketchError(f"k must be an integer in [1, {n}], got {k!r}")
+    w = op.elements.lengths
+    A = op.symmetric_matrix()
+    isw = 1.0 / np.sqrt(w)
+    B = isw[:, None] * A * isw[None, :]  # W^{-1/2} A W^{-1/2}, standard symmetric
+    chol = None
+    if n > 600 and k <= n // 8:
+        if sigma is None:
+            sigma = -1e-6 * float(np.abs(np.diag(B)).mean())
+        if not sigma < 0:
+            raise SketchError(f"sigma must be negative, got {sigma}")
+        try:
+            chol = sla.cho_factor(B - sigma * np.eye(n), check_finite=False)
+        except sla.LinAlgError:  # B has eigenvalues below sigma: use the dense solver
+            chol = None
+    if chol is None:
+        lam, y = sla.eigh(B, subset_by_index=[0, k - 1], driver="evr")
+    else:
+        c = chol
+        op_inv = spla.LinearOperator(
+            (n, n), matvec=lambda v: sla.cho_solve(c, v, check_finite=False), dtype=np.float64
+        )
+        lam, y = spla.eigsh(B, k=k, sigma=sigma, which="LM", OPinv=op_inv)
+    order = np.argsort(lam)
+    lam, y = lam[order], y[:, order]
+    scale = float(np.abs(np.diag(B)).max())
+    if lam[0] < -1e-8 * scale:
+        warnings.warn(
+            f"the discrete Steklov operator is not positive semi-definite (smallest "
+            f"eigenvalue {lam[0]:.3g}, asymmetry {op.asymmetry:.2g}): the collocation is "
+            "under-resolved where the contours nearly touch themselves (thin spikes, "
+            "zero-width antennas); try steklov(shape, refine=1.0) or clean the contours",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    u = isw[:, None] * y
+    u /= np.sqrt(np.einsum("ij,ij->j", u * w[:, None], u))
+    pick = np.argmax(np.abs(u), axis=0)
+    u *= np.sign(u[pick, np.arange(u.shape[1])])
+    return lam, u
+
+
+def _boundary_values(op: SteklovOperator, values: Any) -> np.ndarray:
+    if callable(values):
+        values = values(op.elements.midpoints)
+    u = np.asarray(values, dtype=np.float64)
+    if u.ndim not in (1, 2) or u.shape[0] != op.n:
+        raise SketchError(
+            f"boundary values: expected shape ({op.n},) or ({op.n}, m) (one per element "
+            f"midpoint), got {u.shape}"
+        )
+    if not np.all(np.isfinite(u)):
+        raise SketchError("boundary values contain NaN or infinite entries")
+    return u
+
+
+def harmonic_extension(
+    shape: SketchShape | SteklovOperator,
+    boundary_values: np.ndarray | Callable[[np.ndarray], np.ndarray],
+    points: np.ndarray,
+) -> np.ndarray:
+    """Harmonic extension of boundary values to interior points.
+
+    ``u(x) = [V du/dn](x) - [K u](x)`` with ``du/dn = S u`` (outward normal), evaluated
+    with the exact element integrals.
+
+    Parameters
+    ----------
+    shape : SketchShape or SteklovOperator
+    boundary_values : (N,) or (N, m) array, or callable
+        Values at the element midpoints (``op.elements.midpoints``), or a function mapping
+        an ``(N, 2)`` array of midpoints to them.
+    points : (P, 2) array
+        Evaluation points, in sketch units, inside the shape (at a point outside, the
+        formula gives 0 up to discretisation error; on the boundary, half the value).
+
+    Returns
+    -------
+    (P,) or (P, m) float64 array
+    """
+    op = _operator(shape)
+    u = _boundary_values(op, boundary_values)
+    pts = np.asarray(points, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise SketchError(f"points: expected an (P, 2) array, got shape {pts.shape}")
+    if not np.all(np.isfinite(pts)):
+        raise SketchError("points contain NaN or infinite coordinates")
+    q = (op.S @ u) / op.scale  # normal derivative in the normalised frame
+    el = op.elements
+    local = BoundaryElements((el.nodes - op.center) * op.scale, el.end, el.contour)
+    V, K = layer_potentials(local, (pts - op.center) * op.scale)
+    return V @ q - K @ u
+
+
+def fem_steklov_eigenpairs(mesh: Any, k: int = 10) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Steklov eigenpairs of the cotangent Laplacian (finite-element reference).
+
+    The discrete Dirichlet-to-Neumann map is the Schur complement of the stiffness
+    matrix on the boundary vertices, ``S = L_bb - L_bi L_ii^{-1} L_ib``; the generalised
+    problem ``S u = lambda M_b u`` uses the lumped boundary mass (half the length of the
+    incident boundary edges).
+
+    Parameters
+    ----------
+    mesh : SketchMesh
+    k : int
+
+    Returns
+    -------
+    evals : (k,), 1 / sketch unit
+    evecs : (n_b, k), ``M_b``-orthonormal
+    boundary : (n_b,) int64, the boundary vertex of each row of ``evecs``
+    """
+    from .operators import cotan_laplacian
+
+    L = cotan_laplacian(mesh).tocsr()
+    n = L.shape[0]
+    edges = mesh.boundary_edges
+    if len(edges) == 0:
+        raise SketchError("the mesh has no boundary")
+    b = np.unique(edges)
+    interior = np.setdiff1d(np.arange(n), b)
+    p = np.asarray(mesh.vertices)
+    ln = np.linalg.norm(p[edges[:, 1]] - p[edges[:, 0]], axis=1)
+    mb = np.bincount(edges.ravel(), weights=np.repeat(0.5 * ln, 2), minlength=n)[b]
+    Lbb = L[b][:, b].toarray()
+    Lbi = L[b][:, interior]
+    Lii = L[interior][:, interior].tocsc()
+    X = spla.splu(Lii).solve(Lbi.T.toarray())
+    S = Lbb - Lbi @ X
+    S = 0.5 * (S + S.T)
+    lam, u = sla.eigh(S, np.diag(mb), subset_by_index=[0, min(k, len(b)) - 1])
+    return lam, u, b

@@ -1,0 +1,291 @@
+"""Tests of alphacontours.steklov: BEM Steklov spectra, harmonic extension."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+from alphacontours.errors import SketchError
+from alphacontours.mesh import shape_from_polygons, triangulate_shape
+from alphacontours.shape import Contour, SketchShape
+from alphacontours.steklov import (
+    BoundaryElements,
+    SteklovOperator,
+    boundary_elements,
+    fem_steklov_eigenpairs,
+    harmonic_extension,
+    layer_potentials,
+    steklov,
+    steklov_eigenpairs,
+)
+
+
+def circle(n: int, r: float = 1.0, c: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+    t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    return np.c_[c[0] + r * np.cos(t), c[1] + r * np.sin(t)]
+
+
+def square(n: int, half: float) -> np.ndarray:
+    """Counter-clockwise square [-half, half]^2 with n points per side."""
+    t = -half + 2 * half * np.arange(n) / n
+    u = -t
+    z, o = np.full(n, -half), np.full(n, half)
+    return np.concatenate([np.c_[t, z], np.c_[o, t], np.c_[u, o], np.c_[z, u]])
+
+
+def disk_steklov(k: int, r: float = 1.0) -> np.ndarray:
+    """0, 1, 1, 2, 2, ... divided by r."""
+    return np.array([0.0] + [m for m in range(1, k) for _ in (0, 1)])[:k] / r
+
+
+def annulus_steklov(a: float, b: float, k: int) -> np.ndarray:
+    """Steklov eigenvalues of the annulus a < r < b, closed form.
+
+    For mode m >= 1, u = cos(m theta) (A r^m + B r^-m); du/dn = lambda u with
+    d/dn = d/dr at r = b and -d/dr at r = a gives P c = lambda Q c with
+    P = [[m b^(m-1), -m b^(-m-1)], [-m a^(m-1), m a^(-m-1)]],
+    Q = [[b^m, b^-m], [a^m, a^-m]], each eigenvalue twice (cos, sin). For m = 0,
+    u = A + B log r: P = [[0, 1/b], [0, -1/a]], Q = [[1, log b], [1, log a]] (0 and
+    one positive eigenvalue, once each).
+    """
+    w = []
+    for m in range(0, k):
+        if m == 0:
+            P = np.array([[0.0, 1 / b], [0.0, -1 / a]])
+            Q = np.array([[1.0, np.log(b)], [1.0, np.log(a)]])
+        else:
+            P = m * np.array([[b ** (m - 1), -(b ** (-m - 1))], [-(a ** (m - 1)), a ** (-m - 1)]])
+            Q = np.array([[b**m, b**-m], [a**m, a**-m]])
+        lam = np.sort(np.real(sla.eig(P, Q, right=False)))
+        w += list(lam) * (1 if m == 0 else 2)
+    return np.sort(w)[:k]
+
+
+def test_unit_circle():
+    """The capacity-1 case: V is singular in the sketch's own frame."""
+    shape = shape_from_polygons(circle(256))
+    op = steklov(shape)
+    w, u = steklov_eigenpairs(op, 11)
+    assert abs(w[0]) < 1e-10
+    np.testing.assert_allclose(w[1:], disk_steklov(11)[1:], rtol=0.01)
+    # the eigenfunctions are cos / sin (k theta): u_1 is a combination of x and y
+    mid = op.elements.midpoints
+    coef, *_ = np.linalg.lstsq(mid, u[:, 1], rcond=None)
+    assert np.linalg.norm(mid @ coef - u[:, 1]) < 1e-3 * np.linalg.norm(u[:, 1])
+    gram = u.T @ (op.elements.lengths[:, None] * u)
+    np.testing.assert_allclose(gram, np.eye(11), atol=1e-9)
+    # why the normalised frame: the constant density is (nearly) in V's kernel on the
+    # unit circle, while after scaling V is well conditioned on it
+    el = boundary_elements(shape)
+    raw, _ = layer_potentials(el, el.midpoints, self_targets=True)
+    local = BoundaryElements((el.nodes - op.center) * op.scale, el.end, el.contour)
+    scaled, _ = layer_potentials(local, local.midpoints, self_targets=True)
+    one = np.ones(el.n) / np.sqrt(el.n)
+    assert np.linalg.norm(raw @ one) / np.linalg.norm(raw, 2) < 1e-3
+    assert np.linalg.norm(scaled @ one) / np.linalg.norm(scaled, 2) > 0.9
+    assert np.linalg.eigvals(0.5 * (scaled + scaled.T)).real.min() > 0  # positive definite
+
+
+@pytest.mark.parametrize("r", [0.05, 3.0, 250.0])
+def test_disk_radius(r):
+    w, _ = steklov_eigenpairs(shape_from_polygons(circle(200, r, (10.0, -3.0))), 9)
+    np.testing.assert_allclose(w[1:] * r, disk_steklov(9)[1:], rtol=0.01)
+
+
+def test_constants_in_kernel_and_symmetry():
+    shape = shape_from_polygons([square(20, 1.0)], holes=[circle(40, 0.4)])
+    op = steklov(shape)
+    assert isinstance(op, SteklovOperator)
+    np.testing.assert_allclose(op.S @ np.ones(op.n), 0.0, atol=1e-8 * np.abs(op.S).max())
+    assert 0 < op.asymmetry < 0.05
+    A = op.symmetric_matrix()
+    assert np.linalg.eigvalsh(A).min() > -1e-8 * np.abs(A).max()  # S >= 0
+
+
+def test_annulus_closed_form():
+    a, b = 0.5, 1.5
+    shape = shape_from_polygons(circle(300, b), holes=[circle(150, a)])
+    w, _ = steklov_eigenpairs(shape, 10)
+    ref = annulus_steklov(a, b, 10)
+    assert abs(w[0]) < 1e-9
+    np.testing.assert_allclose(w[1:], ref[1:], rtol=0.01)
+
+
+def test_square_with_hole_bem_vs_fem():
+    shape = shape_from_polygons([square(40, 1.0)], holes=[square(16, 0.4)])
+    w_bem, _ = steklov_eigenpairs(shape, 8)
+    mesh = triangulate_shape(shape, quality=30, max_area=0.5 * (2.0 / 40) ** 2)
+    w_fem, u_fem, b = fem_steklov_eigenpairs(mesh, 8)
+    assert abs(w_bem[0]) < 1e-9 and abs(w_fem[0]) < 1e-9
+    np.testing.assert_allclose(w_bem[1:], w_fem[1:], rtol=0.02)
+    assert u_fem.shape == (len(b), 8)
+
+
+def test_two_components():
+    shape = shape_from_polygons([circle(100), circle(100, 1.0, (3.0, 0.0))])
+    w, u = steklov_eigenpairs(shape, 4)
+    assert np.all(np.abs(w[:2]) < 1e-9)
+    np.testing.assert_allclose(w[2:], [1.0, 1.0], rtol=0.01)
+    # the kernel is spanned by the component indicators
+    comp = boundary_elements(shape).contour
+    for j in range(2):
+        assert np.ptp(u[comp == 0, j]) < 1e-6 and np.ptp(u[comp == 1, j]) < 1e-6
+
+
+@pytest.mark.parametrize(
+    "f",
+    [lambda p: p[:, 0] ** 2 - p[:, 1] ** 2, lambda p: np.exp(p[:, 0]) * np.cos(p[:, 1])],
+    ids=["x2-y2", "exp-cos"],
+)
+def test_harmonic_extension_disk(f):
+    op = steklov(shape_from_polygons(circle(400)))
+    rng = np.random.default_rng(0)
+    r = np.sqrt(rng.uniform(0, 0.9**2, 200))
+    t = rng.uniform(0, 2 * np.pi, 200)
+    pts = np.c_[r * np.cos(t), r * np.sin(t)]
+    got = harmonic_extension(op, f, pts)
+    assert np.abs(got - f(pts)).max() < 2e-4
+    # a boundary array works as well as the callable; several functions at once
+    both = harmonic_extension(op, np.c_[f(op.elements.midpoints), np.ones(op.n)], pts)
+    np.testing.assert_allclose(both[:, 0], got, atol=1e-12)
+    np.testing.assert_allclose(both[:, 1], 1.0, atol=1e-8)
+
+
+def test_harmonic_extension_with_hole():
+    """Multiply connected: log r is harmonic in the annulus, not in the disk."""
+    shape = shape_from_polygons([square(60, 1.5)], holes=[circle(150, 0.5)])
+    op = steklov(shape)
+    rng = np.random.default_rng(1)
+    pts = rng.uniform(-1.3, 1.3, (400, 2))
+    pts = pts[np.hypot(pts[:, 0], pts[:, 1]) > 0.7]
+
+    def f(p: np.ndarray) -> np.ndarray:
+        return np.log(np.hypot(p[:, 0], p[:, 1])) + p[:, 0] * p[:, 1]
+
+    assert np.abs(harmonic_extension(op, f, pts) - f(pts)).max() < 1e-3
+    # the Neumann data of x: the x component of the outward normal
+    nx = op.neumann(op.elements.midpoints[:, 0])
+    away = np.abs(np.abs(op.elements.midpoints).max(axis=1) - 1.5) < 1e-12
+    corner = np.abs(np.abs(op.elements.midpoints).min(axis=1)) > 1.3
+    sel = away & ~corner
+    np.testing.assert_allclose(nx[sel], op.elements.normals[sel, 0], atol=0.02)
+
+
+def test_harmonic_extension_at_stroke_samples():
+    strokes = [np.c_[np.linspace(-0.5, 0.5, 11), 0.2 * np.ones(11)]]
+    shape = shape_from_polygons(circle(200), strokes=strokes)
+    _, u = steklov_eigenpairs(shape, 3)
+    on = harmonic_extension(shape, u[:, 1], shape.strokes[0])
+    assert on.shape == (11,) and np.all(np.isfinite(on))
+
+
+def test_layer_potentials_are_exact():
+    """Against adaptive Gauss quadrature, for a far, a near and an on-line target."""
+    nodes = np.array([[0.0, 0.0], [1.0, 0.2], [0.4, 1.0]])
+    el = BoundaryElements(nodes, np.array([1, 2, 0]), np.zeros(3, dtype=np.int64))
+    targets = np.array([[3.0, 2.0], [0.5, 0.1 + 1e-4], [2.0, 0.4], [0.45, 0.45]])
+    V, K = layer_potentials(el, targets)
+    g, wq = np.polynomial.legendre.leggauss(200)
+    for i, x in enumerate(targets):
+        for j in range(3):
+            a, b = nodes[j], nodes[(j + 1) % 3]
+            ln = np.linalg.norm(b - a)
+            n = np.array([b[1] - a[1], a[0] - b[0]]) / ln
+            # split the segment at the foot of x so the quadrature sees the peak
+            t0 = np.clip(np.dot(x - a, b - a) / ln**2, 0, 1)
+            v = k = 0.0
+            for lo, hi in ((0.0, t0), (t0, 1.0)):
+                if hi - lo < 1e-15:
+                    continue
+                # graded substitution towards the foot
+                z = ((g + 1) / 2) ** 4
+                s = lo + (hi - lo) * z if lo == t0 else hi - (hi - lo) * z
+                jac = (hi - lo) * 4 * ((g + 1) / 2) ** 3 / 2 * ln
+                y = a + s[:, None] * (b - a)
+                d = y - x
+                r2 = np.einsum("ij,ij->i", d, d)
+                v += np.sum(wq * jac * -np.log(r2) / (4 * np.pi))
+                k += np.sum(wq * jac * -(d @ n) / r2 / (2 * np.pi))
+            assert V[i, j] == pytest.approx(v, rel=1e-8, abs=1e-12)
+            assert K[i, j] == pytest.approx(k, rel=1e-8, abs=1e-12)
+    # a closed curve seen from inside: K sums to -1 (Gauss), from outside to 0
+    assert K[3].sum() == pytest.approx(-1.0, abs=1e-14)
+    assert K[0].sum() == pytest.approx(0.0, abs=1e-14)
+
+
+def test_orientation_is_normalised():
+    cw = SketchShape(alpha=1.0, contours=[Contour("exterior", circle(120)[::-1])])
+    w, _ = steklov_eigenpairs(cw, 5)
+    np.testing.assert_allclose(w[1:], [1, 1, 2, 2], rtol=0.01)
+    np.testing.assert_allclose(boundary_elements(cw).normals[0], [1.0, 0.0], atol=0.03)
+
+
+def test_validation():
+    with pytest.raises(SketchError, match="no contours"):
+        steklov(SketchShape(alpha=1.0, contours=[]))
+    nan = np.array([[0, 0], [1, np.nan], [0, 1.0]])
+    bad = SketchShape(alpha=1.0, contours=[Contour("exterior", nan)])
+    with pytest.raises(SketchError, match="NaN"):
+        steklov(bad)
+    op = steklov(shape_from_polygons(circle(50)))
+    with pytest.raises(SketchError, match=r"expected shape \(50,\)"):
+        harmonic_extension(op, np.ones(49), np.zeros((1, 2)))
+    with pytest.raises(SketchError, match=r"\(P, 2\)"):
+        harmonic_extension(op, np.ones(50), np.zeros((3,)))
+    with pytest.raises(SketchError, match="k must be"):
+        steklov_eigenpairs(op, 0)
+    with pytest.raises(SketchError, match="SketchShape or a SteklovOperator"):
+        steklov_eigenpairs("circle", 3)
+
+
+def test_large_k_small_n_uses_dense_path_and_shift_invert_agrees():
+    op = steklov(shape_from_polygons(circle(800)))
+    w_si, _ = steklov_eigenpairs(op, 7)  # shift-invert Lanczos (N > 600, k small)
+    w_d, _ = steklov_eigenpairs(op, 120)  # dense
+    np.testing.assert_allclose(w_si, w_d[:7], atol=1e-8)
+
+
+def test_refine_elements_keeps_geometry():
+    from alphacontours.steklov import refine_elements
+
+    # two disks 1e-3 apart: elements near the gap are split, the rest untouched
+    shape = shape_from_polygons([circle(60), circle(60, 1.0, (2.001, 0.0))])
+    el = boundary_elements(shape)
+    fine, info = refine_elements(el)
+    assert info["elements_before"] == el.n < fine.n == info["elements_after"]
+    assert not info["capped"]
+    assert fine.lengths.sum() == pytest.approx(el.lengths.sum(), rel=1e-12)
+    a, b = fine.starts, fine.ends
+    area = 0.5 * np.sum(a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1])
+    assert area == pytest.approx(sum(c.signed_area for c in shape.contours), rel=1e-12)
+    _, K = layer_potentials(fine, fine.midpoints, self_targets=True)
+    np.testing.assert_allclose(K.sum(axis=1), -0.5, atol=1e-12)  # closed, consistently oriented
+    # far from the gap nothing changes: a lone disk is not refined
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # nothing to refine: no budget warning either
+        lone, info = refine_elements(
+            boundary_elements(shape_from_polygons(circle(60))), max_elements=10
+        )
+    assert lone.n == 60 and info["elements_after"] == 60
+    # a budget below the need: extra pieces scaled down, warned
+    with pytest.warns(RuntimeWarning, match="capped at 150"):
+        capped, info = refine_elements(el, max_elements=150)
+    assert info["capped"] and el.n < capped.n <= 150
+
+
+def test_sliver_needs_refinement():
+    """The manifold fix's 2e-5 bbox sliver: gap / element length ~ 4e-3."""
+    from test_mesh import sliver_shape
+
+    shape = sliver_shape()
+    with pytest.warns(RuntimeWarning, match="not positive semi-definite"):
+        steklov_eigenpairs(steklov(shape, refine=None), 4)
+    with pytest.warns(RuntimeWarning, match="capped at 1500"):
+        op = steklov(shape, max_elements=1500)
+    w_bem, _ = steklov_eigenpairs(op, 5)  # no warning: positive
+    assert w_bem.min() > -1e-10 * w_bem.max()
+    w_fem, _, _ = fem_steklov_eigenpairs(triangulate_shape(shape), 5)
+    np.testing.assert_allclose(w_bem[1:], w_fem[1:], rtol=0.15)
