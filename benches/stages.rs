@@ -16,7 +16,7 @@ use alphacontours::contours::extract_contours;
 use alphacontours::gaps::gap_segments;
 use alphacontours::geom::{bbox_diagonal, Polyline, Stroke};
 use alphacontours::intersect::insert_intersections;
-use alphacontours::pipeline::{alpha_contours, BallDistance, GapRule, ShapeOptions};
+use alphacontours::pipeline::{alpha_contours, BallDistance, GapRule, GapTargets, ShapeOptions};
 use alphacontours::preprocess::{preprocess, PreprocessOptions};
 use alphacontours::snap::snap_curves;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
@@ -136,9 +136,21 @@ fn stages(c: &mut Criterion) {
         });
         g.bench_function(id("alpha"), |b| b.iter(|| automatic_alpha(&p.curves)));
         g.bench_function(id("gaps"), |b| {
-            b.iter(|| gap_segments(&p.noded, p.alpha, GapRule::PerComponent))
+            b.iter(|| {
+                gap_segments(
+                    &p.noded,
+                    p.alpha,
+                    GapRule::PerComponent,
+                    GapTargets::Continuous,
+                )
+            })
         });
-        let gaps = gap_segments(&p.noded, p.alpha, GapRule::PerComponent);
+        let gaps = gap_segments(
+            &p.noded,
+            p.alpha,
+            GapRule::PerComponent,
+            GapTargets::Continuous,
+        );
         let tol = 1e-9 * bbox_diagonal(&p.noded);
         g.bench_function(id("arrangement"), |b| {
             b.iter(|| Arrangement::build_noded(&p.noded, &gaps, tol).unwrap())

@@ -30,41 +30,49 @@ def geometry_of(shape: Any) -> Any:
     """A shapely (Multi)Polygon for a :class:`~alphacontours.SketchShape` (or a shapely
     geometry, returned as is).
 
-    Exterior contours are unioned, then hole contours are subtracted; with the valid,
-    disjoint, correctly nested contours that :func:`alpha_contours` produces this is the
-    exact shape.
+    The region is the even-odd combination of all contours (a point is inside when it is
+    inside an odd number of them): exact for the disjoint, nested contours that
+    :func:`alpha_contours` produces, including islands inside holes.
     """
     shp = _shapely()
     if isinstance(shape, shp.geometry.base.BaseGeometry):
         return shape
-    ext = [c.points for c in shape.contours if c.kind == "exterior"]
-    holes = [c.points for c in shape.contours if c.kind != "exterior"]
-    return polygons_even_odd(ext, holes)
+    from shapely.geometry import Polygon
+
+    g = shp.Polygon()
+    # nested contours: symmetric differences from the largest to the smallest ring
+    rings = sorted((c.points for c in shape.contours), key=lambda p: -abs(_ring_area(p)))
+    for r in rings:
+        if len(r) >= 3:
+            g = g.symmetric_difference(Polygon(r))
+    return _polygonal(g)
 
 
-def polygons_even_odd(exteriors: Iterable[np.ndarray], holes: Iterable[np.ndarray]) -> Any:
-    """Union of the ``exteriors`` minus the union of the ``holes``, each ring made valid
-    first (so self-touching or spiky rings, as the original code writes, are accepted:
-    their zero-area parts vanish)."""
+def _ring_area(p: np.ndarray) -> float:
+    q = np.asarray(p, float)
+    q = q - q[0]
+    return 0.5 * float(np.sum(q[:-1, 0] * q[1:, 1] - q[1:, 0] * q[:-1, 1]))
+
+
+def rings_even_odd(rings: Iterable[np.ndarray]) -> Any:
+    """Even-odd combination of closed rings (a point is inside when it is inside an odd
+    number of them). Each ring is made valid first, so self-touching or spiky rings (as
+    the original code writes them: zero-width antennas along isolated strokes) are
+    accepted and their zero-area parts vanish."""
     shp = _shapely()
     from shapely.geometry import Polygon
     from shapely.validation import make_valid
 
-    def polys(rings: Iterable[np.ndarray]) -> list:
-        out = []
-        for r in rings:
-            r = np.asarray(r, dtype=float)
-            if len(r) < 3:
-                continue
-            g = make_valid(Polygon(r))
-            out.append(g)
-        return out
-
-    e = shp.union_all(polys(exteriors)) if exteriors is not None else shp.Polygon()
-    h = polys(holes)
-    if h:
-        e = e.difference(shp.union_all(h))
-    return _polygonal(e)
+    polys = []
+    for r in rings:
+        r = np.asarray(r, dtype=float)
+        if len(r) >= 3:
+            polys.append(_polygonal(make_valid(Polygon(r))))
+    polys.sort(key=lambda p: -p.area)
+    g = shp.Polygon()
+    for p in polys:
+        g = g.symmetric_difference(p)
+    return _polygonal(g)
 
 
 def _polygonal(g: Any) -> Any:
@@ -89,7 +97,7 @@ def iou(a: Any, b: Any) -> float:
 def original_geometry(contours: Sequence[dict]) -> Any:
     """The original code's shape from its contour list (``[{"kind": "exterior" | "inner",
     "points": [[x, y], ...]}, ...]``, first vertex repeated, as in the reference JSON
-    files): exterior rings minus inner rings, each made valid."""
-    ext = [np.asarray(c["points"], float) for c in contours if c["kind"] == "exterior"]
-    inner = [np.asarray(c["points"], float) for c in contours if c["kind"] != "exterior"]
-    return polygons_even_odd(ext, inner)
+    files): the even-odd combination of all rings, each made valid. (The original writes
+    islands inside holes as further exterior rings, so exterior-minus-holes would be
+    wrong.)"""
+    return rings_even_odd(np.asarray(c["points"], float) for c in contours)

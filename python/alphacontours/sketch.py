@@ -286,6 +286,8 @@ def alpha_contours(
     split_sharp_angles: bool = True,
     split_self_intersections: bool = True,
     merge_tol: float = 1e-10,
+    preprocess: bool = True,
+    gap_targets: str = "continuous",
 ) -> SketchShape:
     """The sketch shape of ``sketch`` (Alpha Contours, Myronova et al. 2023).
 
@@ -301,6 +303,10 @@ def alpha_contours(
     gap_rule : {"paper", "original"}
         ``"paper"``: per endpoint, the minimal- and maximal-angle gap segments of each
         alpha-connected component; ``"original"``: only the minimal and maximal ones.
+    gap_targets : {"continuous", "samples"}
+        Where gap segments may end: ``"continuous"`` adds, to the samples, the points
+        where strokes leave the alpha-ball (insensitive to the sampling step);
+        ``"samples"``: sketch samples only (the paper's definition, the original code).
     ball_distance : {"segments", "vertices"}
         Distance used by the empty-ball test: to the sketch segments (exact) or to the
         sketch vertices (the original code's).
@@ -308,6 +314,10 @@ def alpha_contours(
         Offset of the manifold fix, as a fraction of the bounding-box diagonal (1e-5).
     step_frac, insert_intersections, split_sharp_angles, split_self_intersections, merge_tol
         Preprocessing options, see :meth:`Sketch.preprocess`.
+    preprocess : bool
+        ``False``: the strokes are taken as already preprocessed curves (for example the
+        original code's ``X_curves.m``): no merging, splitting or resampling; the
+        automatic alpha (unless given) and the intersection insertion still apply.
 
     Returns
     -------
@@ -353,5 +363,7 @@ def alpha_contours(
         split_sharp_angles=bool(split_sharp_angles),
         split_self_intersections=bool(split_self_intersections),
         insert_intersections=bool(insert_intersections),
+        preprocess=bool(preprocess),
+        gap_targets=str(gap_targets),
     )
     return SketchShape.from_core(out)

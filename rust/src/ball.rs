@@ -15,6 +15,15 @@
 //! clearance by up to half a segment length; [`BallDistance::Vertices`] reproduces that
 //! (the circumradius, i.e. the distance to the nearest vertex).
 //!
+//! Point-Voronoi vertices only approximate the medial axis of the segments: the segment
+//! clearance at a Voronoi vertex can fall short of the face's true maximum by up to about
+//! half a segment length, which would make the test depend on the sampling step. So, in
+//! [`BallDistance::Segments`] mode, every candidate whose clearance is within that margin
+//! below alpha is refined by a local ascent of the exact distance-to-segments function
+//! (a pattern search whose steps never exceed the current clearance, so the point stays
+//! inside its empty disc and hence inside its face). The test then finds the face's
+//! maximum inscribed circle to a relative accuracy of about 1e-6 wherever it matters.
+//!
 //! Faces of area below `pi alpha^2` cannot contain such a disc and are skipped (an exact
 //! shortcut, not an approximation). The unbounded face is exterior by definition.
 
@@ -78,6 +87,18 @@ pub fn empty_ball_test(arr: &Arrangement, alpha: f64, distance: BallDistance) ->
     let tree = RTree::bulk_load(segs);
 
     let alpha2 = alpha * alpha;
+    // Refinement margin: the point-Voronoi error is at most about half the longest edge.
+    let max_edge = arr
+        .constraint_segments()
+        .iter()
+        .map(|[a, b]| crate::geom::dist(*a, *b))
+        .fold(0.0f64, f64::max);
+    let margin = 0.5 * max_edge;
+    let clearance = |p: [f64; 2]| -> f64 {
+        tree.nearest_neighbor(&p)
+            .map(|l| l.distance_2(&p).sqrt())
+            .unwrap_or(f64::INFINITY)
+    };
     let mut hint = FixedVertexHandle::from_index(0);
     for f in dt.inner_faces() {
         let [a, _, _] = f.positions();
@@ -86,8 +107,13 @@ pub fn empty_ball_test(arr: &Arrangement, alpha: f64, distance: BallDistance) ->
             continue;
         }
         let r2 = (c.x - a.x).powi(2) + (c.y - a.y).powi(2);
-        // The segment distance never exceeds the vertex distance: prune early.
-        if r2 < alpha2 {
+        // The segment distance never exceeds the vertex distance, and refinement gains
+        // at most `margin`: prune early.
+        let reach = match distance {
+            BallDistance::Vertices => alpha,
+            BallDistance::Segments => (alpha - margin).max(0.0),
+        };
+        if r2 < reach * reach {
             continue;
         }
         let Some(face) = arr.locate([c.x, c.y], &mut hint) else {
@@ -96,18 +122,29 @@ pub fn empty_ball_test(arr: &Arrangement, alpha: f64, distance: BallDistance) ->
         if !candidate_face[face as usize] {
             continue;
         }
-        let d2 = match distance {
-            BallDistance::Vertices => r2,
-            BallDistance::Segments => match tree.nearest_neighbor(&[c.x, c.y]) {
-                Some(l) => l.distance_2(&[c.x, c.y]),
-                None => r2,
-            },
-        };
         let fi = face as usize;
+        if out.exterior[fi] {
+            continue;
+        }
+        let (d2, centre) = match distance {
+            BallDistance::Vertices => (r2, [c.x, c.y]),
+            BallDistance::Segments => {
+                let p = [c.x, c.y];
+                let d = clearance(p);
+                if d >= alpha {
+                    (d * d, p)
+                } else if d + margin >= alpha {
+                    let (q, dq) = ascend(p, d, &clearance);
+                    (dq * dq, q)
+                } else {
+                    (d * d, p)
+                }
+            }
+        };
         let d = d2.sqrt();
         if d > out.clearance[fi] {
             out.clearance[fi] = d;
-            out.centre[fi] = Some([c.x, c.y]);
+            out.centre[fi] = Some(centre);
         }
         let hit = match distance {
             BallDistance::Vertices => d2 > alpha2,
@@ -118,6 +155,60 @@ pub fn empty_ball_test(arr: &Arrangement, alpha: f64, distance: BallDistance) ->
         }
     }
     Ok(out)
+}
+
+/// Local ascent of the clearance function `f` from `p` (clearance `fp`): a pattern search
+/// over 8 directions whose step starts at a quarter of the clearance and never exceeds it
+/// (so every trial point lies in the current empty disc, inside the face). Returns the
+/// best point and its clearance.
+fn ascend(mut p: [f64; 2], mut fp: f64, f: &impl Fn([f64; 2]) -> f64) -> ([f64; 2], f64) {
+    const DIRS: [[f64; 2]; 8] = [
+        [1.0, 0.0],
+        [
+            std::f64::consts::FRAC_1_SQRT_2,
+            std::f64::consts::FRAC_1_SQRT_2,
+        ],
+        [0.0, 1.0],
+        [
+            -std::f64::consts::FRAC_1_SQRT_2,
+            std::f64::consts::FRAC_1_SQRT_2,
+        ],
+        [-1.0, 0.0],
+        [
+            -std::f64::consts::FRAC_1_SQRT_2,
+            -std::f64::consts::FRAC_1_SQRT_2,
+        ],
+        [0.0, -1.0],
+        [
+            std::f64::consts::FRAC_1_SQRT_2,
+            -std::f64::consts::FRAC_1_SQRT_2,
+        ],
+    ];
+    if !(fp > 0.0 && fp.is_finite()) {
+        return (p, fp);
+    }
+    let mut step = 0.25 * fp;
+    let stop = 1e-7 * fp;
+    let mut iters = 0;
+    while step > stop && iters < 2000 {
+        iters += 1;
+        let mut best = (p, fp);
+        for d in DIRS {
+            let q = [p[0] + step * d[0], p[1] + step * d[1]];
+            let fq = f(q);
+            if fq > best.1 {
+                best = (q, fq);
+            }
+        }
+        if best.1 > fp {
+            p = best.0;
+            fp = best.1;
+            step = step.min(0.5 * fp);
+        } else {
+            step *= 0.5;
+        }
+    }
+    (p, fp)
 }
 
 #[cfg(test)]
@@ -147,6 +238,28 @@ mod tests {
         // area below pi alpha^2 is skipped entirely
         let t = empty_ball_test(&arr, 11.0, BallDistance::Segments).unwrap();
         assert_eq!(t.n_tested, 0);
+    }
+
+    #[test]
+    fn coarse_samples_still_find_the_inscribed_circle() {
+        // A 10 x 10 square with one vertex per corner only: the single point-Voronoi
+        // vertex is the centre; a square with 1 sample per side shifted off-centre would
+        // miss it, the ascent recovers 5 - 1e-6.
+        let sq = vec![
+            [0., 0.],
+            [3., 0.],
+            [10., 0.],
+            [10., 7.],
+            [10., 10.],
+            [0., 10.],
+            [0., 0.],
+        ];
+        let arr = Arrangement::build(&[sq], &[]).unwrap();
+        let t = empty_ball_test(&arr, 4.99, BallDistance::Segments).unwrap();
+        assert!(t.exterior[1]);
+        assert!((t.clearance[1] - 5.0).abs() < 1e-5, "{}", t.clearance[1]);
+        let t = empty_ball_test(&arr, 5.01, BallDistance::Segments).unwrap();
+        assert!(!t.exterior[1]);
     }
 
     #[test]

@@ -10,6 +10,14 @@
 //! * or the segment `pq` meets the sketch anywhere but at `p` and `q` (exact orientation
 //!   predicates; touching and collinear overlap count as meeting).
 //!
+//! With [`GapTargets::Continuous`] (the default) the candidates also include the points
+//! where a stroke leaves the ball (its crossings with the circle of radius alpha): the
+//! extreme angles of the sketch inside the ball are attained at its vertices *or* there,
+//! so the chosen segments no longer jump from sample to sample when the sampling step
+//! changes (with [`GapTargets::Samples`], the paper's and the original code's rule, the
+//! gap end moves by up to one sampling step). A segment ending inside a stroke segment
+//! makes that point a vertex of the arrangement.
+//!
 //! Among the remaining candidates, grouped into their alpha-connected components (the
 //! connected components of the sketch inside `B(p, alpha)`), the paper keeps for each
 //! component the segments of minimal and maximal angle with the stroke tangent
@@ -24,7 +32,7 @@ use rstar::primitives::{GeomWithData, Line};
 use rstar::{RTree, AABB};
 
 use crate::geom::{cross, dot, orient_sign, segments_intersect, sub, Point, Polyline};
-use crate::pipeline::GapRule;
+use crate::pipeline::{GapRule, GapTargets};
 
 /// The sketch as a graph: distinct points (bit-exact) and stroke edges between them.
 pub(crate) struct SketchGraph {
@@ -98,9 +106,32 @@ impl SketchGraph {
 type PointObj = GeomWithData<[f64; 2], u32>;
 type SegObj = GeomWithData<Line<[f64; 2]>, (u32, u32)>;
 
-/// Does the segment `p q` meet a stroke segment anywhere but at `p` and `q`?
-fn meets_sketch(tree: &RTree<SegObj>, g: &SketchGraph, vp: u32, vq: u32) -> bool {
-    let (p, q) = (g.points[vp as usize], g.points[vq as usize]);
+/// Where a gap segment ends: at a sketch vertex, or at a point inside a stroke segment
+/// (where the stroke leaves the ball).
+#[derive(Debug, Clone, Copy)]
+enum Target {
+    Vertex(u32),
+    OnSegment(Point, u32, u32),
+}
+
+impl Target {
+    fn point(&self, g: &SketchGraph) -> Point {
+        match *self {
+            Target::Vertex(v) => g.points[v as usize],
+            Target::OnSegment(q, _, _) => q,
+        }
+    }
+}
+
+/// Does the segment from vertex `vp` to `target` meet a stroke segment anywhere but at
+/// its two ends?
+fn meets_sketch(tree: &RTree<SegObj>, g: &SketchGraph, vp: u32, target: Target) -> bool {
+    let p = g.points[vp as usize];
+    let q = target.point(g);
+    let (vq, host) = match target {
+        Target::Vertex(v) => (v, None),
+        Target::OnSegment(_, a, b) => (u32::MAX, Some((a.min(b), a.max(b)))),
+    };
     let env = AABB::from_corners(
         [p[0].min(q[0]), p[1].min(q[1])],
         [p[0].max(q[0]), p[1].max(q[1])],
@@ -109,6 +140,14 @@ fn meets_sketch(tree: &RTree<SegObj>, g: &SketchGraph, vp: u32, vq: u32) -> bool
     for s in tree.locate_in_envelope_intersecting(&env) {
         let (a, b) = s.data;
         let (pa, pb) = (g.points[a as usize], g.points[b as usize]);
+        if host == Some((a.min(b), a.max(b))) {
+            // the gap ends inside this segment: it may only touch it there, so p must not
+            // lie on its line (that would be an overlap)
+            if orient_sign(pa, pb, p) == 0 {
+                return true;
+            }
+            continue;
+        }
         let shared_p = a == vp || b == vp;
         let shared_q = a == vq || b == vq;
         if shared_p && shared_q {
@@ -140,7 +179,12 @@ fn meets_sketch(tree: &RTree<SegObj>, g: &SketchGraph, vp: u32, vq: u32) -> bool
 
 /// Compute the gap segments of `curves` (preprocessed, with their intersection points
 /// inserted so that crossing strokes share vertices) at radius `alpha`.
-pub fn gap_segments(curves: &[Polyline], alpha: f64, rule: GapRule) -> Vec<[Point; 2]> {
+pub fn gap_segments(
+    curves: &[Polyline],
+    alpha: f64,
+    rule: GapRule,
+    targets: GapTargets,
+) -> Vec<[Point; 2]> {
     let g = SketchGraph::new(curves);
     if g.len() < 2 || alpha.is_nan() || alpha <= 0.0 {
         return Vec::new();
@@ -177,7 +221,9 @@ pub fn gap_segments(curves: &[Polyline], alpha: f64, rule: GapRule) -> Vec<[Poin
     }
 
     let alpha2 = alpha * alpha;
-    let mut out: Vec<(u32, u32)> = Vec::new();
+    let mut out: Vec<[Point; 2]> = Vec::new();
+    // where strokes leave the ball: slightly inside the circle, so "within alpha" holds
+    let r_clip = alpha * (1.0 - 1e-9);
     // Scratch space reused across endpoints: component label per vertex (u32::MAX = none).
     let mut label = vec![u32::MAX; g.len()];
     let mut in_ball = vec![false; g.len()];
@@ -216,24 +262,81 @@ pub fn gap_segments(curves: &[Polyline], alpha: f64, rule: GapRule) -> Vec<[Poin
             n_comp += 1;
         }
         // Candidates not alpha-connected to p, with their angles.
-        let mut cands: Vec<(u32, f64, u32)> = Vec::new(); // (component, angle, vertex)
-        for &q in &ball {
-            if q == vp || label[q as usize] == 0 {
-                continue;
-            }
-            let d = sub(g.points[q as usize], p);
+        let mut cands: Vec<(u32, f64, u32)> = Vec::new(); // (component, angle, target)
+        let mut tgts: Vec<Target> = Vec::new();
+        let angle_of = |q: Point| -> Option<f64> {
+            let d = sub(q, p);
             if d == [0.0, 0.0] {
-                continue;
+                return None;
             }
             let mut angle = cross(tangent, d).atan2(dot(tangent, d));
             if angle < 1e-10 {
                 angle += std::f64::consts::TAU;
             }
-            let comp = match rule {
-                GapRule::PerComponent => label[q as usize],
+            Some(angle)
+        };
+        let group = |comp: u32| -> u32 {
+            match rule {
+                GapRule::PerComponent => comp,
                 GapRule::TwoPerEndpoint => 1,
-            };
-            cands.push((comp, angle, q));
+            }
+        };
+        for &q in &ball {
+            if q == vp || label[q as usize] == 0 {
+                continue;
+            }
+            if let Some(angle) = angle_of(g.points[q as usize]) {
+                cands.push((group(label[q as usize]), angle, tgts.len() as u32));
+                tgts.push(Target::Vertex(q));
+            }
+        }
+        if targets == GapTargets::Continuous {
+            // Points where a stroke leaves the ball: the extreme angles of the part of the
+            // sketch inside the ball are reached at its vertices or there.
+            let env =
+                AABB::from_corners([p[0] - alpha, p[1] - alpha], [p[0] + alpha, p[1] + alpha]);
+            let mut chord = n_comp;
+            for s in seg_tree.locate_in_envelope_intersecting(&env) {
+                let (a, b) = s.data;
+                let (ia, ib) = (
+                    a == vp || in_ball[a as usize],
+                    b == vp || in_ball[b as usize],
+                );
+                if ia && ib {
+                    continue;
+                }
+                let (pa, pb) = (g.points[a as usize], g.points[b as usize]);
+                let d = sub(pb, pa);
+                let f = sub(pa, p);
+                let qa = dot(d, d);
+                let qb = 2.0 * dot(f, d);
+                let qc = dot(f, f) - r_clip * r_clip;
+                let disc = qb * qb - 4.0 * qa * qc;
+                if qa == 0.0 || disc <= 0.0 {
+                    continue;
+                }
+                let sq = disc.sqrt();
+                let comp = if ia {
+                    label[a as usize]
+                } else if ib {
+                    label[b as usize]
+                } else {
+                    chord += 1; // a chord through the ball is a component of its own
+                    chord
+                };
+                if comp == 0 {
+                    continue; // alpha-connected to p
+                }
+                for t in [(-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)] {
+                    if t > 0.0 && t < 1.0 {
+                        let q = crate::geom::lerp(pa, pb, t);
+                        if let Some(angle) = angle_of(q) {
+                            cands.push((group(comp), angle, tgts.len() as u32));
+                            tgts.push(Target::OnSegment(q, a, b));
+                        }
+                    }
+                }
+            }
         }
         for &v in &ball {
             in_ball[v as usize] = false;
@@ -249,34 +352,28 @@ pub fn gap_segments(curves: &[Polyline], alpha: f64, rule: GapRule) -> Vec<[Poin
             while j < cands.len() && cands[j].0 == cands[i].0 {
                 j += 1;
             }
-            let group = &cands[i..j];
+            let grp = &cands[i..j];
+            let free = |c: &(u32, f64, u32)| !meets_sketch(&seg_tree, &g, vp, tgts[c.2 as usize]);
             // minimal angle: first candidate whose segment does not meet the sketch
-            let lo = group
-                .iter()
-                .position(|c| !meets_sketch(&seg_tree, &g, vp, c.2));
-            if let Some(lo) = lo {
-                out.push((vp, group[lo].2));
-                if let Some(hi) = group[lo + 1..]
-                    .iter()
-                    .rposition(|c| !meets_sketch(&seg_tree, &g, vp, c.2))
-                {
-                    out.push((vp, group[lo + 1 + hi].2));
+            if let Some(lo) = grp.iter().position(free) {
+                out.push([p, tgts[grp[lo].2 as usize].point(&g)]);
+                if let Some(hi) = grp[lo + 1..].iter().rposition(free) {
+                    out.push([p, tgts[grp[lo + 1 + hi].2 as usize].point(&g)]);
                 }
             }
             i = j;
         }
     }
     // The same segment may come from both of its ends.
+    let key = |p: Point| ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits());
     for s in out.iter_mut() {
-        if s.0 > s.1 {
-            *s = (s.1, s.0);
+        if key(s[0]) > key(s[1]) {
+            s.swap(0, 1);
         }
     }
-    out.sort_unstable();
+    out.sort_unstable_by_key(|s| (key(s[0]), key(s[1])));
     out.dedup();
-    out.into_iter()
-        .map(|(a, b)| [g.points[a as usize], g.points[b as usize]])
-        .collect()
+    out
 }
 
 #[cfg(test)]
@@ -295,7 +392,7 @@ mod tests {
     #[test]
     fn samples_on_the_same_stroke_inside_the_ball_are_connected() {
         let c = vec![line([0., 0.], [10., 0.], 10)];
-        assert!(gap_segments(&c, 3.0, GapRule::PerComponent).is_empty());
+        assert!(gap_segments(&c, 3.0, GapRule::PerComponent, GapTargets::Samples).is_empty());
     }
 
     #[test]
@@ -303,7 +400,7 @@ mod tests {
         // Endpoint (0,0) of the lower stroke, tangent pointing to -x; the upper stroke at
         // y = 1 has samples within alpha = 2.5 at x = 0, 1, 2 (and -1, -2 beyond).
         let c = vec![line([0., 0.], [10., 0.], 10), line([-5., 1.], [5., 1.], 10)];
-        let g = gap_segments(&c, 2.5, GapRule::PerComponent);
+        let g = gap_segments(&c, 2.5, GapRule::PerComponent, GapTargets::Samples);
         // from (0,0): the extreme angles reach (-2,1) and (2,1); from (5,1), the upper
         // stroke's end, (3,0) and (7,0); from (10,0) and (-5,1) nothing is within alpha.
         let has = |a: Point, b: Point| g.contains(&[a, b]) || g.contains(&[b, a]);
@@ -320,7 +417,7 @@ mod tests {
             line([3., -5.], [3., 5.], 10),
             line([4., -5.], [4., 5.], 10),
         ];
-        let g = gap_segments(&c, 4.5, GapRule::PerComponent);
+        let g = gap_segments(&c, 4.5, GapRule::PerComponent, GapTargets::Samples);
         let from_origin: Vec<_> = g.iter().filter(|s| s.contains(&[0., 0.])).collect();
         assert!(
             !from_origin.is_empty(),
@@ -341,8 +438,8 @@ mod tests {
             line([1., -3.], [1., -1.], 4),
             line([1., 1.], [1., 3.], 4),
         ];
-        let a = gap_segments(&c, 3.5, GapRule::PerComponent);
-        let b = gap_segments(&c, 3.5, GapRule::TwoPerEndpoint);
+        let a = gap_segments(&c, 3.5, GapRule::PerComponent, GapTargets::Samples);
+        let b = gap_segments(&c, 3.5, GapRule::TwoPerEndpoint, GapTargets::Samples);
         assert!(a.len() > b.len(), "{a:?} vs {b:?}");
     }
 
@@ -355,7 +452,7 @@ mod tests {
             vec![[-2., 0.], [-1., 0.], [0., 0.], [1., 0.], [2., 0.]],
             vec![[0., -3.], [0., -1.5], [0., 0.], [0., 0.8]],
         ];
-        let g = gap_segments(&c, 2.5, GapRule::PerComponent);
+        let g = gap_segments(&c, 2.5, GapRule::PerComponent, GapTargets::Samples);
         assert!(!g.iter().any(|s| s.contains(&[0., 0.8])), "{g:?}");
     }
 }

@@ -24,6 +24,17 @@ pub enum GapRule {
     TwoPerEndpoint,
 }
 
+/// Which points a gap segment may end at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GapTargets {
+    /// Sketch samples, and the points where strokes leave the alpha-ball (the continuous
+    /// version of the rule: insensitive to the sampling step).
+    #[default]
+    Continuous,
+    /// Sketch samples only (the paper's definition and the original code).
+    Samples,
+}
+
 /// How the empty-ball test measures the distance from a Voronoi vertex to the sketch.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum BallDistance {
@@ -41,6 +52,7 @@ pub struct ShapeOptions {
     pub alpha: Option<f64>,
     pub preprocess: PreprocessOptions,
     pub gap_rule: GapRule,
+    pub gap_targets: GapTargets,
     pub ball_distance: BallDistance,
     /// Manifold-fix offset as a fraction of the bounding-box diagonal (paper: 1e-5).
     pub manifold_eps: f64,
@@ -55,6 +67,7 @@ impl Default for ShapeOptions {
             alpha: None,
             preprocess: PreprocessOptions::default(),
             gap_rule: GapRule::default(),
+            gap_targets: GapTargets::default(),
             ball_distance: BallDistance::default(),
             manifold_eps: 1e-5,
             snap_tol: 1e-9,
@@ -125,6 +138,49 @@ pub fn alpha_contours(strokes: &[Stroke], opts: &ShapeOptions) -> Result<SketchS
     Ok(shape)
 }
 
+/// The pipeline on curves that are already preprocessed (for example the original code's
+/// `X_curves.m`): the automatic alpha unless `opts.alpha` is set, the insertion of the
+/// intersection points (if `opts.preprocess.insert_intersections`), then
+/// [`alpha_contours_curves`]. `step` is reported as NaN.
+pub fn alpha_contours_from_curves(
+    curves: Vec<Polyline>,
+    opts: &ShapeOptions,
+) -> Result<SketchShape> {
+    let t0 = Instant::now();
+    let mut clock = Clock::new();
+    let curves: Vec<Polyline> = curves.into_iter().filter(|c| c.len() >= 2).collect();
+    for (i, c) in curves.iter().enumerate() {
+        if let Some(j) = c
+            .iter()
+            .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            return Err(Error::input(format!(
+                "stroke {i}: non-finite coordinate at sample {j}"
+            )));
+        }
+    }
+    if curves.is_empty() {
+        return Err(Error::input("no stroke with two or more samples"));
+    }
+    let alpha = match opts.alpha {
+        Some(a) => a,
+        None => automatic_alpha(&curves),
+    };
+    clock.lap("alpha");
+    let curves = if opts.preprocess.insert_intersections {
+        insert_intersections(&curves)
+    } else {
+        curves
+    };
+    clock.lap("intersections");
+    let mut shape = alpha_contours_curves(curves, alpha, opts)?;
+    let mut timings = clock.laps;
+    timings.extend(shape.timings.into_iter().filter(|(k, _)| *k != "total"));
+    timings.push(("total", t0.elapsed().as_secs_f64()));
+    shape.timings = timings;
+    Ok(shape)
+}
+
 /// The sketch shape of curves that are already preprocessed (and, normally, have their
 /// intersection points inserted), at radius `alpha` (sketch units).
 pub fn alpha_contours_curves(
@@ -166,7 +222,7 @@ pub fn alpha_contours_curves(
              not alpha-connected, so gaps are closed less than the method intends (the shape is still valid)"
         ));
     }
-    let gaps = gap_segments(&curves, alpha, opts.gap_rule);
+    let gaps = gap_segments(&curves, alpha, opts.gap_rule, opts.gap_targets);
     clock.lap("gaps");
     let arr = Arrangement::build_noded(&curves, &gaps, opts.snap_tol * diag)?;
     clock.lap("arrangement");

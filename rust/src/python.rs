@@ -22,7 +22,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::geom::{Point, Polyline, Stroke};
-use crate::pipeline::{BallDistance, Contour, GapRule, ShapeOptions};
+use crate::pipeline::{BallDistance, Contour, GapRule, GapTargets, ShapeOptions};
 use crate::preprocess::{PreprocessOptions, Step};
 use crate::{alpha, io, pipeline, preprocess, validate, Error};
 
@@ -366,6 +366,7 @@ fn py_automatic_alpha<'py>(
     strokes, closed = None, clusters = None, *, alpha = None, step = None, step_frac = 0.005,
     gap_rule = "paper", ball_distance = "segments", manifold_eps = 1e-5, merge_tol = 1e-10,
     split_sharp_angles = true, split_self_intersections = true, insert_intersections = true,
+    preprocess = true, gap_targets = "continuous",
 ))]
 #[allow(clippy::too_many_arguments)]
 fn py_alpha_contours<'py>(
@@ -383,7 +384,19 @@ fn py_alpha_contours<'py>(
     split_sharp_angles: bool,
     split_self_intersections: bool,
     insert_intersections: bool,
+    preprocess: bool,
+    gap_targets: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let gap_targets = match gap_targets {
+        "continuous" => GapTargets::Continuous,
+        "samples" => GapTargets::Samples,
+        other => {
+            return Err(sketch_error(
+                py,
+                format!("gap_targets: expected 'continuous' or 'samples', got {other:?}"),
+            ))
+        }
+    };
     let gap_rule = match gap_rule {
         "paper" => GapRule::PerComponent,
         "original" => GapRule::TwoPerEndpoint,
@@ -415,12 +428,18 @@ fn py_alpha_contours<'py>(
             insert_intersections,
         ),
         gap_rule,
+        gap_targets,
         ball_distance,
         manifold_eps,
         ..ShapeOptions::default()
     };
     let shape = run(py, "pipeline", move || {
-        pipeline::alpha_contours(&strokes, &opts)
+        if preprocess {
+            pipeline::alpha_contours(&strokes, &opts)
+        } else {
+            let curves = strokes.iter().map(|s| s.to_polyline()).collect();
+            pipeline::alpha_contours_from_curves(curves, &opts)
+        }
     })?;
 
     let out = PyDict::new(py);
