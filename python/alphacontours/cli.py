@@ -231,6 +231,10 @@ def build_parser() -> argparse.ArgumentParser:
         "-o", "--output", default="out", metavar="DIR", help="output folder (default: ./out)"
     )
     demo.set_defaults(func=_cmd_demo)
+
+    from .commands import register_all
+
+    register_all(sub)
     return p
 
 
