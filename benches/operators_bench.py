@@ -35,9 +35,8 @@ from alphacontours.steklov import (  # noqa: E402
     steklov,
     steklov_eigenpairs,
 )
-from test_mesh import REFERENCE, load_reference, sliver_shape  # noqa: E402
+from test_mesh import REFERENCE, circle, load_reference, sliver_shape, square  # noqa: E402
 from test_operators import (  # noqa: E402
-    circle,
     dirichlet_disk,
     mesh_of,
     neumann_annulus,
@@ -45,7 +44,7 @@ from test_operators import (  # noqa: E402
     neumann_square,
     rectangle,
 )
-from test_steklov import annulus_steklov, disk_steklov, square  # noqa: E402
+from test_steklov import annulus_steklov, disk_steklov  # noqa: E402
 
 
 def rates(errs: list[float], hs: list[float]) -> list[str]:
@@ -165,7 +164,9 @@ def bem_vs_fem() -> None:
     print("| n per side | N (BEM) | FEM V | lambda_1..5 BEM | lambda_1..5 FEM | max rel. diff |")
     print("|---|---|---|---|---|---|")
     for n in (20, 40, 80):
-        shape = shape_from_polygons([square(n, 1.0)], holes=[square(max(4, 2 * n // 5), 0.4)])
+        shape = shape_from_polygons(
+            [square(n, -1.0, 1.0)], holes=[square(max(4, 2 * n // 5), -0.4, 0.4)]
+        )
         wb, _ = steklov_eigenpairs(steklov(shape), 6)
         mesh = triangulate_shape(shape, quality=30, max_area=0.5 * (2.0 / n) ** 2)
         wf, _, _ = fem_steklov_eigenpairs(mesh, 6)

@@ -17,12 +17,7 @@ from alphacontours.operators import (
     mass_matrix,
     restrict_to_strokes,
 )
-from test_mesh import sliver_shape
-
-
-def circle(n: int, r: float = 1.0) -> np.ndarray:
-    t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
-    return r * np.c_[np.cos(t), np.sin(t)]
+from test_mesh import circle, sliver_shape
 
 
 def rectangle(w: float, h: float, step: float) -> np.ndarray:

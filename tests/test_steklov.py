@@ -21,19 +21,7 @@ from alphacontours.steklov import (
     steklov,
     steklov_eigenpairs,
 )
-
-
-def circle(n: int, r: float = 1.0, c: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
-    t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
-    return np.c_[c[0] + r * np.cos(t), c[1] + r * np.sin(t)]
-
-
-def square(n: int, half: float) -> np.ndarray:
-    """Counter-clockwise square [-half, half]^2 with n points per side."""
-    t = -half + 2 * half * np.arange(n) / n
-    u = -t
-    z, o = np.full(n, -half), np.full(n, half)
-    return np.concatenate([np.c_[t, z], np.c_[o, t], np.c_[u, o], np.c_[z, u]])
+from test_mesh import circle, sliver_shape, square
 
 
 def disk_steklov(k: int, r: float = 1.0) -> np.ndarray:
@@ -96,7 +84,7 @@ def test_disk_radius(r):
 
 
 def test_constants_in_kernel_and_symmetry():
-    shape = shape_from_polygons([square(20, 1.0)], holes=[circle(40, 0.4)])
+    shape = shape_from_polygons([square(20, -1.0, 1.0)], holes=[circle(40, 0.4)])
     op = steklov(shape)
     assert isinstance(op, SteklovOperator)
     np.testing.assert_allclose(op.S @ np.ones(op.n), 0.0, atol=1e-8 * np.abs(op.S).max())
@@ -115,7 +103,7 @@ def test_annulus_closed_form():
 
 
 def test_square_with_hole_bem_vs_fem():
-    shape = shape_from_polygons([square(40, 1.0)], holes=[square(16, 0.4)])
+    shape = shape_from_polygons([square(40, -1.0, 1.0)], holes=[square(16, -0.4, 0.4)])
     w_bem, _ = steklov_eigenpairs(shape, 8)
     mesh = triangulate_shape(shape, quality=30, max_area=0.5 * (2.0 / 40) ** 2)
     w_fem, u_fem, b = fem_steklov_eigenpairs(mesh, 8)
@@ -156,7 +144,7 @@ def test_harmonic_extension_disk(f):
 
 def test_harmonic_extension_with_hole():
     """Multiply connected: log r is harmonic in the annulus, not in the disk."""
-    shape = shape_from_polygons([square(60, 1.5)], holes=[circle(150, 0.5)])
+    shape = shape_from_polygons([square(60, -1.5, 1.5)], holes=[circle(150, 0.5)])
     op = steklov(shape)
     rng = np.random.default_rng(1)
     pts = rng.uniform(-1.3, 1.3, (400, 2))
@@ -278,8 +266,6 @@ def test_refine_elements_keeps_geometry():
 
 def test_sliver_needs_refinement():
     """The manifold fix's 2e-5 bbox sliver: gap / element length ~ 4e-3."""
-    from test_mesh import sliver_shape
-
     shape = sliver_shape()
     with pytest.warns(RuntimeWarning, match="not positive semi-definite"):
         steklov_eigenpairs(steklov(shape, refine=None), 4)

@@ -33,6 +33,19 @@ in a normalised frame: translated to the bounding-box centre and scaled by
 0.5 / sqrt(3) < 0.29, far from 1 (``V`` is then positive definite). Scaling multiplies
 ``S`` by ``1 / scale``; it is undone on the way out, so every returned quantity is in
 sketch units (``S``, eigenvalues: 1 / sketch unit).
+
+Near-touching boundaries
+------------------------
+Collocation with constant elements is accurate when elements are no longer than their
+distance to the rest of the boundary. The manifold fix's slivers (two contour sides
+2e-5 bbox apart, elements ~1e-2 bbox long) violate this badly: one element per contour
+edge then gives a discrete operator with a clearly negative eigenvalue.
+:func:`steklov` therefore subdivides such elements by default (:func:`refine_elements`,
+within an element budget), which restores positivity on the slivers we tested;
+:func:`steklov_eigenpairs` warns when the result is still not positive semi-definite
+(seen on raw, pre-manifold-fix contours with out-and-back antennas sampled differently
+on their two sides and 2-degree spikes). :func:`fem_steklov_eigenpairs` (the
+Dirichlet-to-Neumann map of the cotangent Laplacian) is the robust alternative there.
 """
 
 from __future__ import annotations
