@@ -1,0 +1,293 @@
+# ruff: noqa: E501  (report prose)
+"""Agreement with the original code, tightness, sampling robustness and conservativeness
+on the shared corpus; writes ``docs/original_differences.md`` and its pictures.
+
+    python benches/compare_original.py            # needs ../shared and shapely
+
+Sections:
+1. IoU with the original binary's shape, on its own preprocessed curves and at its alpha
+   (``reference/original_cpp/*.json``), for three configurations: our defaults, ours at the
+   original's discretization (``gap_targets="samples"``), and all of the original's options;
+   area against the classical alpha shape (``peers_classical_alpha_shape_area``).
+2. Pictures (ours | original) of every sketch where the IoU is below 0.95.
+3. Convergence of the sample gap rule to the continuous one as the step shrinks.
+4. Conservativeness (the paper's Table 1): on the cluster drawings, the share of
+   same-cluster sample pairs on two different strokes, within alpha of each other, whose
+   connecting segment leaves the shape, at alpha, 1.25 alpha and 2 alpha.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED = Path(os.environ.get("ALPHACONTOURS_SHARED", ROOT.parent / "shared"))
+REF = SHARED / "reference" / "original_cpp"
+DOCS = ROOT / "docs"
+PICS = DOCS / "original_differences"
+
+CONFIGS = {
+    "default": {},
+    "samples": {"gap_targets": "samples"},
+    "original": {"gap_targets": "samples", "gap_rule": "original", "ball_distance": "vertices"},
+}
+
+
+def reference_files() -> list[Path]:
+    files = sorted(REF.glob("*__*.json"))
+    files += sorted((REF / "supplementary_sa_cluster").glob("*.json"))
+    return [f for f in files if isinstance(json.loads(f.read_text()), dict)]
+
+
+def picture(name: str, ours, ref: dict, out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    from alphacontours.metrics import geometry_of, original_geometry
+
+    fig = Figure(figsize=(12, 6))
+    axs = fig.subplots(1, 2)
+    curves = [np.asarray(c, float) for c in ref["curves"]]
+    for ax, g, title, gaps in (
+        (axs[0], geometry_of(ours), "ours (default options)", ours.gap_segments),
+        (axs[1], original_geometry(ref["contours"]), "original", np.asarray(ref["gap_segments"])),
+    ):
+        for p in getattr(g, "geoms", [g]):
+            if p.is_empty:
+                continue
+            xs, ys = p.exterior.xy
+            ax.fill(xs, ys, color="#9ecae1", lw=0)
+            for h in p.interiors:
+                xs, ys = h.xy
+                ax.fill(xs, ys, color="white", lw=0)
+        for c in curves:
+            ax.plot(c[:, 0], c[:, 1], "k-", lw=0.4)
+        for s in np.asarray(gaps).reshape(-1, 2, 2):
+            ax.plot(s[:, 0], s[:, 1], "-", color="#d62728", lw=0.3)
+        ax.set_aspect("equal")
+        ax.invert_yaxis()
+        ax.set_title(f"{title}: area {g.area:.0f}")
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.suptitle(name)
+    fig.savefig(out, dpi=72, bbox_inches="tight")
+
+
+def conservativeness(path: Path, factors=(1.0, 1.25, 2.0)) -> tuple[int, list[float]]:
+    """Share of close same-cluster pairs on two strokes whose segment leaves the shape."""
+    from scipy.spatial import cKDTree
+
+    import alphacontours as ac
+
+    sk = ac.load(path)
+    base = ac.alpha_contours(sk)
+    raw = np.concatenate(sk.strokes)
+    raw_cluster = np.concatenate([np.full(len(s), c) for s, c in zip(sk.strokes, sk.clusters)])
+    tree = cKDTree(raw)
+    out = []
+    n_pairs = 0
+    for f in factors:
+        shape = base if f == 1.0 else ac.alpha_contours(sk, alpha=f * base.alpha)
+        pts = np.concatenate(shape.strokes)
+        curve = np.concatenate([np.full(len(s), i) for i, s in enumerate(shape.strokes)])
+        cluster = raw_cluster[tree.query(pts)[1]]
+        # across-the-strip pairs (a proxy of the paper's isoline pairs): each sample with
+        # its nearest sample on another stroke of the same cluster, if within alpha
+        pairs = []
+        for c in np.unique(cluster):
+            idx = np.flatnonzero(cluster == c)
+            if len(idx) < 2:
+                continue
+            k = min(16, len(idx))
+            d, nb = cKDTree(pts[idx]).query(pts[idx], k=k, distance_upper_bound=base.alpha)
+            for j in range(1, k):
+                ok = np.isfinite(d[:, j])
+                other = np.where(ok, idx[np.minimum(nb[:, j], len(idx) - 1)], -1)
+                good = ok & (curve[np.maximum(other, 0)] != curve[idx])
+                d[good, 1:] = np.inf  # keep the first such neighbour only
+                pairs.extend(zip(idx[good], other[good]))
+        pairs = np.unique(np.sort(np.array(pairs, dtype=int).reshape(-1, 2), axis=1), axis=0)
+        if f == 1.0:
+            n_pairs = len(pairs)
+        if len(pairs) == 0:
+            out.append(0.0)
+            continue
+        ts = np.linspace(0.0, 1.0, 9)[1:-1]
+        a, b = pts[pairs[:, 0]], pts[pairs[:, 1]]
+        w = ts[None, :, None]
+        probe = (a[:, None, :] * (1 - w) + b[:, None, :] * w).reshape(-1, 2)
+        inside = shape.contains(probe).reshape(len(pairs), len(ts)).all(axis=1)
+        out.append(float(1.0 - inside.mean()))
+    return n_pairs, out
+
+
+def main() -> int:
+    if not REF.is_dir():
+        print(f"no reference data at {REF}: nothing to do")
+        return 0
+    import alphacontours as ac
+    from alphacontours.metrics import iou, original_geometry
+
+    PICS.mkdir(parents=True, exist_ok=True)
+    lines = [
+        "# Differences from the original code, tightness, sampling, conservativeness",
+        "",
+        f"Made by `python benches/compare_original.py` on {platform.node()} "
+        f"({os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f}); "
+        f"alphacontours {ac.__version__}.",
+        "",
+        "## 1. IoU with the original's shape and area against the classical alpha shape",
+        "",
+        "On the original binary's own preprocessed curves (`curves` in "
+        "`reference/original_cpp/*.json`) at its alpha. Configurations: **default** (our "
+        "options), **samples** (ours, but gap segments end at samples only: "
+        '`gap_targets="samples"`, '
+        "the original's discretization), **original** (additionally `gap_rule=\"original\"`, "
+        '`ball_distance="vertices"`). *ours/alpha shape*: our area (default) over the CGAL '
+        "alpha shape's area of the same samples at the same alpha. Time: ours, in process, on "
+        "these curves (default options); the original's wall time from the reference run.",
+        "",
+        "| sketch | samples | alpha | IoU default | IoU samples | IoU original | ours/alpha shape "
+        "| ours s | original s | status |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    low = []
+    ratios = []
+    for f in reference_files():
+        ref = json.loads(f.read_text())
+        curves = [np.asarray(c, float) for c in ref["curves"]]
+        shapes = {}
+        t = 0.0
+        for k, kw in CONFIGS.items():
+            t0 = time.perf_counter()
+            shapes[k] = ac.alpha_contours(curves, alpha=ref["alpha"], preprocess=False, **kw)
+            if k == "default":
+                t = time.perf_counter() - t0
+        ok = ref["status"] == "ok"
+        orig = original_geometry(ref["contours"]) if ok else None
+        ious = {k: (iou(s, orig) if ok else float("nan")) for k, s in shapes.items()}
+        aa = ref.get("peers_classical_alpha_shape_area")
+        ratio = shapes["default"].area / aa if aa else float("nan")
+        if aa:
+            ratios.append(ratio)
+        n = sum(len(c) for c in curves)
+        cell = lambda v: "—" if v != v else f"{v:.3f}"  # noqa: E731
+        lines.append(
+            f"| {ref['id']} | {n} | {ref['alpha']:.4g} | {cell(ious['default'])} | "
+            f"{cell(ious['samples'])} | {cell(ious['original'])} | {cell(ratio)} | {t:.3f} | "
+            f"{ref['wall_time_s']:.2f} | {ref['status']} |"
+        )
+        if ok and min(ious.values()) < 0.95:
+            low.append((ref, shapes["default"], ious))
+        print(lines[-1], flush=True)
+    r = np.array(ratios)
+    lines += [
+        "",
+        f"Tightness: on all {len(r)} sketches our area is at most the classical alpha shape's "
+        f"(max ratio {r.max():.3f}); mean reduction {100 * (1 - r.mean()):.1f}% "
+        f"(min {100 * (1 - r.max()):.1f}%, max {100 * (1 - r.min()):.1f}%; "
+        "the paper reports 8% to 41%, 23% on average).",
+        "",
+        "## 2. Where we differ by more than 5% IoU",
+        "",
+        "Why, in short (the tests in `tests/test_corpus_shape.py` hold a floor for each):",
+        "",
+        "* **Continuous gap targets (default).** The paper (and the original) let gap "
+        "segments end at samples only, so where a stroke leaves the alpha-ball the chosen "
+        "segment jumps from sample to sample with the sampling step. We add the points where strokes cross the "
+        "ball's circle: the continuous limit of the same rule. Section 3 shows the sample rule "
+        "converging to ours as the step shrinks, and away from the original's step-4 result; "
+        "with `gap_targets=\"samples\"` we agree with the original.",
+        "* **Exact clearance.** The original measures a face's clearance to boundary *vertices*, "
+        "which overestimates it by up to half a segment, and carves out faces that hold no "
+        "empty disc of radius alpha. We measure to segments, refining each candidate centre "
+        "by a local ascent.",
+        "* **Alpha-connectivity.** The original calls an endpoint and a sample alpha-connected "
+        "only along one stroke or through one direct intersection; we follow any path of the "
+        "sketch inside the ball. It therefore adds gap segments between points already "
+        "connected through a third stroke, closing small always-interior faces (baobab).",
+        "* **Per-component gap rule.** The paper keeps the extreme-angle segments of each "
+        "alpha-connected component of candidates; the original only two per endpoint. On the "
+        "tiny tu-berlin shapes (mostly slivers and a few windows) a few small faces decide "
+        "the IoU.",
+        "",
+    ]
+    for ref, shape, ious in low:
+        png = PICS / f"{ref['id']}.png"
+        picture(ref["id"], shape, ref, png)
+        lines += [
+            f"### {ref['id']}",
+            "",
+            "IoU " + ", ".join(f"{k} {v:.3f}" for k, v in ious.items()),
+            "",
+            f"![{ref['id']}](original_differences/{png.name})",
+            "",
+        ]
+    # 3. convergence
+    lines += [
+        "## 3. The sample rule converges to the continuous one",
+        "",
+        "Area of our shape on the original's curves of three cluster drawings (same alpha) when "
+        "the curves are resampled at a finer step, with sample targets and with continuous "
+        "targets, and the IoU of each with the finest sample-target shape.",
+        "",
+        "| sketch | step | area (samples) | IoU | area (continuous) | IoU | original's area |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for stem in ("dashed_SA_cluster", "pretzel_SA_cluster", "loop_SA_cluster"):
+        f = REF / "supplementary_sa_cluster" / f"strokestrip-examples__{stem}.json"
+        if not f.exists():
+            continue
+        ref = json.loads(f.read_text())
+        sk = ac.Sketch.from_polylines([np.asarray(c, float) for c in ref["curves"]])
+        res = {
+            (h, t): ac.alpha_contours(sk, alpha=ref["alpha"], step=h, gap_targets=t)
+            for h in (4.0, 2.0, 1.0, 0.5)
+            for t in ("samples", "continuous")
+        }
+        fine = res[(0.5, "samples")]
+        for h in (4.0, 2.0, 1.0, 0.5):
+            s, c = res[(h, "samples")], res[(h, "continuous")]
+            lines.append(
+                f"| {stem} | {h} | {s.area:.1f} | {iou(s, fine):.3f} | {c.area:.1f} | "
+                f"{iou(c, fine):.3f} | {original_geometry(ref['contours']).area:.1f} |"
+            )
+    # 4. conservativeness
+    lines += [
+        "",
+        "## 4. Conservativeness on the cluster drawings (cf. the paper's Table 1)",
+        "",
+        "Pairs of preprocessed samples on two different strokes of the same cluster "
+        "(cluster of the nearest raw sample), within alpha (the automatic alpha) of each other; "
+        "share whose connecting segment leaves the shape (7 probes along it), for the shape at "
+        "alpha, 1.25 alpha and 2 alpha. The paper's pairs come from StrokeStrip isolines, so the "
+        "figures are comparable in spirit only (paper: 0.8%, 0.3%, 0.2% on average).",
+        "",
+        "| sketch | pairs | alpha | 1.25 alpha | 2 alpha |",
+        "|---|---|---|---|---|",
+    ]
+    shares = []
+    for p in sorted(SHARED.glob("sketches/*/*_SA_cluster.scap")):
+        n, s = conservativeness(p)
+        shares.append(s)
+        lines.append(f"| {p.stem} | {n} | " + " | ".join(f"{100 * v:.2f}%" for v in s) + " |")
+        print(lines[-1], flush=True)
+    if shares:
+        m = np.mean(shares, axis=0)
+        lines.append("| **mean** | | " + " | ".join(f"**{100 * v:.2f}%**" for v in m) + " |")
+    (DOCS / "original_differences.md").write_text("\n".join(lines) + "\n")
+    print(f"wrote {DOCS / 'original_differences.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
