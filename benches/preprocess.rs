@@ -1,8 +1,13 @@
 //! Preprocessing benchmark: `preprocess` (with intersection insertion) and
-//! `automatic_alpha`, on the largest corpus sketch (girl with a blanket, ~40k samples)
-//! when `../shared` is present, and always on a generated sketch of ~40k samples.
+//! `automatic_alpha`, on the largest corpus sketch (`Art_freeform_DR_05_norm_full.svg`:
+//! 1796 strokes, 826k points after SVG flattening) when `../shared` is present, and always
+//! on a generated sketch of ~40k samples.
 //!
-//! `cargo bench --bench preprocess`
+//! Cases: the default options at the paper's step (0.5% of the diagonal) and at step 4,
+//! and [`PreprocessOptions::original`] at step 4 (the original script's rules, the same
+//! output as before the default changed: the like-for-like speed comparison).
+//!
+//! `cargo bench --bench preprocess` (`-- DR_05` for the corpus cases only)
 
 use std::path::Path;
 
@@ -56,11 +61,20 @@ fn generated_sketch() -> Vec<Stroke> {
     strokes
 }
 
+/// The original script's options at step 4.
+fn original_opts() -> PreprocessOptions {
+    PreprocessOptions::original(4.0)
+}
+
 fn run(c: &mut Criterion, name: &str, strokes: &[Stroke], step: Step) {
     let opts = PreprocessOptions {
         step,
         ..Default::default()
     };
+    run_with(c, name, strokes, opts)
+}
+
+fn run_with(c: &mut Criterion, name: &str, strokes: &[Stroke], opts: PreprocessOptions) {
     let samples: usize = strokes.iter().map(|s| s.points.len()).sum();
     let pre = preprocess(strokes, &opts).expect("preprocess");
     let no_ins = PreprocessOptions {
@@ -82,6 +96,7 @@ fn run(c: &mut Criterion, name: &str, strokes: &[Stroke], step: Step) {
         b.iter(|| preprocess(strokes, &opts).expect("preprocess"))
     });
     g.bench_function("automatic_alpha", |b| b.iter(|| automatic_alpha(&curves)));
+    g.bench_function("insert_intersections", |b| b.iter(|| crate_insert(&curves)));
     g.bench_function("preprocess+alpha+insert", |b| {
         b.iter(|| {
             let c = preprocess(strokes, &no_ins).expect("preprocess").curves;
@@ -106,6 +121,15 @@ fn bench(c: &mut Criterion) {
             Ok(strokes) => {
                 run(c, "DR_05_step4", &strokes, Step::Absolute(4.0));
                 run(c, "DR_05_default", &strokes, Step::default());
+                // (The original ignores `closed`: the same as open strokes.)
+                let open: Vec<Stroke> = strokes
+                    .iter()
+                    .map(|s| Stroke {
+                        closed: false,
+                        ..s.clone()
+                    })
+                    .collect();
+                run_with(c, "DR_05_original4", &open, original_opts());
             }
             Err(e) => eprintln!(
                 "note: cannot read {}: {e}; corpus case skipped",

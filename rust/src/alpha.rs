@@ -216,6 +216,65 @@ mod tests {
         assert_eq!(automatic_alpha(&[]), 0.0);
     }
 
+    /// Wiggly strokes and hatching, enough samples for the 2-thread path.
+    fn busy_sketch() -> Vec<Polyline> {
+        let mut curves = Vec::new();
+        for k in 0..40 {
+            let y0 = k as f64 * 2.5;
+            curves.push(
+                (0..=200)
+                    .map(|i| {
+                        let x = i as f64 * 0.5;
+                        [x, y0 + (x * 0.37 + k as f64).sin() * 1.5]
+                    })
+                    .collect(),
+            );
+        }
+        for k in 0..10 {
+            curves.push(line(
+                [k as f64 * 10.0, -5.0],
+                [k as f64 * 10.0 + 3.0, 105.0],
+                120,
+            ));
+        }
+        curves
+    }
+
+    #[test]
+    fn same_result_on_one_or_two_threads_grid_or_tree() {
+        let curves = busy_sketch();
+        let s = alpha_stats(&curves);
+        assert!(s.hits > 10_000);
+        let len = RAY_LENGTH_FRACTION * bbox_diagonal(&curves);
+        let mut offsets = vec![0usize];
+        for c in &curves {
+            offsets.push(offsets[offsets.len() - 1] + c.len());
+        }
+        let total = offsets[curves.len()];
+        let grid = Caster::new(&curves);
+        assert!(matches!(grid, Caster::Grid(_)));
+        let tree = Caster::Tree(SegmentIndex::new(&curves));
+        for caster in [grid, tree] {
+            // one thread, in order
+            let mut d = vec![f64::NAN; 2 * total];
+            cast_range(&curves, &offsets, 0..total, &caster, len, &mut d);
+            let hit: Vec<f64> = d.iter().copied().filter(|x| !x.is_nan()).collect();
+            let mut sum = 0.0;
+            for x in &hit {
+                sum += x;
+            }
+            assert_eq!(hit.len(), s.hits);
+            assert_eq!(sum / hit.len() as f64, s.mean_normal_distance);
+            // split anywhere: the same distances
+            let mid = total / 3;
+            let mut d2 = vec![f64::NAN; 2 * total];
+            let (x, y) = d2.split_at_mut(2 * mid);
+            cast_range(&curves, &offsets, 0..mid, &caster, len, x);
+            cast_range(&curves, &offsets, mid..total, &caster, len, y);
+            assert!(d.iter().zip(&d2).all(|(p, q)| p.to_bits() == q.to_bits()));
+        }
+    }
+
     #[test]
     fn far_curves_are_not_hit() {
         // Second line 10 away: beyond the 3-unit rays.

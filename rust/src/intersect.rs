@@ -400,7 +400,8 @@ const GRID_MAX_LOAD: usize = 64;
 ///   examined once, in the cell that holds the lower corner of the boxes' intersection).
 ///
 /// The cell size is twice the mean segment length (more when that would give more than
-/// about `2n + 64` cells). Every segment is registered in each cell its bounding box
+/// about `2n + 64` cells; the mean length or half of it when cells would hold too many
+/// segments). Every segment is registered in each cell its bounding box
 /// meets; a segment is reported once per query because only the first cell of the query
 /// range that holds it reports it.
 #[derive(Debug, Clone)]
@@ -410,7 +411,8 @@ pub struct SegmentGrid {
     inv_cell: f64,
     nx: usize,
     ny: usize,
-    /// Segments of cell `iy * nx + ix`: `entries[start[k]..start[k + 1]]`, in id order.
+    /// Segments of cell `iy * nx + ix` (indices into `segs`, which is sorted by the cell of
+    /// the boxes' lower corners): `entries[start[k]..start[k + 1]]`.
     start: Vec<u32>,
     entries: Vec<u32>,
     nseg: Vec<usize>,
@@ -478,74 +480,113 @@ impl SegmentGrid {
         if !(w.is_finite() && h.is_finite() && mean_len.is_finite()) {
             return None;
         }
-        let n = segs.len() as f64;
-        let max_cells = 2.0 * n + 64.0;
+        let mut grid = SegmentGrid {
+            segs,
+            origin: lo,
+            inv_cell: 1.0,
+            nx: 1,
+            ny: 1,
+            start: Vec::new(),
+            entries: Vec::new(),
+            nseg,
+            closed,
+            mean_len,
+        };
+        // Cells of twice the mean segment length; smaller ones if that packs too many
+        // segments together.
+        for (factor, cells_per_seg) in [(2.0, 2.0), (1.0, 4.0), (0.5, 8.0)] {
+            if grid.layout(factor * mean_len, w, h, cells_per_seg) {
+                grid.fill();
+                return Some(grid);
+            }
+        }
+        None
+    }
+
+    /// Choose the cell size (about `cell`, at most about `cells_per_seg * n + 64` cells)
+    /// and count the entries of every cell into `start`; `false` if the grid would hold
+    /// too many entries or pack too many segments in a cell (see [`GRID_MAX_LOAD`]).
+    fn layout(&mut self, cell: f64, w: f64, h: f64, cells_per_seg: f64) -> bool {
+        let n = self.segs.len();
+        let max_cells = cells_per_seg * n as f64 + 64.0;
         let cells = |c: f64| ((w / c).floor() + 1.0) * ((h / c).floor() + 1.0);
-        let mut cell = 2.0 * mean_len;
-        if !(cell > 0.0) || cells(cell) > max_cells {
+        let mut cell = cell;
+        if cell.is_nan() || cell <= 0.0 || cells(cell) > max_cells {
             cell = (w * h / max_cells).sqrt().max(w.max(h) / max_cells);
         }
         if !(cell > 0.0 && cell.is_finite()) {
-            return None;
+            return false;
         }
         while cells(cell) > max_cells {
             cell *= 1.25;
         }
         let nx = (w / cell).floor() as usize + 1;
         let ny = (h / cell).floor() as usize + 1;
-        let mut grid = SegmentGrid {
-            segs,
-            origin: lo,
-            inv_cell: 1.0 / cell,
-            nx,
-            ny,
-            start: vec![0; nx * ny + 1],
-            entries: Vec::new(),
-            nseg,
-            closed,
-            mean_len,
-        };
-        // Count, then fill (in id order) the cells of every segment's box.
+        self.inv_cell = 1.0 / cell;
+        self.nx = nx;
+        self.ny = ny;
+        self.start.clear();
+        self.start.resize(nx * ny + 1, 0);
         let mut n_entries = 0usize;
-        for k in 0..grid.segs.len() {
-            let s = grid.segs[k];
-            let (x0, x1) = (grid.col(s.lo[0]), grid.col(s.hi[0]));
-            let (y0, y1) = (grid.row(s.lo[1]), grid.row(s.hi[1]));
-            grid.segs[k].cx = x0 as u32;
-            grid.segs[k].cy = y0 as u32;
+        for k in 0..n {
+            let s = self.segs[k];
+            let (x0, x1) = (self.col(s.lo[0]), self.col(s.hi[0]));
+            let (y0, y1) = (self.row(s.lo[1]), self.row(s.hi[1]));
+            self.segs[k].cx = x0 as u32;
+            self.segs[k].cy = y0 as u32;
             n_entries += (x1 - x0 + 1) * (y1 - y0 + 1);
-            if n_entries > 8 * grid.segs.len() + 4096 {
-                return None;
+            if n_entries > 16 * n + 4096 {
+                return false;
             }
             for y in y0..=y1 {
                 for x in x0..=x1 {
-                    grid.start[y * nx + x + 1] += 1;
+                    self.start[y * nx + x + 1] += 1;
                 }
             }
         }
         let mut load = 0usize;
         for k in 0..nx * ny {
-            let c = grid.start[k + 1] as usize;
+            let c = self.start[k + 1] as usize;
             load += c * c;
-            grid.start[k + 1] += grid.start[k];
+            self.start[k + 1] += self.start[k];
         }
-        if load > GRID_MAX_LOAD * grid.segs.len() + 65536 {
-            return None;
+        load <= GRID_MAX_LOAD * n + 65536
+    }
+
+    /// Sort the segments by cell and fill the cells counted by [`SegmentGrid::layout`].
+    fn fill(&mut self) {
+        let nx = self.nx;
+        let ncell = nx * self.ny;
+        // Store the segments in the row-major order of the cell of their box's lower
+        // corner (a stable counting sort), so that segments near each other in the plane
+        // are near each other in memory.
+        let mut first = vec![0u32; ncell + 1];
+        for s in &self.segs {
+            first[s.cy as usize * nx + s.cx as usize + 1] += 1;
         }
-        let mut fill: Vec<u32> = grid.start[..nx * ny].to_vec();
-        grid.entries = vec![0; n_entries];
-        for (k, s) in grid.segs.iter().enumerate() {
-            let (x0, x1) = (s.cx as usize, grid.col(s.hi[0]));
-            let (y0, y1) = (s.cy as usize, grid.row(s.hi[1]));
+        for k in 0..ncell {
+            first[k + 1] += first[k];
+        }
+        let mut perm = vec![0u32; self.segs.len()];
+        for (k, s) in self.segs.iter().enumerate() {
+            let f = &mut first[s.cy as usize * nx + s.cx as usize];
+            perm[*f as usize] = k as u32;
+            *f += 1;
+        }
+        self.segs = perm.iter().map(|&k| self.segs[k as usize]).collect();
+        let mut fill: Vec<u32> = self.start[..ncell].to_vec();
+        self.entries = vec![0; self.start[nx * self.ny] as usize];
+        for (k, s) in self.segs.iter().enumerate() {
+            let (x0, x1) = (s.cx as usize, self.col(s.hi[0]));
+            let (y0, y1) = (s.cy as usize, self.row(s.hi[1]));
             for y in y0..=y1 {
                 for x in x0..=x1 {
                     let f = &mut fill[y * nx + x];
-                    grid.entries[*f as usize] = k as u32;
+                    self.entries[*f as usize] = k as u32;
                     *f += 1;
                 }
             }
         }
-        Some(grid)
     }
 
     /// Grid column of abscissa `x`, clamped into the grid (monotone in `x`).
@@ -707,7 +748,7 @@ impl SegmentGrid {
                         if s.cx.max(t.cx) as usize != x || s.cy.max(t.cy) as usize != y {
                             continue;
                         }
-                        // Entries are in id order: s.id < t.id.
+                        let (s, t) = if s.id < t.id { (s, t) } else { (t, s) };
                         if self.adjacent(s.id, t.id) {
                             continue;
                         }
@@ -1175,6 +1216,69 @@ mod tests {
                 assert_eq!(index.any_hit(a, b, |id| id.curve == skip_curve), any);
             }
         }
+    }
+
+    #[test]
+    fn grid_matches_rtree() {
+        let mut rng = Rng(0x2545_F491_4F6C_DD1D);
+        for round in 0..8 {
+            let mut curves = random_curves(&mut rng, 10 + round * 10, 5 + round * 3);
+            if round % 2 == 1 {
+                // a closed loop and an axis-aligned, exactly collinear pair
+                curves.push(vec![[1., 1.], [4., 1.], [4., 4.], [1., 1.]]);
+                curves.push(vec![[0., 2.], [3., 2.], [6., 2.]]);
+                curves.push(vec![[2., 2.], [5., 2.]]);
+            }
+            let index = SegmentIndex::new(&curves);
+            let grid = SegmentGrid::new(&curves).expect("uniform enough for a grid");
+            assert_eq!(grid.len(), index.len());
+            assert_eq!(grid.all_intersections(), index.all_intersections());
+            for _ in 0..300 {
+                let a = [rng.f() * 12.0 - 1.0, rng.f() * 12.0 - 1.0];
+                // short and long queries (long ones are walked in chunks)
+                let r = if rng.f() < 0.5 { 1.0 } else { 12.0 };
+                let b = [a[0] + (rng.f() - 0.5) * r, a[1] + (rng.f() - 0.5) * r];
+                let skip = (rng.next_u64() % 5) as usize;
+                assert_eq!(
+                    grid.first_hit(a, b, 1e-7, 1.0 - 1e-7, |id| id.curve == skip),
+                    index.first_hit(a, b, 1e-7, 1.0 - 1e-7, |id| id.curve == skip),
+                );
+            }
+        }
+        // Large inputs use 2 threads: the same crossings.
+        let mut curves = Vec::new();
+        for i in 0..120 {
+            let y = i as f64 * 0.5 + 0.25;
+            curves.push((0..101).map(|k| [k as f64 * 0.6, y]).collect::<Polyline>());
+            curves.push(
+                (0..101)
+                    .map(|k| [y, k as f64 * 0.6 + 0.1])
+                    .collect::<Polyline>(),
+            );
+        }
+        let grid = SegmentGrid::new(&curves).unwrap();
+        assert_eq!(
+            grid.all_intersections(),
+            SegmentIndex::new(&curves).all_intersections()
+        );
+        // Very uneven density: no grid (the R-tree is used).
+        let mut uneven: Vec<Polyline> = (0..4000)
+            .map(|k| {
+                let x = (k % 63) as f64 * 1e-3;
+                let y = (k / 63) as f64 * 1e-3;
+                vec![[x, y], [x + 5e-4, y + 5e-4]]
+            })
+            .collect();
+        uneven.push(vec![[0., 0.], [1e4, 1e4]]);
+        assert!(SegmentGrid::new(&uneven).is_none());
+        assert!(SegmentGrid::new(&[vec![[0., 0.], [f64::NAN, 1.]]]).is_none());
+        let empty = SegmentGrid::new(&[vec![[1., 1.], [1., 1.]]]).unwrap();
+        assert!(empty.is_empty());
+        assert!(empty.all_intersections().is_empty());
+        assert_eq!(
+            empty.first_hit([0., 0.], [2., 2.], 0.0, 1.0, |_| false),
+            None
+        );
     }
 
     fn count(c: &Polyline, p: Point) -> usize {

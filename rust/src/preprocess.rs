@@ -1,33 +1,47 @@
-//! Preprocessing of raw strokes into the curves the algorithm runs on: the original
-//! MATLAB pipeline of the paper's code (`contour_cpp.m` / `exportToCpp.m`), then the
-//! insertion of stroke-stroke intersections that the original C++ code does itself.
+//! Preprocessing of raw strokes into the curves the algorithm runs on: the pipeline of
+//! the paper's MATLAB code (`contour_cpp.m` / `exportToCpp.m`), made safe for arbitrary
+//! input by default, then the insertion of stroke-stroke intersections that the original
+//! C++ code does itself.
 //!
 //! 0. Validation: non-finite coordinates are an input error; consecutive duplicate
 //!    points are removed; strokes with fewer than 2 distinct points are dropped (with a
-//!    warning). A closed stroke becomes a polyline repeating its first point.
+//!    warning). A closed stroke becomes a polyline repeating its first point (unless
+//!    [`PreprocessOptions::respect_closed`] is off: then every stroke is open).
 //! 1. Merge curves whose end points coincide (`mergeCurvesSharingEndpoints.m`): while
 //!    some pair `i < j` (first in lexicographic order) has end points closer than
 //!    `merge_tol`, `i` is reversed if its *start* is the shared point, `j` is reversed if
-//!    its *end* is, and `j` minus its first point is appended to `i`.
-//! 2. Split at sharp vertices (`splitSharpAngles.m`): interior vertices where
-//!    `dot(prev edge, next edge) < 0` cut the curve; pieces with at most 2 edges are
-//!    dropped; each cut end is pulled back by `1e-3` of its edge.
-//! 3. Split at self-intersections (`split_self_intersections.m`): the first pair of
+//!    its *end* is, and `j` minus its first point is appended to `i`. With
+//!    `respect_closed`, closed loops (first point == last point) take no part in it.
+//! 2. Optionally ([`PreprocessOptions::densify`]), the edges longer than `h / 4` of the
+//!    curves that have sharp vertices are cut into equal parts (`h` the absolute
+//!    resampling step), so that pieces between sharp turns have enough edges.
+//! 3. Split at sharp vertices (`splitSharpAngles.m`): vertices where
+//!    `dot(prev edge, next edge) < 0` cut the curve (with `respect_closed`, the closing
+//!    vertex of a loop too: a loop with sharp vertices becomes open pieces); each cut end
+//!    is pulled back by `1e-3` of its edge; short pieces are dropped by the rule of
+//!    [`MinPiece`] (the original: every piece with at most 2 edges, whole strokes
+//!    included; the default: only pieces made by a cut and shorter than `h / 2`).
+//! 4. Split at self-intersections (`split_self_intersections.m`): the first pair of
 //!    non-adjacent edges `(e1, e2)` (lexicographic) that intersect and are not parallel
 //!    splits the curve after `e1`; both new ends are pulled back by `1e-3` of their edge;
 //!    the first part is final and the rest is appended to the list and examined again.
-//! 4. Uniform arc-length resampling (`resample_polygon.m`): `ceil(L / h)` equal edges;
+//! 5. Uniform arc-length resampling (`resample_polygon.m`): `ceil(L / h)` equal edges;
 //!    while the result has at most 2 points, resample *that result* with half the step
 //!    (exactly as the original script does). A closed loop gets at least 3 edges.
-//! 5. Optionally, [`crate::intersect::insert_intersections`].
+//! 6. Optionally, [`crate::intersect::insert_intersections`].
 //!
-//! The original script ignores `openCurve`: to reproduce its output exactly, pass every
-//! stroke as open (see `rust/tests/preprocess_reference.rs`).
+//! [`PreprocessOptions::original`] reproduces the original script's output exactly (it
+//! ignores `openCurve`, does not densify and drops every piece with at most 2 edges; see
+//! `rust/tests/preprocess_reference.rs`). [`PreprocessOptions::default`] is the paper's
+//! pipeline without its losses: no drawn stroke disappears (a 2-point SVG `<line>`, a
+//! 3-point stroke, a zig-zag whose every vertex is a sharp turn all survive), closed
+//! strokes stay closed.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 
 use crate::geom::{
-    bbox_diagonal, cross, dist, dot, norm, orient_sign, sub, Point, Polyline, Stroke,
+    bbox_diagonal, cross, dist, dot, lerp, norm, orient_sign, sub, Point, Polyline, Stroke,
 };
 use crate::{Error, Result};
 use rstar::primitives::{GeomWithData, Rectangle};
@@ -48,11 +62,35 @@ impl Default for Step {
     }
 }
 
-/// Options of [`preprocess`]. The defaults are the paper's pipeline.
+/// Which pieces of the sharp-angle split (step 3) are dropped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MinPiece {
+    /// The original rule (`splitSharpAngles.m`, with 2): every piece with at most this
+    /// many edges is dropped, *including whole curves without any sharp vertex* (so a
+    /// stroke of fewer than 4 points vanishes). Edges are counted on the curve as it is
+    /// split (after densification, when on).
+    Edges(usize),
+    /// Only pieces created by a cut (with at least one cut end) whose arc length is below
+    /// this fraction of the absolute resampling step `h` are dropped: the tiny hooks at
+    /// sharp turns. A curve without sharp vertex is never dropped, and when every piece of
+    /// a curve would be dropped, they are all kept. The default is `Length(0.5)`: pieces
+    /// shorter than `h / 2`.
+    Length(f64),
+}
+
+impl Default for MinPiece {
+    fn default() -> Self {
+        MinPiece::Length(0.5)
+    }
+}
+
+/// Options of [`preprocess`]. The defaults are the paper's pipeline (0.5% bounding-box
+/// step, merge at 1e-10, both splits, intersection insertion), with no stroke dropped;
+/// [`PreprocessOptions::original`] is the original script's exact behaviour.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PreprocessOptions {
     pub step: Step,
-    /// Strokes whose endpoints are closer than this are merged (1e-10).
+    /// Strokes whose endpoints are closer than this are merged (1e-10, sketch units).
     pub merge_tol: f64,
     /// Split where `dot(prev edge, next edge) < 0` (turns sharper than 90 degrees).
     pub split_sharp_angles: bool,
@@ -60,6 +98,22 @@ pub struct PreprocessOptions {
     pub split_self_intersections: bool,
     /// Insert every stroke-stroke intersection point as a sample of both strokes.
     pub insert_intersections: bool,
+    /// Closed strokes ([`Stroke::closed`]) stay closed: the first point is repeated at the
+    /// end, closed loops (first point == last point) are not merged with other curves, and
+    /// the sharp-angle test includes a loop's closing vertex. `false`: every stroke is
+    /// taken as open, as the original script does (it ignores `openCurve`). Default `true`.
+    pub respect_closed: bool,
+    /// In the sharp-angle split, cut every edge longer than `h / 4` (`h` the absolute
+    /// resampling step) of a curve that has a sharp vertex into equal parts, before
+    /// cutting it there: the pieces between sharp turns have enough edges and their cut
+    /// ends are pulled back by little (`1e-3` of an edge of at most `h / 4`, not of a long
+    /// input edge). Curves without sharp vertex are left as given; resampling is by arc
+    /// length, so the geometry is otherwise the same. Default `true`; the original:
+    /// `false`.
+    pub densify: bool,
+    /// Which pieces of the sharp-angle split are dropped. Default `Length(0.5)` (pieces
+    /// made by a cut and shorter than `h / 2`); the original: `Edges(2)`.
+    pub min_piece: MinPiece,
 }
 
 impl Default for PreprocessOptions {
@@ -70,6 +124,33 @@ impl Default for PreprocessOptions {
             split_sharp_angles: true,
             split_self_intersections: true,
             insert_intersections: true,
+            respect_closed: true,
+            densify: true,
+            min_piece: MinPiece::default(),
+        }
+    }
+}
+
+impl PreprocessOptions {
+    /// The original MATLAB script's preprocessing (`contour_cpp.m`), which
+    /// `rust/tests/preprocess_reference.rs` reproduces to 1e-9: absolute step `step` (the
+    /// original uses 4), every stroke taken as open whatever its `closed` flag, no
+    /// densification, every piece with at most 2 edges dropped after the sharp-angle split
+    /// (whole strokes of fewer than 4 points included).
+    ///
+    /// Intersection insertion stays on (the original C++ code does it after computing
+    /// alpha, as [`crate::pipeline::alpha_contours`] does); turn it off to get the script's
+    /// own output (`X_curves.m`).
+    pub fn original(step: f64) -> Self {
+        PreprocessOptions {
+            step: Step::Absolute(step),
+            merge_tol: 1e-10,
+            split_sharp_angles: true,
+            split_self_intersections: true,
+            insert_intersections: true,
+            respect_closed: false,
+            densify: false,
+            min_piece: MinPiece::Edges(2),
         }
     }
 }
@@ -94,10 +175,14 @@ pub const SPLIT_PULL_BACK: f64 = 1e-3;
 /// scale-invariant.
 pub const PARALLEL_SIN: f64 = 2.5e-8;
 
+/// With [`PreprocessOptions::densify`], edges are cut so that none is longer than this
+/// fraction of the absolute step.
+pub const DENSIFY_FRACTION: f64 = 0.25;
+
 /// Validate, merge, split and resample `strokes`.
 pub fn preprocess(strokes: &[Stroke], opts: &PreprocessOptions) -> Result<Preprocessed> {
     let mut warnings = Vec::new();
-    let curves = validate(strokes, &mut warnings)?;
+    let curves = validate_with(strokes, opts.respect_closed, &mut warnings)?;
     let step = match opts.step {
         Step::Absolute(h) => {
             if !(h.is_finite() && h > 0.0) {
@@ -116,30 +201,45 @@ pub fn preprocess(strokes: &[Stroke], opts: &PreprocessOptions) -> Result<Prepro
             f * bbox_diagonal(&curves)
         }
     };
+    if !(step.is_finite() && step > 0.0) {
+        return Err(Error::input(format!(
+            "the resampling step must be a positive number, got {step} (a sketch of coincident points?)"
+        )));
+    }
     if opts.merge_tol.is_nan() {
         return Err(Error::input(format!(
             "merge_tol must be a number, got {}",
             opts.merge_tol
         )));
     }
-    let mut curves = merge_curves(curves, opts.merge_tol);
-    if opts.split_sharp_angles {
-        let before = curves.len();
-        let (split, dropped) = split_sharp_angles(&curves);
-        curves = split;
-        if dropped > 0 {
-            warnings.push(format!(
-                "sharp-angle split: {dropped} piece(s) with at most 2 edges dropped ({before} curves in, {} out)",
-                curves.len()
-            ));
+    if let MinPiece::Length(f) = opts.min_piece {
+        if !(f.is_finite() && f >= 0.0) {
+            return Err(Error::input(format!(
+                "min_piece length must be a non-negative number (a fraction of the step), got {f}"
+            )));
         }
     }
-    if opts.split_self_intersections {
-        curves = split_self_intersections(&curves);
+    let curves = merge_curves_with(curves, opts.merge_tol, opts.respect_closed);
+    let before = curves.len();
+    let split = split_and_resample_par(&curves, opts, step);
+    drop(curves);
+    if split.dropped > 0 {
+        let rule = match opts.min_piece {
+            MinPiece::Edges(k) => format!("with at most {k} edges"),
+            MinPiece::Length(f) => {
+                format!(
+                    "shorter than {f} x step = {:.6} (tiny hooks at sharp turns)",
+                    f * step
+                )
+            }
+        };
+        warnings.push(format!(
+            "sharp-angle split: {} piece(s) {rule} dropped ({before} curves in, {} out)",
+            split.dropped, split.pieces
+        ));
     }
-    let curves: Vec<Polyline> = curves
-        .iter()
-        .map(|c| resample(c, step))
+    let curves: Vec<Polyline> = interleave(split.chains)
+        .into_iter()
         .collect::<Result<_>>()?;
     if curves.is_empty() {
         return Err(Error::input(
@@ -161,6 +261,15 @@ pub fn preprocess(strokes: &[Stroke], opts: &PreprocessOptions) -> Result<Prepro
 /// Step 0: finite coordinates, no consecutive duplicates, at least 2 distinct points.
 /// Closed strokes repeat their first point at the end.
 pub fn validate(strokes: &[Stroke], warnings: &mut Vec<String>) -> Result<Vec<Polyline>> {
+    validate_with(strokes, true, warnings)
+}
+
+/// [`validate`]; with `respect_closed == false` every stroke is taken as open.
+fn validate_with(
+    strokes: &[Stroke],
+    respect_closed: bool,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<Polyline>> {
     let mut out = Vec::with_capacity(strokes.len());
     for (i, s) in strokes.iter().enumerate() {
         if let Some(j) = s
@@ -172,10 +281,16 @@ pub fn validate(strokes: &[Stroke], warnings: &mut Vec<String>) -> Result<Vec<Po
                 "stroke {i}: non-finite coordinate at sample {j}"
             )));
         }
-        let mut pts: Polyline = s.points.clone();
-        let n0 = pts.len();
-        pts.dedup();
-        if s.closed {
+        let closed = s.closed && respect_closed;
+        let n0 = s.points.len();
+        // Copy without consecutive duplicates (as `Vec::dedup`), room for the closing point.
+        let mut pts: Polyline = Vec::with_capacity(n0 + 1);
+        for &p in &s.points {
+            if pts.last() != Some(&p) {
+                pts.push(p);
+            }
+        }
+        if closed {
             while pts.len() > 1 && pts.first() == pts.last() {
                 pts.pop();
             }
@@ -186,7 +301,7 @@ pub fn validate(strokes: &[Stroke], warnings: &mut Vec<String>) -> Result<Vec<Po
             ));
             continue;
         }
-        if s.closed {
+        if closed {
             if pts.len() >= 3 {
                 pts.push(pts[0]);
             } else {
@@ -253,6 +368,12 @@ impl EndpointGrid {
 /// (`mergeCurvesSharingEndpoints.m`: repeatedly merge the lexicographically first pair
 /// `i < j` whose end points are closer than `tol`), in `O(n)` hash look-ups per merge.
 pub fn merge_curves(curves: Vec<Polyline>, tol: f64) -> Vec<Polyline> {
+    merge_curves_with(curves, tol, false)
+}
+
+/// [`merge_curves`]; with `skip_loops`, closed loops (first point == last point, at least
+/// 4 points) take no part in it: the first pair `i < j` of curves that are not loops.
+fn merge_curves_with(curves: Vec<Polyline>, tol: f64, skip_loops: bool) -> Vec<Polyline> {
     if tol <= 0.0 || tol.is_nan() || curves.len() < 2 {
         return curves;
     }
@@ -268,6 +389,7 @@ pub fn merge_curves(curves: Vec<Polyline>, tol: f64) -> Vec<Polyline> {
         grid.insert(*c.last().expect("non-empty"), i);
     }
     let ends = |c: &Polyline| (c[0], *c.last().expect("non-empty"));
+    let eligible = |c: &Polyline| !(skip_loops && is_closed(c));
     let matches = |ci: &Polyline, cj: &Polyline| {
         let (a0, a1) = ends(ci);
         let (b0, b1) = ends(cj);
@@ -282,6 +404,9 @@ pub fn merge_curves(curves: Vec<Polyline>, tol: f64) -> Vec<Polyline> {
                     greater: bool|
      -> Option<usize> {
         let ci = curves[i].as_ref()?;
+        if !eligible(ci) {
+            return None;
+        }
         cand.clear();
         let (a0, a1) = ends(ci);
         grid.near(a0, &mut cand);
@@ -295,7 +420,7 @@ pub fn merge_curves(curves: Vec<Polyline>, tol: f64) -> Vec<Polyline> {
                 continue;
             }
             if let Some(cj) = curves[j].as_ref() {
-                if matches(ci, cj) {
+                if eligible(cj) && matches(ci, cj) {
                     best = Some(j);
                 }
             }
@@ -350,49 +475,310 @@ pub fn merge_curves(curves: Vec<Polyline>, tol: f64) -> Vec<Polyline> {
     curves.into_iter().flatten().collect()
 }
 
-/// Step 2: split at interior vertices where `dot(prev edge, next edge) < 0`
-/// (`splitSharpAngles.m`). Pieces with at most 2 edges are dropped; cut ends are pulled
-/// back by [`SPLIT_PULL_BACK`] of their edge. Returns the pieces and the number dropped.
+/// `c` with every edge longer than `max_edge` cut into `ceil(len / max_edge)` equal
+/// parts (borrowed when no edge is that long).
+pub fn densify(c: &[Point], max_edge: f64) -> Cow<'_, [Point]> {
+    let mut map = Vec::new();
+    densify_mapped(c, max_edge, &mut map)
+}
+
+/// [`densify`], with `map[i]` set to the index of `c[i]` in the result (left empty when
+/// the result is `c` itself).
+fn densify_mapped<'a>(c: &'a [Point], max_edge: f64, map: &mut Vec<usize>) -> Cow<'a, [Point]> {
+    map.clear();
+    let max2 = max_edge * max_edge;
+    if max_edge.is_nan()
+        || max_edge <= 0.0
+        || c.windows(2).all(|w| crate::geom::dist2(w[0], w[1]) <= max2)
+    {
+        return Cow::Borrowed(c);
+    }
+    let mut out = Vec::with_capacity(c.len() + c.len() / 2);
+    for (i, &p) in c.iter().enumerate() {
+        if i > 0 {
+            let a = c[i - 1];
+            if crate::geom::dist2(a, p) > max2 {
+                let m = (dist(a, p) / max_edge).ceil().max(2.0);
+                let parts = if m < 1e7 { m as usize } else { 10_000_000 };
+                for k in 1..parts {
+                    out.push(lerp(a, p, k as f64 / parts as f64));
+                }
+            }
+        }
+        map.push(out.len());
+        out.push(p);
+    }
+    Cow::Owned(out)
+}
+
+/// Step 3 as the original (`splitSharpAngles.m`): split at interior vertices where
+/// `dot(prev edge, next edge) < 0`, drop the pieces with at most 2 edges (whole curves
+/// included), pull cut ends back by [`SPLIT_PULL_BACK`] of their edge. Returns the pieces
+/// and the number dropped.
 pub fn split_sharp_angles(curves: &[Polyline]) -> (Vec<Polyline>, usize) {
+    split_sharp_angles_with(curves, &PreprocessOptions::original(1.0), 1.0)
+}
+
+/// `dot(prev edge, next edge) < 0` at a vertex between edges `p -> v` and `v -> q`.
+#[inline]
+fn is_sharp(p: Point, v: Point, q: Point) -> bool {
+    dot(sub(v, p), sub(q, v)) < 0.0
+}
+
+/// Step 3 with the rules of `opts` (`respect_closed`, `densify`, `min_piece`) and the
+/// absolute step `step`. Returns the pieces and the number dropped.
+pub fn split_sharp_angles_with(
+    curves: &[Polyline],
+    opts: &PreprocessOptions,
+    step: f64,
+) -> (Vec<Polyline>, usize) {
     let mut out = Vec::with_capacity(curves.len());
     let mut dropped = 0;
+    let mut scratch = SharpScratch::default();
     for c in curves {
-        let n = c.len();
-        let mut idx = vec![0usize];
-        for i in 1..n.saturating_sub(1) {
-            if dot(sub(c[i], c[i - 1]), sub(c[i + 1], c[i])) < 0.0 {
-                idx.push(i);
-            }
-        }
-        idx.push(n - 1);
-        let npieces = idx.len() - 1;
-        for j in 0..npieces {
-            let (s, e) = (idx[j], idx[j + 1]);
-            if e - s <= 2 {
-                dropped += 1;
-                continue;
-            }
-            let mut piece = c[s..=e].to_vec();
-            let m = piece.len();
-            if j + 1 != npieces {
-                // end pulled back toward the previous vertex
-                let (p, q) = (piece[m - 2], piece[m - 1]);
-                piece[m - 1] = [
-                    p[0] + (q[0] - p[0]) * (1.0 - SPLIT_PULL_BACK),
-                    p[1] + (q[1] - p[1]) * (1.0 - SPLIT_PULL_BACK),
-                ];
-            }
-            if j != 0 {
-                let (p, q) = (piece[0], piece[1]);
-                piece[0] = [
-                    q[0] - (q[0] - p[0]) * (1.0 - SPLIT_PULL_BACK),
-                    q[1] - (q[1] - p[1]) * (1.0 - SPLIT_PULL_BACK),
-                ];
-            }
-            out.push(piece);
-        }
+        dropped += split_sharp_curve(c, opts, step, &mut scratch, &mut out);
     }
     (out, dropped)
+}
+
+/// Buffers reused from curve to curve by [`split_sharp_curve`].
+#[derive(Default)]
+struct SharpScratch {
+    sharp: Vec<usize>,
+    idx: Vec<usize>,
+    map: Vec<usize>,
+}
+
+/// [`split_sharp_angles_with`] on one curve: its pieces appended to `out`, the number
+/// dropped returned.
+fn split_sharp_curve(
+    c: &[Point],
+    opts: &PreprocessOptions,
+    step: f64,
+    scratch: &mut SharpScratch,
+    out: &mut Vec<Polyline>,
+) -> usize {
+    let n = c.len();
+    if n < 2 {
+        return 0;
+    }
+    let max_edge = if opts.densify {
+        DENSIFY_FRACTION * step
+    } else {
+        0.0
+    };
+    let SharpScratch { sharp, idx, map } = scratch;
+    // Sharp vertices, on the curve as given (densification only adds straight vertices).
+    sharp.clear();
+    let cyclic = opts.respect_closed && is_closed(c);
+    let rotated: Option<Polyline>;
+    let (base, cut_ends): (&[Point], bool) = if cyclic {
+        // Loop vertices 0..m (vertex m == vertex 0).
+        let m = n - 1;
+        for i in 0..m {
+            let prev = if i == 0 { c[m - 1] } else { c[i - 1] };
+            if is_sharp(prev, c[i], c[i + 1]) {
+                sharp.push(i);
+            }
+        }
+        if sharp.is_empty() {
+            (c, false)
+        } else {
+            // Start the loop at its first sharp vertex: an open polyline from that vertex
+            // around back to it, both ends cut.
+            let s0 = sharp[0];
+            let mut r = Vec::with_capacity(n);
+            r.extend_from_slice(&c[s0..m]);
+            r.extend_from_slice(&c[..=s0]);
+            for v in sharp.iter_mut() {
+                *v -= s0;
+            }
+            sharp.remove(0);
+            rotated = Some(r);
+            (rotated.as_deref().expect("just set"), true)
+        }
+    } else {
+        for i in 1..n - 1 {
+            if is_sharp(c[i - 1], c[i], c[i + 1]) {
+                sharp.push(i);
+            }
+        }
+        (c, false)
+    };
+    // Only curves that are cut are densified: the others are resampled as given.
+    let poly = if sharp.is_empty() && !cut_ends {
+        map.clear();
+        Cow::Borrowed(base)
+    } else {
+        densify_mapped(base, max_edge, map)
+    };
+    idx.clear();
+    idx.push(0);
+    if map.is_empty() {
+        idx.extend_from_slice(sharp);
+    } else {
+        idx.extend(sharp.iter().map(|&v| map[v]));
+    }
+    idx.push(poly.len() - 1);
+    emit_pieces(&poly, idx, cut_ends, opts.min_piece, step, out)
+}
+
+/// Self-intersection chains of resampled pieces, with the sharp-split counts.
+struct Split {
+    /// Per piece of the sharp-angle split, in order: its self-intersection chain, each
+    /// part resampled.
+    chains: Vec<Vec<Result<Polyline>>>,
+    /// Pieces after the sharp-angle split.
+    pieces: usize,
+    /// Pieces dropped by the sharp-angle split.
+    dropped: usize,
+}
+
+/// Steps 2 to 5 on (merged) curves, curve by curve: densification and sharp-angle split,
+/// then each piece's self-intersection chain, each part resampled.
+fn split_and_resample(curves: &[Polyline], opts: &PreprocessOptions, step: f64) -> Split {
+    let mut scratch = SharpScratch::default();
+    let mut pieces: Vec<Polyline> = Vec::new();
+    let mut out = Split {
+        chains: Vec::with_capacity(curves.len()),
+        pieces: 0,
+        dropped: 0,
+    };
+    for c in curves {
+        pieces.clear();
+        if opts.split_sharp_angles {
+            out.dropped += split_sharp_curve(c, opts, step, &mut scratch, &mut pieces);
+        } else {
+            pieces.push(c.clone());
+        }
+        out.pieces += pieces.len();
+        for p in pieces.drain(..) {
+            let chain = if opts.split_self_intersections {
+                split_self_chain(&p)
+            } else {
+                vec![p]
+            };
+            out.chains
+                .push(chain.iter().map(|q| resample(q, step)).collect());
+        }
+    }
+    out
+}
+
+/// [`split_and_resample`] on 2 threads for large inputs (each on a contiguous range of
+/// curves holding about half the points); the result does not depend on it.
+fn split_and_resample_par(curves: &[Polyline], opts: &PreprocessOptions, step: f64) -> Split {
+    let total: usize = curves.iter().map(|c| c.len()).sum();
+    if curves.len() < 2 || crate::intersect::worker_threads(total, PARALLEL_MIN_POINTS) < 2 {
+        return split_and_resample(curves, opts, step);
+    }
+    let mut mid = 0;
+    let mut acc = 0;
+    while mid + 1 < curves.len() && acc < total / 2 {
+        acc += curves[mid].len();
+        mid += 1;
+    }
+    let (first, second) = curves.split_at(mid);
+    let (mut a, b) = std::thread::scope(|sc| {
+        let h = sc.spawn(|| split_and_resample(second, opts, step));
+        let a = split_and_resample(first, opts, step);
+        (a, h.join().expect("preprocessing worker panicked"))
+    });
+    a.chains.extend(b.chains);
+    a.pieces += b.pieces;
+    a.dropped += b.dropped;
+    a
+}
+
+/// Inputs with fewer points than this are preprocessed on one thread.
+const PARALLEL_MIN_POINTS: usize = 50_000;
+
+/// The chains' first elements in chain order, then their second elements, ...: the
+/// output order of the original self-intersection split.
+fn interleave<T>(chains: Vec<Vec<T>>) -> Vec<T> {
+    let depth = chains.iter().map(|c| c.len()).max().unwrap_or(0);
+    let total = chains.iter().map(|c| c.len()).sum();
+    let mut iters: Vec<std::vec::IntoIter<T>> = chains.into_iter().map(|c| c.into_iter()).collect();
+    let mut out = Vec::with_capacity(total);
+    for _ in 0..depth {
+        for it in iters.iter_mut() {
+            if let Some(p) = it.next() {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+/// Arc length of `c` is at least `min` (stops summing as soon as it is).
+fn at_least_as_long(c: &[Point], min: f64) -> bool {
+    if min <= 0.0 {
+        return true;
+    }
+    if dist(c[0], c[c.len() - 1]) >= min {
+        return true;
+    }
+    let mut l = 0.0;
+    for w in c.windows(2) {
+        l += dist(w[0], w[1]);
+        if l >= min {
+            return true;
+        }
+    }
+    false
+}
+
+/// The pieces `c[idx[j]..=idx[j + 1]]` of one curve into `out`, cut ends pulled back (the
+/// ends at interior cuts, and both ends of the curve when `cut_ends`), short pieces
+/// dropped by `rule`. Returns the number dropped.
+fn emit_pieces(
+    c: &[Point],
+    idx: &[usize],
+    cut_ends: bool,
+    rule: MinPiece,
+    step: f64,
+    out: &mut Vec<Polyline>,
+) -> usize {
+    let npieces = idx.len() - 1;
+    let split = npieces > 1 || cut_ends;
+    let keep = |j: usize| -> bool {
+        let (s, e) = (idx[j], idx[j + 1]);
+        match rule {
+            MinPiece::Edges(k) => e - s > k,
+            MinPiece::Length(f) => !split || at_least_as_long(&c[s..=e], f * step),
+        }
+    };
+    // Length rule: a curve never vanishes entirely.
+    let keep_all = matches!(rule, MinPiece::Length(_)) && split && !(0..npieces).any(keep);
+    let mut dropped = 0;
+    for j in 0..npieces {
+        let (s, e) = (idx[j], idx[j + 1]);
+        if !keep_all && !keep(j) {
+            dropped += 1;
+            continue;
+        }
+        let mut piece = c[s..=e].to_vec();
+        let m = piece.len();
+        // (From the vertices as given: a one-edge piece has both ends pulled along it.)
+        if j + 1 != npieces || cut_ends {
+            // end pulled back toward the previous vertex
+            let (p, q) = (c[e - 1], c[e]);
+            piece[m - 1] = [
+                p[0] + (q[0] - p[0]) * (1.0 - SPLIT_PULL_BACK),
+                p[1] + (q[1] - p[1]) * (1.0 - SPLIT_PULL_BACK),
+            ];
+        }
+        if j != 0 || cut_ends {
+            // start pulled back toward the next vertex
+            let (p, q) = (c[s], c[s + 1]);
+            piece[0] = [
+                q[0] - (q[0] - p[0]) * (1.0 - SPLIT_PULL_BACK),
+                q[1] - (q[1] - p[1]) * (1.0 - SPLIT_PULL_BACK),
+            ];
+        }
+        out.push(piece);
+    }
+    dropped
 }
 
 /// The self-intersection rule of step 3 for edges `ab` and `cd` (non-adjacent): not
@@ -420,12 +806,51 @@ fn self_edges_intersect(a: Point, b: Point, c: Point, d: Point) -> bool {
 /// The segments of one polyline grouped into maximal runs that are strictly monotone
 /// along one axis. Non-adjacent segments of one run cannot meet (their ranges along the
 /// run's axis are disjoint), so self-intersection candidates of a segment are only in
-/// other runs, found with an R-tree of run boxes and a binary search inside each run.
+/// other runs whose bounding box meets its run's box (found once per run with an R-tree
+/// of run boxes), by a binary search inside each such run. A segment whose box misses the
+/// intersection of its run's box with every such run's box (most of them) has no
+/// candidate at all: it is marked as not `suspect` and skipped without any search.
 struct MonotoneChains {
     /// `(first segment, last segment, axis, increasing)`.
     runs: Vec<(usize, usize, usize, bool)>,
+    /// Bounding box `(min, max)` of each run.
+    boxes: Vec<(Point, Point)>,
     run_of: Vec<usize>,
-    tree: RTree<GeomWithData<Rectangle<[f64; 2]>, usize>>,
+    /// Runs (other than itself) whose box meets the run's box and that hold a segment
+    /// after the run's second segment: `nbrs[nbr_start[k]..nbr_start[k + 1]]`.
+    nbr_start: Vec<usize>,
+    nbrs: Vec<usize>,
+    /// The segment's box meets the box of a neighbour run of its run.
+    suspect: Vec<bool>,
+}
+
+/// The segments `first..end` of the monotone run `(lo, hi, axis, inc)` of `c` whose range
+/// along `axis` meets `[qlo, qhi]`.
+#[inline]
+fn run_range(
+    c: &[Point],
+    (lo, hi, axis, inc): (usize, usize, usize, bool),
+    qlo: f64,
+    qhi: f64,
+) -> (usize, usize) {
+    let verts = &c[lo..=hi + 1];
+    let m = verts.len();
+    if inc {
+        (
+            lo + verts[1..].partition_point(|p| p[axis] < qlo),
+            lo + verts[..m - 1].partition_point(|p| p[axis] <= qhi),
+        )
+    } else {
+        (
+            lo + verts[1..].partition_point(|p| p[axis] > qhi),
+            lo + verts[..m - 1].partition_point(|p| p[axis] >= qlo),
+        )
+    }
+}
+
+#[inline]
+fn boxes_meet(a: (Point, Point), b: (Point, Point)) -> bool {
+    a.0[0] <= b.1[0] && a.0[1] <= b.1[1] && a.1[0] >= b.0[0] && a.1[1] >= b.0[1]
 }
 
 impl MonotoneChains {
@@ -476,10 +901,9 @@ impl MonotoneChains {
         }
         let axis = if dir[0] != 0 { 0 } else { 1 };
         runs.push((start, nseg - 1, axis, dir[axis] >= 0));
-        let boxes = runs
+        let boxes: Vec<(Point, Point)> = runs
             .iter()
-            .enumerate()
-            .map(|(k, &(lo, hi, _, _))| {
+            .map(|&(lo, hi, _, _)| {
                 let mut mn = c[lo];
                 let mut mx = c[lo];
                 // monotone along one axis only: scan the run's vertices for the box
@@ -487,41 +911,74 @@ impl MonotoneChains {
                     mn = [mn[0].min(p[0]), mn[1].min(p[1])];
                     mx = [mx[0].max(p[0]), mx[1].max(p[1])];
                 }
-                GeomWithData::new(Rectangle::from_corners(mn, mx), k)
+                (mn, mx)
             })
             .collect();
+        let tree = RTree::bulk_load(
+            boxes
+                .iter()
+                .enumerate()
+                .map(|(k, &(mn, mx))| GeomWithData::new(Rectangle::from_corners(mn, mx), k))
+                .collect(),
+        );
+        let mut nbr_start = Vec::with_capacity(runs.len() + 1);
+        let mut nbrs = Vec::new();
+        let mut suspect = vec![false; nseg];
+        nbr_start.push(0);
+        for (k, &run) in runs.iter().enumerate() {
+            let (lo, hi, axis, _) = run;
+            let bk = boxes[k];
+            let first = nbrs.len();
+            for r in tree.locate_in_envelope_intersecting(&AABB::from_corners(bk.0, bk.1)) {
+                let k2 = r.data;
+                if k2 != k && runs[k2].1 >= lo + 2 {
+                    nbrs.push(k2);
+                }
+            }
+            nbrs[first..].sort_unstable();
+            // Suspects: segments of this run whose box meets `box(k) ∩ box(k2)`.
+            let other = 1 - axis;
+            for &k2 in &nbrs[first..] {
+                let b2 = boxes[k2];
+                let ilo = [bk.0[0].max(b2.0[0]), bk.0[1].max(b2.0[1])];
+                let ihi = [bk.1[0].min(b2.1[0]), bk.1[1].min(b2.1[1])];
+                let (f, e) = run_range(c, run, ilo[axis], ihi[axis]);
+                for g in f..e.min(hi + 1) {
+                    let (u, v) = (c[g][other], c[g + 1][other]);
+                    if u.min(v) <= ihi[other] && u.max(v) >= ilo[other] {
+                        suspect[g] = true;
+                    }
+                }
+            }
+            nbr_start.push(nbrs.len());
+        }
         MonotoneChains {
             runs,
+            boxes,
             run_of,
-            tree: RTree::bulk_load(boxes),
+            nbr_start,
+            nbrs,
+            suspect,
         }
     }
 
     /// Segments `g2 >= g + 2` of other runs whose extent along their run's axis overlaps
-    /// the query segment `ab` (segment `g`), sorted.
+    /// the query segment `ab` (segment `g`, or a part of it), sorted. Empty for a segment
+    /// that is not `suspect`.
     fn candidates(&self, c: &[Point], a: Point, b: Point, g: usize, out: &mut Vec<usize>) {
         let own = self.run_of[g];
-        let env = AABB::from_corners(a, b);
-        for r in self.tree.locate_in_envelope_intersecting(&env) {
-            let k = r.data;
-            let (lo, hi, axis, inc) = self.runs[k];
-            if k == own || hi < g + 2 {
+        let sb = (
+            [a[0].min(b[0]), a[1].min(b[1])],
+            [a[0].max(b[0]), a[1].max(b[1])],
+        );
+        for &k in &self.nbrs[self.nbr_start[own]..self.nbr_start[own + 1]] {
+            let run = self.runs[k];
+            let (_, hi, axis, _) = run;
+            if hi < g + 2 || !boxes_meet(sb, self.boxes[k]) {
                 continue;
             }
             let (qlo, qhi) = (a[axis].min(b[axis]), a[axis].max(b[axis]));
-            let verts = &c[lo..=hi + 1];
-            let m = verts.len();
-            let (first, end) = if inc {
-                (
-                    lo + verts[1..].partition_point(|p| p[axis] < qlo),
-                    lo + verts[..m - 1].partition_point(|p| p[axis] <= qhi),
-                )
-            } else {
-                (
-                    lo + verts[1..].partition_point(|p| p[axis] > qhi),
-                    lo + verts[..m - 1].partition_point(|p| p[axis] >= qlo),
-                )
-            };
+            let (first, end) = run_range(c, run, qlo, qhi);
             out.extend(first.max(g + 2)..end);
         }
         out.sort_unstable();
@@ -560,6 +1017,14 @@ fn split_self_chain_with(c: &Polyline, use_tree: bool) -> Vec<Polyline> {
         let mut split: Option<usize> = None;
         let mut g1 = s;
         while g1 + 2 <= last_seg {
+            if let Some(ix) = &index {
+                // No candidate at all (the first segment of a piece, a part of the
+                // original segment, is checked anyway).
+                if g1 != s && !ix.suspect[g1] {
+                    g1 += 1;
+                    continue;
+                }
+            }
             let (a, b) = (pt(g1), c[g1 + 1]);
             cand.clear();
             match &index {
@@ -616,19 +1081,7 @@ fn split_self_chain_with(c: &Polyline, use_tree: bool) -> Vec<Polyline> {
 /// in the original's output order: every curve's first piece in place, then the second
 /// pieces (in curve order), then the third, ...
 pub fn split_self_intersections(curves: &[Polyline]) -> Vec<Polyline> {
-    let chains: Vec<Vec<Polyline>> = curves.iter().map(split_self_chain).collect();
-    let depth = chains.iter().map(|c| c.len()).max().unwrap_or(0);
-    let mut iters: Vec<std::vec::IntoIter<Polyline>> =
-        chains.into_iter().map(|c| c.into_iter()).collect();
-    let mut out = Vec::new();
-    for _ in 0..depth {
-        for it in iters.iter_mut() {
-            if let Some(p) = it.next() {
-                out.push(p);
-            }
-        }
-    }
-    out
+    interleave(curves.iter().map(split_self_chain).collect())
 }
 
 /// Uniform arc-length resampling into `edges` equal edges (`resample_polygon.m`,
@@ -636,6 +1089,11 @@ pub fn split_self_intersections(curves: &[Polyline]) -> Vec<Polyline> {
 pub fn resample_edges(c: &[Point], edges: usize) -> Polyline {
     let lens: Vec<f64> = c.windows(2).map(|w| norm(sub(w[1], w[0]))).collect();
     let total: f64 = lens.iter().sum();
+    resample_edges_with(c, &lens, total, edges)
+}
+
+/// [`resample_edges`] given the edge lengths `lens` of `c` and their sum `total`.
+fn resample_edges_with(c: &[Point], lens: &[f64], total: f64, edges: usize) -> Polyline {
     let mut out = Vec::with_capacity(edges + 1);
     out.push(c[0]);
     let mut j = 0usize;
@@ -660,17 +1118,19 @@ pub fn resample_edges(c: &[Point], edges: usize) -> Polyline {
     out
 }
 
-/// Step 4: resample with `ceil(L / h)` equal edges. An open curve that ends up with at
+/// Step 5: resample with `ceil(L / h)` equal edges. An open curve that ends up with at
 /// most 2 points is resampled again, from that result, with half the step, until it has
 /// more (the original script's rule). A closed loop gets at least 3 edges.
 pub fn resample(c: &Polyline, h: f64) -> Result<Polyline> {
-    let total: f64 = c.windows(2).map(|w| norm(sub(w[1], w[0]))).sum();
+    // Edge lengths computed once (the same sum as `resample_edges` makes).
+    let lens: Vec<f64> = c.windows(2).map(|w| norm(sub(w[1], w[0]))).collect();
+    let total: f64 = lens.iter().sum();
     if is_closed(c) {
         let edges = ((total / h).ceil() as usize).max(3);
-        return Ok(resample_edges(c, edges));
+        return Ok(resample_edges_with(c, &lens, total, edges));
     }
     let edges = ((total / h).ceil() as usize).max(1);
-    let mut out = resample_edges(c, edges);
+    let mut out = resample_edges_with(c, &lens, total, edges);
     let mut step = h / 2.0;
     let mut rounds = 0;
     while out.len() <= 2 {
@@ -1011,6 +1471,286 @@ mod tests {
         let c = &out.curves[0];
         assert_eq!(c.len(), 41);
         assert_eq!(c[0], c[40]);
+    }
+
+    /// The pieces of `out` cover the polyline `pts`: every vertex of `pts` is within `tol`
+    /// of a sample, the first and last samples overall are its end points.
+    fn assert_covers(out: &Preprocessed, pts: &[Point], tol: f64) {
+        let samples: Vec<Point> = out.curves.iter().flatten().copied().collect();
+        for p in pts {
+            let d = samples
+                .iter()
+                .map(|q| dist(*p, *q))
+                .fold(f64::INFINITY, f64::min);
+            assert!(d <= tol, "vertex {p:?} is {d} from the samples");
+        }
+        assert!(out.curves.iter().any(|c| c[0] == pts[0]));
+        assert!(out.curves.iter().any(|c| c.last() == pts.last()));
+    }
+
+    fn default_no_insert() -> PreprocessOptions {
+        PreprocessOptions {
+            insert_intersections: false,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn default_keeps_lines_and_short_strokes() {
+        // An SVG `<line>` (2 points), a 3-point stroke, next to a longer stroke.
+        let line2 = vec![[0., 0.], [40., 0.]];
+        let three = vec![[0., 10.], [20., 14.], [40., 10.]];
+        let long = line([0., 20.], [40., 20.], 40);
+        let strokes = [open(line2.clone()), open(three.clone()), open(long)];
+        let out = preprocess(&strokes, &default_no_insert()).unwrap();
+        assert_eq!(out.curves.len(), 3);
+        assert!(out.warnings.is_empty(), "{:?}", out.warnings);
+        // 0.5% of the diagonal (44.7): about 0.22; 40 / 0.22 -> 179 edges.
+        let h = out.step;
+        assert!((h - 0.005 * (40f64.hypot(20.0))).abs() < 1e-12);
+        assert_eq!(out.curves[0].len(), (40.0 / h).ceil() as usize + 1);
+        assert_eq!(out.curves[0][0], [0., 0.]);
+        assert_eq!(*out.curves[0].last().unwrap(), [40., 0.]);
+        assert_eq!(out.curves[1][0], [0., 10.]);
+        assert_eq!(*out.curves[1].last().unwrap(), [40., 10.]);
+        assert_covers(&out, &line2, 1e-9);
+        // The middle vertex is a sample's distance away at most (on the chord).
+        assert_covers(&out, &three, h);
+        // The original drops both short strokes whole, and errs on them alone.
+        let orig = PreprocessOptions {
+            insert_intersections: false,
+            ..PreprocessOptions::original(1.0)
+        };
+        let o = preprocess(&strokes, &orig).unwrap();
+        assert_eq!(o.curves.len(), 1);
+        assert!(o.warnings[0].contains("2 piece(s) with at most 2 edges"));
+        let e = preprocess(&[open(line2), open(three)], &orig).unwrap_err();
+        assert!(e.is_input());
+        // A single `<line>` on its own (its bbox diagonal is its length).
+        let out = preprocess(&[open(vec![[1., 1.], [4., 5.]])], &default_no_insert()).unwrap();
+        assert_eq!(out.curves.len(), 1);
+        assert_eq!(out.curves[0].len(), (5.0 / out.step).ceil() as usize + 1);
+        assert_eq!(*out.curves[0].last().unwrap(), [4., 5.]);
+    }
+
+    #[test]
+    fn default_keeps_a_zigzag_of_sharp_turns() {
+        // Every vertex is a sharp turn: each edge becomes a piece.
+        let zig: Polyline = (0..6)
+            .map(|k| [if k % 2 == 0 { 0.0 } else { 10.0 }, k as f64])
+            .collect();
+        let o = PreprocessOptions {
+            step: Step::Absolute(1.0),
+            ..default_no_insert()
+        };
+        let out = preprocess(&[open(zig.clone())], &o).unwrap();
+        assert_eq!(out.curves.len(), 5);
+        assert!(out.warnings.is_empty(), "{:?}", out.warnings);
+        // Cut ends pulled back by 1e-3 of a densified edge (<= h / 4).
+        assert_covers(&out, &zig, 1e-3 * 0.25 * 10.05 / 10.0 + 1e-12);
+        for (k, c) in out.curves.iter().enumerate() {
+            // ceil(10.05 / 1) = 11 edges
+            assert_eq!(c.len(), 12, "piece {k}");
+            assert!(dist(c[0], zig[k]) < 1e-3);
+            assert!(dist(*c.last().unwrap(), zig[k + 1]) < 1e-3);
+        }
+        assert_eq!(out.curves[0][0], zig[0]);
+        assert_eq!(*out.curves[4].last().unwrap(), zig[5]);
+        // The original keeps nothing of it (every piece has 1 edge).
+        let orig = PreprocessOptions {
+            insert_intersections: false,
+            ..PreprocessOptions::original(1.0)
+        };
+        assert!(preprocess(&[open(zig.clone())], &orig)
+            .unwrap_err()
+            .is_input());
+        // Without densification, the pieces are single edges, still kept by the length rule.
+        let o2 = PreprocessOptions {
+            densify: false,
+            ..o.clone()
+        };
+        let out = preprocess(&[open(zig.clone())], &o2).unwrap();
+        assert_eq!(out.curves.len(), 5);
+        // A zig-zag whose every piece is shorter than h / 2 is kept whole (all pieces).
+        let tiny: Polyline = zig.iter().map(|p| [p[0] * 0.01, p[1] * 0.01]).collect();
+        let out = preprocess(&[open(tiny.clone())], &o).unwrap();
+        assert_eq!(out.curves.len(), 5);
+        assert!(out.warnings.is_empty());
+        assert_covers(&out, &tiny, 2e-4);
+    }
+
+    #[test]
+    fn tiny_hooks_are_dropped_with_a_warning() {
+        // A 100-unit stroke with a hook at each end: back 0.3 along a sharp turn (shorter
+        // than h / 2 = 1), and one long hook (3 units) kept.
+        let mut pts = vec![[0.2, 0.25], [0., 0.]];
+        pts.extend(line([0., 0.], [100., 0.], 50).into_iter().skip(1));
+        pts.push([99.7, 0.1]);
+        let o = PreprocessOptions {
+            step: Step::Absolute(2.0),
+            ..default_no_insert()
+        };
+        let out = preprocess(&[open(pts.clone())], &o).unwrap();
+        assert_eq!(out.curves.len(), 1, "{:?}", out.curves);
+        let c = &out.curves[0];
+        assert!(dist(c[0], [0., 0.]) < 1e-3);
+        assert!(dist(*c.last().unwrap(), [100., 0.]) < 1e-3);
+        assert_eq!(out.warnings.len(), 1);
+        assert!(
+            out.warnings[0].contains("2 piece(s) shorter than 0.5 x step")
+                && out.warnings[0].contains("tiny hooks"),
+            "{:?}",
+            out.warnings
+        );
+        // A long hook is a piece of its own.
+        let mut long_hook = line([0., 0.], [100., 0.], 50);
+        long_hook.push([97., 0.5]);
+        let out = preprocess(&[open(long_hook)], &o).unwrap();
+        assert_eq!(out.curves.len(), 2);
+        assert!(out.warnings.is_empty());
+        // min_piece = Length(0) keeps every piece.
+        let keep_all = PreprocessOptions {
+            min_piece: MinPiece::Length(0.0),
+            ..o.clone()
+        };
+        let out = preprocess(&[open(pts.clone())], &keep_all).unwrap();
+        assert_eq!(out.curves.len(), 3);
+        let bad = PreprocessOptions {
+            min_piece: MinPiece::Length(f64::NAN),
+            ..o.clone()
+        };
+        assert!(preprocess(&[open(pts)], &bad).unwrap_err().is_input());
+    }
+
+    #[test]
+    fn closed_strokes_with_sharp_corners() {
+        let closed = |points: Vec<Point>| Stroke {
+            points,
+            closed: true,
+            cluster: -1,
+        };
+        let o = PreprocessOptions {
+            step: Step::Absolute(1.0),
+            ..default_no_insert()
+        };
+        // A triangle: three sharp corners, the closing one included: three open pieces,
+        // every end pulled back.
+        let tri = vec![[0., 0.], [10., 0.], [5., 8.]];
+        let out = preprocess(&[closed(tri.clone())], &o).unwrap();
+        assert_eq!(out.curves.len(), 3, "{:?}", out.curves);
+        for c in &out.curves {
+            assert_ne!(c[0], *c.last().unwrap());
+            assert!(tri
+                .iter()
+                .any(|v| dist(*v, c[0]) < 1e-3 && dist(*v, c[0]) > 0.0));
+        }
+        assert_covers_loop(&out, &tri);
+        // One sharp corner only (a teardrop): one open piece from the corner back to it.
+        let drop = vec![[0., 0.], [10., -3.], [12., 0.], [10., 3.]];
+        let out = preprocess(&[closed(drop.clone())], &o).unwrap();
+        assert_eq!(out.curves.len(), 1);
+        let c = &out.curves[0];
+        assert!(dist(c[0], [0., 0.]) < 1e-3 && dist(*c.last().unwrap(), [0., 0.]) < 1e-3);
+        assert_ne!(c[0], *c.last().unwrap());
+        // A square (right angles are not sharp) stays closed, and is not merged with an
+        // open stroke starting at its first vertex.
+        let sq = vec![[0., 0.], [10., 0.], [10., 10.], [0., 10.]];
+        let tail = line([0., 0.], [-10., -10.], 10);
+        let out = preprocess(&[closed(sq.clone()), open(tail.clone())], &o).unwrap();
+        assert_eq!(out.curves.len(), 2);
+        assert_eq!(out.curves[0][0], out.curves[0][40]);
+        assert_eq!(out.curves[0].len(), 41);
+        // The original ignores `closed`: the square is open (3 edges) and merged.
+        let orig = PreprocessOptions {
+            insert_intersections: false,
+            ..PreprocessOptions::original(1.0)
+        };
+        let out = preprocess(&[closed(sq), open(tail)], &orig).unwrap();
+        assert_eq!(out.curves.len(), 1);
+        assert_ne!(out.curves[0][0], *out.curves[0].last().unwrap());
+    }
+
+    /// Every edge midpoint and vertex of the closed polygon `poly` is near a sample.
+    fn assert_covers_loop(out: &Preprocessed, poly: &[Point]) {
+        let samples: Vec<Point> = out.curves.iter().flatten().copied().collect();
+        for k in 0..poly.len() {
+            let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
+            for p in [a, lerp(a, b, 0.5)] {
+                let d = samples
+                    .iter()
+                    .map(|q| dist(p, *q))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(d < out.step, "{p:?} is {d} from the samples");
+            }
+        }
+    }
+
+    #[test]
+    fn same_result_on_one_or_two_threads() {
+        // ~60k points: loops, spirals with self-crossings, zig-zags, closed polygons.
+        let mut curves: Vec<Polyline> = Vec::new();
+        for k in 0..60 {
+            let (cx, cy) = ((k % 8) as f64 * 30.0, (k / 8) as f64 * 30.0);
+            let c: Polyline = (0..1000)
+                .map(|i| {
+                    let t = i as f64 * 0.02;
+                    let r = 5.0 + 4.0 * (3.0 * t).sin();
+                    [cx + r * t.cos() + (i % 7) as f64 * 0.05, cy + r * t.sin()]
+                })
+                .collect();
+            curves.push(c);
+            if k % 5 == 0 {
+                curves.push(vec![
+                    [cx, cy],
+                    [cx + 8.0, cy + 1.0],
+                    [cx, cy + 2.0],
+                    [cx, cy],
+                ]);
+            }
+        }
+        for opts in [
+            PreprocessOptions::original(0.7),
+            PreprocessOptions {
+                step: Step::Absolute(0.7),
+                ..Default::default()
+            },
+        ] {
+            let a = split_and_resample(&curves, &opts, 0.7);
+            let b = split_and_resample_par(&curves, &opts, 0.7);
+            assert_eq!((a.pieces, a.dropped), (b.pieces, b.dropped));
+            let a: Vec<Polyline> = interleave(a.chains)
+                .into_iter()
+                .map(|c| c.unwrap())
+                .collect();
+            let b: Vec<Polyline> = interleave(b.chains)
+                .into_iter()
+                .map(|c| c.unwrap())
+                .collect();
+            assert!(a.len() > curves.len());
+            assert_eq!(a, b);
+        }
+    }
+
+    #[test]
+    fn densify_cuts_long_edges_only() {
+        let c: Polyline = vec![[0., 0.], [1., 0.], [1., 0.1], [1., 3.]];
+        let d = densify(&c, 0.5);
+        assert_eq!(d.len(), 4 + 1 + 5);
+        assert_eq!(d[0], c[0]);
+        assert_eq!(d[2], c[1]);
+        assert_eq!(d[3], c[2]);
+        assert_eq!(*d.last().unwrap(), c[3]);
+        for w in d.windows(2) {
+            assert!(dist(w[0], w[1]) <= 0.5 + 1e-12);
+        }
+        assert!(matches!(densify(&c, 3.0), Cow::Borrowed(_)));
+        // Densification adds no sharp vertex: the same pieces as without.
+        let o = PreprocessOptions {
+            step: Step::Absolute(0.4),
+            ..default_no_insert()
+        };
+        let (a, _) = split_sharp_angles_with(std::slice::from_ref(&c), &o, 0.4);
+        assert_eq!(a.len(), 1);
     }
 
     #[test]
