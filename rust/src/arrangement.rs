@@ -28,7 +28,7 @@ use crate::geom::{Point, Polyline};
 use crate::intersect::{
     insert_intersections, param_along, segment_intersection, SegmentIntersection,
 };
-use crate::snap::snap_curves;
+use crate::snap::snap_curves_from;
 use crate::{Error, Result};
 use rstar::primitives::{GeomWithData, Line};
 use rstar::{RTree, AABB};
@@ -93,10 +93,33 @@ impl Arrangement {
         segments: &[[Point; 2]],
         snap_tol: f64,
     ) -> Result<Arrangement> {
+        let prof = std::env::var_os("ALPHACONTOURS_PROFILE").is_some();
+        let t = std::time::Instant::now();
         let mut polys: Vec<Polyline> = curves.to_vec();
         polys.extend(node_segments(segments));
-        snap_curves(&mut polys, snap_tol);
-        Self::from_noded(polys)
+        if prof {
+            eprintln!(
+                "  arrangement: node gaps {:.3} s",
+                t.elapsed().as_secs_f64()
+            );
+        }
+        let t = std::time::Instant::now();
+        let st = snap_curves_from(&mut polys, curves.len(), snap_tol);
+        if prof {
+            eprintln!(
+                "  arrangement: snap {:.3} s {st:?}",
+                t.elapsed().as_secs_f64()
+            );
+        }
+        let t = std::time::Instant::now();
+        let r = Self::from_noded(polys);
+        if prof {
+            eprintln!(
+                "  arrangement: triangulation + faces {:.3} s",
+                t.elapsed().as_secs_f64()
+            );
+        }
+        r
     }
 
     fn from_noded(polys: Vec<Polyline>) -> Result<Arrangement> {
@@ -172,6 +195,16 @@ impl Arrangement {
         let bulk = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             Cdt::try_bulk_load_cdt(verts.clone(), edges.clone(), |e| conflicts.push(e))
         }));
+        let prof = std::env::var_os("ALPHACONTOURS_PROFILE").is_some();
+        if prof {
+            let ok = matches!(&bulk, Ok(Ok(c)) if c.num_vertices() == verts.len());
+            eprintln!(
+                "  arrangement: bulk load ok={ok}, {} conflicts, {} vertices, {} edges",
+                conflicts.len(),
+                verts.len(),
+                edges.len()
+            );
+        }
         let mut cdt = match bulk {
             Ok(Ok(cdt)) if cdt.num_vertices() == verts.len() => cdt,
             _ => {

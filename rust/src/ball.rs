@@ -71,35 +71,57 @@ pub fn empty_ball_test(arr: &Arrangement, alpha: f64, distance: BallDistance) ->
         return Ok(out);
     }
 
+    let constraint_segs = arr.constraint_segments();
     let pts: Vec<Point2<f64>> = arr
         .vertex_positions()
         .into_iter()
         .map(|p| Point2::new(p[0], p[1]))
         .collect();
+    // Refinement margin: a point-Voronoi vertex can fall short of the medial axis
+    // maximum by up to about half the longest edge (long gap segments carry no sites).
+    let max_edge = constraint_segs
+        .iter()
+        .map(|[a, b]| crate::geom::dist(*a, *b))
+        .fold(0.0f64, f64::max);
+    let spacing = max_edge;
+    let prof = std::env::var_os("ALPHACONTOURS_PROFILE").is_some();
+    let t0 = std::time::Instant::now();
+    let n_sites = pts.len();
     let dt: DelaunayTriangulation<Point2<f64>> = DelaunayTriangulation::bulk_load(pts)
         .map_err(|e| Error::stage("ball", format!("Delaunay triangulation failed: {e:?}")))?;
+    if prof {
+        eprintln!(
+            "  ball: Delaunay of {n_sites} sites {:.3} s",
+            t0.elapsed().as_secs_f64()
+        );
+    }
 
-    let segs: Vec<Line<[f64; 2]>> = arr
-        .constraint_segments()
+    let segs: Vec<Line<[f64; 2]>> = constraint_segs
         .into_iter()
         .map(|[a, b]| Line::new(a, b))
         .collect();
     let tree = RTree::bulk_load(segs);
 
     let alpha2 = alpha * alpha;
-    // Refinement margin: the point-Voronoi error is at most about half the longest edge.
-    let max_edge = arr
-        .constraint_segments()
-        .iter()
-        .map(|[a, b]| crate::geom::dist(*a, *b))
-        .fold(0.0f64, f64::max);
-    let margin = 0.5 * max_edge;
+    let margin = 0.5 * spacing;
+    // Walk hints: the arrangement vertex at each site (same coordinates).
+    let hint_of: std::collections::HashMap<(u64, u64), FixedVertexHandle> = arr
+        .cdt
+        .vertices()
+        .map(|v| {
+            let p = v.position();
+            (((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits()), v.fix())
+        })
+        .collect();
     let clearance = |p: [f64; 2]| -> f64 {
         tree.nearest_neighbor(&p)
             .map(|l| l.distance_2(&p).sqrt())
             .unwrap_or(f64::INFINITY)
     };
+    // Near-threshold candidates of each undecided face, refined afterwards.
+    let mut near: Vec<Vec<(f64, [f64; 2])>> = vec![Vec::new(); nf];
     let mut hint = FixedVertexHandle::from_index(0);
+    let mut n_located = 0usize;
     for f in dt.inner_faces() {
         let [a, _, _] = f.positions();
         let c = f.circumcenter();
@@ -116,43 +138,69 @@ pub fn empty_ball_test(arr: &Arrangement, alpha: f64, distance: BallDistance) ->
         if r2 < reach * reach {
             continue;
         }
+        n_located += 1;
+        if let Some(&h) = hint_of.get(&((a.x + 0.0).to_bits(), (a.y + 0.0).to_bits())) {
+            hint = h;
+        }
         let Some(face) = arr.locate([c.x, c.y], &mut hint) else {
             continue;
         };
-        if !candidate_face[face as usize] {
-            continue;
-        }
         let fi = face as usize;
-        if out.exterior[fi] {
+        if !candidate_face[fi] || out.exterior[fi] {
             continue;
         }
-        let (d2, centre) = match distance {
-            BallDistance::Vertices => (r2, [c.x, c.y]),
-            BallDistance::Segments => {
-                let p = [c.x, c.y];
-                let d = clearance(p);
-                if d >= alpha {
-                    (d * d, p)
-                } else if d + margin >= alpha {
-                    let (q, dq) = ascend(p, d, &clearance);
-                    (dq * dq, q)
-                } else {
-                    (d * d, p)
-                }
-            }
+        let p = [c.x, c.y];
+        let d = match distance {
+            BallDistance::Vertices => r2.sqrt(),
+            BallDistance::Segments => clearance(p),
         };
-        let d = d2.sqrt();
         if d > out.clearance[fi] {
             out.clearance[fi] = d;
-            out.centre[fi] = Some(centre);
+            out.centre[fi] = Some(p);
         }
         let hit = match distance {
-            BallDistance::Vertices => d2 > alpha2,
-            BallDistance::Segments => d2 >= alpha2,
+            BallDistance::Vertices => r2 > alpha2,
+            BallDistance::Segments => d >= alpha,
         };
         if hit {
             out.exterior[fi] = true;
+            near[fi].clear();
+        } else if distance == BallDistance::Segments && d + margin >= alpha {
+            near[fi].push((d, p));
         }
+    }
+    if prof {
+        eprintln!(
+            "  ball: {n_sites} sites, spacing {spacing:.3}, margin {margin:.3}, {n_located} candidates located in {:.3} s",
+            t0.elapsed().as_secs_f64()
+        );
+    }
+    let t0 = std::time::Instant::now();
+    // Refine the best few near-threshold candidates of each undecided face.
+    const REFINED_PER_FACE: usize = 6;
+    for (fi, cands) in near.iter_mut().enumerate() {
+        if out.exterior[fi] || cands.is_empty() {
+            continue;
+        }
+        cands.sort_by(|a, b| b.0.total_cmp(&a.0));
+        for &(d, p) in cands.iter().take(REFINED_PER_FACE) {
+            let (q, dq) = ascend(p, d, &clearance);
+            if dq > out.clearance[fi] {
+                out.clearance[fi] = dq;
+                out.centre[fi] = Some(q);
+            }
+            if dq >= alpha {
+                out.exterior[fi] = true;
+                break;
+            }
+        }
+    }
+    if prof {
+        let n: usize = near.iter().map(|c| c.len().min(REFINED_PER_FACE)).sum();
+        eprintln!(
+            "  ball: refined {n} candidates in {:.3} s",
+            t0.elapsed().as_secs_f64()
+        );
     }
     Ok(out)
 }
