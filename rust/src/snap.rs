@@ -39,6 +39,8 @@ pub fn snap_curves(curves: &mut Vec<Polyline>, tol: f64) -> SnapStats {
     snap_curves_from(curves, 0, tol)
 }
 
+type SegObj = GeomWithData<Line<[f64; 2]>, (u32, u32)>;
+
 fn key(p: Point) -> (u64, u64) {
     ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits())
 }
@@ -153,7 +155,7 @@ pub fn snap_curves_from(curves: &mut Vec<Polyline>, n_old: usize, tol: f64) -> S
     let tree_new = RTree::bulk_load(seg_new);
     let tree_old = RTree::bulk_load(seg_old);
     let mut splits: Vec<(u32, u32, f64, Point)> = Vec::new();
-    let mut probe = |p: Point, tree: &RTree<GeomWithData<Line<[f64; 2]>, (u32, u32)>>| {
+    let mut probe = |p: Point, tree: &RTree<SegObj>| {
         let env = AABB::from_corners([p[0] - tol, p[1] - tol], [p[0] + tol, p[1] + tol]);
         for s in tree.locate_in_envelope_intersecting(&env) {
             let l = s.geom();
@@ -182,7 +184,7 @@ pub fn snap_curves_from(curves: &mut Vec<Polyline>, n_old: usize, tol: f64) -> S
             if first {
                 probe(p, &tree_new);
             }
-            if new_pt && n_old > 0 && !index.get(&key(p)).is_some_and(|&i| !is_new(i as usize)) {
+            if new_pt && n_old > 0 && index.get(&key(p)).is_none_or(|&i| is_new(i as usize)) {
                 probe(p, &tree_old);
             }
         }
