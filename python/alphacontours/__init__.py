@@ -18,7 +18,21 @@ input, also a ``ValueError``) and :class:`AlphaContoursError` (everything else).
 from __future__ import annotations
 
 from ._core import __version__
+from .arap import arap_precompute, arap_solve, deform_sketch
+from .baselines import (
+    LaplacianDomain,
+    classical_alpha_shape,
+    crust,
+    point_cloud_laplacian,
+    raster_laplacian,
+)
+from .batch import batch
+from .clusters import clustered_shape
 from .errors import AlphaContoursError, SketchError
+from .fmaps import FmapResult, fmap_sketches, functional_map, pointwise_map, zoomout
+from .gallery import run_gallery
+from .harmonic import harmonic_interpolation
+from .heat import heat
 from .io import load
 from .mesh import SketchMesh, shape_from_polygons, triangulate_shape
 from .operators import cotan_laplacian, eigenpairs, mass_matrix
@@ -29,6 +43,8 @@ from .steklov import steklov
 __all__ = [
     "AlphaContoursError",
     "Contour",
+    "FmapResult",
+    "LaplacianDomain",
     "Preprocessed",
     "Sketch",
     "SketchError",
@@ -36,11 +52,27 @@ __all__ = [
     "SketchShape",
     "__version__",
     "alpha_contours",
+    "arap_precompute",
+    "arap_solve",
+    "batch",
+    "classical_alpha_shape",
+    "clustered_shape",
     "cotan_laplacian",
+    "crust",
+    "deform_sketch",
     "eigenpairs",
+    "fmap_sketches",
+    "functional_map",
+    "harmonic_interpolation",
+    "heat",
     "load",
     "mass_matrix",
+    "point_cloud_laplacian",
+    "pointwise_map",
+    "raster_laplacian",
+    "run_gallery",
     "shape_from_polygons",
     "steklov",
     "triangulate_shape",
+    "zoomout",
 ]

@@ -129,13 +129,10 @@ pub fn empty_ball_test(arr: &Arrangement, alpha: f64, distance: BallDistance) ->
             continue;
         }
         let r2 = (c.x - a.x).powi(2) + (c.y - a.y).powi(2);
-        // The segment distance never exceeds the vertex distance, and refinement gains
-        // at most `margin`: prune early.
-        let reach = match distance {
-            BallDistance::Vertices => alpha,
-            BallDistance::Segments => (alpha - margin).max(0.0),
-        };
-        if r2 < reach * reach {
+        // The segment clearance never exceeds the distance to the nearest vertex (the
+        // circumradius), in particular near the face's medial-axis maximum: only Voronoi
+        // vertices with circumradius >= alpha can certify the face, so prune the others.
+        if r2 < alpha2 {
             continue;
         }
         n_located += 1;
@@ -166,6 +163,7 @@ pub fn empty_ball_test(arr: &Arrangement, alpha: f64, distance: BallDistance) ->
             out.exterior[fi] = true;
             near[fi].clear();
         } else if distance == BallDistance::Segments && d + margin >= alpha {
+            // its own Voronoi site clearance reaches alpha: refine it (below)
             near[fi].push((d, p));
         }
     }

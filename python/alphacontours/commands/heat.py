@@ -1,0 +1,234 @@
+"""``alphacontours heat``: heat flow from a point source on a sketch (paper Fig. 20).
+
+::
+
+    alphacontours heat SKETCH --source X,Y [--time T] [--steps N]
+                       [--laplacian shape|alpha-shape|point-cloud|raster] -o OUT
+
+OUT is ``.png`` (picture), ``.npz`` or ``.json`` (temperatures per node and per stroke
+sample). This module also holds the helpers the ``harmonic`` and ``deform`` subcommands
+share (sketch loading options, point parsing).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import SketchError
+
+LAPLACIANS = ("shape", "alpha-shape", "point-cloud", "raster")
+
+
+# -- shared helpers ----------------------------------------------------------------------
+
+
+def positive(text: str) -> float:
+    """argparse type: a positive finite number."""
+    try:
+        v = float(text)
+    except ValueError:
+        v = float("nan")
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return v
+
+
+def alpha_value(text: str) -> float | None:
+    """argparse type: ``auto`` or a positive number."""
+    return None if text == "auto" else positive(text)
+
+
+def numbers(count: int, what: str):
+    """argparse type: ``count`` comma-separated finite numbers."""
+
+    def parse(text: str) -> tuple[float, ...]:
+        parts = text.split(",")
+        try:
+            vals = tuple(float(p) for p in parts)
+        except ValueError:
+            vals = ()
+        if len(vals) != count or not all(math.isfinite(v) for v in vals):
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
+        return vals
+
+    return parse
+
+
+def add_sketch_arguments(p: argparse.ArgumentParser) -> None:
+    """SKETCH and the shape options (``--alpha``, ``--step``, ``--fill-holes``)."""
+    p.add_argument("sketch", metavar="SKETCH", help="sketch file (.svg, .scap, .m, .json, .npz)")
+    p.add_argument(
+        "--alpha",
+        type=alpha_value,
+        default=None,
+        metavar="auto|FLOAT",
+        help="alpha radius in sketch units (default: auto)",
+    )
+    p.add_argument(
+        "--step",
+        type=positive,
+        default=None,
+        metavar="FLOAT",
+        help="absolute resampling step in sketch units (default: 0.5%% of the bbox diagonal)",
+    )
+    p.add_argument(
+        "--fill-holes",
+        action="store_true",
+        help="use the outer boundary only (holes filled)",
+    )
+
+
+def load_shape(args: argparse.Namespace) -> Any:
+    """The sketch shape of ``args.sketch`` (holes filled with ``args.fill_holes``)."""
+    from ..io import load
+    from ..mesh import shape_from_polygons
+    from ..sketch import alpha_contours
+
+    shape = alpha_contours(load(args.sketch), alpha=args.alpha, step=args.step)
+    if getattr(args, "fill_holes", False):
+        shape = shape_from_polygons(
+            [c.points for c in shape.exteriors], strokes=shape.strokes, alpha=shape.alpha
+        )
+    return shape
+
+
+def check_output(path: str, suffixes: tuple[str, ...]) -> Path:
+    out = Path(path)
+    if out.suffix.lower() not in suffixes:
+        raise SketchError(
+            f"{path}: unknown output format {out.suffix or '(no suffix)'!r} "
+            f"(expected {', '.join(suffixes)})"
+        )
+    return out
+
+
+def save_figure(fig: Any, out: Path, dpi: int = 110) -> None:
+    try:
+        fig.savefig(str(out), dpi=dpi, facecolor="white")
+    except OSError as e:
+        raise SketchError(f"{out}: cannot write: {e.strerror or e}") from None
+
+
+def write_values(out: Path, arrays: dict[str, Any], strokes: list[np.ndarray]) -> None:
+    """``.npz`` (arrays, ``strokes`` flattened with ``stroke_offsets``) or ``.json``."""
+    try:
+        if out.suffix.lower() == ".npz":
+            flat = np.concatenate(strokes) if strokes else np.zeros(0)
+            offs = np.cumsum([0] + [len(s) for s in strokes]).astype(np.int64)
+            np.savez_compressed(out, strokes=flat, stroke_offsets=offs, **arrays)
+        else:
+            doc = {k: np.asarray(v).tolist() for k, v in arrays.items()}
+            doc["strokes"] = [np.asarray(s).tolist() for s in strokes]
+            out.write_text(json.dumps(doc, allow_nan=True))
+    except OSError as e:
+        raise SketchError(f"{out}: cannot write: {e.strerror or e}") from None
+
+
+def build_domain(shape: Any, which: str, resolution: int = 512) -> Any:
+    """The discretisation named ``which`` (one of :data:`LAPLACIANS`)."""
+    from .. import baselines
+    from ..baselines import as_domain
+
+    if which == "shape":
+        return as_domain(shape)
+    if which == "alpha-shape":
+        return baselines.classical_alpha_shape(shape)
+    if which == "point-cloud":
+        try:
+            return baselines.point_cloud_laplacian(shape)
+        except ImportError as e:
+            raise SketchError(str(e)) from None
+    return baselines.raster_laplacian(shape, resolution=resolution)
+
+
+# -- the subcommand ----------------------------------------------------------------------
+
+
+def register(subparsers: Any) -> None:
+    p = subparsers.add_parser(
+        "heat",
+        help="heat flow from a point source on the sketch (implicit Euler)",
+        description="Heat flow from a unit point source (snapped to the nearest mesh vertex), "
+        "implicit Euler time stepping with the sketch shape's cotangent Laplacian or a "
+        "baseline. OUT: .png (picture), .npz or .json (temperatures).",
+    )
+    add_sketch_arguments(p)
+    p.add_argument(
+        "--source",
+        type=numbers(2, "X,Y"),
+        required=True,
+        metavar="X,Y",
+        help="source point in sketch coordinates",
+    )
+    p.add_argument(
+        "--time",
+        type=positive,
+        default=None,
+        metavar="T",
+        help="final time in sketch units squared (heat spreads over ~sqrt(4 T)); "
+        "default (0.1 bbox diagonal)^2",
+    )
+    p.add_argument("--steps", type=int, default=50, metavar="N", help="time steps (default 50)")
+    p.add_argument(
+        "--laplacian",
+        choices=LAPLACIANS,
+        default="shape",
+        help="discretisation: the sketch shape's mesh (default) or a baseline",
+    )
+    p.add_argument(
+        "--resolution",
+        type=int,
+        default=512,
+        metavar="PX",
+        help="raster baseline: pixels on the long side (default 512)",
+    )
+    p.add_argument("--linear", action="store_true", help="linear colour scale (default: log)")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help=".png, .npz or .json")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..heat import heat, heat_figure
+
+    out = check_output(args.output, (".png", ".npz", ".json"))
+    if args.steps < 1:
+        raise SketchError(f"--steps: expected a positive integer, got {args.steps}")
+    shape = load_shape(args)
+    domain = build_domain(shape, args.laplacian, args.resolution)
+    x0, y0, x1, y1 = shape.bbox
+    t = args.time if args.time is not None else (0.1 * math.hypot(x1 - x0, y1 - y0)) ** 2
+    res = heat(domain, args.source, t, args.steps)
+    if out.suffix.lower() == ".png":
+        fig = heat_figure(
+            res,
+            strokes=shape.strokes,
+            log=not args.linear,
+            title=f"{Path(args.sketch).name}: heat at t = {t:.4g} ({args.laplacian})",
+        )
+        save_figure(fig, out)
+    else:
+        write_values(
+            out,
+            {
+                "u": res.u,
+                "vertices": domain.vertices,
+                "source_vertex": res.source_vertex,
+                "t": res.t,
+                "steps": res.steps,
+            },
+            res.strokes,
+        )
+    src = domain.vertices[res.source_vertex]
+    print(
+        f"{args.output}: heat on {domain.n_vertices} nodes ({args.laplacian}), source vertex "
+        f"{res.source_vertex} at ({src[0]:.6g}, {src[1]:.6g}), t = {t:.6g}, {res.steps} steps, "
+        f"total heat {res.total_heat:.6g}, factor {res.seconds['factor']:.3f} s, "
+        f"steps {res.seconds['steps']:.3f} s"
+    )
+    return 0

@@ -1,0 +1,215 @@
+"""As-Rigid-As-Possible deformation (alphacontours.arap, paper Fig. 22)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from alphacontours import SketchError, shape_from_polygons, triangulate_shape
+from alphacontours.arap import (
+    _local_step,
+    arap_energy,
+    arap_precompute,
+    arap_solve,
+    deform_figure,
+    deform_sketch,
+    read_handles,
+)
+from alphacontours.cli import main
+
+
+def rect(x0: float, y0: float, x1: float, y1: float) -> np.ndarray:
+    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=float)
+
+
+def rot(th: float) -> np.ndarray:
+    return np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+
+
+@pytest.fixture(scope="module")
+def bar():
+    """A 4 x 1 bar, ~300 vertices; handles: the left and right ends."""
+    mesh = triangulate_shape(shape_from_polygons(rect(0, 0, 4, 1)), quality=30.0, max_area=0.012)
+    v = mesh.vertices
+    left = np.flatnonzero(v[:, 0] < 1e-9)
+    right = np.flatnonzero(v[:, 0] > 4 - 1e-9)
+    return mesh, left, right
+
+
+@pytest.mark.parametrize("energy", ["spokes", "elements"])
+@pytest.mark.parametrize("initial, iterations, tol", [("rigid", 2, 1e-12), ("harmonic", 150, 1e-6)])
+def test_rigid_motion_of_handles_moves_everything_rigidly(bar, energy, initial, iterations, tol):
+    mesh, left, right = bar
+    v = mesh.vertices
+    c = np.r_[left, right]
+    R, t = rot(0.8), np.array([3.0, -2.0])
+    data = arap_precompute(mesh, c, energy=energy)
+    x, E = arap_solve(data, v[c] @ R.T + t, iterations, initial=initial, return_energies=True)
+    assert np.abs(x - (v @ R.T + t)).max() < tol
+    assert E[-1] < tol**2 * mesh.area
+    assert arap_energy(data, v @ R.T + t) < 1e-20  # a rigid motion has zero energy
+
+
+@pytest.mark.parametrize("energy", ["spokes", "elements"])
+def test_energy_decreases_monotonically_and_constraints_are_exact(bar, energy):
+    mesh, left, right = bar
+    v = mesh.vertices
+    c = np.r_[left, right]
+    # bend: the right end turned by 90 degrees and lifted
+    target = np.r_[v[left], (v[right] - [4.0, 0.5]) @ rot(np.pi / 2).T + [3.0, 2.5]]
+    data = arap_precompute(mesh, c, energy=energy)
+    for initial in ("harmonic", "rest"):
+        x, E = arap_solve(data, target, 25, initial=initial, return_energies=True)
+        assert len(E) == 26
+        assert np.all(np.diff(E) <= 1e-12 * E[0]), np.diff(E).max()
+        assert E[-1] < 0.5 * E[1]
+        np.testing.assert_array_equal(x[c], target)  # exactly, not approximately
+    # the energies are min_R E(x, R) of the returned positions
+    assert arap_energy(data, x) == pytest.approx(E[-1], rel=1e-12)
+    # no fold-over in this moderate bend
+    t = mesh.triangles
+    e1, e2 = x[t[:, 1]] - x[t[:, 0]], x[t[:, 2]] - x[t[:, 0]]
+    assert np.all(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0] > 0)
+
+
+def test_closed_form_rotation_is_the_svd_rotation(bar):
+    mesh, left, right = bar
+    rng = np.random.default_rng(1)
+    data = arap_precompute(mesh, np.r_[left, right], energy="elements")
+    x = mesh.vertices + 0.3 * rng.standard_normal(mesh.vertices.shape)
+    cs, sn, _ = _local_step(data, x)
+    p = data.rest
+    for f in rng.choice(mesh.n_triangles, 20, replace=False):
+        sel = data._cell == f
+        e = p[data._ei[sel]] - p[data._ej[sel]]
+        d = x[data._ei[sel]] - x[data._ej[sel]]
+        S = (data._w[sel, None, None] * e[:, :, None] * d[:, None, :]).sum(0)  # sum w e d^T
+        U, _, Vt = np.linalg.svd(S)
+        Rsvd = Vt.T @ U.T
+        if np.linalg.det(Rsvd) < 0:
+            Vt[-1] *= -1
+            Rsvd = Vt.T @ U.T
+        np.testing.assert_allclose([[cs[f], -sn[f]], [sn[f], cs[f]]], Rsvd, atol=1e-10)
+
+
+def test_free_component_stays_at_rest():
+    mesh = triangulate_shape(
+        shape_from_polygons([rect(0, 0, 1, 1), rect(2, 0, 3, 1)]), quality=30.0, max_area=0.02
+    )
+    v = mesh.vertices
+    c = np.flatnonzero(v[:, 0] < 1e-9)
+    data = arap_precompute(mesh, c)
+    assert len(data.pinned) == 1
+    x = arap_solve(data, v[c] + [0.0, 0.5], 10)
+    right = v[:, 0] > 1.5
+    np.testing.assert_allclose(x[right], v[right], atol=1e-12)
+    np.testing.assert_allclose(x[~right], v[~right] + [0.0, 0.5], atol=1e-9)
+
+
+def test_bad_input(bar):
+    mesh, _, _ = bar
+    with pytest.raises(SketchError, match="distinct"):
+        arap_precompute(mesh, [0, 0])
+    with pytest.raises(SketchError, match="energy"):
+        arap_precompute(mesh, [0], energy="x")
+    data = arap_precompute(mesh, [0, 1])
+    with pytest.raises(SketchError, match="shape"):
+        arap_solve(data, np.zeros((3, 2)))
+
+
+def sketch_shape():
+    """A square ring shape with a hole and strokes along both boundaries."""
+    outer, hole = rect(0, 0, 10, 10), rect(3, 3, 7, 7)[::-1]
+
+    def ring(p, n=10):
+        q = np.r_[p, p[:1]]
+        return np.concatenate(
+            [np.linspace(q[i], q[i + 1], n, endpoint=False) for i in range(len(p))] + [q[:1]]
+        )
+
+    return shape_from_polygons(outer, [hole], strokes=[ring(outer), ring(hole[::-1])])
+
+
+def test_deform_sketch_full_and_filled():
+    shape = sketch_shape()
+    handles = [((10.0, 10.0), (12.0, 11.0))]
+    fixed = [(0.0, 0.0), (10.0, 0.0)]
+    full = deform_sketch(shape, handles, fixed, iterations=15)
+    filled = deform_sketch(shape, handles, fixed, iterations=15, fill_holes=True)
+    assert len(full.mesh.boundary_loops) == 2 and len(filled.mesh.boundary_loops) == 1
+    for res in (full, filled):
+        assert len(res.strokes) == 2
+        for s, ids in zip(res.strokes, res.mesh.stroke_vertices):
+            np.testing.assert_array_equal(s, res.vertices[ids])
+        hv = res.handle_vertices[0]
+        np.testing.assert_array_equal(res.vertices[hv], [12.0, 11.0])
+        np.testing.assert_array_equal(res.vertices[res.fixed_vertices], [[0, 0], [10, 0]])
+        assert np.all(np.diff(res.energies) <= 1e-12 * res.energies[0])
+        assert res.shape.area > 0
+    # with the hole filled, the hole's stroke moves with the solid; the full shape
+    # deforms differently
+    assert np.abs(full.strokes[1] - filled.strokes[1]).max() > 1e-3
+    # a region radius constrains whole neighbourhoods
+    reg = deform_sketch(shape, handles, fixed, iterations=5, radius=1.5)
+    assert len(reg.handle_vertices) > 1
+    with pytest.raises(SketchError, match="different targets"):
+        deform_sketch(shape, [((0.0, 0.0), (1.0, 1.0))], [(0.0, 0.0)])
+    with pytest.raises(SketchError, match="at least one handle"):
+        deform_sketch(shape, [], fixed)
+
+
+def test_handles_file_and_cli(tmp_path, capsys):
+    f = tmp_path / "h.json"
+    f.write_text(json.dumps({"fixed": [[0, 0]], "handles": [{"from": [1, 2], "to": [3, 4]}]}))
+    h, fx, r = read_handles(f)
+    np.testing.assert_array_equal(h, [[[1, 2], [3, 4]]])
+    np.testing.assert_array_equal(fx, [[0, 0]])
+    assert r is None
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"handles": [{"from": [1, 2]}]}))
+    with pytest.raises(SketchError, match='"from" and "to"'):
+        read_handles(bad)
+
+    import alphacontours as ac
+
+    th = np.linspace(0, 2 * np.pi, 80, endpoint=False)
+    circle = np.c_[50 + 40 * np.cos(th), 50 + 40 * np.sin(th)]
+    x = np.linspace(20.0, 80.0, 31)
+    sk = tmp_path / "s.json"
+    ac.Sketch.from_polylines(
+        [circle, np.c_[x, np.full_like(x, 50.0)]], closed=[True, False]
+    ).save_json(sk)
+    f.write_text(json.dumps({"fixed": [[10, 50]], "handles": [{"from": [90, 50], "to": [95, 70]}]}))
+    out = tmp_path / "d.svg"
+    assert (
+        main(
+            [
+                "deform",
+                str(sk),
+                "--handles",
+                str(f),
+                "-o",
+                str(out),
+                "--png",
+                str(tmp_path / "d.png"),
+                "--iterations",
+                "5",
+            ]
+        )
+        == 0
+    )
+    back = ac.load(out)
+    assert back.n_strokes == 2
+    assert (tmp_path / "d.png").stat().st_size > 1000
+    with pytest.raises(SystemExit) as e:
+        main(["deform", str(sk), "--handles", str(bad), "-o", str(out)])
+    assert e.value.code == 2
+
+
+def test_figure(bar, tmp_path):
+    shape = sketch_shape()
+    res = deform_sketch(shape, [((10.0, 10.0), (12.0, 11.0))], [(0.0, 0.0)], iterations=3)
+    deform_figure(res, title="t").savefig(tmp_path / "f.png", dpi=40)
+    assert (tmp_path / "f.png").stat().st_size > 1000
