@@ -1,0 +1,1121 @@
+"""Batch processing: the sketch shape of every sketch in a folder.
+
+::
+
+    import alphacontours as ac
+
+    result = ac.batch("drawings/", "shapes/", jobs=2)             # local processes
+    result = ac.batch("drawings/", "shapes/", scheduler="tcp://10.0.0.5:8786")  # Dask
+    for row in result:                                            # one dict per sketch
+        print(row["file"], row["status"], row["area"], row["error"])
+
+For every sketch file under ``input_dir`` (recursively) :func:`batch` writes
+``out_dir/<same sub-folder>/<stem>.json``, the contract JSON document of
+:meth:`SketchShape.to_json` (with ``operators=k`` one extra key ``"operators"``: mesh size
+and the first ``k`` Neumann Laplacian eigenvalues), and a summary table
+``out_dir/summary.csv`` (plus ``summary.parquet`` when pyarrow is installed) with one row
+per sketch: see :data:`BASE_COLUMNS`.
+
+File names
+    Sketches are the files matching ``pattern`` (default: every format :func:`load` reads,
+    ``*.svg *.scap *.m *.json *.npz``, without the original code's ``*_contours.m`` /
+    ``*_segments.m`` outputs). Hidden files and folders and ``out_dir`` itself are
+    skipped. When two sketches of one folder share a stem (``Koala.svg``, ``Koala.scap``)
+    their outputs are ``Koala__svg.json`` and ``Koala__scap.json``; any remaining clash
+    (names differing only in case) gets a ``__2``, ``__3`` ... suffix.
+Errors
+    A sketch that fails (unreadable file, bad content, a stage error, anything) gets a row
+    with ``status == "error"`` and a one-line ``error`` message, and no JSON; the others
+    carry on.
+Resuming
+    A sketch whose JSON exists and is newer than the sketch file is skipped and keeps its
+    row (``cached == True``), unless it was computed with other options (alpha, step,
+    gap rule, ball distance, operators) or ``force=True``. The rows of finished sketches
+    are appended as they arrive to ``out_dir/.alphacontours-batch.jsonl``, so resuming
+    works after a crash or a kill too. Sketches that failed are retried. JSON files are
+    written atomically (temporary file + rename): an interrupted write never leaves a
+    truncated document behind.
+Interruption
+    Ctrl-C (``KeyboardInterrupt``) stops submitting work, lets the running sketches finish
+    (a second Ctrl-C stops them too), writes the summary of what is done and returns a
+    :class:`BatchResult` with ``interrupted == True``.
+Parallelism
+    ``jobs`` worker processes (``concurrent.futures.ProcessPoolExecutor``, ``spawn`` start
+    method; default: the number of CPUs this process may use); each handles one sketch at
+    a time, largest files first. ``jobs=1`` runs in this process. A worker process that
+    dies (a crash, the out-of-memory killer) breaks the pool: it is restarted and the
+    sketches that were running are retried one at a time, so the culprit ends up as an
+    error row. With ``scheduler`` the sketches run on a Dask cluster instead
+    (``dask.distributed.Client(scheduler)``; install ``alphacontours[dask]``): the
+    sketch files are read here and sent to the workers, which return the JSON text, so the
+    workers need alphacontours but no access to the folders. Outputs are the same either
+    way (up to the timings; Laplacian eigenvalues up to round-off, ARPACK starts from a
+    random vector).
+
+Scripts that call :func:`batch` with ``jobs > 1`` must guard their entry point with
+``if __name__ == "__main__":`` (the ``spawn`` start method imports the main module).
+"""
+
+from __future__ import annotations
+
+import csv
+import fnmatch
+import io
+import json
+import math
+import multiprocessing
+import operator
+import os
+import signal
+import sys
+import tempfile
+import time
+import uuid
+from collections import deque
+from collections.abc import Iterable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+from .errors import AlphaContoursError, SketchError
+from .sketch import PathLike, _check_positive
+
+__all__ = ["BASE_COLUMNS", "DEFAULT_PATTERNS", "BatchResult", "batch"]
+
+#: Default ``pattern``: every format :func:`alphacontours.load` reads.
+DEFAULT_PATTERNS = ("*.svg", "*.scap", "*.m", "*.json", "*.npz")
+#: Files the default patterns leave out: outputs of the original code, not sketches.
+EXCLUDED_SUFFIXES = ("_contours.m", "_segments.m")
+#: Summary file names (in ``out_dir``) and the resume journal.
+SUMMARY_CSV = "summary.csv"
+SUMMARY_PARQUET = "summary.parquet"
+JOURNAL = ".alphacontours-batch.jsonl"
+SUMMARY_FORMATS = ("auto", "csv", "parquet")
+#: How long to wait for the Dask scheduler to answer.
+DASK_CONNECT_TIMEOUT = "20s"
+
+#: Summary columns before the timings: ``file`` and ``output`` are paths relative to
+#: ``input_dir`` / ``out_dir``; ``strokes`` / ``raw_samples`` count the file's strokes and
+#: samples, ``samples`` the preprocessed samples the shape was built on.
+BASE_COLUMNS = (
+    "file",
+    "output",
+    "status",
+    "error",
+    "strokes",
+    "raw_samples",
+    "samples",
+    "alpha",
+    "step",
+    "area",
+    "n_contours",
+    "n_exterior",
+    "n_interior",
+    "n_gap_segments",
+)
+#: Pipeline stages in their order (``shape.timings``); columns ``t_<stage>``, seconds.
+#: ``t_load`` is the file reading, ``t_total`` the pipeline total, ``t_mesh`` /
+#: ``t_eigenpairs`` the operators, ``t_write`` the JSON writing and ``wall_time``
+#: everything for that sketch.
+STAGES = ("preprocess", "alpha", "intersections", "snap", "gaps", "arrangement", "ball", "contours")
+
+_MAX_MESSAGE = 500
+
+
+# -- options and tasks ----------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Options:
+    alpha: float | None = None
+    step: float | None = None
+    gap_rule: str = "paper"
+    ball_distance: str = "segments"
+    operators: int = 0
+
+
+@dataclass(frozen=True)
+class _Task:
+    index: int
+    path: str  # absolute input path
+    rel: str  # input path relative to input_dir (posix)
+    out: str  # absolute output path
+    out_rel: str  # output path relative to out_dir (posix)
+    size: int  # input size in bytes (largest first)
+
+
+class BatchResult(list):
+    """The summary rows of a batch (a ``list`` of dicts, one per sketch, in file order).
+
+    Attributes
+    ----------
+    out_dir : pathlib.Path
+    columns : list of str
+        The summary columns, in order.
+    summary_paths : list of pathlib.Path
+        ``summary.csv`` and, when written, ``summary.parquet``.
+    interrupted : bool
+        Ctrl-C stopped the batch; the rows are those finished.
+    n_pending : int
+        Sketches not processed because of the interruption.
+    elapsed : float
+        Wall time of the batch, seconds.
+    """
+
+    def __init__(
+        self,
+        rows: Iterable[dict[str, Any]],
+        *,
+        out_dir: Path,
+        columns: list[str],
+        summary_paths: list[Path],
+        interrupted: bool,
+        n_pending: int,
+        elapsed: float,
+    ) -> None:
+        super().__init__(rows)
+        self.out_dir = out_dir
+        self.columns = columns
+        self.summary_paths = summary_paths
+        self.interrupted = interrupted
+        self.n_pending = n_pending
+        self.elapsed = elapsed
+
+    @property
+    def n_ok(self) -> int:
+        """Rows with status ``"ok"`` (computed now or cached)."""
+        return sum(r["status"] == "ok" for r in self)
+
+    @property
+    def n_error(self) -> int:
+        """Rows with status ``"error"``."""
+        return sum(r["status"] == "error" for r in self)
+
+    @property
+    def n_cached(self) -> int:
+        """Rows taken over from an earlier run."""
+        return sum(bool(r.get("cached")) for r in self)
+
+    @property
+    def errors(self) -> list[dict[str, Any]]:
+        """The error rows."""
+        return [r for r in self if r["status"] == "error"]
+
+    def __repr__(self) -> str:
+        extra = f", interrupted, {self.n_pending} pending" if self.interrupted else ""
+        return (
+            f"BatchResult({len(self)} sketches: {self.n_ok} ok ({self.n_cached} cached), "
+            f"{self.n_error} errors{extra}; {self.elapsed:.3g} s)"
+        )
+
+
+# -- the work on one sketch (runs in a worker) -----------------------------------------------
+
+
+def _one_line(message: object, limit: int = _MAX_MESSAGE) -> str:
+    text = " ".join(str(message).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _error_message(e: BaseException, path: str, rel: str) -> str:
+    msg = str(e).replace(path, rel) if path else str(e)
+    if isinstance(e, AlphaContoursError) and not isinstance(e, SketchError) and e.stage:
+        kind = f"{type(e).__name__} (stage {e.stage})"
+    else:
+        kind = type(e).__name__
+    return _one_line(f"{kind}: {msg}" if msg else kind)
+
+
+def _error_row(task: _Task, message: str, wall: float | None = None) -> dict[str, Any]:
+    return {
+        "file": task.rel,
+        "output": None,
+        "status": "error",
+        "error": message,
+        "wall_time": wall,
+        "cached": False,
+    }
+
+
+def _compute(path: str, task: _Task, opts: _Options) -> tuple[dict[str, Any], str]:
+    """Load, shape and (optionally) operators of one sketch: the summary row (without
+    ``t_write`` and ``wall_time``) and the JSON text."""
+    from .io import load
+    from .sketch import alpha_contours
+
+    t0 = time.perf_counter()
+    sketch = load(path)
+    t_load = time.perf_counter() - t0
+    shape = alpha_contours(
+        sketch,
+        alpha=opts.alpha,
+        step=opts.step,
+        gap_rule=opts.gap_rule,
+        ball_distance=opts.ball_distance,
+    )
+    row: dict[str, Any] = {
+        "file": task.rel,
+        "output": task.out_rel,
+        "status": "ok",
+        "error": None,
+        "strokes": sketch.n_strokes,
+        "raw_samples": sketch.n_samples,
+        **_shape_fields(shape.alpha, shape.step, shape.area, shape.contours, shape.strokes),
+        "n_gap_segments": len(shape.gap_segments),
+        "t_load": t_load,
+        **_timing_fields(shape.timings),
+    }
+    if opts.operators:
+        from .operators import eigenpairs
+
+        t1 = time.perf_counter()
+        mesh = shape.triangulate()
+        t2 = time.perf_counter()
+        evals, _ = eigenpairs(mesh, opts.operators)
+        t3 = time.perf_counter()
+        ops = {
+            "k": opts.operators,
+            "boundary": "neumann",
+            "mass": "lumped",
+            "mesh_vertices": len(mesh.vertices),
+            "mesh_triangles": len(mesh.triangles),
+            "eigenvalues": [float(v) for v in evals],
+            "timings": {"mesh": t2 - t1, "eigenpairs": t3 - t2},
+        }
+        doc = shape.to_dict()
+        doc["operators"] = ops
+        text = json.dumps(doc, allow_nan=False)
+        row.update(_operator_fields(ops))
+    else:
+        text = shape.to_json()
+    return row, text
+
+
+def _shape_fields(alpha, step, area, contours, strokes) -> dict[str, Any]:
+    kinds = [c.kind if hasattr(c, "kind") else c["kind"] for c in contours]
+    return {
+        "samples": int(sum(len(s) for s in strokes)),
+        "alpha": _num(alpha),
+        "step": _num(step),
+        "area": _num(area),
+        "n_contours": len(kinds),
+        "n_exterior": kinds.count("exterior"),
+        "n_interior": kinds.count("interior"),
+    }
+
+
+def _timing_fields(timings: dict[str, Any]) -> dict[str, Any]:
+    out = {f"t_{k}": _num(v) for k, v in timings.items() if k != "total"}
+    total = timings.get("total")
+    if total is None:
+        total = sum(v for v in timings.values() if v is not None)
+    out["t_total"] = _num(total)
+    return out
+
+
+def _operator_fields(ops: dict[str, Any]) -> dict[str, Any]:
+    out: dict[str, Any] = {
+        "mesh_vertices": ops.get("mesh_vertices"),
+        "mesh_triangles": ops.get("mesh_triangles"),
+    }
+    for i, v in enumerate(ops.get("eigenvalues", [])):
+        out[f"eig_{i}"] = v
+    t = ops.get("timings", {})
+    out["t_mesh"] = t.get("mesh")
+    out["t_eigenpairs"] = t.get("eigenpairs")
+    return out
+
+
+def _num(v: Any) -> float | None:
+    if v is None:
+        return None
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def _write_atomic(path: str, text: str, encoding: str = "utf-8") -> None:
+    d = os.path.dirname(path)
+    os.makedirs(d, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=".part")
+    try:
+        with os.fdopen(fd, "w", encoding=encoding, newline="") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def _run_file(task: _Task, opts: _Options) -> dict[str, Any]:
+    """One sketch in a local worker: compute and write its JSON; never raises (except
+    ``KeyboardInterrupt``), a failure is an error row."""
+    t0 = time.perf_counter()
+    try:
+        row, text = _compute(task.path, task, opts)
+        t1 = time.perf_counter()
+        _write_atomic(task.out, text)
+        row["t_write"] = time.perf_counter() - t1
+    except Exception as e:
+        return _error_row(task, _error_message(e, task.path, task.rel), time.perf_counter() - t0)
+    row["wall_time"] = time.perf_counter() - t0
+    row["cached"] = False
+    return row
+
+
+def _run_bytes(task: _Task, data: bytes, opts: _Options) -> tuple[dict[str, Any], str | None]:
+    """One sketch on a Dask worker, from the file's bytes: the row and the JSON text (None
+    for an error row). The caller writes the file."""
+    t0 = time.perf_counter()
+    name = os.path.basename(task.rel)
+    try:
+        with tempfile.TemporaryDirectory(prefix="alphacontours-") as d:
+            path = os.path.join(d, name)
+            with open(path, "wb") as f:
+                f.write(data)
+            try:
+                row, text = _compute(path, task, opts)
+            except Exception as e:
+                return _error_row(
+                    task, _error_message(e, path, task.rel), time.perf_counter() - t0
+                ), None
+    except Exception as e:  # the temporary file
+        return _error_row(task, _error_message(e, "", task.rel), time.perf_counter() - t0), None
+    row["wall_time"] = time.perf_counter() - t0
+    row["cached"] = False
+    return row, text
+
+
+def _worker_init() -> None:
+    # Ctrl-C goes to the whole process group: the parent decides what stops
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+# -- discovery, names, resuming ------------------------------------------------------------
+
+
+def _matches(rel: str, name: str, patterns: Sequence[str], default: bool) -> bool:
+    low_name, low_rel = name.lower(), rel.lower()
+    if default and low_name.endswith(EXCLUDED_SUFFIXES):
+        return False
+    for p in patterns:
+        p = p.lower()
+        target = low_rel if "/" in p else low_name
+        if fnmatch.fnmatchcase(target, p):
+            return True
+    return False
+
+
+def _discover(input_dir: Path, out_dir: Path, patterns: Sequence[str], default: bool) -> list[str]:
+    out_real = os.path.realpath(out_dir)
+    found = []
+    for root, dirs, files in os.walk(input_dir):
+        dirs[:] = sorted(
+            d
+            for d in dirs
+            if not d.startswith(".") and os.path.realpath(os.path.join(root, d)) != out_real
+        )
+        for name in files:
+            if name.startswith("."):
+                continue
+            rel = Path(os.path.relpath(os.path.join(root, name), input_dir)).as_posix()
+            if _matches(rel, name, patterns, default):
+                found.append(rel)
+    return sorted(found)
+
+
+def _output_names(rels: Sequence[str]) -> list[str]:
+    """Output path (relative, posix) of each input: ``<dir>/<stem>.json``, or
+    ``<dir>/<stem>__<ext>.json`` when several inputs of one folder share a stem, made
+    unique (case-insensitively) with ``__2``, ``__3``, ..."""
+    paths = [Path(r) for r in rels]
+    count: dict[tuple[str, str], int] = {}
+    for p in paths:
+        key = (p.parent.as_posix().lower(), p.stem.lower())
+        count[key] = count.get(key, 0) + 1
+    taken: set[str] = set()
+    names = []
+    for p in paths:
+        stem = p.stem
+        if count[(p.parent.as_posix().lower(), stem.lower())] > 1:
+            ext = p.suffix.lstrip(".").lower()
+            stem = f"{stem}__{ext}" if ext else stem
+        cand, n = (p.parent / f"{stem}.json").as_posix(), 1
+        while cand.lower() in taken:
+            n += 1
+            cand = (p.parent / f"{stem}__{n}.json").as_posix()
+        taken.add(cand.lower())
+        names.append(cand)
+    return names
+
+
+def _read_journal(path: Path) -> dict[str, dict[str, Any]]:
+    entries: dict[str, dict[str, Any]] = {}
+    try:
+        with open(path, encoding="utf-8") as f:
+            for line in f:
+                try:
+                    e = json.loads(line)
+                    entries[e["row"]["file"]] = e
+                except (ValueError, KeyError, TypeError):
+                    continue  # a line cut short by a kill
+    except OSError:
+        pass
+    return entries
+
+
+def _newer(out: str, inp: str) -> bool:
+    try:
+        return os.stat(out).st_mtime_ns > os.stat(inp).st_mtime_ns
+    except OSError:
+        return False
+
+
+def _row_from_json(task: _Task, opts: _Options) -> dict[str, Any] | None:
+    """The row of an existing output without a journal entry (written by an earlier
+    version, or the journal was deleted); None if the JSON is unreadable or lacks the
+    operators asked for."""
+    try:
+        with open(task.out, encoding="utf-8") as f:
+            d = json.load(f)
+        ops = d.get("operators")
+        if opts.operators and (not ops or ops.get("k") != opts.operators):
+            return None
+        row = {
+            "file": task.rel,
+            "output": task.out_rel,
+            "status": "ok",
+            "error": None,
+            "strokes": None,
+            "raw_samples": None,
+            **_shape_fields(d["alpha"], d["step"], d["area"], d["contours"], d["strokes"]),
+            "n_gap_segments": len(d["gap_segments"]),
+            **_timing_fields(d["timings"]),
+        }
+        if opts.operators:
+            row.update(_operator_fields(ops))
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return None
+    try:  # the raw counts are not in the JSON; reading the sketch is cheap
+        from .io import load
+
+        sk = load(task.path)
+        row["strokes"], row["raw_samples"] = sk.n_strokes, sk.n_samples
+    except Exception:
+        pass
+    row["cached"] = True
+    return row
+
+
+# -- progress --------------------------------------------------------------------------------
+
+
+class _Progress:
+    """tqdm when installed, else one plain text line on stderr (rewritten in place on a
+    terminal, a new line every few seconds otherwise)."""
+
+    def __init__(self, total: int, initial: int, enabled: bool) -> None:
+        self.total, self.done, self.errors = total, initial, 0
+        self.initial = initial
+        self.enabled = enabled
+        self.bar = None
+        self.t0 = time.perf_counter()
+        self._last = 0.0
+        self._tty = enabled and hasattr(sys.stderr, "isatty") and sys.stderr.isatty()
+        if not enabled:
+            return
+        try:
+            from tqdm.auto import tqdm
+        except ImportError:
+            self._line(force=True)
+            return
+        self.bar = tqdm(
+            total=total, initial=initial, unit="sketch", desc="alphacontours batch",
+            file=sys.stderr, dynamic_ncols=True, smoothing=0.05,
+        )  # fmt: skip
+
+    def update(self, row: dict[str, Any]) -> None:
+        self.done += 1
+        self.errors += row.get("status") == "error"
+        if self.bar is not None:
+            if self.errors:
+                self.bar.set_postfix(errors=self.errors, refresh=False)
+            self.bar.update(1)
+        elif self.enabled:
+            self._line()
+
+    def _line(self, force: bool = False) -> None:
+        now = time.perf_counter()
+        interval = 0.2 if self._tty else 5.0
+        if not force and now - self._last < interval and self.done < self.total:
+            return
+        self._last = now
+        el = now - self.t0
+        n_new = self.done - self.initial
+        rate = n_new / el if el > 0 else 0.0
+        left = self.total - self.done
+        eta = f", ETA {left / rate:.0f} s" if rate > 0 and left else ""
+        pct = 100.0 * self.done / self.total if self.total else 100.0
+        err = f", {self.errors} errors" if self.errors else ""
+        text = (
+            f"alphacontours batch: {self.done}/{self.total} ({pct:.0f}%), "
+            f"{rate:.2f} sketches/s{eta}{err}"
+        )
+        if self._tty:
+            print("\r" + text, end="", file=sys.stderr, flush=True)
+        else:
+            print(text, file=sys.stderr, flush=True)
+
+    def write(self, message: str) -> None:
+        if self.bar is not None:
+            self.bar.write(message, file=sys.stderr)
+        else:
+            if self._tty:
+                print(file=sys.stderr)
+            print(message, file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+        elif self.enabled:
+            self._line(force=True)
+            if self._tty:
+                print(file=sys.stderr, flush=True)
+
+
+# -- runners -------------------------------------------------------------------------------
+
+
+class _Interrupted(Exception):
+    pass
+
+
+OnRow = Callable[[dict[str, Any]], None]
+
+
+def _run_inline(tasks: Sequence[_Task], opts: _Options, on_row: OnRow) -> None:
+    for t in tasks:
+        try:
+            row = _run_file(t, opts)
+        except KeyboardInterrupt:
+            raise _Interrupted from None
+        on_row(row)
+
+
+def _terminate(ex: ProcessPoolExecutor) -> None:
+    procs = getattr(ex, "_processes", None) or {}
+    for p in list(procs.values()):
+        try:
+            p.terminate()
+        except Exception:
+            pass
+
+
+@contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """SIGINT ignored for a moment: worker processes spawned now start with SIGINT ignored
+    (an ignored signal stays ignored across exec, and Python then installs no
+    KeyboardInterrupt handler), so a Ctrl-C cannot kill them half-way through their
+    start-up; the parent decides what stops."""
+    try:
+        old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except (ValueError, OSError):  # not the main thread: nothing to do
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+def _run_pool(
+    tasks: Sequence[_Task],
+    opts: _Options,
+    jobs: int,
+    on_row: OnRow,
+    progress: _Progress,
+    worker: Callable[[_Task, _Options], dict[str, Any]] = _run_file,
+) -> None:
+    ctx = multiprocessing.get_context("spawn")
+
+    def new_pool() -> ProcessPoolExecutor:
+        return ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_worker_init)
+
+    def submit(t: _Task) -> None:
+        with _sigint_ignored():
+            inflight[ex.submit(worker, t, opts)] = t
+
+    pending = deque(tasks)
+    solo: deque[_Task] = deque()  # suspects of a broken pool, run one at a time
+    tried_solo: set[int] = set()
+    inflight: dict[Any, _Task] = {}
+    interrupted = False
+    ex = new_pool()
+    try:
+        while pending or solo or inflight:
+            try:
+                if not interrupted:
+                    if solo:
+                        if not inflight:
+                            t = solo.popleft()
+                            tried_solo.add(t.index)
+                            submit(t)
+                    else:
+                        while pending and len(inflight) < 2 * jobs:
+                            submit(pending.popleft())
+                if not inflight:
+                    break
+                done, _ = wait(list(inflight), return_when=FIRST_COMPLETED)
+                broken = []
+                for f in done:
+                    t = inflight.pop(f)
+                    try:
+                        row = f.result()
+                    except BrokenProcessPool:
+                        broken.append((f, t))
+                        continue
+                    except Exception as e:  # e.g. a task that could not be sent
+                        row = _error_row(t, _error_message(e, t.path, t.rel))
+                    on_row(row)
+                if not broken:
+                    continue
+                # a worker died: every other running task fails too; the pool is replaced
+                # and the tasks that were running are retried one at a time
+                wait(list(inflight))
+                broken += list(inflight.items())
+                inflight.clear()
+                for f, t in broken:
+                    try:
+                        row = f.result()
+                    except BrokenProcessPool:
+                        if t.index in tried_solo:
+                            on_row(_error_row(t, "worker process died (crash or out of memory)"))
+                        else:
+                            solo.append(t)
+                        continue
+                    except Exception as e:
+                        row = _error_row(t, _error_message(e, t.path, t.rel))
+                    on_row(row)
+                ex.shutdown(wait=False, cancel_futures=True)
+                ex = new_pool()
+            except KeyboardInterrupt:
+                if interrupted:  # the second Ctrl-C: stop the running sketches too
+                    raise _Interrupted from None
+                interrupted = True
+                pending.clear()
+                solo.clear()
+                for f in list(inflight):
+                    if f.cancel():  # not started yet
+                        del inflight[f]
+                if inflight:
+                    progress.write(
+                        f"alphacontours batch: interrupted; waiting for {len(inflight)} running "
+                        "sketches (Ctrl-C again to stop them)"
+                    )
+        if interrupted:
+            raise _Interrupted
+    finally:
+        if interrupted:
+            _terminate(ex)
+            ex.shutdown(wait=False, cancel_futures=True)
+        else:
+            ex.shutdown(wait=True, cancel_futures=True)
+
+
+def _dask_client(scheduler: Any) -> tuple[Any, bool]:
+    try:
+        from distributed import Client
+    except ImportError:
+        raise SketchError(
+            "--scheduler / scheduler=: Dask is not installed; "
+            "pip install 'alphacontours[dask]' (dask[distributed])"
+        ) from None
+    if isinstance(scheduler, Client):
+        return scheduler, False
+    try:
+        return Client(scheduler, timeout=DASK_CONNECT_TIMEOUT, set_as_default=False), True
+    except (OSError, TimeoutError, ValueError) as e:
+        raise SketchError(
+            f"cannot connect to the Dask scheduler at {scheduler!r}: {_one_line(e)}"
+        ) from None
+
+
+def _run_dask(
+    tasks: Sequence[_Task], opts: _Options, scheduler: Any, on_row: OnRow, progress: _Progress
+) -> None:
+    from distributed import as_completed
+
+    client, own = _dask_client(scheduler)
+    run_id = uuid.uuid4().hex[:8]
+    pending = deque(tasks)
+    inflight: dict[Any, _Task] = {}
+    try:
+        threads = sum(client.nthreads().values()) or 1
+        ac = as_completed(loop=client.loop)
+
+        def submit() -> None:
+            # a bounded number of tasks on the cluster: the file bytes travel with them
+            while pending and len(inflight) < 2 * threads:
+                t = pending.popleft()
+                t0 = time.perf_counter()
+                try:
+                    data = Path(t.path).read_bytes()
+                except OSError as e:
+                    msg = _error_message(e, t.path, t.rel)
+                    on_row(_error_row(t, msg, time.perf_counter() - t0))
+                    continue
+                f = client.submit(
+                    _run_bytes, t, data, opts, key=f"alphacontours-{run_id}-{t.index}", pure=False
+                )
+                inflight[f] = t
+                ac.add(f)
+
+        submit()
+        while inflight:
+            f = next(ac)
+            t = inflight.pop(f)
+            try:
+                row, text = f.result()
+                if text is not None:
+                    t1 = time.perf_counter()
+                    _write_atomic(t.out, text)
+                    row["t_write"] = time.perf_counter() - t1
+                    row["wall_time"] = (row.get("wall_time") or 0.0) + row["t_write"]
+            except Exception as e:  # the worker died, the task could not be sent, ...
+                row = _error_row(t, _error_message(e, t.path, t.rel))
+            f.release()
+            on_row(row)
+            submit()
+    except KeyboardInterrupt:
+        # the running tasks are cancelled (a cluster is shared: no waiting for them)
+        try:
+            client.cancel(list(inflight))
+        except Exception:
+            pass
+        raise _Interrupted from None
+    finally:
+        if own:
+            client.close()
+
+
+# -- summary -------------------------------------------------------------------------------
+
+
+def _columns(rows: Sequence[dict[str, Any]], opts: _Options) -> list[str]:
+    seen_stages: list[str] = []
+    for r in rows:
+        for k in r:
+            if k.startswith("t_") and k not in ("t_load", "t_total", "t_write", "t_mesh",
+                                                "t_eigenpairs"):  # fmt: skip
+                s = k[2:]
+                if s not in seen_stages:
+                    seen_stages.append(s)
+    stages = [s for s in STAGES if s in seen_stages] + [s for s in seen_stages if s not in STAGES]
+    if not stages:
+        stages = list(STAGES)
+    cols = list(BASE_COLUMNS)
+    if opts.operators:
+        cols += ["mesh_vertices", "mesh_triangles"]
+        cols += [f"eig_{i}" for i in range(opts.operators)]
+    cols += ["t_load", *(f"t_{s}" for s in stages), "t_total"]
+    if opts.operators:
+        cols += ["t_mesh", "t_eigenpairs"]
+    cols += ["t_write", "wall_time", "cached"]
+    return cols
+
+
+def _csv_value(v: Any) -> Any:
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return repr(v)
+    return v
+
+
+def _write_summary(
+    out_dir: Path, rows: Sequence[dict[str, Any]], columns: list[str], parquet: bool
+) -> list[Path]:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(columns)
+    for r in rows:
+        w.writerow([_csv_value(r.get(c)) for c in columns])
+    paths = [out_dir / SUMMARY_CSV]
+    _write_atomic(str(paths[0]), buf.getvalue())
+    if parquet:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        table = pa.table({c: [r.get(c) for r in rows] for c in columns})
+        p = out_dir / SUMMARY_PARQUET
+        d = str(out_dir)
+        fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=".part")
+        os.close(fd)
+        try:
+            pq.write_table(table, tmp)
+            os.replace(tmp, p)
+        except BaseException:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+            raise
+        paths.append(p)
+    else:  # a summary.parquet of an earlier run would no longer match summary.csv
+        try:
+            (out_dir / SUMMARY_PARQUET).unlink()
+        except OSError:
+            pass
+    return paths
+
+
+def _have_pyarrow() -> bool:
+    try:
+        import pyarrow
+        import pyarrow.parquet  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _default_jobs() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+# -- the entry point -------------------------------------------------------------------------
+
+
+def batch(
+    input_dir: PathLike,
+    out_dir: PathLike,
+    jobs: int | None = None,
+    scheduler: Any = None,
+    *,
+    alpha: float | str | None = None,
+    step: float | None = None,
+    operators: int = 0,
+    pattern: str | Sequence[str] | None = None,
+    gap_rule: str = "paper",
+    ball_distance: str = "segments",
+    summary_format: str = "auto",
+    force: bool = False,
+    progress: bool = False,
+) -> BatchResult:
+    """The sketch shape of every sketch under ``input_dir``, written to ``out_dir``.
+
+    Parameters
+    ----------
+    input_dir : str or os.PathLike
+        Folder searched recursively for sketch files.
+    out_dir : str or os.PathLike
+        Output folder (created): one JSON per sketch mirroring the input folders, and
+        ``summary.csv`` (+ ``summary.parquet``). May lie inside ``input_dir`` (it is not
+        searched), must not be ``input_dir`` itself.
+    jobs : int, optional
+        Worker processes (default: the CPUs available); ``1`` runs in this process.
+        Ignored with ``scheduler``.
+    scheduler : str or distributed.Client or cluster, optional
+        Run on Dask: a scheduler address (``"tcp://host:8786"``), a ``Client``, or a
+        cluster object (``LocalCluster``). Needs ``dask[distributed]``.
+    alpha, step, gap_rule, ball_distance
+        As in :func:`alphacontours.alpha_contours` (default: automatic alpha, step 0.5 %
+        of the bounding-box diagonal).
+    operators : int
+        ``k > 0``: also mesh the shape and compute its first ``k`` Neumann Laplacian
+        eigenvalues (:func:`alphacontours.eigenpairs`); written to the JSON under
+        ``"operators"`` and to the summary (``mesh_vertices``, ``mesh_triangles``,
+        ``eig_0`` ... ``eig_{k-1}``).
+    pattern : str or list of str, optional
+        Glob(s) selecting the sketch files, matched case-insensitively against the file
+        name, or against the path relative to ``input_dir`` when the pattern contains a
+        ``/``. Default :data:`DEFAULT_PATTERNS`.
+    summary_format : {"auto", "csv", "parquet"}
+        ``summary.csv`` is always written; ``"auto"`` adds ``summary.parquet`` when
+        pyarrow is installed, ``"parquet"`` requires it.
+    force : bool
+        Recompute every sketch, even those with an up-to-date JSON.
+    progress : bool
+        Show a progress bar on stderr (tqdm if installed, else a text line).
+
+    Returns
+    -------
+    BatchResult
+        The summary rows (a list of dicts, in file order); ``status`` is ``"ok"`` or
+        ``"error"`` (with the message in ``error``).
+
+    Raises
+    ------
+    SketchError
+        Bad arguments, a missing input folder, no sketch files, an unwritable output
+        folder, Dask or pyarrow missing when asked for, an unreachable scheduler.
+    """
+    t_start = time.perf_counter()
+    inp = Path(os.fspath(input_dir))
+    out = Path(os.fspath(out_dir))
+    if not inp.is_dir():
+        raise SketchError(f"{inp}: {'not a folder' if inp.exists() else 'no such folder'}")
+    if os.path.realpath(inp) == os.path.realpath(out):
+        raise SketchError(f"{out}: the output folder must differ from the input folder")
+    if alpha is None or (isinstance(alpha, str) and alpha == "auto"):
+        alpha_v = None
+    else:
+        alpha_v = _check_positive("alpha", alpha)
+    opts = _Options(
+        alpha=alpha_v,
+        step=None if step is None else _check_positive("step", step),
+        gap_rule=str(gap_rule),
+        ball_distance=str(ball_distance),
+        operators=_check_count("operators", operators, minimum=0),
+    )
+    if opts.gap_rule not in ("paper", "original"):
+        raise SketchError(f"gap_rule: expected 'paper' or 'original', got {gap_rule!r}")
+    if opts.ball_distance not in ("segments", "vertices"):
+        raise SketchError(
+            f"ball_distance: expected 'segments' or 'vertices', got {ball_distance!r}"
+        )
+    if jobs is not None:
+        jobs = _check_count("jobs", jobs, minimum=1)
+    if summary_format not in SUMMARY_FORMATS:
+        raise SketchError(
+            f"summary_format: expected one of {SUMMARY_FORMATS}, got {summary_format!r}"
+        )
+    parquet = summary_format != "csv" and _have_pyarrow()
+    if summary_format == "parquet" and not parquet:
+        raise SketchError("summary format parquet needs pyarrow: pip install pyarrow")
+    if scheduler is not None:
+        _dask_client_available()
+
+    default_patterns = pattern is None
+    patterns = list(DEFAULT_PATTERNS) if pattern is None else (
+        [pattern] if isinstance(pattern, str) else list(pattern)
+    )  # fmt: skip
+    if not patterns or not all(isinstance(p, str) and p for p in patterns):
+        raise SketchError(f"pattern: expected one or more glob strings, got {pattern!r}")
+    rels = _discover(inp, out, patterns, default_patterns)
+    if not rels:
+        raise SketchError(f"{inp}: no sketch files matching {' '.join(patterns)}")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise SketchError(f"{out}: cannot create the output folder: {e.strerror or e}") from None
+    if not os.access(out, os.W_OK):
+        raise SketchError(f"{out}: the output folder is not writable")
+
+    outs = _output_names(rels)
+    in_real = {os.path.realpath(inp / r) for r in rels}
+    tasks = []
+    for i, (r, o) in enumerate(zip(rels, outs)):
+        p, q = inp / r, out / o
+        if os.path.realpath(q) in in_real:
+            raise SketchError(f"{q}: the output would overwrite an input sketch")
+        try:
+            size = p.stat().st_size
+        except OSError:
+            size = 0
+        tasks.append(_Task(i, str(p), r, str(q), o, size))
+
+    # resume
+    journal_path = out / JOURNAL
+    journal = {} if force else _read_journal(journal_path)
+    signature = asdict(opts)
+    rows: dict[int, dict[str, Any]] = {}
+    todo: list[_Task] = []
+    for t in tasks:
+        row = None
+        if not force and _newer(t.out, t.path):
+            e = journal.get(t.rel)
+            if e is not None:
+                if e.get("options") == signature and e["row"].get("output") == t.out_rel:
+                    row = dict(e["row"], cached=True)
+            else:
+                row = _row_from_json(t, opts)
+        if row is None:
+            todo.append(t)
+        else:
+            rows[t.index] = row
+    todo.sort(key=lambda t: (-t.size, t.index))  # largest first: better load balance
+
+    bar = _Progress(len(tasks), len(rows), progress)
+    try:
+        jf = open(journal_path, "a", encoding="utf-8")
+    except OSError as e:
+        bar.close()
+        raise SketchError(f"{journal_path}: cannot write: {e.strerror or e}") from None
+    index_of = {t.rel: t.index for t in tasks}
+
+    def on_row(row: dict[str, Any]) -> None:
+        rows[index_of[row["file"]]] = row
+        if row["status"] == "ok":
+            jf.write(json.dumps({"options": signature, "row": row}, allow_nan=False) + "\n")
+            jf.flush()
+        bar.update(row)
+
+    interrupted = False
+    try:
+        if not todo:
+            pass
+        elif scheduler is not None:
+            _run_dask(todo, opts, scheduler, on_row, bar)
+        else:
+            n = min(jobs or _default_jobs(), len(todo))
+            if n == 1:
+                _run_inline(todo, opts, on_row)
+            else:
+                _run_pool(todo, opts, n, on_row, bar)
+    except (_Interrupted, KeyboardInterrupt):
+        interrupted = True
+    finally:
+        jf.close()
+        bar.close()
+
+    ordered = [rows[i] for i in sorted(rows)]
+    columns = _columns(ordered, opts)
+    paths = _write_summary(out, ordered, columns, parquet)
+    if not interrupted:  # compact the journal: the current ok rows only
+        lines = [
+            json.dumps({"options": signature, "row": r}, allow_nan=False) + "\n"
+            for r in ordered
+            if r["status"] == "ok"
+        ]
+        _write_atomic(str(journal_path), "".join(lines))
+    return BatchResult(
+        ordered,
+        out_dir=out,
+        columns=columns,
+        summary_paths=paths,
+        interrupted=interrupted,
+        n_pending=len(tasks) - len(ordered),
+        elapsed=time.perf_counter() - t_start,
+    )
+
+
+def _dask_client_available() -> None:
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        raise SketchError(
+            "--scheduler / scheduler=: Dask is not installed; "
+            "pip install 'alphacontours[dask]' (dask[distributed])"
+        ) from None
+
+
+def _check_count(name: str, value: Any, *, minimum: int) -> int:
+    try:
+        if isinstance(value, bool):
+            raise TypeError
+        v = operator.index(value)
+    except TypeError:
+        raise SketchError(f"{name}: expected an integer >= {minimum}, got {value!r}") from None
+    if v < minimum:
+        raise SketchError(f"{name}: expected an integer >= {minimum}, got {value!r}")
+    return int(v)

@@ -1,0 +1,135 @@
+"""``alphacontours fmap``: functional map and stroke correspondence between two sketches
+(paper Sec. 7, Figs. 1 and 19).
+
+::
+
+    alphacontours fmap A B [-o MAP.png] [--out-correspondence CORR.json|CORR.npz]
+                       [--k K] [--n-alphas N | --alphas A1,A2,...] [--unidirectional]
+
+The alpha line search samples ``[alpha', 2 alpha']`` (``alpha'``: each sketch's automatic
+alpha) and keeps the alpha with the smallest Laplacian-commutativity energy; see
+:func:`alphacontours.fmaps.fmap_sketches`. ``-o`` draws corresponding samples in the same
+colour side by side; ``--out-correspondence`` writes, for every stroke sample of A, the
+index of its stroke sample of B (and the samples, the map, the energies).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from ..errors import SketchError
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        v = 0
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return v
+
+
+def _alphas(text: str) -> list[float]:
+    try:
+        vals = [float(t) for t in text.split(",") if t.strip()]
+    except ValueError:
+        vals = []
+    if not vals or not all(math.isfinite(v) and v > 0 for v in vals):
+        raise argparse.ArgumentTypeError(
+            f"expected comma-separated positive numbers, got {text!r}"
+        )
+    return vals
+
+
+def register(subparsers: Any) -> None:
+    p = subparsers.add_parser(
+        "fmap",
+        help="functional map and stroke correspondence between two sketches (Fig. 19)",
+        description=__doc__.split("\n\n")[0],
+    )
+    p.add_argument("sketch1", metavar="A", help="first sketch file")
+    p.add_argument("sketch2", metavar="B", help="second sketch file")
+    p.add_argument("-o", "--output", metavar="MAP.png", help="picture of the correspondence")
+    p.add_argument(
+        "--out-correspondence",
+        metavar="CORR",
+        help="write the correspondence: .json or .npz",
+    )
+    p.add_argument("--k", type=_positive_int, default=None, help="size of the map (default 20)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument(
+        "--n-alphas",
+        type=_positive_int,
+        default=None,
+        help="alphas of the line search over [alpha', 2 alpha'] (default 5)",
+    )
+    g.add_argument(
+        "--alphas",
+        type=_alphas,
+        default=None,
+        metavar="A1,A2,...",
+        help="absolute alphas to try (both sketches), instead of the line search",
+    )
+    p.add_argument(
+        "--unidirectional",
+        action="store_true",
+        help="plain one-directional ZoomOut (default: bidirectional with bijectivity)",
+    )
+    p.add_argument("--quiet", action="store_true", help="no per-alpha lines")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..fmaps import correspondence_figure, fmap_sketches, save_correspondence
+    from ..io import load
+
+    outs = []
+    if args.output:
+        if Path(args.output).suffix.lower() not in (".png", ".svg", ".pdf"):
+            raise SketchError(
+                f"{args.output}: unknown picture format (expected .png, .svg or .pdf)"
+            )
+        outs.append(args.output)
+    if args.out_correspondence:
+        if Path(args.out_correspondence).suffix.lower() not in (".json", ".npz"):
+            raise SketchError(
+                f"{args.out_correspondence}: unknown correspondence format (expected .json or .npz)"
+            )
+    if not args.output and not args.out_correspondence:
+        raise SketchError("nothing to write: give -o MAP.png and/or --out-correspondence FILE")
+    sk1, sk2 = load(args.sketch1), load(args.sketch2)
+    kw: dict[str, Any] = {"verbose": not args.quiet, "bijective": not args.unidirectional}
+    if args.k is not None:
+        kw["k"] = args.k
+    if args.alphas is not None:
+        kw["alphas"] = args.alphas
+    elif args.n_alphas is not None:
+        kw["n_alphas"] = args.n_alphas
+    res = fmap_sketches(sk1, sk2, **kw)
+    for w in res.warnings[:5]:
+        print(f"alphacontours: warning: {' '.join(w.split())}", file=sys.stderr)
+    try:
+        if args.output:
+            fig = correspondence_figure(
+                res, titles=(Path(args.sketch1).name, Path(args.sketch2).name)
+            )
+            fig.savefig(args.output, dpi=110, facecolor="white")
+        if args.out_correspondence:
+            save_correspondence(res, args.out_correspondence)
+    except OSError as e:
+        raise SketchError(f"cannot write: {e.strerror or e} ({e.filename})") from None
+    f = "" if res.factor is None else f" ({res.factor:g} x automatic)"
+    print(
+        f"alpha {res.alpha[0]:.6g} / {res.alpha[1]:.6g}{f}, energy "
+        f"{res.energy[res.best_index]:.6g}, k {res.k}, {len(res.correspondence)} -> "
+        f"{len(res.points2)} samples, {res.timings['total']:.2f} s"
+    )
+    for p in [*outs, args.out_correspondence]:
+        if p:
+            print(f"wrote {p}")
+    return 0

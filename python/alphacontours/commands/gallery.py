@@ -1,0 +1,72 @@
+"""``alphacontours gallery``: the paper's figure types on sketches.
+
+::
+
+    alphacontours gallery OUTDIR [SKETCH ...] [--figures 12,13,...] [--k K]
+                          [--steklov fem|bem] [--fmap-k K] [--n-alphas N]
+
+Without sketches, the bundled demo sketch. Fig. 19 (functional maps) pairs the sketches
+in order (1st with 2nd, ...). ``OUTDIR/index.html`` and ``OUTDIR/README.md`` list the
+pictures; figures whose module is missing are skipped with a note.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from ..errors import SketchError
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        v = 0
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return v
+
+
+def register(subparsers: Any) -> None:
+    from ..gallery import FIGURES
+
+    p = subparsers.add_parser(
+        "gallery",
+        help="render the paper's figure types (12-14, 18-22) into a folder",
+        description=__doc__.split("\n\n")[0],
+    )
+    p.add_argument("out_dir", metavar="OUTDIR", help="output folder (created)")
+    p.add_argument("sketches", metavar="SKETCH", nargs="*", help="sketch files (default: demo)")
+    p.add_argument(
+        "--figures",
+        default=",".join(FIGURES),
+        metavar="LIST",
+        help=f"comma-separated figure numbers (default: {','.join(FIGURES)})",
+    )
+    p.add_argument("--k", type=_positive_int, default=8, help="eigenfunctions drawn (default 8)")
+    p.add_argument("--steklov", choices=("fem", "bem"), default="fem")
+    p.add_argument("--fmap-k", type=_positive_int, default=None, help="size of the maps (20)")
+    p.add_argument(
+        "--n-alphas", type=_positive_int, default=None, help="alphas of the fmap search (5)"
+    )
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..gallery import run_gallery
+
+    figures = [f.strip() for f in args.figures.split(",") if f.strip()]
+    if not figures:
+        raise SketchError("--figures: empty list")
+    res = run_gallery(
+        args.out_dir,
+        args.sketches,
+        figures=figures,
+        k=args.k,
+        steklov=args.steklov,
+        fmap_k=args.fmap_k,
+        n_alphas=args.n_alphas,
+    )
+    print(f"wrote {res.index_html} and {res.readme}: {len(res.entries)} pictures")
+    return 0
