@@ -137,3 +137,15 @@ def test_robust_to_a_fourfold_finer_sampling(path):
     coarse = ac.alpha_contours(sk)
     fine = ac.alpha_contours(sk, alpha=coarse.alpha, step=coarse.step / 4)
     assert iou(coarse, fine) >= SAMPLING_EXCEPTIONS.get(path.name, 0.97)
+
+
+@pytest.mark.parametrize("stem", ["Letter_A", "Flower_fig4", "Toucan"])
+def test_original_preprocessing_is_reproduced(shared, stem):
+    folder = shared / "sketches" / "alphacontours-paper"
+    pp = ac.load(folder / f"{stem}.m").preprocess(
+        step=4.0, insert_intersections=False, preprocessing="original"
+    )
+    ref = ac.load(folder / f"{stem}_curves.m").strokes
+    assert len(pp.curves) == len(ref)
+    assert all(a.shape == b.shape for a, b in zip(pp.curves, ref))
+    assert max(float(np.abs(a - b).max()) for a, b in zip(pp.curves, ref)) < 1e-9

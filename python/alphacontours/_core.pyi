@@ -47,6 +47,7 @@ def preprocess(
     split_sharp_angles: bool = True,
     split_self_intersections: bool = True,
     insert_intersections: bool = True,
+    preprocessing: Literal["paper", "original"] = "paper",
 ) -> tuple[list[_Points], float, list[str]]:
     """(curves, absolute step, warnings); closed curves repeat their first point."""
 
@@ -68,6 +69,9 @@ def alpha_contours(
     split_sharp_angles: bool = True,
     split_self_intersections: bool = True,
     insert_intersections: bool = True,
+    preprocess: bool = True,
+    gap_targets: Literal["continuous", "samples"] = "continuous",
+    preprocessing: Literal["paper", "original"] = "paper",
 ) -> ShapeDict:
     """The whole pipeline. ``alpha=None``: automatic; ``step``: absolute step or None."""
 

@@ -212,6 +212,7 @@ class Sketch:
         split_sharp_angles: bool = True,
         split_self_intersections: bool = True,
         merge_tol: float = 1e-10,
+        preprocessing: str = "paper",
     ) -> Preprocessed:
         """Validate, merge, split and resample the strokes (the paper's Sec. 4 preprocessing).
 
@@ -228,6 +229,10 @@ class Sketch:
             Split strokes at turns sharper than 90 degrees / at self-intersections.
         merge_tol : float
             Strokes whose endpoints are closer than this (sketch units) are merged.
+        preprocessing : {"paper", "original"}
+            ``"original"`` reproduces the original MATLAB pipeline exactly (see
+            :func:`alpha_contours`): with ``step=4.0`` and ``insert_intersections=False``
+            the output equals the original's ``X_curves.m``.
         """
         step_abs = None if step is None else _check_positive("step", step)
         curves, used_step, warnings = _core.preprocess(
@@ -240,6 +245,7 @@ class Sketch:
             split_sharp_angles=bool(split_sharp_angles),
             split_self_intersections=bool(split_self_intersections),
             insert_intersections=bool(insert_intersections),
+            preprocessing=str(preprocessing),
         )
         return Preprocessed(list(curves), float(used_step), list(warnings))
 
@@ -288,6 +294,7 @@ def alpha_contours(
     merge_tol: float = 1e-10,
     preprocess: bool = True,
     gap_targets: str = "continuous",
+    preprocessing: str = "paper",
 ) -> SketchShape:
     """The sketch shape of ``sketch`` (Alpha Contours, Myronova et al. 2023).
 
@@ -303,6 +310,11 @@ def alpha_contours(
     gap_rule : {"paper", "original"}
         ``"paper"``: per endpoint, the minimal- and maximal-angle gap segments of each
         alpha-connected component; ``"original"``: only the minimal and maximal ones.
+    preprocessing : {"paper", "original"}
+        ``"paper"``: closed strokes stay closed, no drawn stroke is dropped (only split
+        pieces shorter than half a step); ``"original"``: the original MATLAB pipeline
+        exactly (strokes taken as open, every piece with <= 2 edges dropped, including
+        short whole strokes; step 4 units unless ``step`` is given).
     gap_targets : {"continuous", "samples"}
         Where gap segments may end: ``"continuous"`` adds, to the samples, the points
         where strokes leave the alpha-ball (insensitive to the sampling step);
@@ -365,5 +377,6 @@ def alpha_contours(
         insert_intersections=bool(insert_intersections),
         preprocess=bool(preprocess),
         gap_targets=str(gap_targets),
+        preprocessing=str(preprocessing),
     )
     return SketchShape.from_core(out)

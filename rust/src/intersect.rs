@@ -10,6 +10,12 @@
 //! * [`insert_intersections`]: every intersection inserted as a sample of both curves,
 //!   the same `f64` point in both.
 //!
+//! [`SegmentGrid`] answers the two bulk queries ([`SegmentGrid::all_intersections`],
+//! [`SegmentGrid::first_hit`]) exactly as the R-tree does, from a flat uniform grid
+//! (several times faster; 2 threads for large inputs, with the same result); it is what
+//! [`insert_intersections`] and [`crate::alpha`] use, with the R-tree as the fallback
+//! for very uneven segment densities.
+//!
 //! Every crossing and side test uses the exact predicates of [`crate::geom`]; only the
 //! coordinates of proper crossing points are constructed in plain `f64`.
 

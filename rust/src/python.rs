@@ -4,9 +4,15 @@
 //! in `python/alphacontours/` and validates its arguments before calling here.
 //!
 //! Every call into the core
-//! - runs with the GIL released (`Python::detach`),
+//! - runs on a worker thread while the calling thread waits with the GIL released
+//!   (`Python::detach`), waking every [`POLL`] to run the Python signal handlers
+//!   (`check_signals`): Ctrl-C (SIGINT) raises `KeyboardInterrupt` within that delay even
+//!   during a long computation. The interrupted computation cannot be stopped from
+//!   outside; its thread is left to finish in the background and its result is dropped,
 //! - is wrapped in `catch_unwind`: a Rust panic becomes `AlphaContoursError("internal error
-//!   in stage '<stage>': <panic message>")` instead of aborting the interpreter,
+//!   in stage '<stage>': <panic message>")` instead of aborting the interpreter (also a
+//!   panic on one of the core's own helper threads, which reaches the caller as the
+//!   payload "a scoped thread panicked": the original message is reported instead),
 //! - maps [`Error::Input`] to `alphacontours.errors.SketchError` and [`Error::Stage`] to
 //!   `alphacontours.errors.AlphaContoursError` with `.stage` set. The exception classes are
 //!   imported from the Python package, so there is a single exception family.
@@ -15,7 +21,10 @@ use std::any::Any;
 use std::cell::{Cell, RefCell};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
-use std::sync::Once;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc::{sync_channel, RecvTimeoutError};
+use std::sync::{Mutex, Once};
+use std::time::Duration;
 
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -46,6 +55,20 @@ thread_local! {
     static PANIC_LOCATION: RefCell<Option<String>> = const { RefCell::new(None) };
 }
 
+/// Number of guarded calls running (on any thread). While it is positive, a panic on a
+/// thread that is not itself guarded (a helper thread of the core: `std::thread::scope`
+/// in the stages) is recorded in [`HELPER_PANIC`] instead of being printed: it reaches the
+/// guarded caller as "a scoped thread panicked".
+static ACTIVE: AtomicUsize = AtomicUsize::new(0);
+/// First helper-thread panic (`message (at file:line)`) since it was last taken.
+static HELPER_PANIC: Mutex<Option<String>> = Mutex::new(None);
+
+/// How often a waiting call runs the Python signal handlers.
+const POLL: Duration = Duration::from_millis(50);
+/// Stack of the worker threads: the default 2 MiB of spawned threads is smaller than the
+/// 8 MiB main thread the core was written for (usvg recursion on deeply nested groups).
+const WORKER_STACK: usize = 64 << 20;
+
 /// Install (once per process) a panic hook that records the location of panics raised
 /// inside guarded calls instead of printing them; other panics go to the previous hook.
 fn install_panic_hook() {
@@ -53,11 +76,19 @@ fn install_panic_hook() {
     HOOK.call_once(|| {
         let previous = std::panic::take_hook();
         std::panic::set_hook(Box::new(move |info| {
+            let location = info
+                .location()
+                .map(|l| format!("{}:{}", l.file(), l.line()));
             if GUARDED.with(Cell::get) {
-                let location = info
-                    .location()
-                    .map(|l| format!("{}:{}", l.file(), l.line()));
                 PANIC_LOCATION.with(|p| *p.borrow_mut() = location);
+            } else if ACTIVE.load(Ordering::SeqCst) > 0 {
+                let mut message = panic_message(info.payload());
+                if let Some(location) = location {
+                    message = format!("{message} (at {location})");
+                }
+                if let Ok(mut slot) = HELPER_PANIC.lock() {
+                    slot.get_or_insert(message);
+                }
             } else {
                 previous(info);
             }
@@ -78,29 +109,78 @@ fn panic_message(payload: &(dyn Any + Send)) -> String {
 /// Run `f` (a core call of stage `stage`), turning a panic into a [`Failure::Panic`].
 fn guarded<T>(stage: &'static str, f: impl FnOnce() -> crate::Result<T>) -> Result<T, Failure> {
     GUARDED.with(|g| g.set(true));
+    ACTIVE.fetch_add(1, Ordering::SeqCst);
     let result = catch_unwind(AssertUnwindSafe(f));
+    ACTIVE.fetch_sub(1, Ordering::SeqCst);
     GUARDED.with(|g| g.set(false));
     match result {
         Ok(Ok(value)) => Ok(value),
         Ok(Err(err)) => Err(Failure::Core(err)),
         Err(payload) => {
             let mut message = panic_message(payload.as_ref());
-            if let Some(location) = PANIC_LOCATION.with(|p| p.borrow_mut().take()) {
-                message = format!("{message} (at {location})");
+            let helper = HELPER_PANIC.lock().ok().and_then(|mut p| p.take());
+            match helper {
+                // the panic happened on a helper thread: report the original
+                Some(original) if message.contains("scoped thread panicked") => {
+                    message = original;
+                }
+                _ => {
+                    if let Some(location) = PANIC_LOCATION.with(|p| p.borrow_mut().take()) {
+                        message = format!("{message} (at {location})");
+                    }
+                }
             }
             Err(Failure::Panic { stage, message })
         }
     }
 }
 
-/// Run a core call of stage `stage` with the GIL released, panics caught, errors mapped.
+/// Run a core call of stage `stage` on a worker thread, panics caught, errors mapped. The
+/// calling thread waits with the GIL released and runs the Python signal handlers every
+/// [`POLL`], so a `KeyboardInterrupt` (or any exception a signal handler raises) is
+/// raised promptly; the worker is then detached and its result dropped.
 fn run<T, F>(py: Python<'_>, stage: &'static str, f: F) -> PyResult<T>
 where
-    T: Send,
-    F: Send + FnOnce() -> crate::Result<T>,
+    T: Send + 'static,
+    F: Send + 'static + FnOnce() -> crate::Result<T>,
 {
-    py.detach(move || guarded(stage, f))
-        .map_err(|failure| to_pyerr(py, failure))
+    let (tx, mut rx) = sync_channel(1);
+    let spawned = std::thread::Builder::new()
+        .name(format!("alphacontours-{stage}"))
+        .stack_size(WORKER_STACK)
+        .spawn(move || {
+            // the receiver is gone when the caller was interrupted: nothing to do then
+            let _ = tx.send(guarded(stage, f));
+        });
+    let worker = spawned.map_err(|e| {
+        python_error(
+            py,
+            "AlphaContoursError",
+            format!("cannot start a worker thread for stage '{stage}': {e}"),
+            Some(stage),
+        )
+    })?;
+    loop {
+        let (got, back) = py.detach(move || (rx.recv_timeout(POLL), rx));
+        rx = back;
+        match got {
+            Ok(result) => {
+                let _ = worker.join();
+                return result.map_err(|failure| to_pyerr(py, failure));
+            }
+            // KeyboardInterrupt (or a handler's exception): the worker is detached
+            Err(RecvTimeoutError::Timeout) => py.check_signals()?,
+            Err(RecvTimeoutError::Disconnected) => {
+                let _ = worker.join();
+                return Err(python_error(
+                    py,
+                    "AlphaContoursError",
+                    format!("internal error in stage '{stage}': the worker thread ended without a result"),
+                    Some(stage),
+                ));
+            }
+        }
+    }
 }
 
 /// An instance of `alphacontours.errors.<class>(message, stage=stage)` as a `PyErr`.
@@ -265,15 +345,34 @@ fn preprocess_options(
     split_sharp_angles: bool,
     split_self_intersections: bool,
     insert_intersections: bool,
-) -> PreprocessOptions {
-    PreprocessOptions {
-        step,
+    preset: &str,
+) -> Result<PreprocessOptions, String> {
+    let base = match preset {
+        "paper" => PreprocessOptions::default(),
+        // the original MATLAB pipeline (strokes taken as open, every piece with <= 2 edges
+        // dropped, no densification), at the given step (4 units unless set)
+        "original" => PreprocessOptions::original(match step {
+            Step::Absolute(h) => h,
+            Step::BBoxFraction(_) => 4.0,
+        }),
+        other => {
+            return Err(format!(
+                "preprocessing: expected 'paper' or 'original', got {other:?}"
+            ))
+        }
+    };
+    Ok(PreprocessOptions {
+        step: if preset == "original" {
+            base.step
+        } else {
+            step
+        },
         merge_tol,
         split_sharp_angles,
         split_self_intersections,
         insert_intersections,
-        ..PreprocessOptions::default()
-    }
+        ..base
+    })
 }
 
 fn step_option(step_abs: Option<f64>, step_frac: f64) -> Step {
@@ -319,7 +418,7 @@ fn py_read_scap_str(py: Python<'_>, text: String, file: String) -> PyResult<Stro
 #[pyo3(signature = (
     strokes, closed = None, clusters = None, *, step_abs = None, step_frac = 0.005,
     merge_tol = 1e-10, split_sharp_angles = true, split_self_intersections = true,
-    insert_intersections = true,
+    insert_intersections = true, preprocessing = "paper",
 ))]
 #[allow(clippy::too_many_arguments)]
 fn py_preprocess<'py>(
@@ -333,6 +432,7 @@ fn py_preprocess<'py>(
     split_sharp_angles: bool,
     split_self_intersections: bool,
     insert_intersections: bool,
+    preprocessing: &str,
 ) -> PyResult<(Bound<'py, PyList>, f64, Vec<String>)> {
     let strokes = strokes_from_py(py, &strokes, closed, clusters)?;
     let opts = preprocess_options(
@@ -341,7 +441,9 @@ fn py_preprocess<'py>(
         split_sharp_angles,
         split_self_intersections,
         insert_intersections,
-    );
+        preprocessing,
+    )
+    .map_err(|m| sketch_error(py, m))?;
     let out = run(py, "preprocess", move || {
         preprocess::preprocess(&strokes, &opts)
     })?;
@@ -366,7 +468,7 @@ fn py_automatic_alpha<'py>(
     strokes, closed = None, clusters = None, *, alpha = None, step = None, step_frac = 0.005,
     gap_rule = "paper", ball_distance = "segments", manifold_eps = 1e-5, merge_tol = 1e-10,
     split_sharp_angles = true, split_self_intersections = true, insert_intersections = true,
-    preprocess = true, gap_targets = "continuous",
+    preprocess = true, gap_targets = "continuous", preprocessing = "paper",
 ))]
 #[allow(clippy::too_many_arguments)]
 fn py_alpha_contours<'py>(
@@ -386,6 +488,7 @@ fn py_alpha_contours<'py>(
     insert_intersections: bool,
     preprocess: bool,
     gap_targets: &str,
+    preprocessing: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let gap_targets = match gap_targets {
         "continuous" => GapTargets::Continuous,
@@ -426,7 +529,9 @@ fn py_alpha_contours<'py>(
             split_sharp_angles,
             split_self_intersections,
             insert_intersections,
-        ),
+            preprocessing,
+        )
+        .map_err(|m| sketch_error(py, m))?,
         gap_rule,
         gap_targets,
         ball_distance,
