@@ -34,7 +34,7 @@ from .sketch import (
     alpha_contours,
 )
 
-__all__ = ["cluster_groups", "clustered_shape"]
+__all__ = ["cluster_groups", "clustered_shape", "union_of_shapes"]
 
 
 def cluster_groups(sketch: Sketch) -> dict[int, list[int]]:
@@ -48,13 +48,11 @@ def cluster_groups(sketch: Sketch) -> dict[int, list[int]]:
 
 def _shapely() -> Any:
     try:
-        import shapely  # noqa: F401
+        import shapely
     except ImportError as e:  # pragma: no cover - depends on the environment
         raise AlphaContoursError(
             "clustered_shape needs shapely: pip install shapely (or '.[test]')"
         ) from e
-    import shapely
-
     return shapely
 
 
@@ -101,6 +99,45 @@ def _contours_of(geom: Any) -> list[Contour]:
                 p = np.ascontiguousarray(p[::-1])
             out.append(Contour(kind, p))
     return out
+
+
+def union_of_shapes(shapes: Sequence[SketchShape], *, eps: float = 0.0) -> SketchShape:
+    """The union of sketch shapes as one sketch shape (shapely).
+
+    Each shape's region is the even-odd combination of its contours (islands in holes
+    included). ``eps`` (sketch units) buffers the union outwards (mitred joins, so
+    almost no vertices are added): pieces touching at single points merge and holes
+    touching an outer boundary at a point come off it, so the contours are simple and
+    disjoint. The strokes and gap segments of all shapes are concatenated; ``alpha`` and
+    ``step`` are the first shape's.
+    """
+    shp = _shapely()
+    from .metrics import geometry_of
+
+    eps = float(eps)
+    if not (math.isfinite(eps) and eps >= 0):
+        raise SketchError(f"eps: expected a number >= 0 (sketch units), got {eps!r}")
+    geoms = []
+    for piece in shapes:
+        if not piece.contours:
+            continue
+        g = geometry_of(piece)
+        if not g.is_valid:
+            g = shp.make_valid(g)
+        geoms.append(g)
+    union = shp.union_all(geoms) if geoms else shp.Polygon()
+    if eps > 0 and not union.is_empty:
+        union = union.buffer(eps, quad_segs=1, join_style="mitre", mitre_limit=2.0)
+    strokes = [s for piece in shapes for s in piece.strokes]
+    gaps = [piece.gap_segments for piece in shapes if len(piece.gap_segments)]
+    first = shapes[0] if len(shapes) else None
+    return SketchShape(
+        alpha=float("nan") if first is None else first.alpha,
+        contours=_contours_of(union),
+        strokes=strokes,
+        gap_segments=np.concatenate(gaps).reshape(-1, 2, 2) if gaps else np.zeros((0, 2, 2)),
+        step=float("nan") if first is None else first.step,
+    )
 
 
 def clustered_shape(
@@ -154,7 +191,7 @@ def clustered_shape(
     AlphaContoursError
         No cluster gave a shape.
     """
-    shp = _shapely()
+    _shapely()
     t_start = time.perf_counter()
     sk = _as_sketch(sketch)
     if clusters is not None:
@@ -194,9 +231,7 @@ def clustered_shape(
         # same absolute manifold-fix offset as the direct computation
         m_eps = manifold_eps * diag / sub_diag if sub_diag > 0 else manifold_eps
         try:
-            piece = alpha_contours(
-                sub, alpha=alpha_v, step=step_v, manifold_eps=m_eps, **options
-            )
+            piece = alpha_contours(sub, alpha=alpha_v, step=step_v, manifold_eps=m_eps, **options)
         except AlphaContoursError as e:
             warnings.append(f"cluster {cid}: skipped ({e})")
             continue
@@ -213,20 +248,7 @@ def clustered_shape(
             "clustered_shape: no cluster gave a shape: " + "; ".join(warnings), stage="clusters"
         )
 
-    from .metrics import geometry_of
-
-    geoms = []
-    for piece in pieces:
-        if not piece.contours:
-            continue
-        g = geometry_of(piece)
-        if not g.is_valid:
-            g = shp.make_valid(g)
-        geoms.append(g)
-    union = shp.union_all(geoms)
-    if eps > 0:
-        union = union.buffer(eps * diag, quad_segs=1, join_style="mitre", mitre_limit=2.0)
-    contours = _contours_of(union)
+    contours = union_of_shapes(pieces, eps=eps * diag).contours
     t2 = time.perf_counter()
     timings = {
         "clusters": t1 - t0,

@@ -23,9 +23,16 @@ Pipeline of :func:`fmap_sketches`
    sketches is read off the spectral embedding (:func:`pointwise_map`, nearest
    neighbours with :class:`scipy.spatial.cKDTree`).
 
-ZoomOut works on a farthest-point subsample of each mesh (``n_samples`` vertices) with
-quadrature weights (the lumped mass of the vertices nearest to each sample), so that its
-cost does not depend on the mesh size; the final stroke correspondence uses all samples.
+ZoomOut works on a farthest-point subsample of each mesh (``n_samples`` = 600 vertices)
+with quadrature weights (the lumped mass of the vertices nearest to each sample; the
+functional maps are weighted least-squares fits, :func:`fmap_from_pointwise`), so that
+its cost does not depend on the mesh size; the final stroke correspondence uses all
+samples. Defaults: ``k = 20``, ``k0 = 4``, 5 alphas.
+
+Limitations: the commutativity energy is blind to the sign of each eigenfunction (every
+``diag(s)`` has the same energy), hence the sign criterion; and on pairs of different
+drawings the alpha of smallest energy is not always the one whose map looks best (it
+scales with the eigenvalues, which usually grow with alpha, so small alphas are favoured).
 
 Conventions
 -----------
@@ -60,7 +67,6 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from .mesh import SketchMesh
-    from .shape import SketchShape
     from .sketch import Sketch
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -76,8 +82,8 @@ __all__ = [
     "fmap_sketches",
     "functional_map",
     "pointwise_map",
-    "sign_candidates",
     "save_correspondence",
+    "sign_candidates",
     "spectral_basis",
     "zoomout",
 ]
@@ -120,7 +126,7 @@ class SpectralBasis:
     @property
     def k(self) -> int:
         """Number of eigenpairs."""
-        return int(len(self.evals))
+        return len(self.evals)
 
 
 def spectral_basis(mesh: SketchMesh, k: int = DEFAULT_K) -> SpectralBasis:
@@ -204,7 +210,8 @@ def pointwise_map(
     p2 = np.asarray(phi2, dtype=np.float64)
     if p1.shape[1] < k1 or p2.shape[1] < k2:
         raise SketchError(
-            f"pointwise_map: C12 is {C.shape}, embeddings have {p2.shape[1]} / {p1.shape[1]} columns"
+            f"pointwise_map: C12 is {C.shape}, the embeddings have {p2.shape[1]} / "
+            f"{p1.shape[1]} columns"
         )
     target = p1[:, :k1]
     query = p2[:, :k2] @ C
@@ -226,12 +233,20 @@ def fmap_from_pointwise(
     k1: int,
     k2: int,
 ) -> np.ndarray:
-    """The functional map ``C12`` (``k2 x k1``) of a pointwise map ``T21``:
-    ``C12 = Phi2^T W2 Phi1[T21]`` (the projection of the transferred eigenfunctions on the
-    ``W2``-orthonormal basis of shape 2; ``W2`` the quadrature weights of the rows of
-    ``phi2``)."""
-    p2 = np.asarray(phi2)[:, :k2]
-    return p2.T @ (np.asarray(weights2)[:, None] * np.asarray(phi1)[np.asarray(T21), :k1])
+    """The functional map ``C12`` (``k2 x k1``) of a pointwise map ``T21``.
+
+    The weighted least-squares fit of ``Phi2 @ C12 ~ Phi1[T21]`` with the quadrature
+    weights ``W2`` of the rows of ``phi2``: ``C12 = (Phi2^T W2 Phi2)^{-1} Phi2^T W2
+    Phi1[T21]``. With every vertex and the mass as weights ``Phi2^T W2 Phi2 = I`` and this
+    is the projection ``Phi2^T M2 Phi1[T21]``; on a subsample the normalisation makes the
+    identity map give ``C = I`` exactly.
+    """
+    A = np.asarray(phi2)[:, :k2]
+    B = np.asarray(phi1)[np.asarray(T21), :k1]
+    WA = np.asarray(weights2)[:, None] * A
+    G = A.T @ WA
+    G[np.diag_indices_from(G)] += 1e-12 * max(float(np.trace(G)), 1e-300)
+    return np.linalg.solve(G, WA.T @ B)
 
 
 def _farthest_points(points: np.ndarray, n: int) -> np.ndarray:
@@ -324,9 +339,13 @@ def zoomout(
         raise SketchError(f"zoomout: C0 is {C.shape} but k = {k}")
     if step < 1:
         raise SketchError(f"zoomout: step must be >= 1, got {step}")
-    s1, s2 = _samples if _samples is not None else (
-        _subsample(basis1, n_samples),
-        _subsample(basis2, n_samples),
+    s1, s2 = (
+        _samples
+        if _samples is not None
+        else (
+            _subsample(basis1, n_samples),
+            _subsample(basis2, n_samples),
+        )
     )
     D = C.T.copy()
     kc = C.shape[0]
@@ -613,8 +632,10 @@ class FmapResult:
 
 def _flatten(strokes: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     sizes = [len(s) for s in strokes]
-    pts = np.concatenate([np.asarray(s, dtype=np.float64) for s in strokes]) if strokes else (
-        np.zeros((0, 2))
+    pts = (
+        np.concatenate([np.asarray(s, dtype=np.float64) for s in strokes])
+        if strokes
+        else (np.zeros((0, 2)))
     )
     return pts, np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
 
@@ -718,7 +739,8 @@ def fmap_sketches(
         try:
             t0 = time.perf_counter()
             shapes = [
-                alpha_contours(sk, alpha=a, step=st) for sk, a, st in ((sk1, a1, steps[0]), (sk2, a2, steps[1]))
+                alpha_contours(sk, alpha=a, step=st)
+                for sk, a, st in ((sk1, a1, steps[0]), (sk2, a2, steps[1]))
             ]
             t1 = time.perf_counter()
             meshes = [s.triangulate(outside="nearest") for s in shapes]
@@ -832,7 +854,9 @@ def save_correspondence(result: FmapResult, path: PathLike) -> None:
             C=result.C,
         )
     else:
-        raise SketchError(f"{name}: unknown correspondence format {suffix!r} (expected .json or .npz)")
+        raise SketchError(
+            f"{name}: unknown correspondence format {suffix!r} (expected .json or .npz)"
+        )
 
 
 def correspondence_colors(points: np.ndarray) -> np.ndarray:
@@ -847,7 +871,15 @@ def correspondence_colors(points: np.ndarray) -> np.ndarray:
     return hsv_to_rgb(hsv)
 
 
-def _draw_colored(ax: Any, shape: Any, points: np.ndarray, offsets: np.ndarray, colors: np.ndarray, y_down: bool, lw: float) -> None:
+def _draw_colored(
+    ax: Any,
+    shape: Any,
+    points: np.ndarray,
+    offsets: np.ndarray,
+    colors: np.ndarray,
+    y_down: bool,
+    lw: float,
+) -> None:
     from matplotlib.collections import LineCollection
 
     from .render import draw

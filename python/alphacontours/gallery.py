@@ -47,6 +47,8 @@ __all__ = ["FIGURES", "GalleryEntry", "GalleryResult", "run_gallery"]
 FIGURES = ("12", "13", "14", "18", "19", "20", "21", "22")
 
 _FILL = "#a6cee3"
+#: Largest number of boundary vertices for the (dense) finite-element Steklov operator.
+_FEM_STEKLOV_MAX = 2500
 
 
 @dataclass
@@ -121,7 +123,9 @@ def _aspect(shape: Any) -> float:
     return (y1 - y0) / (x1 - x0) if x1 > x0 else 1.0
 
 
-def _strokes_grey(ax: Any, strokes: Sequence[np.ndarray], color: str = "0.65", lw: float = 0.6) -> None:
+def _strokes_grey(
+    ax: Any, strokes: Sequence[np.ndarray], color: str = "0.65", lw: float = 0.6
+) -> None:
     from matplotlib.collections import LineCollection
 
     lines = [np.asarray(s) for s in strokes if len(s) > 1]
@@ -167,6 +171,8 @@ def _fig12_laplacian(item: _Item, k: int) -> tuple[Any, str]:
     fig = eigenfunction_figure(
         mesh, evecs[:, skip:], evals[skip:], strokes=item.shape.strokes, invert_y=True, ncols=4
     )
+    for j, ax in enumerate(fig.axes[: kk - skip]):  # number them as in the full spectrum
+        ax.set_title(f"$\\lambda_{{{j + skip}}}$ = {float(evals[j + skip]):.4g}", fontsize=9)
     fig.suptitle(f"{item.name}: Laplacian eigenfunctions on the strokes")
     return fig, (
         f"Laplacian eigenfunctions {skip}..{kk - 1} (Neumann, lumped mass; the {skip} zero "
@@ -175,7 +181,7 @@ def _fig12_laplacian(item: _Item, k: int) -> tuple[Any, str]:
 
 
 def _boundary_function_grid(
-    item: _Item, segs: np.ndarray, values: np.ndarray, evals: np.ndarray, symbol: str
+    item: _Item, segs: np.ndarray, values: np.ndarray, evals: np.ndarray, symbol: str, first: int
 ) -> Any:
     from matplotlib.collections import LineCollection
     from matplotlib.colors import TwoSlopeNorm
@@ -199,12 +205,20 @@ def _boundary_function_grid(
         lc.set_array(u)
         ax.add_collection(lc)
         _finish(ax, pts)
-        ax.set_title(f"${symbol}$ = {float(evals[j]):.4g}", fontsize=9)
+        ax.set_title(f"${symbol}_{{{j + first}}}$ = {float(evals[j]):.4g}", fontsize=9)
     return fig
 
 
 def _fig12_steklov(item: _Item, k: int, method: str, max_elements: int) -> tuple[Any, str]:
     skip = _n_components(item.mesh)
+    fallback = ""
+    if method == "fem" and len(item.mesh.boundary_vertices) > _FEM_STEKLOV_MAX:
+        # the finite-element Dirichlet-to-Neumann map is dense in the boundary vertices
+        method = "bem"
+        fallback = (
+            f"; {len(item.mesh.boundary_vertices)} boundary vertices > {_FEM_STEKLOV_MAX}: "
+            "boundary elements instead of finite elements"
+        )
     if method == "fem":
         from .steklov import fem_steklov_eigenpairs
 
@@ -229,11 +243,11 @@ def _fig12_steklov(item: _Item, k: int, method: str, max_elements: int) -> tuple
         what = f"boundary elements, {op.n} elements"
         msgs = sorted({str(w.message).split(":")[0] for w in caught})
         extra = " (warning: " + "; ".join(msgs) + ")" if msgs else ""
-    fig = _boundary_function_grid(item, segs, values[:, skip:], evals[skip:], "\\sigma")
+    fig = _boundary_function_grid(item, segs, values[:, skip:], evals[skip:], "\\sigma", skip)
     fig.suptitle(f"{item.name}: Steklov eigenfunctions on the boundary ({what})")
     caption = (
         f"Steklov (Dirichlet-to-Neumann) eigenfunctions {skip}..{len(evals) - 1} on the "
-        f"boundary ({what}; the {skip} zero mode(s) left out){extra}"
+        f"boundary ({what}; the {skip} zero mode(s) left out){fallback}{extra}"
     )
     return fig, caption
 
@@ -255,14 +269,20 @@ def _fig13(item: _Item) -> tuple[Any, str]:
     return fig, "Fiedler vector (second Neumann eigenfunction) on the mesh and on the strokes"
 
 
-def _local_alpha_shape(strokes: Sequence[np.ndarray], alpha: float) -> tuple[np.ndarray, np.ndarray]:
+def _local_alpha_shape(
+    strokes: Sequence[np.ndarray], alpha: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Fallback: the Delaunay triangles of the unique samples with circumradius <= alpha."""
     from scipy.spatial import Delaunay
 
     p = np.unique(np.concatenate([np.asarray(s) for s in strokes if len(s)]), axis=0)
     tri = Delaunay(p).simplices
     a, b, c = p[tri[:, 0]], p[tri[:, 1]], p[tri[:, 2]]
-    la, lb, lc = (np.linalg.norm(b - c, axis=1), np.linalg.norm(c - a, axis=1), np.linalg.norm(a - b, axis=1))
+    la, lb, lc = (
+        np.linalg.norm(b - c, axis=1),
+        np.linalg.norm(c - a, axis=1),
+        np.linalg.norm(a - b, axis=1),
+    )
     area2 = np.abs((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0])
     with np.errstate(divide="ignore", invalid="ignore"):
         r = la * lb * lc / (2.0 * area2)
@@ -291,7 +311,11 @@ def _fig14(item: _Item) -> tuple[Any, str]:
     fig = _new_figure(2, 1, panel=5.0, aspect=_aspect(shape))
     ax1, ax2 = fig.subplots(1, 2)
     if len(tris):
-        ax1.add_collection(PolyCollection(list(verts[tris]), facecolors=_FILL, edgecolors=_FILL, linewidths=0.3, zorder=1))
+        ax1.add_collection(
+            PolyCollection(
+                list(verts[tris]), facecolors=_FILL, edgecolors=_FILL, linewidths=0.3, zorder=1
+            )
+        )
     _strokes_grey(ax1, shape.strokes, "#222222", 0.8)
     _finish(ax1, np.concatenate([s for s in shape.strokes if len(s)]))
     draw(ax2, shape)
@@ -319,7 +343,10 @@ def _fig18(item: _Item) -> tuple[Any, str]:
         s = base if f == 1.0 else alpha_contours(item.sketch, alpha=f * a, step=h)
         draw(ax, s)
         areas.append(s.area)
-        ax.set_title(f"{f:g} alpha = {f * a:.4g}: {len(s.exteriors)} / {len(s.interiors)} contours", fontsize=8)
+        ax.set_title(
+            f"{f:g} alpha = {f * a:.4g}: {len(s.exteriors)} / {len(s.interiors)} contours",
+            fontsize=8,
+        )
     fine = alpha_contours(item.sketch, alpha=a, step=h / 4)
     draw(axes[1][0], base)
     axes[1][0].set_title(f"step h = {h:.3g}", fontsize=8)
@@ -327,7 +354,14 @@ def _fig18(item: _Item) -> tuple[Any, str]:
     axes[1][1].set_title(f"step h / 4 = {h / 4:.3g}", fontsize=8)
     try:
         overlap = iou(base, fine)
-        axes[1][2].text(0.5, 0.5, f"IoU(h, h/4) = {overlap:.4f}\narea h: {base.area:.5g}\narea h/4: {fine.area:.5g}", ha="center", va="center", fontsize=10)
+        axes[1][2].text(
+            0.5,
+            0.5,
+            f"IoU(h, h/4) = {overlap:.4f}\narea h: {base.area:.5g}\narea h/4: {fine.area:.5g}",
+            ha="center",
+            va="center",
+            fontsize=10,
+        )
         extra = f", IoU(h, h/4) = {overlap:.4f}"
     except AlphaContoursError:  # shapely missing
         extra = ""
@@ -364,7 +398,11 @@ def _fig20(item: _Item) -> tuple[Any, str] | None:
         fig = _new_figure(1, 1, panel=6.0, aspect=_aspect(shape))
         ax = fig.subplots()
         draw_stroke_function(shape.strokes, res.strokes, ax, cmap="plasma", invert_y=True)
-    return fig, f"heat flow from a point source at ({src[0]:.4g}, {src[1]:.4g}), t = {t:.4g} (implicit Euler, 30 steps)"
+    return (
+        fig,
+        f"heat flow from a point source at ({src[0]:.4g}, {src[1]:.4g}), t = {t:.4g} "
+        "(implicit Euler, 30 steps)",
+    )
 
 
 def _fig21(item: _Item) -> tuple[Any, str] | None:
@@ -384,7 +422,10 @@ def _fig21(item: _Item) -> tuple[Any, str] | None:
         fig = _new_figure(1, 1, panel=6.0, aspect=_aspect(shape))
         ax = fig.subplots()
         draw_stroke_function(shape.strokes, res.strokes, ax, cmap="viridis", invert_y=True)
-    return fig, "harmonic interpolation between 0 at the leftmost and 1 at the rightmost stroke sample"
+    return (
+        fig,
+        "harmonic interpolation between 0 at the leftmost and 1 at the rightmost stroke sample",
+    )
 
 
 def _fig22(item: _Item) -> tuple[Any, str] | None:
@@ -430,7 +471,8 @@ def _fig19(a: _Item, b: _Item, k: int | None, n_alphas: int | None) -> tuple[Any
     energies = ", ".join("-" if not math.isfinite(x) else f"{x:.4g}" for x in res.energy)
     return fig, (
         f"functional map {a.name} -> {b.name} (k = {res.k}): chosen alpha {res.alpha[0]:.4g} / "
-        f"{res.alpha[1]:.4g} ({res.factor:g} x automatic), energy {e:.4g}; energies per alpha: {energies}"
+        f"{res.alpha[1]:.4g} ({res.factor:g} x automatic), energy {e:.4g}; "
+        f"energies per alpha: {energies}"
         if res.factor is not None
         else f"functional map {a.name} -> {b.name} (k = {res.k}), energy {e:.4g}"
     )
@@ -455,7 +497,9 @@ def _as_items(sketches: Sequence[Any]) -> list[_Item]:
             sk = load(s)
             name = Path(os.fspath(s)).stem
         else:
-            raise SketchError(f"gallery: expected sketch paths or Sketch objects, got {type(s).__name__}")
+            raise SketchError(
+                f"gallery: expected sketch paths or Sketch objects, got {type(s).__name__}"
+            )
         name = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in name)
         if name in used:
             used[name] += 1
@@ -535,11 +579,20 @@ def run_gallery(
         if verbose:
             print(f"note: {text}")
 
-    def emit(fig_id: str, stem: str, make: Callable[[], tuple[Any, str] | None], missing: str = "") -> None:
+    def emit(
+        fig_id: str, stem: str, make: Callable[[], tuple[Any, str] | None], missing: str = ""
+    ) -> None:
         t0 = time.perf_counter()
         try:
             made = make()
-        except (AlphaContoursError, ValueError, RuntimeError, ArithmeticError, MemoryError, np.linalg.LinAlgError) as e:
+        except (
+            AlphaContoursError,
+            ValueError,
+            RuntimeError,
+            ArithmeticError,
+            MemoryError,
+            np.linalg.LinAlgError,
+        ) as e:
             note(f"Fig. {fig_id} ({stem}) skipped: {type(e).__name__}: {' '.join(str(e).split())}")
             return
         if made is None:
@@ -571,14 +624,28 @@ def run_gallery(
         if "20" in wanted:
             emit("20", f"fig20_{n}_heat", lambda it=it: _fig20(it), "alphacontours.heat.heat")
         if "21" in wanted:
-            emit("21", f"fig21_{n}_harmonic", lambda it=it: _fig21(it), "alphacontours.harmonic.harmonic_interpolation")
+            emit(
+                "21",
+                f"fig21_{n}_harmonic",
+                lambda it=it: _fig21(it),
+                "alphacontours.harmonic.harmonic_interpolation",
+            )
         if "22" in wanted:
-            emit("22", f"fig22_{n}_arap", lambda it=it: _fig22(it), "alphacontours.arap.deform_sketch")
+            emit(
+                "22",
+                f"fig22_{n}_arap",
+                lambda it=it: _fig22(it),
+                "alphacontours.arap.deform_sketch",
+            )
     if "19" in wanted:
         if len(items) < 2:
             note("Fig. 19 (functional map) skipped: it needs two sketches")
         for a, b in zip(items[0::2], items[1::2]):
-            emit("19", f"fig19_{a.name}__{b.name}_fmap", lambda a=a, b=b: _fig19(a, b, fmap_k, n_alphas))
+            emit(
+                "19",
+                f"fig19_{a.name}__{b.name}_fmap",
+                lambda a=a, b=b: _fig19(a, b, fmap_k, n_alphas),
+            )
         if len(items) >= 2 and len(items) % 2:
             note(f"Fig. 19: {items[-1].name} has no partner (sketches are paired in order)")
     _write_index(result, [it.name for it in items])
@@ -592,7 +659,14 @@ def _write_index(result: GalleryResult, names: list[str]) -> None:
     body = [f"<h1>{html.escape(title)}</h1>"]
     for e in result.entries:
         rel = e.path.name
-        md += [f"## Fig. {e.figure}: {rel}", "", f"![{rel}]({rel})", "", f"{e.caption} ({e.seconds:.1f} s)", ""]
+        md += [
+            f"## Fig. {e.figure}: {rel}",
+            "",
+            f"![{rel}]({rel})",
+            "",
+            f"{e.caption} ({e.seconds:.1f} s)",
+            "",
+        ]
         body.append(
             f"<h2>Fig. {html.escape(e.figure)}: {html.escape(rel)}</h2>"
             f'<p><img src="{html.escape(rel)}" style="max-width:100%"></p>'
@@ -600,7 +674,11 @@ def _write_index(result: GalleryResult, names: list[str]) -> None:
         )
     if result.notes:
         md += ["## Notes", ""] + [f"- {n}" for n in result.notes] + [""]
-        body.append("<h2>Notes</h2><ul>" + "".join(f"<li>{html.escape(n)}</li>" for n in result.notes) + "</ul>")
+        body.append(
+            "<h2>Notes</h2><ul>"
+            + "".join(f"<li>{html.escape(n)}</li>" for n in result.notes)
+            + "</ul>"
+        )
     result.readme = out / "README.md"
     result.readme.write_text("\n".join(md), encoding="utf-8")
     result.index_html = out / "index.html"

@@ -40,9 +40,7 @@ def _alphas(text: str) -> list[float]:
     except ValueError:
         vals = []
     if not vals or not all(math.isfinite(v) and v > 0 for v in vals):
-        raise argparse.ArgumentTypeError(
-            f"expected comma-separated positive numbers, got {text!r}"
-        )
+        raise argparse.ArgumentTypeError(f"expected comma-separated positive numbers, got {text!r}")
     return vals
 
 

@@ -1,0 +1,147 @@
+"""Timing of the functional-map alpha line search (paper Sec. 7) and the pre-clustered
+shapes vs the direct ones (Sec. 6, Fig. 15).
+
+Run (from the repository root)::
+
+    PYTHONPATH=python python benches/fmap_bench.py [--quick] [--only fmap|clusters]
+                                                   [--out DIR] [--n-alphas N] [--k K]
+
+Prints markdown tables:
+
+* per sketch pair (Witch_08 / Witch_082, Fox_07 / Fox_072, Hummingbird_11 /
+  Hummingbird_112): the total time of :func:`alphacontours.fmaps.fmap_sketches` with its
+  breakdown, the chosen alpha and the energy per alpha (the paper reports minutes to hours
+  for this search; targets here: under a minute for the witch, under 20 s for the others);
+  with ``--out`` the correspondence pictures are written there;
+* per ``*_SA_cluster.scap`` drawing of the corpus: the direct shape vs
+  :func:`alphacontours.clusters.clustered_shape` (area, time, contours, validity).
+
+Needs the shared corpus (``../shared`` or ``$ALPHACONTOURS_SHARED``); exits quietly
+without it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "python"))
+
+import alphacontours as ac  # noqa: E402
+from alphacontours.clusters import clustered_shape  # noqa: E402
+from alphacontours.fmaps import correspondence_figure, fmap_sketches  # noqa: E402
+
+SHARED = Path(os.environ.get("ALPHACONTOURS_SHARED", ROOT.parent / "shared"))
+PAPER = SHARED / "sketches" / "alphacontours-paper"
+PAIRS = [
+    ("Witch_08", "Witch_082", 60.0),
+    ("Fox_07", "Fox_072", 20.0),
+    ("Hummingbird_11", "Hummingbird_112", 20.0),
+]
+
+
+def fmap_table(pairs, out: Path | None, n_alphas: int | None, k: int | None) -> None:
+    print("\n## Functional maps: alpha line search over [alpha', 2 alpha']\n")
+    print(
+        "| pair | samples | total s | target | shapes s | meshes s | bases s | maps s | "
+        "corr. s | chosen alpha (factor) | energy | energies per alpha |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    kw = {}
+    if n_alphas is not None:
+        kw["n_alphas"] = n_alphas
+    if k is not None:
+        kw["k"] = k
+    for a, b, target in pairs:
+        s1, s2 = ac.load(PAPER / f"{a}.svg"), ac.load(PAPER / f"{b}.svg")
+        t0 = time.perf_counter()
+        r = fmap_sketches(s1, s2, **kw)
+        total = time.perf_counter() - t0
+        t = r.timings
+        e = r.energy[r.best_index]
+        es = ", ".join("-" if not np.isfinite(x) else f"{x:.4g}" for x in r.energy)
+        print(
+            f"| {a} / {b} | {len(r.points1)} / {len(r.points2)} | {total:.1f} | "
+            f"< {target:g} {'ok' if total < target else 'SLOW'} | {t['shapes']:.1f} | "
+            f"{t['meshes']:.1f} | {t['bases']:.1f} | {t['maps']:.1f} | {t['correspondence']:.1f} | "
+            f"{r.alpha[0]:.4g} / {r.alpha[1]:.4g} (x{r.factor:g}) | {e:.4g} | {es} |",
+            flush=True,
+        )
+        if out is not None:
+            out.mkdir(parents=True, exist_ok=True)
+            fig = correspondence_figure(r, titles=(a, b))
+            fig.savefig(out / f"fmap_{a}__{b}.png", dpi=110, facecolor="white")
+    print(f"\nk = {r.k}; defaults of fmap_sketches otherwise ({len(r.alphas)} alphas).")
+
+
+def cluster_table(files: list[Path]) -> None:
+    print("\n## Pre-clustered (union of per-cluster shapes) vs direct\n")
+    print(
+        "| drawing | strokes | clusters | alpha | direct area | clustered area | ratio | "
+        "direct s | clustered s | contours (direct / clustered) | valid |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    ratios = []
+    for f in files:
+        sk = ac.load(f)
+        t0 = time.perf_counter()
+        d = ac.alpha_contours(sk)
+        td = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        c = clustered_shape(sk)
+        tc = time.perf_counter() - t0
+        try:
+            c.validate()
+            valid = "yes"
+        except ac.AlphaContoursError as e:
+            valid = f"NO: {str(e)[:60]}"
+        ratio = c.area / d.area if d.area else float("nan")
+        ratios.append(ratio)
+        print(
+            f"| {f.parent.name}/{f.name} | {sk.n_strokes} | {len(set(sk.clusters))} | "
+            f"{d.alpha:.4g} | {d.area:.5g} | {c.area:.5g} | {ratio:.3f} | {td:.2f} | {tc:.2f} | "
+            f"{len(d.contours)} / {len(c.contours)} | {valid} |",
+            flush=True,
+        )
+    if ratios:
+        print(
+            f"\nMean area ratio clustered / direct: {np.nanmean(ratios):.3f} over {len(ratios)} "
+            "drawings (the clusters come with the files: StrokeAggregator's time is not included)."
+        )
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="the fox pair and three drawings only")
+    ap.add_argument("--only", choices=("fmap", "clusters"))
+    ap.add_argument("--out", type=Path, default=None, help="write the correspondence pictures")
+    ap.add_argument("--n-alphas", type=int, default=None)
+    ap.add_argument("--k", type=int, default=None)
+    args = ap.parse_args()
+    if not PAPER.is_dir():
+        print(f"skipped: the shared corpus is not there ({PAPER})")
+        return 0
+    print(
+        f"# fmap / clusters bench ({platform.processor() or platform.machine()}, "
+        f"{os.cpu_count()} cores, alphacontours {ac.__version__})"
+    )
+    if args.only in (None, "fmap"):
+        pairs = [p for p in PAIRS if p[0] == "Fox_07"] if args.quick else PAIRS
+        fmap_table(pairs, args.out, args.n_alphas, args.k)
+    if args.only in (None, "clusters"):
+        files = sorted(SHARED.glob("sketches/*/*_SA_cluster.scap"))
+        if args.quick:
+            files = [f for f in files if f.name.startswith(("Koala", "dancer2", "lady"))]
+        cluster_table(files)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,248 @@
+"""Functional maps between sketches (alphacontours.fmaps): building blocks, a synthetic
+pair with a known correspondence, output files and the ``fmap`` subcommand."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import alphacontours as ac
+from alphacontours import fmaps as F
+
+# --------------------------------------------------------------------------------------
+# A synthetic pair: a hatched L-shaped region (no symmetry) and a rotated, scaled and
+# smoothly deformed copy drawn with different sampling.
+# --------------------------------------------------------------------------------------
+
+L_POLY = np.array([[0, 0], [100, 0], [100, 30], [40, 30], [40, 80], [0, 80]], dtype=float)
+
+
+def _dense(poly: np.ndarray, spacing: float) -> np.ndarray:
+    out = [poly[:1]]
+    for a, b in zip(poly[:-1], poly[1:]):
+        n = max(1, int(np.ceil(np.hypot(*(b - a)) / spacing)))
+        out.append(a + (np.arange(1, n + 1)[:, None] / n) * (b - a))
+    return np.concatenate(out)
+
+
+def l_strokes(spacing: float = 1.0, phase: float = 0.0) -> list[np.ndarray]:
+    """Outline in two overlapping open passes, hatching every 5 units inside."""
+    ring = np.vstack([L_POLY, L_POLY[:1]])
+    outline = _dense(ring, spacing)
+    n = len(outline)
+    cut = int(n * (0.35 + phase)) % n
+    strokes = [outline[: cut + n // 8], np.vstack([outline[cut:], outline[1 : n // 10]])]
+    for y in np.arange(2.5 + phase, 80, 5.0):
+        x1 = 100.0 if y < 30 else 40.0
+        strokes.append(_dense(np.array([[1.0, y], [x1 - 1.0, y]]), spacing))
+    return strokes
+
+
+def make_warp(angle_deg: float = 35.0, scale: float = 1.3, amp: float = 0.03):
+    th = np.radians(angle_deg)
+    R = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+    c = np.array([50.0, 40.0])
+    diag = float(np.hypot(100, 80))
+
+    def warp(p: np.ndarray) -> np.ndarray:
+        q = (np.asarray(p, dtype=float) - c) / diag
+        q = q + amp * np.stack([np.sin(3.0 * q[:, 1] + 0.4), np.sin(2.5 * q[:, 0] + 0.2)], axis=1)
+        return (q @ R.T) * diag * scale + c + np.array([300.0, -70.0])
+
+    return warp
+
+
+@pytest.fixture(scope="module")
+def synthetic_pair():
+    warp = make_warp()
+    sk1 = ac.Sketch(l_strokes(1.0))
+    # the copy: drawn with another spacing and phase, then warped
+    sk2 = ac.Sketch([warp(s) for s in l_strokes(0.7, phase=0.05)][::-1])
+    return sk1, sk2, warp
+
+
+@pytest.fixture(scope="module")
+def pair_result(synthetic_pair):
+    sk1, sk2, _ = synthetic_pair
+    return F.fmap_sketches(sk1, sk2, n_alphas=2, k=15)
+
+
+# --------------------------------------------------------------------------------------
+# Building blocks
+# --------------------------------------------------------------------------------------
+
+
+def test_commutativity_energy() -> None:
+    lam = np.array([0.0, 1.0, 4.0])
+    assert F.commutativity_energy(np.eye(3), lam, lam) == 0.0
+    assert F.commutativity_energy(np.diag([1.0, -1.0, 1.0]), lam, lam) == 0.0
+    # ||C L1 - L2 C||^2 by hand
+    C = np.array([[1.0, 2.0], [3.0, 4.0]])
+    l1, l2 = np.array([1.0, 2.0]), np.array([3.0, 5.0])
+    expected = np.sum((C @ np.diag(l1) - np.diag(l2) @ C) ** 2)
+    assert F.commutativity_energy(C, l1, l2) == pytest.approx(expected)
+
+
+def test_pointwise_map_and_back() -> None:
+    rng = np.random.default_rng(0)
+    phi = rng.normal(size=(200, 5))
+    T = F.pointwise_map(np.eye(5), phi, phi)
+    assert np.array_equal(T, np.arange(200))
+    # a permutation is recovered by the (orthogonal) map of its pointwise map
+    perm = rng.permutation(200)
+    w = np.full(200, 1.0 / 200)
+    q, _ = np.linalg.qr(rng.normal(size=(200, 5)))
+    q *= np.sqrt(200)  # orthonormal for the weights w
+    C = F.fmap_from_pointwise(perm, q, q[perm], w, 5, 5)
+    assert np.allclose(C, np.eye(5), atol=1e-10)
+    # with the bijectivity term as well
+    T2 = F.pointwise_map(np.eye(5), phi, phi, np.eye(5))
+    assert np.array_equal(T2, np.arange(200))
+
+
+def test_spectral_basis_unit_area(synthetic_pair) -> None:
+    sk1, _, _ = synthetic_pair
+    mesh = ac.alpha_contours(sk1).triangulate()
+    b = F.spectral_basis(mesh, 6)
+    assert b.k == 6
+    assert b.mass.sum() == pytest.approx(1.0)
+    gram = b.evecs.T @ (b.mass[:, None] * b.evecs)
+    assert np.allclose(gram, np.eye(6), atol=1e-6)
+    assert b.evals[0] == pytest.approx(0.0, abs=1e-8)
+    assert np.all(np.diff(b.evals) >= -1e-9)
+    # unit area: invariant under scaling the sketch
+    big = ac.alpha_contours(ac.Sketch([3.0 * s for s in sk1.strokes])).triangulate()
+    assert np.allclose(F.spectral_basis(big, 6).evals, b.evals, rtol=1e-3, atol=1e-6)
+
+
+def test_zoomout_self_map_is_identity(synthetic_pair) -> None:
+    sk1, _, _ = synthetic_pair
+    mesh = ac.alpha_contours(sk1).triangulate()
+    b = F.spectral_basis(mesh, 12)
+    for bij in (True, False):
+        C = F.zoomout(b, b, np.eye(4), 12, bijective=bij, n_samples=None)
+        assert C.shape == (12, 12)
+        assert np.allclose(C, np.eye(12), atol=1e-8)
+    fm = F.functional_map(b, b, 12)
+    assert fm.energy == pytest.approx(0.0, abs=1e-8)
+    assert np.allclose(np.abs(np.diag(fm.C)), 1.0, atol=1e-6)
+
+
+def test_sign_candidates_pick_the_signs(synthetic_pair) -> None:
+    sk1, _, _ = synthetic_pair
+    b = F.spectral_basis(ac.alpha_contours(sk1).triangulate(), 6)
+    flipped = F.SpectralBasis(
+        b.mesh, b.evals, b.evecs * np.array([1, -1, 1, -1, 1, 1.0]), b.mass, b.area
+    )
+    cands = F.sign_candidates(b, flipped, 4)
+    assert any(np.array_equal(c, [1, -1, 1, -1]) for c in cands)
+    assert all(len(c) == 4 and c[0] == 1 for c in cands)
+
+
+# --------------------------------------------------------------------------------------
+# The synthetic pair
+# --------------------------------------------------------------------------------------
+
+
+def test_synthetic_pair_correspondence_is_accurate(synthetic_pair, pair_result) -> None:
+    _, sk2, warp = synthetic_pair
+    r = pair_result
+    assert r.correspondence.shape == (len(r.points1),)
+    assert r.correspondence21.shape == (len(r.points2),)
+    assert r.correspondence.min() >= 0 and r.correspondence.max() < len(r.points2)
+    assert r.stroke_offsets1[-1] == len(r.points1)
+    assert r.stroke_offsets2[-1] == len(r.points2)
+    # the ground truth: the warp of each sample of sketch 1
+    diag2 = sk2.bbox_diagonal
+    err12 = np.linalg.norm(warp(r.points1) - r.points2[r.correspondence], axis=1) / diag2
+    assert err12.mean() < 0.05, err12.mean()
+    assert np.median(err12) < 0.03, np.median(err12)
+    # the other direction: each sample of 2 maps to a sample of 1 whose warp is close
+    err21 = np.linalg.norm(warp(r.points1[r.correspondence21]) - r.points2, axis=1) / diag2
+    assert err21.mean() < 0.05, err21.mean()
+
+
+def test_synthetic_pair_line_search(synthetic_pair, pair_result) -> None:
+    sk1, _, _ = synthetic_pair
+    r = pair_result
+    a1, a2 = r.automatic_alpha
+    assert r.automatic_alpha[0] == pytest.approx(sk1.automatic_alpha())
+    assert [p for p in r.alphas] == [pytest.approx((a1, a2)), pytest.approx((2 * a1, 2 * a2))]
+    assert r.energy.shape == (2,)
+    assert np.all(np.isfinite(r.energy))
+    assert r.best_index == int(np.argmin(r.energy))
+    assert r.alpha == r.alphas[r.best_index]
+    assert r.factor in (1.0, 2.0)
+    assert r.C.shape == (15, 15) and r.k == 15
+    assert r.energy[r.best_index] == pytest.approx(
+        F.commutativity_energy(r.C, r.fmap.basis1.evals, r.fmap.basis2.evals)
+    )
+    assert r.shape1.alpha == pytest.approx(r.alpha[0])
+    assert set(r.timings) >= {"shapes", "meshes", "bases", "maps", "correspondence", "total"}
+
+
+def test_explicit_alphas(synthetic_pair) -> None:
+    sk1, sk2, _ = synthetic_pair
+    a = sk1.automatic_alpha()
+    r = F.fmap_sketches(sk1, sk2, alphas=[(a, 1.3 * a)], k=8)
+    assert r.factor is None
+    assert r.alpha == (pytest.approx(a), pytest.approx(1.3 * a))
+    with pytest.raises(ac.SketchError):
+        F.fmap_sketches(sk1, sk2, alphas=[-1.0])
+    with pytest.raises(ac.SketchError):
+        F.fmap_sketches(sk1, sk2, alphas=0)
+    with pytest.raises(ac.SketchError):
+        F.fmap_sketches(sk1, sk2, k=0)
+
+
+def test_outputs(tmp_path: Path, pair_result) -> None:
+    r = pair_result
+    F.save_correspondence(r, tmp_path / "c.json")
+    d = json.loads((tmp_path / "c.json").read_text())
+    assert d["correspondence"] == r.correspondence.tolist()
+    assert np.allclose(d["points1"], r.points1)
+    assert d["k"] == r.k and len(d["energies"]) == len(r.alphas)
+    F.save_correspondence(r, tmp_path / "c.npz")
+    with np.load(tmp_path / "c.npz") as z:
+        assert np.array_equal(z["correspondence"], r.correspondence)
+        assert np.allclose(z["C"], r.C)
+    with pytest.raises(ac.SketchError):
+        F.save_correspondence(r, tmp_path / "c.txt")
+    fig = F.correspondence_figure(r, titles=("a", "b"))
+    fig.savefig(tmp_path / "m.png", dpi=50)
+    assert (tmp_path / "m.png").stat().st_size > 1000
+    cols = F.correspondence_colors(r.points1)
+    assert cols.shape == (len(r.points1), 3) and cols.min() >= 0 and cols.max() <= 1
+
+
+def test_cli_fmap(tmp_path: Path, synthetic_pair) -> None:
+    sk1, sk2, _ = synthetic_pair
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    sk1.save_json(a)
+    sk2.save_json(b)
+    out, corr = tmp_path / "map.png", tmp_path / "corr.json"
+    cmd = [sys.executable, "-m", "alphacontours.cli", "fmap", str(a), str(b)]
+    r = subprocess.run(
+        [*cmd, "-o", str(out), "--out-correspondence", str(corr), "--n-alphas", "1", "--k", "8"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 0, r.stderr
+    assert out.stat().st_size > 1000
+    d = json.loads(corr.read_text())
+    assert len(d["correspondence"]) == len(d["points1"])
+    assert max(d["correspondence"]) < len(d["points2"])
+    for bad in (
+        ["-o", str(tmp_path / "x.txt")],
+        ["--out-correspondence", str(tmp_path / "x.csv")],
+        [],
+    ):
+        r = subprocess.run([*cmd, *bad], capture_output=True, text=True, timeout=120)
+        assert r.returncode == 2, (bad, r.stderr)
+        assert r.stderr.startswith("alphacontours: error: ") and "Traceback" not in r.stderr
