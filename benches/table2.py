@@ -284,8 +284,8 @@ def render(rows: list[dict], info: dict, repeat: int, cmd: str) -> str:
             continue
         w(f"## {title}: our pipeline (default preprocessing)\n")
         w(
-            "| source | file | strokes | samples | alpha | "
-            + " | ".join(STAGES)
+            "| source | file | strokes | samples | α | "
+            + " | ".join(f"{s} ms" for s in STAGES)
             + " | ours ms | orig s | speed-up |"
         )
         w("|---|---|---|---|---|" + "---|" * len(STAGES) + "---|---|---|")

@@ -396,3 +396,14 @@ def test_dask_unreachable_scheduler(
         port = s.getsockname()[1]
     with pytest.raises(ac.SketchError, match="cannot connect to the Dask scheduler"):
         ac.batch(corpus, tmp_path / "out", scheduler=f"tcp://127.0.0.1:{port}")
+
+
+def test_without_pyarrow_csv_only(
+    corpus: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setitem(sys.modules, "pyarrow", None)  # as if pyarrow were not installed
+    monkeypatch.setitem(sys.modules, "pyarrow.parquet", None)
+    res = ac.batch(corpus, tmp_path / "out", jobs=1, pattern="a/*")
+    assert res.summary_paths == [tmp_path / "out" / SUMMARY_CSV]
+    with pytest.raises(ac.SketchError, match="needs pyarrow"):
+        ac.batch(corpus, tmp_path / "out", jobs=1, summary_format="parquet")
