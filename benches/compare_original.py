@@ -14,6 +14,8 @@ Sections:
 4. Conservativeness (the paper's Table 1): on the cluster drawings, the share of
    same-cluster sample pairs on two different strokes, within alpha of each other, whose
    connecting segment leaves the shape, at alpha, 1.25 alpha and 2 alpha.
+5. Robustness (Fig. 18): IoU between the shapes at alpha, 1.25 alpha, 2 alpha, and at
+   steps h and h/4, on every corpus sketch.
 """
 
 from __future__ import annotations
@@ -151,7 +153,7 @@ def main() -> int:
         "`reference/original_cpp/*.json`) at its alpha. Configurations: **default** (our "
         "options), **samples** (ours, but gap segments end at samples only: "
         '`gap_targets="samples"`, '
-        "the original's discretization), **original** (additionally `gap_rule=\"original\"`, "
+        'the original\'s discretization), **original** (additionally `gap_rule="original"`, '
         '`ball_distance="vertices"`). *ours/alpha shape*: our area (default) over the CGAL '
         "alpha shape's area of the same samples at the same alpha. Time: ours, in process, on "
         "these curves (default options); the original's wall time from the reference run.",
@@ -206,7 +208,7 @@ def main() -> int:
         "segment jumps from sample to sample with the sampling step. We add the points where strokes cross the "
         "ball's circle: the continuous limit of the same rule. Section 3 shows the sample rule "
         "converging to ours as the step shrinks, and away from the original's step-4 result; "
-        "with `gap_targets=\"samples\"` we agree with the original.",
+        'with `gap_targets="samples"` we agree with the original.',
         "* **Exact clearance.** The original measures a face's clearance to boundary *vertices*, "
         "which overestimates it by up to half a segment, and carves out faces that hold no "
         "empty disc of radius alpha. We measure to segments, refining each candidate centre "
@@ -284,6 +286,41 @@ def main() -> int:
     if shares:
         m = np.mean(shares, axis=0)
         lines.append("| **mean** | | " + " | ".join(f"**{100 * v:.2f}%**" for v in m) + " |")
+    # 5. robustness to alpha and to the sampling (Fig. 18)
+    lines += [
+        "",
+        "## 5. Robustness to alpha and to a four-fold change of sampling (cf. Fig. 18)",
+        "",
+        "Default pipeline on every corpus sketch: IoU of the shape at the automatic alpha with "
+        "the shapes at 1.25 alpha and 2 alpha (same step), and with the shape at the same alpha "
+        "and a four times finer step h/4.",
+        "",
+        "| sketch | alpha | IoU(alpha, 1.25 alpha) | IoU(alpha, 2 alpha) | IoU(h, h/4) |",
+        "|---|---|---|---|---|",
+    ]
+    rob = []
+    for p in sorted(SHARED.glob("sketches/*/*.svg")) + sorted(SHARED.glob("sketches/*/*.scap")):
+        sk = ac.load(p)
+        s0 = ac.alpha_contours(sk)
+        v = (
+            iou(s0, ac.alpha_contours(sk, alpha=1.25 * s0.alpha, step=s0.step)),
+            iou(s0, ac.alpha_contours(sk, alpha=2.0 * s0.alpha, step=s0.step)),
+            iou(s0, ac.alpha_contours(sk, alpha=s0.alpha, step=s0.step / 4)),
+        )
+        rob.append(v)
+        lines.append(
+            f"| {p.parent.name}/{p.name} | {s0.alpha:.4g} | "
+            + " | ".join(f"{x:.3f}" for x in v)
+            + " |"
+        )
+        print(lines[-1], flush=True)
+    if rob:
+        r = np.array(rob)
+        lines.append(
+            "| **min / mean** | | "
+            + " | ".join(f"**{r[:, k].min():.3f} / {r[:, k].mean():.3f}**" for k in range(3))
+            + " |"
+        )
     (DOCS / "original_differences.md").write_text("\n".join(lines) + "\n")
     print(f"wrote {DOCS / 'original_differences.md'}")
     return 0
