@@ -2,12 +2,13 @@
 
 Run (from the repository root)::
 
-    PYTHONPATH=python python benches/operators_bench.py [--quick]
+    PYTHONPATH=python python benches/operators_bench.py [--quick] [--only sketch,bem]
 
 Prints markdown tables: eigenvalue errors against closed-form / Bessel references per
 mesh size with the observed convergence rate, BEM Steklov errors and rates, the timing
 of a 5,000-element BEM build and solve, BEM vs FEM Steklov, the sliver shape, and the
-meshing of the shared reference shapes (when ``../shared`` is present). The reference
+meshing of the shared reference shapes and the full pipeline (shape, mesh, Laplacian,
+mass, 50 eigenpairs) of a corpus sketch (when ``../shared`` is present). The reference
 spectra are the ones the tests use (imported from ``tests/``).
 """
 
@@ -149,7 +150,8 @@ def bem_timing(n: int) -> None:
     print("|---|---|")
     print(f"| elements + V, K (exact integrals) | {op.seconds['build']:.2f} |")
     print(f"| S = V^-1 (I/2 + K) (LU) | {op.seconds['solve']:.2f} |")
-    print(f"| **steklov() total (build + solve)** | **{t1 - t0:.2f}** |")
+    verdict = "ok" if t1 - t0 < 10.0 else "over"
+    print(f"| **steklov() total (build + solve; target < 10 s: {verdict})** | **{t1 - t0:.2f}** |")
     print(f"| steklov_eigenpairs(k=20) | {t2 - t1:.2f} |")
     print(f"| harmonic_extension at 10,000 points | {t3 - t2:.2f} |")
     print(
@@ -243,10 +245,73 @@ def reference_meshes() -> None:
         )
 
 
+SHARED_SKETCH = ROOT.parent / "shared" / "sketches" / "alphacontours-paper"
+PIPELINE_SKETCH = "Art_freeform_DR_05_norm_full.svg"
+
+
+def sketch_pipeline(name: str = PIPELINE_SKETCH, k: int = 50, target: float = 5.0) -> None:
+    """Shape, mesh, Laplacian, mass matrix and ``k`` eigenpairs of a real sketch, each step
+    timed (skipped without ``../shared``)."""
+    path = SHARED_SKETCH / name
+    if not path.is_file():
+        print(f"\n## Sketch pipeline: skipped ({path} not found)")
+        return
+    import alphacontours as ac
+    from alphacontours.operators import mass_matrix
+
+    print(f"\n## Sketch pipeline: {name}, {k} eigenpairs (lumped mass)\n")
+    t = [time.perf_counter()]
+    sketch = ac.load(path)
+    t.append(time.perf_counter())
+    shape = ac.alpha_contours(sketch)
+    t.append(time.perf_counter())
+    mesh = shape.triangulate()
+    t.append(time.perf_counter())
+    L = cotan_laplacian(mesh)
+    t.append(time.perf_counter())
+    mass_matrix(mesh)
+    t.append(time.perf_counter())
+    w, x = eigenpairs(mesh, k)
+    t.append(time.perf_counter())
+    steps = [
+        f"load ({sketch.n_strokes} strokes, {sketch.n_samples} samples)",
+        f"alpha contours ({len(shape.contours)} contours, "
+        f"{sum(len(s) for s in shape.strokes)} stroke samples)",
+        f"triangulate ({mesh.n_vertices} vertices, {mesh.n_triangles} triangles, "
+        f"{mesh.info['conforming_rounds']} conforming rounds)",
+        f"cotan Laplacian ({L.nnz} non-zeros)",
+        "mass matrix",
+        f"eigenpairs(k={k}) ({int(np.sum(w == 0))} components; lambda_max {w.max():.3g})",
+    ]
+    print("| step | seconds |")
+    print("|---|---|")
+    for s, a, b in zip(steps, t[:-1], t[1:]):
+        print(f"| {s} | {b - a:.2f} |")
+    total = t[-1] - t[0]
+    verdict = "ok" if total < target else "over"
+    print(f"| **total** (target < {target:g} s: {verdict}) | **{total:.2f}** |")
+    resid = np.abs(np.einsum("ij,ij->j", x, L @ x) - w).max() / max(w.max(), 1e-300)
+    print(
+        f"\nmin eigenvalue {w.min():.3g}; max |x^T L x - lambda| / lambda_max = {resid:.1e}"
+    )
+
+
+SECTIONS = ("laplacian", "steklov", "bem", "fem", "sliver", "reference", "sketch")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller sweeps")
+    ap.add_argument(
+        "--only",
+        default=",".join(SECTIONS),
+        metavar="S1,S2",
+        help=f"sections to run, among {', '.join(SECTIONS)} (default: all)",
+    )
     args = ap.parse_args()
+    only = {s.strip() for s in args.only.split(",") if s.strip()}
+    if only - set(SECTIONS):
+        ap.error(f"unknown sections: {', '.join(sorted(only - set(SECTIONS)))}")
     print("# alphacontours operators bench\n")
     print(
         f"python {platform.python_version()}, numpy {np.__version__}, "
@@ -254,12 +319,20 @@ def main() -> None:
     )
     hs = [0.1, 0.05, 0.025] if args.quick else [0.1, 0.05, 0.025, 0.0125]
     ns = [64, 128, 256] if args.quick else [64, 128, 256, 512, 1024]
-    laplacian_table(hs)
-    steklov_table(ns)
-    bem_timing(2000 if args.quick else 5000)
-    bem_vs_fem()
-    sliver_table()
-    reference_meshes()
+    if "laplacian" in only:
+        laplacian_table(hs)
+    if "steklov" in only:
+        steklov_table(ns)
+    if "bem" in only:
+        bem_timing(2000 if args.quick else 5000)
+    if "fem" in only:
+        bem_vs_fem()
+    if "sliver" in only:
+        sliver_table()
+    if "reference" in only:
+        reference_meshes()
+    if "sketch" in only:
+        sketch_pipeline()
 
 
 if __name__ == "__main__":

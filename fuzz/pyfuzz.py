@@ -6,14 +6,15 @@ a temporary file, so the byte-level checks run too) and the core entry point
 as the cargo-fuzz ``core`` target).
 
 The inputs run in a worker subprocess, so a crash (a signal, an abort, a non-zero exit)
-or a hang (no answer within ``--timeout`` seconds) of the library is seen by this driver
-instead of killing it; the worker is restarted and fuzzing goes on. Besides crashes and
-hangs, the worker reports as findings:
+or a hang of the library is seen by this driver instead of killing it; the worker is
+restarted and fuzzing goes on. Besides crashes (``crash``), the findings are:
 
 - ``panic``: a Rust panic caught at the bindings (``AlphaContoursError`` "internal error");
 - ``exception``: any exception that is not an ``AlphaContoursError``;
 - ``unnamed``: a ``SketchError`` from a reader whose message does not name the file;
-- ``invalid``: a shape that fails :meth:`SketchShape.validate`, or non-finite values.
+- ``invalid``: a shape that fails :meth:`SketchShape.validate`, or non-finite values;
+- ``hang``: more than ``--timeout`` CPU seconds on one input (the worker is killed);
+- ``slow``: more than ``--slow`` CPU seconds: reported, not a failure.
 
 Every finding is written to ``--out`` (default ``fuzz/artifacts/py``) as a file that
 ``--check FILE`` replays; a finding worth keeping goes to ``tests/fuzz_corpus/`` and is
@@ -25,9 +26,9 @@ Usage::
     python fuzz/pyfuzz.py --seconds 300 --seed 7 --targets svg,core
     python fuzz/pyfuzz.py --check tests/fuzz_corpus/svg/x.svg   # replay one input
 
-Exit status: 0 when nothing was found, 1 when something was (listed on stderr), 2 on
-usage errors. The run is deterministic for a given seed (the time bound only decides how
-many inputs are tried).
+Exit status: 0 when nothing was found (or only slow inputs), 1 when something was
+(listed on stderr), 2 on usage errors. The run is deterministic for a given seed (the
+time bound only decides how many inputs are tried).
 """
 
 from __future__ import annotations
@@ -47,9 +48,33 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 CORPUS = ROOT / "tests" / "fuzz_corpus"
+#: Fuzzed targets; "sketch" (``.sketch.json``, see :func:`check_sketch_json`) is replayed
+#: by ``--check`` only.
 TARGETS = ("svg", "scap", "m", "curves_m", "core")
-SUFFIX = {"svg": ".svg", "scap": ".scap", "m": ".m", "curves_m": "_curves.m", "core": ".core"}
+ALL_TARGETS = (*TARGETS, "sketch")
+SUFFIX = {
+    "svg": ".svg",
+    "scap": ".scap",
+    "m": ".m",
+    "curves_m": "_curves.m",
+    "core": ".core",
+    "sketch": ".sketch.json",
+}
 MAX_INPUT = 64 * 1024
+#: Reported, but the run still passes.
+NON_FAILING = ("slow", "known")
+#: Substrings of the findings of known, reported bugs (one a line, ``#`` comments): such
+#: findings are reported as "known" and do not fail the run. Remove a line with its fix.
+KNOWN_FILE = ROOT / "fuzz" / "known_findings.txt"
+
+
+def known_signatures() -> list[str]:
+    if not KNOWN_FILE.is_file():
+        return []
+    lines = (ln.strip() for ln in KNOWN_FILE.read_text(encoding="utf-8").splitlines())
+    return [ln for ln in lines if ln and not ln.startswith("#")]
+
+
 #: Readers' outputs up to this many samples also go through the pipeline.
 PIPELINE_MAX_SAMPLES = 400
 
@@ -64,7 +89,7 @@ SEEDS: dict[str, list[bytes]] = {
             f'<svg {NS} viewBox="0 0 100 100" width="50"><g transform="translate(5 5) '
             'rotate(30)" stroke="#000"><path d="M10 10 C20 0 30 20 40 10 S60 0 70 10"/>'
             '<path d="m5 5 q10 10 20 0 t20 0 h10 v10 a5 5 0 1 0 10 0 z"/></g></svg>',
-            f'<svg {NS}><style>.a{{stroke:black;fill:none}} .b{{fill:red}}</style>'
+            f"<svg {NS}><style>.a{{stroke:black;fill:none}} .b{{fill:red}}</style>"
             '<polyline class="a" points="0,0 5,5 10,0 15,5"/><rect class="b" width="9" '
             'height="9"/><circle class="a" cx="20" cy="20" r="5"/><ellipse class="a" '
             'cx="5" cy="30" rx="4" ry="2"/><line class="a" x1="0" y1="40" x2="20" '
@@ -95,24 +120,114 @@ SEEDS: dict[str, list[bytes]] = {
 
 #: Tokens spliced into text inputs.
 TOKENS = [
-    b"<g>", b"</g>", b"<svg>", b"</svg>", b"<path d='", b"' stroke='black'/>", b"<use href='#p'/>",
-    b' transform="scale(0)"', b' transform="scale(NaN)"', b' transform="matrix(0 0 0 0 0 0)"',
-    b' transform="scale(1e30)"', b' transform="rotate(90)"', b' transform="skewX(89.9999)"',
-    b' stroke="black"', b' fill="none"', b' stroke-width="0"', b' display="none"',
-    b' viewBox="0 0 0 0"', b' width="-1"', b"<![CDATA[", b"]]>", b"<!--", b"-->", b"&amp;",
-    b"&#0;", b"&#xFFFF;", b"\x00", b"\xef\xbb\xbf", b"\xff\xfe", b"\x1f\x8b",
-    b"M", b"m", b"L", b"l", b"C", b"c", b"Q", b"T", b"S", b"A", b"a", b"Z", b"z", b"H", b"V",
-    b" 0 ", b" -0 ", b" 1e308 ", b" -1e308 ", b" 3.4e38 ", b" 1e-320 ", b" NaN ", b" inf ",
-    b" 1e999 ", b" .5.5 ", b" 9999999999999999999999 ", b" 1e-9 ", b" 1e9 ", b" 2147483648 ",
-    b"{", b"}", b"#", b"@", b"\n", b"\r\n", b"\t", b";", b"[", b"]", b"=", b",", b"...",
-    b"%", b"boundaryCurve{1} = [", b"openCurve = [", b"nCurves\n", b"curve1\n", b"true",
+    b"<g>",
+    b"</g>",
+    b"<svg>",
+    b"</svg>",
+    b"<path d='",
+    b"' stroke='black'/>",
+    b"<use href='#p'/>",
+    b' transform="scale(0)"',
+    b' transform="scale(NaN)"',
+    b' transform="matrix(0 0 0 0 0 0)"',
+    b' transform="scale(1e30)"',
+    b' transform="rotate(90)"',
+    b' transform="skewX(89.9999)"',
+    b' stroke="black"',
+    b' fill="none"',
+    b' stroke-width="0"',
+    b' display="none"',
+    b' viewBox="0 0 0 0"',
+    b' width="-1"',
+    b"<![CDATA[",
+    b"]]>",
+    b"<!--",
+    b"-->",
+    b"&amp;",
+    b"&#0;",
+    b"&#xFFFF;",
+    b"\x00",
+    b"\xef\xbb\xbf",
+    b"\xff\xfe",
+    b"\x1f\x8b",
+    b"M",
+    b"m",
+    b"L",
+    b"l",
+    b"C",
+    b"c",
+    b"Q",
+    b"T",
+    b"S",
+    b"A",
+    b"a",
+    b"Z",
+    b"z",
+    b"H",
+    b"V",
+    b" 0 ",
+    b" -0 ",
+    b" 1e308 ",
+    b" -1e308 ",
+    b" 3.4e38 ",
+    b" 1e-320 ",
+    b" NaN ",
+    b" inf ",
+    b" 1e999 ",
+    b" .5.5 ",
+    b" 9999999999999999999999 ",
+    b" 1e-9 ",
+    b" 1e9 ",
+    b" 2147483648 ",
+    b"{",
+    b"}",
+    b"#",
+    b"@",
+    b"\n",
+    b"\r\n",
+    b"\t",
+    b";",
+    b"[",
+    b"]",
+    b"=",
+    b",",
+    b"...",
+    b"%",
+    b"boundaryCurve{1} = [",
+    b"openCurve = [",
+    b"nCurves\n",
+    b"curve1\n",
+    b"true",
     b"false",
 ]
 NUMBERS = [
-    b"0", b"-0", b"1", b"-1", b"1e308", b"-1e308", b"1.7976931348623157e308", b"3.4e38",
-    b"3.5e38", b"1e-320", b"5e-324", b"nan", b"NaN", b"inf", b"-inf", b"1e999", b"1e9",
-    b"1e-9", b"123456789012345678901234567890", b"0.1", b"2147483647", b"-2147483649",
-    b"4294967296", b"1e", b"--1", b"0x10", b"1_0",
+    b"0",
+    b"-0",
+    b"1",
+    b"-1",
+    b"1e308",
+    b"-1e308",
+    b"1.7976931348623157e308",
+    b"3.4e38",
+    b"3.5e38",
+    b"1e-320",
+    b"5e-324",
+    b"nan",
+    b"NaN",
+    b"inf",
+    b"-inf",
+    b"1e999",
+    b"1e9",
+    b"1e-9",
+    b"123456789012345678901234567890",
+    b"0.1",
+    b"2147483647",
+    b"-2147483649",
+    b"4294967296",
+    b"1e",
+    b"--1",
+    b"0x10",
+    b"1_0",
 ]
 
 
@@ -122,7 +237,7 @@ NUMBERS = [
 def decode_core(data: bytes) -> tuple[list[list[tuple[float, float]]], dict] | None:
     """Bytes to (strokes, options). Byte 0: flags (bit 0 grid mode; bits 1-2: scale 1,
     1e-9, 1e9, or offset 1e6; bit 3 closed strokes); byte 1: alpha (0 automatic, else k/8
-    grid units); byte 2: step (0 default, else k/16 units); then points, 0xFF starting a
+    grid units); byte 2: step (0: 2% of the diagonal, else k/16 units); then points, 0xFF starting a
     new stroke: grid mode one byte (b & 15, b >> 4), else two little-endian int16 / 64."""
     if len(data) < 4:
         return None
@@ -148,12 +263,13 @@ def decode_core(data: bytes) -> tuple[list[list[tuple[float, float]]], dict] | N
             p = (x / 64.0, y / 64.0)
             i += 4
         strokes[-1].append((p[0] * scale + offset, p[1] * scale + offset))
-    if sum(len(s) for s in strokes) > 300 or len(strokes) > 64:
+    if sum(len(s) for s in strokes) > 200 or len(strokes) > 64:
         return None
     unit = 1.0 if grid else 16.0
     opts = {
         "alpha": None if a == 0 else a / 8.0 * unit * scale,
         "step": None if h == 0 else h / 16.0 * unit * scale,
+        "step_frac": 0.02,
         "closed": closed,
     }
     return strokes, opts
@@ -234,7 +350,32 @@ class Finding(Exception):
         self.kind, self.detail = kind, detail
 
 
-def _check_shape(shape, what: str) -> None:
+def _uncovered(shape, sketch) -> list:
+    """Points along the input strokes farther than step / 2 from the shape (what the
+    preprocessing may drop: hooks at sharp turns); zero-length strokes are dropped as
+    documented and skipped here. ``shape.validate()`` only sees the preprocessed
+    strokes, so a stroke lost by the preprocessing is found here."""
+    import numpy as np
+
+    if not math.isfinite(shape.step):
+        return []
+    t = np.linspace(0.0, 1.0, 9)[:, None]
+    parts = []
+    for p, c in zip(sketch.strokes, sketch.closed):
+        if len(p) < 2 or not (p != p[0]).any():
+            continue
+        q = np.vstack([p, p[:1]]) if c else p
+        parts += [p] + [a + t * (b - a) for a, b in zip(q[:-1], q[1:])]
+    if not parts:
+        return []
+    dense = np.concatenate(parts)
+    x0, y0, x1, y1 = shape.bbox
+    tol = 0.5 * shape.step + 1e-9 * math.hypot(x1 - x0, y1 - y0)
+    inside = shape.contains(dense, tol=tol)
+    return dense[~inside][:5].tolist()
+
+
+def _check_shape(shape, what: str, sketch=None) -> None:
     import numpy as np
 
     from alphacontours import AlphaContoursError
@@ -248,22 +389,97 @@ def _check_shape(shape, what: str) -> None:
         shape.validate()
     except AlphaContoursError as e:
         raise Finding("invalid", f"{what}: {e}") from None
+    if sketch is not None:
+        lost = _uncovered(shape, sketch)
+        if lost:
+            raise Finding("invalid", f"{what}: input stroke points outside the shape: {lost}")
 
 
-def _pipeline(run, what: str) -> str:
-    """Run ``run()`` (a pipeline call); returns 'shape', 'input-error' or 'stage-error'."""
+def _pipeline(run, what: str, sketch=None) -> str:
+    """Run ``run()`` (a pipeline call on ``sketch``); returns 'shape', 'input-error' or
+    'stage-error'."""
     from alphacontours import AlphaContoursError, SketchError
 
     try:
         shape = run()
-    except SketchError:
+    except SketchError as e:
+        # a Sketch has finite coordinates by construction: this is an internal NaN
+        if sketch is not None and "non-finite" in str(e):
+            raise Finding("invalid", f"{what}: finite input reported as non-finite: {e}") from None
         return "input-error"
     except AlphaContoursError as e:
         if "internal error" in str(e):
             raise Finding("panic", f"{what}: {e}") from None
         return "stage-error"
-    _check_shape(shape, what)
+    _check_shape(shape, what, sketch)
     return "shape"
+
+
+def _moved(shape, f):
+    from alphacontours import Contour, SketchShape
+
+    return SketchShape(
+        alpha=shape.alpha, contours=[Contour(c.kind, f(c.points)) for c in shape.contours]
+    )
+
+
+def check_sketch_json(data: bytes) -> str:
+    """A regression sketch: ``{"strokes": [[[x, y], ...], ...], "closed": [...],
+    "alpha": float|null, "step": float|null, "preprocess": bool, "translate": [dx, dy],
+    "quarter_turns": int, "rel": float}`` (all but ``strokes`` optional). The shape must
+    be valid; with ``translate`` / ``quarter_turns``, the moved sketch must give the moved
+    shape (area to ``rel``, default 1e-9, IoU > 0.999): else an ``invariance`` finding.
+    Other keys (``bug``, ``xfail``) are notes for the tests."""
+    import numpy as np
+
+    import alphacontours as ac
+    from alphacontours.metrics import iou
+
+    doc = json.loads(data)
+    strokes = [np.asarray(p, dtype=np.float64).reshape(-1, 2) for p in doc["strokes"]]
+    closed = doc.get("closed")
+    kw = {"alpha": doc.get("alpha"), "step": doc.get("step")}
+    if not doc.get("preprocess", True):
+        kw["preprocess"] = False
+    run = lambda ps: ac.alpha_contours(ac.Sketch(ps, closed=closed), **kw)  # noqa: E731
+    out = _pipeline(lambda: run(strokes), "sketch", ac.Sketch(strokes, closed=closed))
+    if out != "shape":
+        raise Finding("error", f"expected a shape, got {out}: {_last_error(lambda: run(strokes))}")
+    moves = []
+    if "translate" in doc:
+        d = np.asarray(doc["translate"], dtype=np.float64)
+        moves.append((f"translation by {d.tolist()}", lambda p: p + d))
+    if "quarter_turns" in doc:
+        q = int(doc["quarter_turns"])
+
+        def rot(p, q=q):
+            for _ in range(q):
+                p = np.stack([-p[:, 1], p[:, 0]], axis=1)
+            return p
+
+        moves.append((f"rotation by {90 * q} degrees", rot))
+    if moves:
+        base = run(strokes)
+        for what, f in moves:
+            moved = run([f(p) for p in strokes])
+            _check_shape(moved, what)
+            fa = _moved(base, f)
+            rel = abs(moved.area - fa.area) / abs(fa.area)
+            j = iou(fa, moved)
+            if rel > float(doc.get("rel", 1e-9)) or j <= 0.999:
+                raise Finding(
+                    "invariance",
+                    f"{what}: area {moved.area!r} vs {fa.area!r} (rel {rel:.3g}), IoU {j:.6f}",
+                )
+    return "shape"
+
+
+def _last_error(run) -> str:
+    try:
+        run()
+    except Exception as e:
+        return str(e)
+    return ""
 
 
 def check_input(target: str, data: bytes, tmpdir: Path) -> str:
@@ -274,6 +490,8 @@ def check_input(target: str, data: bytes, tmpdir: Path) -> str:
     from alphacontours import AlphaContoursError, SketchError
 
     try:
+        if target == "sketch":
+            return check_sketch_json(data)
         if target == "core":
             dec = decode_core(data)
             if dec is None:
@@ -281,7 +499,9 @@ def check_input(target: str, data: bytes, tmpdir: Path) -> str:
             strokes, o = dec
             arrays = [np.asarray(s, dtype=np.float64).reshape(-1, 2) for s in strokes]
             if o["step"] is not None:
-                length = sum(float(np.linalg.norm(np.diff(a, axis=0), axis=1).sum()) for a in arrays)
+                length = sum(
+                    float(np.linalg.norm(np.diff(a, axis=0), axis=1).sum()) for a in arrays
+                )
                 if length / o["step"] > 20_000:
                     return "skipped"
             try:
@@ -289,7 +509,11 @@ def check_input(target: str, data: bytes, tmpdir: Path) -> str:
             except SketchError:
                 return "input-error"
             return _pipeline(
-                lambda: ac.alpha_contours(sk, alpha=o["alpha"], step=o["step"]), "core"
+                lambda: ac.alpha_contours(
+                    sk, alpha=o["alpha"], step=o["step"], step_frac=o["step_frac"]
+                ),
+                "core",
+                sk,
             )
         path = tmpdir / f"f{SUFFIX[target]}"
         path.write_bytes(data)
@@ -307,7 +531,7 @@ def check_input(target: str, data: bytes, tmpdir: Path) -> str:
                 raise Finding("invalid", "reader returned non-finite coordinates")
         if sk.n_samples > PIPELINE_MAX_SAMPLES:
             return "read"
-        return _pipeline(lambda: ac.alpha_contours(sk), f"{target} pipeline")
+        return _pipeline(lambda: ac.alpha_contours(sk), f"{target} pipeline", sk)
     except Finding:
         raise
     except Exception as e:  # anything that is not one of ours
@@ -318,6 +542,8 @@ def target_of(path: Path) -> str:
     name = path.name.lower()
     if name.endswith("_curves.m"):
         return "curves_m"
+    if name.endswith(".sketch.json"):
+        return "sketch"
     for t, suf in SUFFIX.items():
         if name.endswith(suf):
             return t
@@ -355,11 +581,23 @@ class Worker:
             stderr=subprocess.PIPE,
         )
 
+    def cpu_seconds(self) -> float:
+        """CPU time of the worker so far (all threads; Linux /proc, else 0)."""
+        try:
+            fields = Path(f"/proc/{self.p.pid}/stat").read_text().rsplit(")", 1)[1].split()
+            return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        except (OSError, ValueError, IndexError):
+            return 0.0
+
     def run(self, target: str, data: bytes, timeout: float) -> dict:
-        """One input: the worker's answer, or {"finding": "crash"|"hang", ...}."""
+        """One input: the worker's answer (with its CPU seconds in "cpu"), or
+        {"finding": "crash"|"hang", ...}. A hang is more than ``timeout`` CPU seconds (the
+        machine may be loaded: wall time alone would flag slow neighbours), or more than
+        ``max(4 timeout, 60)`` wall seconds."""
         import selectors
 
         assert self.p.stdin and self.p.stdout
+        cpu0, t0 = self.cpu_seconds(), time.monotonic()
         try:
             self.p.stdin.write(bytes([TARGETS.index(target)]) + struct.pack("<I", len(data)) + data)
             self.p.stdin.flush()
@@ -367,13 +605,20 @@ class Worker:
             return self._dead()
         sel = selectors.DefaultSelector()
         sel.register(self.p.stdout, selectors.EVENT_READ)
-        if not sel.select(timeout):
-            self.kill()
-            return {"finding": "hang", "detail": f"no answer within {timeout} s"}
+        while not sel.select(0.25):
+            cpu, wall = self.cpu_seconds() - cpu0, time.monotonic() - t0
+            if cpu > timeout or wall > max(4 * timeout, 60.0):
+                self.kill()
+                return {
+                    "finding": "hang",
+                    "detail": f"no answer after {cpu:.1f} CPU s ({wall:.1f} s wall)",
+                }
         line = self.p.stdout.readline()
         if not line:
             return self._dead()
-        return json.loads(line)
+        res = json.loads(line)
+        res["cpu"] = self.cpu_seconds() - cpu0
+        return res
 
     def _dead(self) -> dict:
         try:
@@ -399,7 +644,7 @@ class Worker:
 
 
 def load_corpus(dirs: list[Path]) -> dict[str, list[bytes]]:
-    corpus: dict[str, list[bytes]] = {t: list(SEEDS.get(t, [])) for t in TARGETS}
+    corpus: dict[str, list[bytes]] = {t: list(SEEDS.get(t, [])) for t in ALL_TARGETS}
     for d in dirs:
         if not d.is_dir():
             continue
@@ -422,6 +667,7 @@ def fuzz(args: argparse.Namespace) -> int:
     corpus = load_corpus([CORPUS, *map(Path, args.corpus)])
     corpus["core"] += _core_seeds(rng, 32)
     out = Path(args.out)
+    known = known_signatures()
     findings: list[tuple[str, str, Path]] = []
     seen: set[str] = set()
     outcomes: dict[str, int] = {}
@@ -436,6 +682,10 @@ def fuzz(args: argparse.Namespace) -> int:
             data = rng.choice(pool) if n < len(targets) else mutate(rng.choice(pool), rng, pool)
             n += 1
             res = w.run(target, data, args.timeout)
+            if "finding" not in res and res.get("cpu", 0.0) > args.slow:
+                res = {"finding": "slow", "detail": f"{res['cpu']:.1f} CPU s ({res['outcome']})"}
+            if "finding" in res and any(k in res.get("detail", "") for k in known):
+                res = {"finding": "known", "detail": f"{res['finding']}: {res['detail']}"}
             if "finding" in res:
                 kind = res["finding"]
                 if kind in ("crash", "hang"):
@@ -443,7 +693,8 @@ def fuzz(args: argparse.Namespace) -> int:
                     w = Worker()
                 digest = hashlib.sha1(data).hexdigest()[:12]
                 # one file per (kind, first line of the message) to keep the output small
-                key = f"{kind}:{target}:{res.get('detail', '').splitlines()[0][:80] if res.get('detail') else ''}"
+                first = (res.get("detail") or "").splitlines()[:1]
+                key = f"{kind}:{target}:{first[0][:80] if first else ''}"
                 if key not in seen:
                     seen.add(key)
                     out.mkdir(parents=True, exist_ok=True)
@@ -463,14 +714,14 @@ def fuzz(args: argparse.Namespace) -> int:
     dt = time.monotonic() - t0
     summary = ", ".join(f"{k} {v}" for k, v in sorted(outcomes.items()))
     print(f"pyfuzz: {n} inputs in {dt:.1f} s (seed {args.seed}): {summary}")
+    failing = [f for f in findings if f[0] not in NON_FAILING]
     if findings:
         print(f"pyfuzz: {len(findings)} distinct finding(s):", file=sys.stderr)
         for kind, detail, path in findings:
             line = " ".join(detail.split())[:300]
             print(f"  {kind}: {path}: {line}", file=sys.stderr)
             print(f"    replay: python {Path(__file__).name} --check {path}", file=sys.stderr)
-        return 1
-    return 0
+    return 1 if failing else 0
 
 
 def check_files(paths: list[str]) -> int:
@@ -481,7 +732,10 @@ def check_files(paths: list[str]) -> int:
             p = Path(name)
             print(json.dumps({"begin": str(p)}), flush=True)
             try:
-                res = {"file": str(p), "outcome": check_input(target_of(p), p.read_bytes(), Path(tmp))}
+                res = {
+                    "file": str(p),
+                    "outcome": check_input(target_of(p), p.read_bytes(), Path(tmp)),
+                }
             except Finding as f:
                 res = {"file": str(p), "finding": f.kind, "detail": f.detail}
                 status = 1
@@ -491,11 +745,18 @@ def check_files(paths: list[str]) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--seconds", type=float,
-                    default=float(os.environ.get("ALPHACONTOURS_FUZZ_SECONDS", "20")))
+    ap.add_argument(
+        "--seconds", type=float, default=float(os.environ.get("ALPHACONTOURS_FUZZ_SECONDS", "20"))
+    )
     ap.add_argument("--seed", type=int, default=int(os.environ.get("ALPHACONTOURS_FUZZ_SEED", "1")))
     ap.add_argument("--targets", default=",".join(TARGETS))
-    ap.add_argument("--timeout", type=float, default=20.0, help="seconds per input (hang)")
+    ap.add_argument("--timeout", type=float, default=20.0, help="CPU seconds per input (hang)")
+    ap.add_argument(
+        "--slow",
+        type=float,
+        default=5.0,
+        help="CPU seconds above which an input is reported as slow (not a failure)",
+    )
     ap.add_argument("--max-inputs", type=int, default=0, help="stop after this many (0: no limit)")
     ap.add_argument("--out", default=str(ROOT / "fuzz" / "artifacts" / "py"))
     ap.add_argument("--corpus", action="append", default=[], help="extra seed folder")

@@ -315,3 +315,24 @@ def test_reference_shapes(name):
     assert np.unique(e, axis=0, return_counts=True)[1].max() <= 2
     # samples off the meshed region are those on zero-width antennas of the contours
     assert mesh.info["outside_samples"] < 0.2 * d["n_samples"]
+
+
+def test_needle_spike_narrower_than_1e9_keeps_its_stroke_samples():
+    """The manifold fix caps its offset at a quarter of the local feature size, so a
+    stroke whose last two samples are close sits at the tip of a spike ~1e-10 of the
+    diagonal wide (seen on 7 corpus sketches). Merging the spike's two sides would cancel
+    it and leave the samples outside the mesh."""
+    half = 2e-10 * np.hypot(12.0, 10.0)  # half-width at the base
+    ring = np.array(
+        [[0, 0], [10, 0], [10, 5 - half], [12, 5], [10, 5 + half], [10, 10], [0, 10.0]]
+    )
+    xs = np.array([8.0, 9.0, 10.0, 10.5, 11.0, 11.9, 12.0])
+    stroke = np.c_[xs, np.full_like(xs, 5.0)]
+    shape = shape_from_polygons(ring, strokes=[stroke])
+    mesh = triangulate_shape(shape)
+    check_invariants(mesh, shape)
+    assert mesh.info["outside_samples"] == 0
+    assert mesh.area == pytest.approx(100.0 + 2 * half, rel=1e-12)
+    # the old tolerance (1e-9 of the diagonal) cancels the spike
+    with pytest.raises(SketchError, match="lies outside the shape"):
+        triangulate_shape(shape, merge_tol=1e-9)

@@ -259,7 +259,9 @@ def test_eigenfunction_pictures(tmp_path):
         fig = eigenfunction_figure(mesh, x[:, 1:], w[1:], strokes=shape.strokes, on=on, ncols=3)
         fig.savefig(tmp_path / f"{on}.png", dpi=40)
         assert (tmp_path / f"{on}.png").stat().st_size > 1000
-        assert len(fig.axes) == 6  # 2 x 3 grid, the last two panels blank
+        assert len(fig.axes) == 7  # 2 x 3 grid (the last two panels blank) + colour bar
+        titles = [ax.get_title() for ax in fig.axes[:4]]
+        assert titles[0].startswith("$\\lambda_{0}$ = ")
     fig = Figure()
     ax = fig.subplots()
     lc = draw_stroke_function(shape.strokes, restrict_to_strokes(mesh, x[:, 1]), ax, invert_y=True)
@@ -290,3 +292,88 @@ def test_many_components():
     f = fiedler_vector(mesh)  # separates components: piecewise constant
     M = mass_matrix(mesh)
     assert f @ (cotan_laplacian(mesh) @ f) < 1e-8 and f @ M @ f == pytest.approx(1.0)
+
+
+def test_function_grid_figure(tmp_path):
+    from alphacontours.fields_plot import function_grid_figure
+
+    strokes = [np.c_[np.linspace(-0.6, 0.6, 25), np.zeros(25)], np.array([[0.2, -0.5]])]
+    shape = shape_from_polygons(circle(60), strokes=strokes)
+    mesh = triangulate_shape(shape)
+    _, x = eigenpairs(mesh, 4)
+    panels = restrict_to_strokes(mesh, x[:, 1])
+    spiky = [p.copy() for p in panels]
+    spiky[0][3] = 100.0  # one outlier: the 99th percentile scale clips it
+    fig = function_grid_figure(
+        [panels, spiky, x[:, 2]],
+        strokes=shape.strokes,
+        mesh=mesh,
+        titles=["a", "b", "c"],
+        suptitle="test",
+        invert_y=True,
+    )
+    assert [ax.get_title() for ax in fig.axes[:3]] == ["a", "b", "c"]
+    assert all(ax.yaxis_inverted() for ax in fig.axes[:3])
+    fig.savefig(tmp_path / "grid.png", dpi=30)
+    with pytest.raises(SketchError, match="expected 3 titles"):
+        function_grid_figure([panels] * 3, strokes=shape.strokes, titles=["a"])
+    with pytest.raises(SketchError, match="one value array per stroke"):
+        function_grid_figure([panels[:1]], strokes=shape.strokes)
+    with pytest.raises(SketchError, match="quantile"):
+        function_grid_figure([panels], strokes=shape.strokes, normalize=1.5)
+
+
+def test_eigenpairs_exact_zeros_on_ill_conditioned_meshes():
+    """Masses spanning many orders of magnitude (needle tips, the manifold fix's
+    slivers) break a dense ``eigh(L, M)``; shift-invert with the constant deflated gives
+    exact zeros, one per component, and the same positive spectrum as a quality mesh."""
+    shape = sliver_shape()
+    for mass in ("lumped", "full"):
+        w, x = eigenpairs(triangulate_shape(shape), 6, mass=mass)
+        assert w[0] == 0.0 and np.all(w[1:] > 0)
+    # two disks (one with a stroke): 2 exact zeros, then the two disks' first pairs
+    rings = [circle(120), circle(120, 1.0, (3.0, 0.0))]
+    shape = shape_from_polygons(rings, strokes=[np.c_[np.linspace(-0.5, 0.5, 30), np.zeros(30)]])
+    mesh = mesh_of(shape, 0.08)
+    w, x = eigenpairs(mesh, 6)
+    np.testing.assert_array_equal(w[:2], 0.0)
+    np.testing.assert_allclose(w[2:], np.repeat(neumann_disk(1), 4), rtol=0.02)
+    M = mass_matrix(mesh)
+    np.testing.assert_allclose(x.T @ M @ x, np.eye(6), atol=1e-9)
+
+
+def test_cli_eigs(tmp_path, capsys):
+    from alphacontours.cli import main
+
+    t = np.linspace(0, 2 * np.pi, 80)
+    chord = np.c_[np.linspace(-0.7, 0.7, 30), 0.1 * np.ones(30)]
+    sk = ac_sketch([np.c_[np.cos(t), np.sin(t)], chord])
+    src = tmp_path / "disk.json"
+    sk.save_json(src)
+    out, npz = tmp_path / "e.png", tmp_path / "e.npz"
+    assert main(["eigs", str(src), "-k", "3", "-o", str(out), "--npz", str(npz)]) == 0
+    assert out.stat().st_size > 5000
+    with np.load(npz) as z:
+        assert z["evals"].shape == (3,) and np.all(z["evals"] > 0)  # constants skipped
+        assert z["evecs"].shape[1] == 3 and z["stroke_values"].shape[1] == 3
+        assert z["stroke_offsets"][-1] == len(z["strokes"])
+    assert "3 eigenfunction(s)" in capsys.readouterr().out
+    assert main(["eigs", str(src), "--fiedler", "--on", "mesh", "-o", str(out)]) == 0
+    for argv, message in [
+        (["eigs", str(src), "-o", str(tmp_path / "e.jpg")], "unknown picture format"),
+        (["eigs", str(src)], "nothing to write"),
+        (["eigs", str(tmp_path / "missing.svg"), "-o", str(out)], "missing.svg"),
+        (["eigs", str(src), "-k", "100000", "-o", str(out)], "unknowns"),
+        (["eigs", str(src), "-k", "0", "-o", str(out)], "positive integer"),
+    ]:
+        with pytest.raises(SystemExit) as e:
+            main(argv)
+        assert e.value.code == 2
+        err = capsys.readouterr().err
+        assert message in err and err.count("\n") == 1, err
+
+
+def ac_sketch(polylines):
+    from alphacontours import Sketch
+
+    return Sketch.from_polylines(polylines)

@@ -275,3 +275,78 @@ def test_sliver_needs_refinement():
     assert w_bem.min() > -1e-10 * w_bem.max()
     w_fem, _, _ = fem_steklov_eigenpairs(triangulate_shape(shape), 5)
     np.testing.assert_allclose(w_bem[1:], w_fem[1:], rtol=0.15)
+
+
+def test_harmonic_extension_on_the_boundary_and_outside():
+    """Stroke samples often lie on the contours, where the representation formula jumps
+    (half the value, or a whole or no value on an element's line, depending on
+    round-off): points within boundary_tol get the boundary values instead."""
+    op = steklov(shape_from_polygons(circle(300)))
+    f = lambda p: p[:, 0] ** 2 - p[:, 1] ** 2  # noqa: E731
+    el = op.elements
+    on = np.concatenate([el.starts[::6], 0.3 * el.starts[1::6] + 0.7 * el.ends[1::6]])
+    got = harmonic_extension(op, f, on)
+    np.testing.assert_allclose(got, f(on), atol=5e-3)
+    raw = harmonic_extension(op, f, on, boundary_tol=0.0)  # the formula: unreliable there
+    assert np.abs(raw - f(on)).max() > 0.1
+    far = np.array([[2.0, 0.0], [0.0, -3.0]])
+    assert np.abs(harmonic_extension(op, f, far)).max() < 1e-3  # formula: ~0 outside
+    nearest = harmonic_extension(op, f, far, outside="nearest")
+    np.testing.assert_allclose(nearest, [1.0, -1.0], atol=5e-3)  # value at (1, 0), (0, -1)
+    with pytest.raises(SketchError, match="outside"):
+        harmonic_extension(op, f, far, outside="zero")
+
+
+def test_regularize_and_coarsen():
+    from alphacontours.steklov import coarsen_boundary, regularize_shape
+
+    shape = sliver_shape()
+    reg = regularize_shape(shape, 0.02)
+    assert reg.area == pytest.approx(shape.area, rel=0.01)
+    assert reg.strokes is shape.strokes or len(reg.strokes) == len(shape.strokes)
+    # the sliver is gone: no boundary within 0.01 of the stroke's outer half
+    el = boundary_elements(reg)
+    assert el.midpoints[:, 0].max() < 1.0 + 1e-9
+    w, _ = steklov_eigenpairs(steklov(reg), 5)
+    np.testing.assert_allclose(w[1:], [1, 1, 2, 2], rtol=0.03)  # the disk's spectrum
+    assert regularize_shape(shape, 0.0) is shape
+    # an isolated thin component is thickened, not dropped
+    thin = shape_from_polygons([circle(60), np.array([[3, 0], [4, 0], [4, 1e-4], [3, 1e-4]])])
+    assert len(regularize_shape(thin, 0.05).exteriors) == 2
+    big = shape_from_polygons(circle(3000, 2.0))
+    small, tol = coarsen_boundary(big, 500)
+    assert sum(len(c.points) for c in small.contours) <= 500 and 0 < tol < 1e-3
+    assert coarsen_boundary(big, 5000) == (big, 0.0)
+
+
+def test_cli_steklov(tmp_path, capsys):
+    from alphacontours import Sketch
+    from alphacontours.cli import main
+
+    t = np.linspace(0, 2 * np.pi, 80)
+    sk = Sketch.from_polylines(
+        [np.c_[np.cos(t), np.sin(t)], np.c_[np.linspace(-0.7, 0.7, 30), 0.1 * np.ones(30)]]
+    )
+    src = tmp_path / "disk.json"
+    sk.save_json(src)
+    out, npz = tmp_path / "s.png", tmp_path / "s.npz"
+    argv = ["steklov", str(src), "--alpha", "3", "-k", "4", "-o", str(out), "--npz", str(npz)]
+    assert main(argv) == 0
+    assert out.stat().st_size > 5000
+    with np.load(npz) as z:
+        w = z["evals"]
+        assert w.shape == (4,) and np.all(w > 0)
+        assert z["stroke_values"].shape == (len(z["strokes"]), 4)
+    # a circle of radius about 1: lambda_k about 1, 1, 2, 2
+    np.testing.assert_allclose(w, [1, 1, 2, 2], rtol=0.1)
+    assert "4 Steklov eigenfunction(s)" in capsys.readouterr().out
+    for argv, message in [
+        (["steklov", str(src), "-o", str(tmp_path / "s.txt")], "unknown picture format"),
+        (["steklov", str(src), "--regularize", "-1", "-o", str(out)], "--regularize"),
+        (["steklov", str(src), "--npz", str(tmp_path / "s.csv")], ".npz"),
+    ]:
+        with pytest.raises(SystemExit) as e:
+            main(argv)
+        assert e.value.code == 2
+        err = capsys.readouterr().err
+        assert message in err and err.count("\n") == 1, err

@@ -1,4 +1,4 @@
-//! Shared checks of the fuzz targets (included with `include!`).
+// Shared checks of the fuzz targets (included with `include!`).
 
 use alphacontours::geom::{bbox_diagonal, Stroke};
 use alphacontours::pipeline::{alpha_contours, ShapeOptions};
@@ -9,10 +9,15 @@ use alphacontours::validate::validate;
 fn check_reader(out: alphacontours::Result<Vec<Stroke>>, file: &str) -> Option<Vec<Stroke>> {
     match out {
         Ok(strokes) => {
-            assert!(!strokes.is_empty(), "reader returned no stroke and no error");
+            assert!(
+                !strokes.is_empty(),
+                "reader returned no stroke and no error"
+            );
             for s in &strokes {
                 assert!(
-                    s.points.iter().all(|p| p[0].is_finite() && p[1].is_finite()),
+                    s.points
+                        .iter()
+                        .all(|p| p[0].is_finite() && p[1].is_finite()),
                     "reader returned a non-finite coordinate"
                 );
             }
@@ -21,7 +26,10 @@ fn check_reader(out: alphacontours::Result<Vec<Stroke>>, file: &str) -> Option<V
         Err(e) => {
             assert!(e.is_input(), "reader failed with a non-input error: {e}");
             let m = e.to_string();
-            assert!(m.starts_with(&format!("{file}: ")), "error does not name the file: {m}");
+            assert!(
+                m.starts_with(&format!("{file}: ")),
+                "error does not name the file: {m}"
+            );
             None
         }
     }
@@ -34,10 +42,25 @@ fn check_pipeline(strokes: &[Stroke], opts: &ShapeOptions, max_points: usize) {
     if n > max_points {
         return;
     }
-    if let Ok(s) = alpha_contours(strokes, opts) {
-        let tol = 1e-9 * bbox_diagonal(&s.strokes);
-        let rep = validate(&s.contours, &s.strokes, tol);
-        assert!(rep.is_valid(), "invalid shape: {}", rep.summary());
-        assert!(s.area.is_finite(), "non-finite area");
+    match alpha_contours(strokes, opts) {
+        Ok(s) => {
+            let tol = 1e-9 * bbox_diagonal(&s.strokes);
+            let rep = validate(&s.contours, &s.strokes, tol);
+            assert!(rep.is_valid(), "invalid shape: {}", rep.summary());
+            assert!(s.area.is_finite(), "non-finite area");
+        }
+        Err(e) => {
+            // the strokes are finite here: a "non-finite" error is an internal NaN
+            let m = e.to_string();
+            let finite = strokes.iter().all(|s| {
+                s.points
+                    .iter()
+                    .all(|p| p[0].is_finite() && p[1].is_finite())
+            });
+            assert!(
+                !(finite && m.contains("non-finite")),
+                "finite input reported as non-finite: {m}"
+            );
+        }
     }
 }

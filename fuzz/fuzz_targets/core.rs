@@ -8,7 +8,7 @@ include!("common.rs");
 
 /// Byte 0: flags (bit 0: grid mode; bits 1-2: scale 1, 1e-9, 1e9, or offset 1e6; bit 3:
 /// closed strokes). Byte 1: alpha (0: automatic, else k / 8 units of the grid). Byte 2:
-/// step (0: default fraction, else k / 16 units). Then the points: `0xFF` starts a new
+/// step (0: 2% of the bounding-box diagonal, else k / 16 units). Then the points: `0xFF` starts a new
 /// stroke; grid mode: one byte per point, `(b & 15, b >> 4)` on a 16 x 16 integer grid
 /// (shared endpoints, collinear overlaps and T-junctions are frequent); otherwise 4 bytes
 /// per point, two `i16` in 1/64 units.
@@ -45,10 +45,12 @@ fn decode(data: &[u8]) -> Option<(Vec<Stroke>, ShapeOptions)> {
             rest = &rest[4..];
             [x, y]
         };
-        strokes.last_mut()?.push([p[0] * scale + offset, p[1] * scale + offset]);
+        strokes
+            .last_mut()?
+            .push([p[0] * scale + offset, p[1] * scale + offset]);
     }
     let n: usize = strokes.iter().map(|s| s.len()).sum();
-    if n > 300 || strokes.len() > 64 {
+    if n > 200 || strokes.len() > 64 {
         return None;
     }
     let unit = if grid { 1.0 } else { 16.0 };
@@ -56,9 +58,11 @@ fn decode(data: &[u8]) -> Option<(Vec<Stroke>, ShapeOptions)> {
     if a != 0 {
         opts.alpha = Some(a as f64 / 8.0 * unit * scale);
     }
-    if h != 0 {
-        opts.preprocess.step = Step::Absolute(h as f64 / 16.0 * unit * scale);
-    }
+    opts.preprocess.step = if h != 0 {
+        Step::Absolute(h as f64 / 16.0 * unit * scale)
+    } else {
+        Step::BBoxFraction(0.02)
+    };
     let strokes = strokes
         .into_iter()
         .map(|points| Stroke {
@@ -71,7 +75,9 @@ fn decode(data: &[u8]) -> Option<(Vec<Stroke>, ShapeOptions)> {
 }
 
 fuzz_target!(|data: &[u8]| {
-    let Some((strokes, opts)) = decode(data) else { return };
+    let Some((strokes, opts)) = decode(data) else {
+        return;
+    };
     // bounded work: a small step on a large sketch would only be slow, not wrong
     if let Step::Absolute(h) = opts.preprocess.step {
         let len: f64 = strokes

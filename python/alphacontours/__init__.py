@@ -35,10 +35,22 @@ from .harmonic import harmonic_interpolation
 from .heat import heat
 from .io import load
 from .mesh import SketchMesh, shape_from_polygons, triangulate_shape
-from .operators import cotan_laplacian, eigenpairs, mass_matrix
+from .operators import (
+    cotan_laplacian,
+    eigenpairs,
+    fiedler_vector,
+    mass_matrix,
+    restrict_to_strokes,
+)
 from .shape import Contour, SketchShape
 from .sketch import Preprocessed, Sketch, alpha_contours
-from .steklov import steklov
+from .steklov import (
+    fem_steklov_eigenpairs,
+    harmonic_extension,
+    regularize_shape,
+    steklov,
+    steklov_eigenpairs,
+)
 
 __all__ = [
     "AlphaContoursError",
@@ -61,8 +73,11 @@ __all__ = [
     "crust",
     "deform_sketch",
     "eigenpairs",
+    "fem_steklov_eigenpairs",
+    "fiedler_vector",
     "fmap_sketches",
     "functional_map",
+    "harmonic_extension",
     "harmonic_interpolation",
     "heat",
     "load",
@@ -70,9 +85,12 @@ __all__ = [
     "point_cloud_laplacian",
     "pointwise_map",
     "raster_laplacian",
+    "regularize_shape",
+    "restrict_to_strokes",
     "run_gallery",
     "shape_from_polygons",
     "steklov",
+    "steklov_eigenpairs",
     "triangulate_shape",
     "zoomout",
 ]

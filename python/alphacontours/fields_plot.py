@@ -17,15 +17,22 @@ import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.colors import Normalize, TwoSlopeNorm
 from matplotlib.figure import Figure
+from matplotlib.patches import PathPatch
+from matplotlib.path import Path as MplPath
 from matplotlib.tri import Triangulation
 
 from .errors import SketchError
 
 __all__ = [
     "draw_mesh_function",
+    "draw_shape_outline",
     "draw_stroke_function",
     "eigenfunction_figure",
+    "function_grid_figure",
 ]
+
+#: Diverging colour map of the eigenfunction pictures (sign matters, 0 in the middle).
+DEFAULT_CMAP = "coolwarm"
 
 
 def _norm(values: np.ndarray, vmin: float | None, vmax: float | None, symmetric: bool) -> Normalize:
@@ -55,7 +62,7 @@ def draw_stroke_function(
     values: Sequence[np.ndarray],
     ax: Any,
     *,
-    cmap: str = "coolwarm",
+    cmap: str = DEFAULT_CMAP,
     vmin: float | None = None,
     vmax: float | None = None,
     symmetric: bool = False,
@@ -110,6 +117,7 @@ def draw_stroke_function(
         norm=_norm(val, vmin, vmax, symmetric),
         linewidths=linewidth,
         capstyle="round",
+        joinstyle="round",
     )
     lc.set_array(val)
     ax.add_collection(lc)
@@ -117,12 +125,43 @@ def draw_stroke_function(
     return lc
 
 
+def draw_shape_outline(
+    loops: Sequence[np.ndarray],
+    ax: Any,
+    *,
+    facecolor: Any = "0.93",
+    edgecolor: Any = "0.55",
+    linewidth: float = 0.4,
+) -> PathPatch:
+    """Fill a shape given by closed loops (holes oriented against their exterior, as the
+    contours and ``mesh.boundary_loops`` are: the non-zero rule cuts them out).
+
+    Returns the patch (already added to ``ax``).
+    """
+    verts, codes = [], []
+    for lp in loops:
+        lp = np.asarray(lp, dtype=np.float64)
+        if len(lp) < 3:
+            continue
+        verts.append(np.vstack([lp, lp[:1]]))
+        c = np.full(len(lp) + 1, MplPath.LINETO, dtype=MplPath.code_type)
+        c[0], c[-1] = MplPath.MOVETO, MplPath.CLOSEPOLY
+        codes.append(c)
+    if not verts:
+        path = MplPath(np.zeros((1, 2)), [MplPath.MOVETO])
+    else:
+        path = MplPath(np.concatenate(verts), np.concatenate(codes))
+    patch = PathPatch(path, facecolor=facecolor, edgecolor=edgecolor, linewidth=linewidth)
+    ax.add_patch(patch)
+    return patch
+
+
 def draw_mesh_function(
     mesh: Any,
     f: np.ndarray,
     ax: Any,
     *,
-    cmap: str = "coolwarm",
+    cmap: str = DEFAULT_CMAP,
     vmin: float | None = None,
     vmax: float | None = None,
     symmetric: bool = False,
@@ -166,6 +205,214 @@ def draw_mesh_function(
     return art
 
 
+def _grid_shape(k: int, ncols: int | None) -> tuple[int, int]:
+    if ncols is None:  # at most 5 columns, rows as even as possible (10 -> 2 x 5)
+        rows = -(-k // 5)
+        ncols = -(-k // rows)
+    ncols = max(1, min(int(ncols), k))
+    return -(-k // ncols), ncols
+
+
+def function_grid_figure(
+    panels: Sequence[np.ndarray | Sequence[np.ndarray]],
+    *,
+    strokes: Sequence[np.ndarray] | None = None,
+    mesh: Any = None,
+    outline: Sequence[np.ndarray] | None = None,
+    titles: Sequence[str] | None = None,
+    suptitle: str | None = None,
+    ncols: int | None = None,
+    panel_size: float = 3.2,
+    invert_y: bool = False,
+    cmap: str = DEFAULT_CMAP,
+    normalize: bool | float = 0.99,
+    colorbar: bool = True,
+    colorbar_label: str | None = None,
+    linewidth: float | None = None,
+) -> Figure:
+    """A grid of scalar functions, one panel each, with one shared colour bar.
+
+    Each panel is either a function on the strokes (a list of per-stroke arrays, drawn as
+    colour-mapped lines over the light-grey shape ``outline``) or, when ``mesh`` is given
+    and the panel is a ``(V,)`` array, a function on the mesh (``tripcolor``).
+
+    Parameters
+    ----------
+    panels : sequence
+        Per panel: a list of ``(n_i,)`` arrays (one per stroke of ``strokes``) or a
+        ``(V,)`` array of mesh-vertex values.
+    strokes : sequence of (n_i, 2) arrays
+        Needed for stroke panels.
+    mesh : SketchMesh, optional
+        Needed for mesh panels; its boundary loops are the default ``outline``.
+    outline : sequence of closed (m, 2) loops, optional
+        The shape drawn under stroke panels (e.g. ``[c.points for c in shape.contours]``).
+    titles : sequence of str, optional
+    suptitle : str, optional
+    ncols : int, optional
+        Default: at most 5 columns, rows as even as possible.
+    panel_size : float
+        Inches along the longer side of the sketch.
+    invert_y : bool
+        Flip the y axis (SVG and image coordinates are y down).
+    cmap : str
+    normalize : bool or float
+        Divide each function by a quantile of its magnitude (a float ``q`` in (0, 1]; the
+        default 0.99 keeps a few peaks at spike tips from washing out the rest, values
+        beyond are drawn in the end colours; at least a quarter of the maximum, so
+        localised functions are not blown up) or by its largest magnitude (``True``), so
+        that one colour scale over [-1, 1], centred at 0, serves every panel. ``False``:
+        no scaling, the common range is the largest magnitude over all panels.
+    colorbar : bool
+        One colour bar for the whole grid.
+    colorbar_label : str, optional
+    linewidth : float, optional
+        Stroke width in points (default from the panel size).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    k = len(panels)
+    if k == 0:
+        raise SketchError("nothing to draw: no functions given")
+    kinds = []
+    for j, p in enumerate(panels):
+        if isinstance(p, np.ndarray) and p.ndim == 1 and mesh is not None:
+            if p.shape != (len(mesh.vertices),):
+                raise SketchError(
+                    f"panel {j}: expected {len(mesh.vertices)} mesh values, got {p.shape}"
+                )
+            kinds.append("mesh")
+        else:
+            if strokes is None:
+                raise SketchError(f"panel {j}: a function on the strokes needs the strokes")
+            if len(p) != len(strokes):
+                raise SketchError(
+                    f"panel {j}: expected one value array per stroke: {len(strokes)} "
+                    f"strokes, {len(p)} arrays"
+                )
+            kinds.append("strokes")
+    if titles is not None and len(titles) != k:
+        raise SketchError(f"expected {k} titles, got {len(titles)}")
+
+    def flat(p: Any) -> np.ndarray:
+        if isinstance(p, np.ndarray) and p.ndim == 1:
+            return p.astype(np.float64)
+        return np.concatenate([np.ravel(np.asarray(a, dtype=np.float64)) for a in p])
+
+    if normalize is True:
+        quantile = 1.0
+    elif normalize is False or normalize is None:
+        quantile = None
+    else:
+        quantile = float(normalize)
+        if not 0.0 < quantile <= 1.0:
+            raise SketchError(f"normalize: expected a quantile in (0, 1], got {normalize!r}")
+    scales, clipped = [], False
+    for p in panels:
+        f = np.abs(flat(p))
+        f = f[np.isfinite(f)]
+        top = float(f.max()) if f.size else 0.0
+        s = float(np.quantile(f, quantile)) if f.size and quantile is not None else top
+        # never amplify more than 4x: a mode localised on a small part (its value on the
+        # rest a small constant) must not look saturated everywhere else
+        s = max(s, 0.25 * top)
+        clipped |= top > s * (1 + 1e-12)
+        scales.append(s)
+    if quantile is not None:
+        scales = [s if s > 0 else 1.0 for s in scales]
+        vmax = 1.0
+    else:
+        vmax = max(scales) or 1.0
+        scales = [1.0] * k
+
+    # geometry of a panel from the drawn data's bounding box
+    parts = []
+    if strokes is not None:
+        parts += [np.asarray(s, dtype=np.float64).reshape(-1, 2) for s in strokes]
+    if mesh is not None:
+        parts.append(np.asarray(mesh.vertices, dtype=np.float64))
+    if outline is not None:
+        parts += [np.asarray(lp, dtype=np.float64).reshape(-1, 2) for lp in outline]
+    pts = np.concatenate([p for p in parts if len(p)]) if parts else np.zeros((1, 2))
+    w, h = np.ptp(pts, axis=0)
+    w, h = max(float(w), 1e-12), max(float(h), 1e-12)
+    aspect = min(max(w / h, 0.25), 4.0)
+    pw, ph = (panel_size, panel_size / aspect) if aspect >= 1 else (panel_size * aspect, panel_size)
+    nrows, ncols = _grid_shape(k, ncols)
+    title_h = 0.35 if titles is not None else 0.0
+    extra_w = 1.0 if colorbar else 0.0
+    sup_h = 0.45 if suptitle else 0.0
+    fig = Figure(
+        figsize=(ncols * pw + extra_w, nrows * (ph + title_h) + sup_h),
+        layout="constrained",
+    )
+    axes = fig.subplots(nrows, ncols, squeeze=False)
+    if linewidth is None:
+        # about 12 % of the panel covered with ink, whatever the amount of strokes
+        length = 0.0
+        for s in strokes or []:
+            s = np.asarray(s, dtype=np.float64).reshape(-1, 2)
+            length += float(np.hypot(*np.diff(s, axis=0).T).sum()) if len(s) > 1 else 0.0
+        pt_per_unit = 72.0 * pw / w
+        ink = 0.12 * (72.0 * pw) * (72.0 * ph) / max(length * pt_per_unit, 1e-9)
+        linewidth = float(np.clip(ink, 0.3, 0.45 * panel_size))
+    if outline is None and mesh is not None:
+        v = np.asarray(mesh.vertices)
+        outline = [v[lp] for lp in mesh.boundary_loops]
+    mappable = None
+    for j, ax in enumerate(axes.ravel()):
+        if j >= k:
+            ax.set_axis_off()
+            continue
+        p, s = panels[j], scales[j]
+        if kinds[j] == "mesh":
+            mappable = draw_mesh_function(
+                mesh, np.asarray(p) / s, ax, cmap=cmap, vmin=-vmax, vmax=vmax,
+                symmetric=True, invert_y=invert_y,
+            )
+        else:
+            if outline is not None:
+                draw_shape_outline(outline, ax)
+            mappable = draw_stroke_function(
+                strokes,
+                [np.asarray(a, dtype=np.float64) / s for a in p],
+                ax,
+                cmap=cmap,
+                vmin=-vmax,
+                vmax=vmax,
+                symmetric=True,
+                linewidth=linewidth,
+                invert_y=invert_y,
+            )
+        if titles is not None:
+            ax.set_title(titles[j], fontsize=10)
+    if colorbar and mappable is not None:
+        label = colorbar_label
+        if label is None:
+            label = "value" if quantile is None else "value / " + _scale_name(quantile)
+        cb = fig.colorbar(
+            mappable,
+            ax=axes.ravel().tolist(),
+            shrink=min(0.9, 0.5 + 0.15 * nrows),
+            extend="both" if clipped else "neither",
+        )
+        cb.set_label(label)
+        cb.set_ticks([-vmax, -vmax / 2, 0.0, vmax / 2, vmax])
+    if suptitle:
+        fig.suptitle(suptitle, fontsize=11)
+    return fig
+
+
+def _scale_name(quantile: float | None, what: str = "|value|") -> str:
+    if quantile is None:
+        return ""
+    if quantile >= 1.0:
+        return f"max {what}"
+    return f"{100 * quantile:.3g}th percentile of {what}"
+
+
 def eigenfunction_figure(
     mesh: Any,
     evecs: np.ndarray,
@@ -173,10 +420,14 @@ def eigenfunction_figure(
     *,
     strokes: Sequence[np.ndarray] | None = None,
     on: str = "strokes",
-    ncols: int = 4,
+    ncols: int | None = 4,
     panel_size: float = 3.0,
     invert_y: bool = False,
-    cmap: str = "coolwarm",
+    cmap: str = DEFAULT_CMAP,
+    indices: Sequence[int] | None = None,
+    suptitle: str | None = None,
+    colorbar: bool = True,
+    normalize: bool | float = 0.99,
 ) -> Figure:
     """A grid of eigenfunctions, one panel each (paper Fig. 12 top / Fig. 13).
 
@@ -191,12 +442,20 @@ def eigenfunction_figure(
         The shape's strokes; needed for ``on="strokes"`` (values are taken at
         ``mesh.stroke_vertices``).
     on : {"strokes", "mesh"}
-        Draw on the strokes (restricted, over a light outline of the shape) or on the
-        whole mesh.
-    ncols : int
+        Draw on the strokes (restricted, over the light-grey shape) or on the whole mesh.
+    ncols : int, optional
+        ``None``: at most 5 columns, rows as even as possible.
     panel_size : float, inches
     invert_y : bool
     cmap : str
+    indices : sequence of int, optional
+        Eigenvalue indices for the titles (default ``0, 1, ...``).
+    suptitle : str, optional
+    colorbar : bool
+        One shared colour bar.
+    normalize : bool or float
+        Per-panel scaling (default: by the 99th percentile of the magnitude), see
+        :func:`function_grid_figure`.
 
     Returns
     -------
@@ -213,23 +472,36 @@ def eigenfunction_figure(
     if on == "strokes" and strokes is None:
         raise SketchError("on='strokes' needs the strokes (shape.strokes)")
     k = evecs.shape[1]
-    ncols = max(1, min(ncols, k))
-    nrows = -(-k // ncols)
-    fig = Figure(figsize=(panel_size * ncols, panel_size * nrows), layout="constrained")
-    axes = fig.subplots(nrows, ncols, squeeze=False)
-    v = np.asarray(mesh.vertices)
-    for j, ax in enumerate(axes.ravel()):
-        if j >= k:
-            ax.set_axis_off()
-            continue
-        fj = evecs[:, j]
-        if on == "mesh":
-            draw_mesh_function(mesh, fj, ax, cmap=cmap, symmetric=True, invert_y=invert_y)
-        else:
-            loops = [v[np.r_[lp, lp[:1]]] for lp in mesh.boundary_loops]
-            ax.add_collection(LineCollection(loops, colors="0.75", linewidths=0.5))
-            vals = [fj[np.asarray(ids)] for ids in mesh.stroke_vertices]
-            draw_stroke_function(strokes, vals, ax, cmap=cmap, symmetric=True, invert_y=invert_y)
-        if evals is not None:
-            ax.set_title(f"$\\lambda_{{{j}}}$ = {float(evals[j]):.4g}", fontsize=9)
-    return fig
+    idx = list(range(k)) if indices is None else [int(i) for i in indices]
+    if len(idx) != k:
+        raise SketchError(f"expected {k} indices, got {len(idx)}")
+    if on == "mesh":
+        panels: list[Any] = [evecs[:, j] for j in range(k)]
+    else:
+        panels = [[evecs[np.asarray(ids), j] for ids in mesh.stroke_vertices] for j in range(k)]
+    titles = None
+    if evals is not None:
+        titles = [rf"$\lambda_{{{i}}}$ = {float(evals[j]):.4g}" for j, i in enumerate(idx)]
+    return function_grid_figure(
+        panels,
+        strokes=strokes,
+        mesh=mesh,
+        titles=titles,
+        suptitle=suptitle,
+        ncols=ncols,
+        panel_size=panel_size,
+        invert_y=invert_y,
+        cmap=cmap,
+        normalize=normalize,
+        colorbar=colorbar,
+        colorbar_label=_colorbar_label(normalize, r"\varphi"),
+    )
+
+
+
+def _colorbar_label(normalize: bool | float, symbol: str) -> str:
+    """``$phi$ / 99th percentile of $|phi|$`` and the like."""
+    if normalize is False or normalize is None:
+        return f"${symbol}$"
+    q = 1.0 if normalize is True else float(normalize)
+    return f"${symbol}$ / " + _scale_name(q, f"$|{symbol}|$")

@@ -17,6 +17,11 @@ Pipeline of :func:`triangulate_shape`
    "antennas") are removed, since they do not change the region. Only contour edges
    are segments; stroke samples are free vertices unless they split a segment. This
    avoids Triangle's fatal "Topological inconsistency after splitting a segment".
+   Afterwards no two points are closer than the tolerance, no point lies that close to
+   the inside of a segment, no two segments cross or coincide, and the segments form
+   closed curves (:func:`_clean_graph`). The tolerance is tiny (1e-12 of the diagonal):
+   real shapes have needle spikes ~1e-10 wide (see ``merge_tol``), and Triangle's
+   exact predicates need no more than distinct points and non-crossing segments.
 3. Inside/outside: the PSLG is triangulated once with its convex hull and every
    triangle is labelled by the even-odd rule, computed combinatorially: triangles are
    grouped into components that are connected without crossing a segment, and the
@@ -26,7 +31,11 @@ Pipeline of :func:`triangulate_shape`
    centroid of one triangle of each parity-0 component is the hole seed of a second
    Triangle run (a centroid lies strictly inside its triangle, so the seed is robust).
 4. Thin slivers (Sec. 4.2 of the paper: contours that run at ~1e-5 bbox from an
-   isolated stroke): see :func:`triangulate_shape`, parameter ``conforming``.
+   isolated stroke): see :func:`triangulate_shape`, parameter ``conforming``. Each
+   round splits the boundary edges with an obtuse opposite angle at the apex's foot,
+   only the edge the foot was computed on (a foot within the tolerance of a second,
+   nearly coincident edge must not split that one too: it would duplicate an edge and
+   break the even-odd labelling).
 
 Conventions: x right, y up; triangles counter-clockwise (positive signed area);
 boundary loops oriented with the shape on their left, like the contours.
@@ -441,7 +450,6 @@ class _Pslg:
 
 def _clean_pslg(contours: list[np.ndarray], strokes: list[np.ndarray], tol: float) -> _Pslg:
     """Steps 2 of the module docstring: a PSLG Triangle can digest."""
-    info: dict[str, Any] = {"merged_points": 0, "split_segments": 0, "crossings": 0}
     pts = np.concatenate(contours + strokes) if strokes else np.concatenate(contours)
     sizes_c = [len(c) for c in contours]
     offs = np.concatenate([[0], np.cumsum(sizes_c)])
@@ -454,13 +462,39 @@ def _clean_pslg(contours: list[np.ndarray], strokes: list[np.ndarray], tol: floa
     n_c = int(offs[-1])
     stroke_sizes = [len(s) for s in strokes]
     stroke_idx = n_c + np.arange(int(sum(stroke_sizes)), dtype=np.int64)
+    info: dict[str, Any] = {
+        "merged_points": 0,
+        "split_segments": 0,
+        "crossings": 0,
+        "dropped_segments": 0,
+    }
+    pts, segs, stroke_idx = _clean_graph(pts, segs, stroke_idx, tol, info)
+    stroke_ids = np.split(stroke_idx, np.cumsum(stroke_sizes)[:-1]) if strokes else []
+    return _Pslg(pts, segs, stroke_ids, info)
+
+
+def _clean_graph(
+    pts: np.ndarray, segs: np.ndarray, keep: np.ndarray, tol: float, info: dict[str, Any]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Clean a planar straight-line graph until Triangle can digest it.
+
+    Merges points closer than ``tol`` (earlier points win), drops zero-length edges,
+    splits every edge at the vertices within ``tol`` of it and at proper crossings (up
+    to 6 rounds), then removes edges of even multiplicity and the points that are
+    neither edge endpoints nor in ``keep``. Returns ``(points, segments, keep)`` with
+    ``keep`` re-indexed; adds to the counters in ``info``.
+
+    Afterwards no two points are closer than ``tol``, no point lies within ``tol`` of the
+    interior of an edge, no two edges cross or coincide, and every point has an even
+    number of incident edges (the edges form closed curves).
+    """
     for _round in range(6):
         rep, labels = _merge_points(pts, tol)
         n_before = len(pts)
         pts = pts[np.unique(rep)]  # np.unique(rep) is in label order
         info["merged_points"] += n_before - len(pts)
         segs = labels[segs]
-        stroke_idx = labels[stroke_idx]
+        keep = labels[keep]
         segs = segs[segs[:, 0] != segs[:, 1]]
         segs, n_split = _split_segments_at_vertices(pts, segs, tol)
         info["split_segments"] += n_split
@@ -479,25 +513,31 @@ def _clean_pslg(contours: list[np.ndarray], strokes: list[np.ndarray], tol: floa
     key = np.sort(segs, axis=1)
     _, first, counts = np.unique(key, axis=0, return_index=True, return_counts=True)
     odd = counts % 2 == 1
-    info["dropped_segments"] = int(len(segs) - odd.sum())
+    info["dropped_segments"] += int(len(segs) - odd.sum())
     segs = segs[np.sort(first[odd])]
     if len(segs) < 3:
         raise SketchError("the contours enclose no area (fewer than 3 boundary edges left)")
-    # keep only segment endpoints and stroke samples
+    # keep only segment endpoints and the points asked for
     used = np.zeros(len(pts), dtype=bool)
     used[segs.ravel()] = True
-    used[stroke_idx] = True
+    used[keep] = True
     remap = np.cumsum(used) - 1
-    pts = pts[used]
-    segs = remap[segs]
-    stroke_idx = remap[stroke_idx]
-    stroke_ids = np.split(stroke_idx, np.cumsum(stroke_sizes)[:-1]) if strokes else []
-    return _Pslg(pts, segs, stroke_ids, info)
+    return pts[used], remap[segs], remap[keep]
 
 
 # --------------------------------------------------------------------------------------
 # Triangulation and even-odd classification
 # --------------------------------------------------------------------------------------
+
+
+def _member(values: np.ndarray, keys: np.ndarray) -> np.ndarray:
+    """``np.isin(values, keys)`` for int64 arrays, by sorting (several times faster than
+    numpy's hash-based ``isin`` on the ~1e5-element edge-key arrays used here)."""
+    if len(keys) == 0:
+        return np.zeros(len(values), dtype=bool)
+    s = np.sort(keys)
+    pos = np.minimum(np.searchsorted(s, values), len(s) - 1)
+    return s[pos] == values
 
 
 def _edge_keys(u: np.ndarray, v: np.ndarray, n: int) -> np.ndarray:
@@ -516,13 +556,13 @@ def _classify(tri: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     seg = tri["segments"]
     mark = tri["segment_markers"].ravel()
     seg = seg[mark >= 2]  # ours (markers 2..); the convex-hull ones ('c') are marker 1
-    seg_keys = np.unique(_edge_keys(seg[:, 0], seg[:, 1], nv))
+    seg_keys = _edge_keys(seg[:, 0], seg[:, 1], nv)
     nt = len(t)
     tid = np.repeat(np.arange(nt), 3)
     opp_u = t[:, [1, 2, 0]].ravel()
     opp_v = t[:, [2, 0, 1]].ravel()
     nbr = nb.ravel()
-    is_seg = np.isin(_edge_keys(opp_u, opp_v, nv), seg_keys)
+    is_seg = _member(_edge_keys(opp_u, opp_v, nv), seg_keys)
     free = (nbr >= 0) & ~is_seg
     g = sp.coo_matrix((np.ones(free.sum()), (tid[free], nbr[free])), shape=(nt, nt))
     n_comp, comp = connected_components(g, directed=False)
@@ -534,9 +574,9 @@ def _classify(tri: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     adj: list[list[int]] = [[] for _ in range(n_comp)]
     cross = is_seg & (nbr >= 0)
     ca, cb = comp[tid[cross]], comp[nbr[cross]]
-    pairs = np.unique(np.stack([ca, cb], axis=1), axis=0)
-    for a, b in pairs:
-        adj[a].append(int(b))
+    pair_keys = np.unique(ca.astype(np.int64) * n_comp + cb)
+    for a, b in zip((pair_keys // n_comp).tolist(), (pair_keys % n_comp).tolist()):
+        adj[a].append(b)
     queue = []
     for c, p in zip(hull_comp, hull_par):
         if parity[c] == -1:
@@ -609,28 +649,89 @@ def _triangulate_pslg(
     return second["vertices"], second["triangles"].astype(np.int64)
 
 
+def _boundary_half_edges(tris: np.ndarray, nv: int) -> np.ndarray:
+    """Mask over ``tris``' half-edges ``(t[:, k], t[:, k+1])`` (raveled, 3 per triangle):
+    those without an opposite half-edge, i.e. on the boundary (one sort, no hashing)."""
+    u = tris.ravel()
+    v = tris[:, [1, 2, 0]].ravel()
+    key = np.minimum(u, v).astype(np.int64) * nv + np.maximum(u, v)
+    order = np.argsort(key, kind="stable")
+    sk = key[order]
+    same = sk[1:] == sk[:-1]
+    paired = np.zeros(len(key), dtype=bool)
+    paired[1:] |= same
+    paired[:-1] |= same
+    out = np.empty(len(key), dtype=bool)
+    out[order] = ~paired
+    return out
+
+
 def _obtuse_boundary_feet(
     verts: np.ndarray, tris: np.ndarray, cos_tol: float = 1e-10
-) -> np.ndarray:
-    """Feet of the apexes of boundary edges whose opposite angle exceeds 90 degrees."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Feet of the apexes of boundary edges whose opposite angle exceeds 90 degrees.
+
+    Returns ``(feet (K, 2), u (K,), v (K,), t (K,))``: the foot on boundary edge
+    ``(u, v)`` is ``verts[u] + t (verts[v] - verts[u])``.
+    """
     nv = len(verts)
     u = tris.ravel()
     v = tris[:, [1, 2, 0]].ravel()
     w = tris[:, [2, 0, 1]].ravel()
-    fwd = u.astype(np.int64) * nv + v
-    rev = v.astype(np.int64) * nv + u
-    bnd = ~np.isin(fwd, rev)
+    bnd = _boundary_half_edges(tris, nv)
     u, v, w = u[bnd], v[bnd], w[bnd]
     pu, pv, pw = verts[u], verts[v], verts[w]
     a, b = pu - pw, pv - pw
     cosang = np.einsum("ij,ij->i", a, b) / (np.hypot(a[:, 0], a[:, 1]) * np.hypot(b[:, 0], b[:, 1]))
     bad = cosang < -cos_tol
     if not np.any(bad):
-        return np.zeros((0, 2))
-    pu, pv, pw = pu[bad], pv[bad], pw[bad]
+        z = np.zeros(0, dtype=np.int64)
+        return np.zeros((0, 2)), z, z, np.zeros(0)
+    u, v, pu, pv, pw = u[bad], v[bad], pu[bad], pv[bad], pw[bad]
     d = pv - pu
-    t = np.einsum("ij,ij->i", pw - pu, d) / np.einsum("ij,ij->i", d, d)
-    return pu + np.clip(t, 0.0, 1.0)[:, None] * d
+    t = np.clip(np.einsum("ij,ij->i", pw - pu, d) / np.einsum("ij,ij->i", d, d), 0.0, 1.0)
+    return pu + t[:, None] * d, u.astype(np.int64), v.astype(np.int64), t
+
+
+def _insert_feet(
+    points: np.ndarray,
+    segs: np.ndarray,
+    feet: np.ndarray,
+    u: np.ndarray,
+    v: np.ndarray,
+    t: np.ndarray,
+    tol: float,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Split segment ``(u, v)`` at each foot (one foot per segment).
+
+    Only the segment the foot was computed on is split, so a foot cannot duplicate a
+    second, nearly coincident segment; a foot within ``tol`` of an end of its segment
+    or of any point is skipped (its boundary angle stays obtuse). The pieces are
+    collinear with their segment up to round-off, so no crossing appears.
+    """
+    n = len(points)
+    length = np.hypot(*(points[v] - points[u]).T)
+    ok = (t * length > tol) & ((1.0 - t) * length > tol)
+    if np.any(ok):
+        dist, _ = cKDTree(points).query(feet[ok], distance_upper_bound=tol)
+        ok[np.flatnonzero(ok)[np.isfinite(dist)]] = False
+    if not np.any(ok):
+        return points, segs, 0
+    feet, u, v = feet[ok], u[ok], v[ok]
+    keys = _edge_keys(segs[:, 0], segs[:, 1], n)
+    order = np.argsort(keys)
+    pos = np.searchsorted(keys[order], _edge_keys(u, v, n))
+    pos = np.minimum(pos, len(keys) - 1)
+    hit = keys[order][pos] == _edge_keys(u, v, n)
+    feet, pos = feet[hit], pos[hit]
+    seg_id = order[pos]
+    seg_id, first = np.unique(seg_id, return_index=True)  # one foot per segment
+    feet = feet[first]
+    new_ids = n + np.arange(len(seg_id))
+    tail = np.stack([new_ids, segs[seg_id, 1]], axis=1)
+    segs = segs.copy()
+    segs[seg_id, 1] = new_ids
+    return np.concatenate([points, feet]), np.concatenate([segs, tail]), len(seg_id)
 
 
 def _boundary_loops(tris: np.ndarray, nv: int) -> list[np.ndarray]:
@@ -643,8 +744,7 @@ def _boundary_loops(tris: np.ndarray, nv: int) -> list[np.ndarray]:
     v = tris[:, [1, 2, 0]].ravel()
     w = tris[:, [2, 0, 1]].ravel()
     fwd = u.astype(np.int64) * nv + v
-    rev = v.astype(np.int64) * nv + u
-    bnd = ~np.isin(fwd, rev)
+    bnd = _boundary_half_edges(tris, nv)
     bu, bv = u[bnd], v[bnd]
     if len(bu) == 0:
         return []
@@ -697,7 +797,7 @@ def triangulate_shape(
     quality: float | bool | None = None,
     max_area: float | None = None,
     conforming: bool = True,
-    merge_tol: float = 1e-9,
+    merge_tol: float = 1e-12,
     outside: str = "raise",
     max_conforming_rounds: int = 12,
 ) -> SketchMesh:
@@ -720,10 +820,15 @@ def triangulate_shape(
         until no boundary angle exceeds 90 degrees (at most ``max_conforming_rounds``
         rounds). Together with the Delaunay property of the interior edges this makes
         every cotangent weight non-negative (see Notes).
-    merge_tol : float, default 1e-9
+    merge_tol : float, default 1e-12
         Points closer than ``merge_tol`` times the bounding-box diagonal are merged, and
-        a vertex that close to a contour edge splits it. Must stay far below the
-        manifold-fix offset (1e-5 of the bounding box).
+        a vertex that close to a contour edge splits it (never less than 1000 units in
+        the last place of the largest coordinate). It must stay below the thinnest
+        feature of the shape: the manifold fix caps its offset at a quarter of the local
+        feature size, so a stroke ending 1e-9 of the diagonal after its previous sample
+        sits at the tip of a spike about that wide; merging its two sides would cancel
+        the spike and leave the sample outside the mesh (1e-9 did so on 7 of the 58
+        corpus sketches).
     outside : {"raise", "nearest"}
         What to do with a stroke sample that is not in the meshed region: raise a
         :class:`SketchError` (default) or map it to the nearest mesh vertex (counted in
@@ -787,32 +892,40 @@ def triangulate_shape(
     diag = float(np.hypot(*(hi - lo)))
     if diag == 0.0:
         raise SketchError("the contours enclose no area: all contour points coincide")
-    tol = merge_tol * diag
+    scale = float(np.abs(allpts).max())
+    tol = max(merge_tol * diag, 1e3 * np.finfo(np.float64).eps * scale)
 
     pslg = _clean_pslg(contours, strokes, tol)
     points, segs = pslg.points, pslg.segments
+    stroke_sizes = [len(ids) for ids in pslg.stroke_ids]
+    stroke_idx = np.concatenate(pslg.stroke_ids) if strokes else np.zeros(0, dtype=np.int64)
     info = dict(pslg.info)
     info["conforming_points"] = 0
     info["conforming_rounds"] = 0
     for rnd in range(max_conforming_rounds + 1):
         verts, tris = _triangulate_pslg(points, segs, quality, max_area)
-        feet = _obtuse_boundary_feet(verts, tris) if conforming else np.zeros((0, 2))
+        if conforming:
+            feet, fu, fv, ft = _obtuse_boundary_feet(verts, tris)
+        else:
+            feet = np.zeros((0, 2))
         info["obtuse_boundary_edges"] = len(feet)
         if len(feet) == 0 or rnd == max_conforming_rounds:
             break
-        n0 = len(points)
-        points = np.concatenate([points, feet])
-        segs, n_split = _split_segments_at_vertices(points, segs, tol)
-        used = np.zeros(len(points), dtype=bool)
-        used[:n0] = True
-        used[segs.ravel()] = True
-        if not used.all():  # a foot that did not split anything (closer than tol to a vertex)
-            remap = np.cumsum(used) - 1
-            points, segs = points[used], remap[segs]
-        info["conforming_points"] += n_split
-        info["conforming_rounds"] = rnd + 1
-        if n_split == 0:
+        if len(verts) == len(points):
+            # plain CDT: the boundary edges are our segments; split each at its foot
+            points, segs, added = _insert_feet(points, segs, feet, fu, fv, ft, tol)
+        else:
+            # refinement added Steiner points on the segments: clean the whole graph
+            n0 = len(points)
+            cleaned = _clean_graph(np.concatenate([points, feet]), segs, stroke_idx, tol, info)
+            added = len(cleaned[0]) - n0
+            if added > 0:
+                points, segs, stroke_idx = cleaned
+        if added <= 0:  # nothing inserted: this mesh (of these points) is final
             break
+        info["conforming_points"] += added
+        info["conforming_rounds"] = rnd + 1
+    stroke_ids = np.split(stroke_idx, np.cumsum(stroke_sizes)[:-1]) if strokes else []
 
     # orientation, orphan vertices, stroke mapping
     p = verts
@@ -833,7 +946,7 @@ def triangulate_shape(
     stroke_vertices = []
     n_out = 0
     tree = None
-    for i, ids in enumerate(pslg.stroke_ids):
+    for i, ids in enumerate(stroke_ids):
         ok = used[ids]
         if not ok.all():
             bad = np.flatnonzero(~ok)

@@ -30,6 +30,64 @@ __all__ = [
 ]
 
 
+class _SingleThreadedBlas:
+    """Context manager: run OpenBLAS single-threaded (restored afterwards).
+
+    The eigen solves work on many small dense blocks and on sparse factorisations,
+    where OpenBLAS's threads bring nothing; on a loaded machine their busy-waiting makes
+    a 300 x 300 Cholesky 10 to 100 times slower. Uses ``threadpoolctl`` when installed,
+    otherwise the OpenBLAS libraries mapped into the process (Linux); a no-op elsewhere.
+    """
+
+    _libs: list[tuple[Any, Any]] | None = None
+
+    @classmethod
+    def _openblas(cls) -> list[tuple[Any, Any]]:
+        if cls._libs is None:
+            cls._libs = []
+            try:
+                import ctypes
+
+                with open("/proc/self/maps") as f:
+                    paths = sorted({ln.split()[-1] for ln in f if "openblas" in ln.lower()})
+                for path in paths:
+                    lib = ctypes.CDLL(path)
+                    for suffix in ("", "64_"):
+                        for prefix in ("scipy_openblas", "openblas"):
+                            get = getattr(lib, f"{prefix}_get_num_threads{suffix}", None)
+                            put = getattr(lib, f"{prefix}_set_num_threads{suffix}", None)
+                            if get is not None and put is not None:
+                                put.argtypes = [ctypes.c_int]
+                                cls._libs.append((get, put))
+            except Exception:  # pragma: no cover - not Linux, or an unusual BLAS
+                cls._libs = []
+        return cls._libs
+
+    def __enter__(self) -> _SingleThreadedBlas:
+        self._saved: list[tuple[Any, int]] = []
+        self._tp = None
+        try:
+            from threadpoolctl import threadpool_limits
+
+            self._tp = threadpool_limits(1, user_api="blas")
+            return self
+        except ImportError:
+            pass
+        for get, put in self._openblas():
+            try:
+                self._saved.append((put, int(get())))
+                put(1)
+            except Exception:  # pragma: no cover
+                pass
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._tp is not None:
+            self._tp.restore_original_limits()
+        for put, n in self._saved:
+            put(n)
+
+
 def _mesh_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
     """Validated ``(vertices (V, 2) float64, triangles (F, 3) int64)`` of a mesh."""
     try:
@@ -156,26 +214,156 @@ def _boundary_vertex_mask(mesh: SketchMesh, n: int) -> np.ndarray:
     return mask
 
 
-def _smallest_pairs(
-    L: sp.spmatrix, M: sp.spmatrix, k: int, sigma: float | None, tol: float
+#: Shift of the shift-invert iteration, as a multiple of ``-1 / area`` of each block (the
+#: Neumann eigenvalues of a domain of area ``A`` start at ``lambda_1 <= 10.65 / A``,
+#: Szegő-Weinberger): far enough from 0 that ``L - sigma M`` stays well conditioned on
+#: the meshes of real sketches (masses spanning 15 orders of magnitude), close enough
+#: that the low eigenvalues are well separated after the inversion.
+_SIGMA_PER_AREA = 0.1
+#: Blocks up to this size (or 4 k) are solved densely.
+_DENSE_MAX = 400
+
+
+def _block_sigma(M: sp.spmatrix, sigma: float | None) -> float:
+    if sigma is not None:
+        return float(sigma)
+    area = float(M.sum())
+    return -_SIGMA_PER_AREA / area
+
+
+def _dense_block(
+    L: sp.spmatrix, M: sp.spmatrix, k: int, sigma: float, deflate: np.ndarray | None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``k`` smallest pairs of ``L x = w M x`` for one connected block."""
+    """``k`` smallest pairs of one block by dense shift-invert: with ``L - sigma M = R^T R``
+    (Cholesky), the eigenvalues of ``C = R^-T M R^-1`` are ``1 / (lambda - sigma)``."""
     n = L.shape[0]
-    if n <= max(200, 3 * k):
-        w, x = sla.eigh(L.toarray(), M.toarray(), subset_by_index=[0, k - 1])
-        return w, x
-    if sigma is None:
-        sigma = -1e-8 * L.diagonal().sum() / M.diagonal().sum()
+    Ld, Md = L.toarray(), M.toarray()
+    R = None
+    for _ in range(6):
+        try:
+            R = sla.cholesky(Ld - sigma * Md, lower=False, check_finite=False)
+            break
+        except sla.LinAlgError:
+            sigma *= 10.0  # round-off made L - sigma M indefinite: shift further
+    if R is None:
+        raise AlphaContoursError(
+            "the Laplacian block is not positive semi-definite (Cholesky failed)",
+            stage="operators",
+        )
+    Rinv = sla.solve_triangular(R, np.eye(n), lower=False, check_finite=False)
+    C = Rinv.T @ (Md @ Rinv)
+    if deflate is not None:  # project R @ 1 out: the exact zero mode, handled by the caller
+        y0 = R @ deflate
+        y0 /= np.linalg.norm(y0)
+        Cy = C @ y0
+        C -= np.outer(Cy, y0) + np.outer(y0, Cy) - (y0 @ Cy) * np.outer(y0, y0)
+    C = 0.5 * (C + C.T)
+    mu, y = sla.eigh(C, subset_by_index=[n - k, n - 1], check_finite=False)
+    mu, y = mu[::-1], y[:, ::-1]
+    return sigma + 1.0 / mu, Rinv @ y
+
+
+def _sparse_block(
+    L: sp.spmatrix,
+    M: sp.spmatrix,
+    k: int,
+    sigma: float,
+    deflate: np.ndarray | None,
+    lumped: bool,
+    tol: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``k`` smallest pairs of one block by shift-invert Lanczos (ARPACK) with a symmetric
+    sparse LU (no pivoting: ``L - sigma M`` is symmetric positive definite)."""
+    n = L.shape[0]
+    H = (L - sigma * M).tocsc()
+    lu = spla.splu(
+        H,
+        permc_spec="MMD_AT_PLUS_A",
+        diag_pivot_thresh=0.0,
+        options={"SymmetricMode": True},
+    )
+    ncv = min(n, max(2 * k + 1, 20))
+    if lumped:
+        # standard symmetric form: y = M^1/2 x, operator M^1/2 (L - sigma M)^-1 M^1/2
+        s = np.sqrt(M.diagonal())
+        u = None if deflate is None else s * deflate / np.linalg.norm(s * deflate)
+
+        def matvec(y: np.ndarray) -> np.ndarray:
+            y = np.ravel(y)
+            if u is not None:
+                y = y - u * (u @ y)
+            z = s * lu.solve(s * y)
+            if u is not None:
+                z -= u * (u @ z)
+            return z
+
+        op = spla.LinearOperator((n, n), matvec=matvec, dtype=np.float64)
+        mu, y = spla.eigsh(op, k=k, which="LA", ncv=ncv, tol=tol)
+        return sigma + 1.0 / mu, y / s[:, None]
+    # consistent mass: ARPACK's generalised shift-invert mode, OP = P (L - sigma M)^-1 M
+    # with P the M-orthogonal projection off the constant
+    Mc = M.tocsr()
+    md = None if deflate is None else Mc @ deflate
+    dd = None if deflate is None else float(deflate @ md)
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        z = lu.solve(np.ravel(b))
+        if md is not None:
+            z -= deflate * ((md @ z) / dd)
+        return z
+
+    opinv = spla.LinearOperator((n, n), matvec=solve, dtype=np.float64)
     w, x = spla.eigsh(
-        L.tocsc(),
-        k=k,
-        M=M.tocsc(),
-        sigma=sigma,
-        which="LM",
-        tol=tol,
-        ncv=min(n, max(2 * k + 1, 20)),
+        L.tocsc(), k=k, M=Mc, sigma=sigma, which="LM", OPinv=opinv, ncv=ncv, tol=tol
     )
     return w, x
+
+
+def _smallest_pairs(
+    L: sp.spmatrix,
+    M: sp.spmatrix,
+    k: int,
+    sigma: float | None,
+    tol: float,
+    *,
+    neumann: bool,
+    lumped: bool,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``k`` smallest pairs of ``L x = w M x`` for one connected block.
+
+    With ``neumann``, the block's constant is an exact eigenvector (``L 1 = 0``): it is
+    returned with the eigenvalue 0 exactly, and the other pairs are computed in its
+    M-orthogonal complement (so they cannot come out as spurious near-zero copies).
+    """
+    n = L.shape[0]
+    sig = _block_sigma(M, sigma)
+    ws, xs = [], []
+    if neumann:
+        one = np.ones(n)
+        ws.append(np.zeros(1))
+        xs.append((one / np.sqrt(float(one @ (M @ one))))[:, None])
+        k = min(k - 1, n - 1)
+        deflate = one
+    else:
+        k = min(k, n)
+        deflate = None
+    if k > 0:
+        m = n - (1 if neumann else 0)  # rank of the (deflated) operator
+        if n <= max(_DENSE_MAX, 4 * k) or k >= m:
+            w, x = _dense_block(L, M, k, sig, deflate)
+        else:
+            try:
+                w, x = _sparse_block(L, M, k, sig, deflate, lumped, tol)
+            except spla.ArpackNoConvergence:
+                if n > 4000:
+                    raise AlphaContoursError(
+                        f"ARPACK did not converge on a block of {n} vertices",
+                        stage="operators",
+                    ) from None
+                w, x = _dense_block(L, M, k, sig, deflate)
+        ws.append(w)
+        xs.append(x)
+    return np.concatenate(ws), np.concatenate(xs, axis=1)
 
 
 def eigenpairs(
@@ -202,16 +390,17 @@ def eigenpairs(
     mass : {"lumped", "full"}
         Mass matrix, see :func:`mass_matrix`.
     sigma : float, optional
-        Shift of the shift-invert Lanczos iteration (ARPACK ``eigsh``), < 0 so that
-        ``L - sigma M`` is positive definite. Default ``-1e-8 * trace(L) / trace(M)`` per
-        connected component (a tiny fraction of the largest eigenvalue's scale).
+        Shift of the shift-invert iteration, < 0 so that ``L - sigma M`` is positive
+        definite. Default ``-0.1 / area`` per connected component (the first non-zero
+        Neumann eigenvalue of a domain of area ``A`` is at most ``10.65 / A``).
     tol : float, default 0
         ARPACK relative tolerance (0: machine precision).
 
     Returns
     -------
     evals : (k,) float64 array
-        Ascending, in 1 / sketch units squared. Non-negative up to round-off.
+        Ascending, in 1 / sketch units squared. Neumann: exactly 0 once per connected
+        component, then positive.
     evecs : (V, k) float64 array
         ``M``-orthonormal (``evecs.T @ M @ evecs = I``), each scaled so that its
         largest-magnitude entry is positive.
@@ -219,11 +408,21 @@ def eigenpairs(
     Notes
     -----
     The matrices are block diagonal over the connected components of the mesh (of its
-    interior vertices for Dirichlet), and each block is solved on its own (dense
-    ``eigh`` for small blocks, shift-invert ``eigsh`` otherwise), then the ``k``
-    smallest pairs are kept. This is exact and avoids ARPACK stalling on the zero
+    interior vertices for Dirichlet), and each block is solved on its own, then the
+    ``k`` smallest pairs are kept. This is exact and avoids ARPACK stalling on the zero
     eigenvalue of multiplicity "number of components" of a sketch with many islands;
     the zero modes come out as component indicators.
+
+    Every block is solved by *shift-invert*, ``(L - sigma M)^-1 M x = x / (lambda -
+    sigma)``, densely (Cholesky) for small blocks and with ARPACK and a symmetric sparse
+    LU otherwise; with the lumped mass the iteration runs on the standard symmetric form
+    ``M^1/2 (L - sigma M)^-1 M^1/2``. Meshes of real sketches have masses spanning 10 to
+    15 orders of magnitude (the manifold fix's slivers, stroke ends at needle tips) and
+    cotangent weights up to ~1e7, where a direct dense ``eigh(L, M)`` (which factorises
+    ``M``) returns garbage, including negative eigenvalues; the factorisation of the
+    well-conditioned ``L - sigma M`` does not. For Neumann the constant of each block is
+    an exact eigenvector (``L 1 = 0``): it is returned with eigenvalue 0 and the other
+    pairs are computed in its M-orthogonal complement.
     """
     if boundary not in ("neumann", "dirichlet"):
         raise SketchError(f"boundary must be 'neumann' or 'dirichlet', got {boundary!r}")
@@ -244,28 +443,53 @@ def eigenpairs(
         raise SketchError(f"k = {k} eigenpairs asked for, but there are only {nf} unknowns")
     if sigma is not None and not sigma < 0:
         raise SketchError(f"sigma must be negative (L - sigma M positive definite), got {sigma}")
+    if mass == "lumped":
+        lonely = np.flatnonzero(Mf.diagonal() <= 0)
+        if len(lonely):
+            raise SketchError(
+                f"{len(lonely)} mesh vertices belong to no triangle (vertex {int(idx[lonely[0]])})"
+            )
     # the problem is block diagonal over the connected components (of the free
     # vertices): solving each block separately keeps ARPACK away from the multiple
     # eigenvalue 0 of a many-component shape (one per component)
     n_comp, comp = connected_components(Lf, directed=False)
     order_c = np.argsort(comp, kind="stable")
     bounds = np.searchsorted(comp[order_c], np.arange(n_comp + 1))
-    ws, xs = [], []
-    for c in range(n_comp):
-        sel = order_c[bounds[c] : bounds[c + 1]]
-        wc, xc = _smallest_pairs(Lf[sel][:, sel], Mf[sel][:, sel], min(k, len(sel)), sigma, tol)
-        ws.append(wc)
-        x_full = np.zeros((nf, len(wc)))
-        x_full[sel] = xc
-        xs.append(x_full)
-    w = np.concatenate(ws)
-    x = np.concatenate(xs, axis=1)
-    keep = np.argsort(w, kind="stable")[:k]
-    w, x = w[keep], x[:, keep]
-    if not np.all(np.isfinite(w)):
+    Lp = Lf[order_c][:, order_c].tocsr()  # blocks are contiguous after this permutation
+    Mp = Mf[order_c][:, order_c].tocsr()
+    neumann = boundary == "neumann"
+    # largest components first (their zero modes win ties); with Neumann boundaries each
+    # block has one exact zero, so only k - n_comp non-zero pairs are needed overall
+    sizes = np.diff(bounds)
+    block_order = np.argsort(-sizes, kind="stable")
+    wanted = k - n_comp + 1 if neumann else k  # per block, the zero included
+    blocks = []
+    with _SingleThreadedBlas():  # small dense blocks and sparse solves
+        for c in block_order:
+            b0, b1 = int(bounds[c]), int(bounds[c + 1])
+            wc, xc = _smallest_pairs(
+                Lp[b0:b1, b0:b1],
+                Mp[b0:b1, b0:b1],
+                max(1, wanted),
+                sigma,
+                tol,
+                neumann=neumann,
+                lumped=mass == "lumped",
+            )
+            blocks.append((b0, b1, wc, xc))
+    w_all = np.concatenate([b[2] for b in blocks])
+    owner = np.concatenate([np.full(len(b[2]), i) for i, b in enumerate(blocks)])
+    column = np.concatenate([np.arange(len(b[2])) for b in blocks])
+    if not np.all(np.isfinite(w_all)):
         raise AlphaContoursError("non-finite eigenvalues", stage="operators")
-    order = np.argsort(w)
-    w, x = w[order], x[:, order]
+    keep = np.argsort(w_all, kind="stable")[:k]
+    w = w_all[keep]
+    xp = np.zeros((nf, k))
+    for j, (i, col) in enumerate(zip(owner[keep], column[keep])):
+        b0, b1, _, xc = blocks[i]
+        xp[b0:b1, j] = xc[:, col]
+    x = np.empty_like(xp)
+    x[order_c] = xp
     # M-normalise and fix the sign
     norms = np.sqrt(np.einsum("ij,ij->j", x, Mf @ x))
     x = x / norms

@@ -71,10 +71,14 @@ __all__ = [
     "BoundaryElements",
     "SteklovOperator",
     "boundary_elements",
+    "boundary_interpolant",
+    "coarsen_boundary",
+    "element_rings",
     "fem_steklov_eigenpairs",
     "harmonic_extension",
     "layer_potentials",
     "refine_elements",
+    "regularize_shape",
     "steklov",
     "steklov_eigenpairs",
 ]
@@ -661,10 +665,57 @@ def _boundary_values(op: SteklovOperator, values: Any) -> np.ndarray:
     return u
 
 
+def boundary_interpolant(
+    op: SteklovOperator, values: np.ndarray, points: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Boundary values at the points of the boundary nearest to ``points``.
+
+    The values live at the element midpoints; between two consecutive midpoints they are
+    interpolated linearly in arc length, so the boundary function is continuous.
+
+    Returns
+    -------
+    values : (P,) or (P, m) float64
+    distance : (P,) float64
+        Distance of each point to the boundary, sketch units.
+    """
+    import shapely
+
+    u = _boundary_values(op, values)
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    el = op.elements
+    a, b = el.starts, el.ends
+    lines = shapely.linestrings(np.stack([a, b], axis=1))
+    (qi, ej), dist = shapely.STRtree(lines).query_nearest(
+        shapely.points(pts), return_distance=True, all_matches=False
+    )
+    j = np.empty(len(pts), dtype=np.int64)
+    d = np.empty(len(pts))
+    j[qi], d[qi] = ej, dist
+    ab = b[j] - a[j]
+    ln = el.lengths
+    t = np.clip(np.einsum("ij,ij->i", pts - a[j], ab) / (ln[j] ** 2), 0.0, 1.0)
+    nxt = el.end
+    prv = np.empty_like(nxt)
+    prv[nxt] = np.arange(el.n)
+    before = t < 0.5
+    other = np.where(before, prv[j], nxt[j])
+    # arc length from this element's midpoint towards the other one's
+    s = np.where(before, (0.5 - t) * ln[j], (t - 0.5) * ln[j])
+    w = s / (0.5 * ln[j] + 0.5 * ln[other])
+    if u.ndim == 2:
+        w = w[:, None]
+    return (1.0 - w) * u[j] + w * u[other], d
+
+
 def harmonic_extension(
     shape: SketchShape | SteklovOperator,
     boundary_values: np.ndarray | Callable[[np.ndarray], np.ndarray],
     points: np.ndarray,
+    *,
+    boundary_tol: float | None = None,
+    outside: str = "formula",
+    block: int = 4_000_000,
 ) -> np.ndarray:
     """Harmonic extension of boundary values to interior points.
 
@@ -679,7 +730,23 @@ def harmonic_extension(
         an ``(N, 2)`` array of midpoints to them.
     points : (P, 2) array
         Evaluation points, in sketch units, inside the shape (at a point outside, the
-        formula gives 0 up to discretisation error; on the boundary, half the value).
+        formula gives 0 up to discretisation error).
+    boundary_tol : float, optional
+        Points closer than this to the boundary (sketch units) get the boundary values
+        themselves (:func:`boundary_interpolant`) instead of the representation formula,
+        which jumps there (half the value on the boundary; on an element's line, a whole
+        or no value depending on round-off). Stroke samples often lie exactly on the
+        contours. Default ``1e-9`` times the boundary's bounding-box diagonal (0: never);
+        pass
+        the Hausdorff distance of a coarsened boundary (:func:`coarsen_boundary`) so that
+        samples just outside it are treated as on it.
+    outside : {"formula", "nearest"}
+        Points outside the boundary (farther than ``boundary_tol``): the representation
+        formula (about 0 there) or the value at the nearest boundary point (a continuous
+        extension, constant along the normals; for strokes left out of a simplified
+        domain, see :func:`regularize_shape`).
+    block : int
+        Matrix entries per evaluation block (memory ~ 16 * block bytes).
 
     Returns
     -------
@@ -692,11 +759,168 @@ def harmonic_extension(
         raise SketchError(f"points: expected an (P, 2) array, got shape {pts.shape}")
     if not np.all(np.isfinite(pts)):
         raise SketchError("points contain NaN or infinite coordinates")
-    q = (op.S @ u) / op.scale  # normal derivative in the normalised frame
+    if outside not in ("formula", "nearest"):
+        raise SketchError(f"outside must be 'formula' or 'nearest', got {outside!r}")
     el = op.elements
+    if boundary_tol is None:
+        boundary_tol = 1e-9 * float(np.hypot(*np.ptp(el.nodes, axis=0)))
+    out = np.empty((len(pts), *u.shape[1:]))
+    if len(pts) == 0:
+        return out
+    on_values, dist = boundary_interpolant(op, u, pts)
+    use_boundary = dist <= boundary_tol if boundary_tol > 0 else np.zeros(len(pts), dtype=bool)
+    if outside == "nearest":
+        from . import _core
+
+        rings = [np.ascontiguousarray(r) for r in element_rings(el)]
+        inside = _core.contains_points(rings, np.ascontiguousarray(pts), 0.0)
+        use_boundary |= ~np.asarray(inside, dtype=bool)
+    out[use_boundary] = on_values[use_boundary]
+    todo = np.flatnonzero(~use_boundary)
+    q = (op.S @ u) / op.scale  # normal derivative in the normalised frame
     local = BoundaryElements((el.nodes - op.center) * op.scale, el.end, el.contour)
-    V, K = layer_potentials(local, (pts - op.center) * op.scale)
-    return V @ q - K @ u
+    step = max(1, int(block) // max(el.n, 1))
+    for r0 in range(0, len(todo), step):
+        rows = todo[r0 : r0 + step]
+        V, K = layer_potentials(local, (pts[rows] - op.center) * op.scale)
+        out[rows] = V @ q - K @ u
+    return out
+
+
+def element_rings(elements: BoundaryElements) -> list[np.ndarray]:
+    """The closed boundary curves of the elements, as ``(n, 2)`` rings of element start
+    points in traversal order (first point not repeated)."""
+    seen = np.zeros(elements.n, dtype=bool)
+    rings = []
+    for s in range(elements.n):
+        if seen[s]:
+            continue
+        ring = []
+        j = s
+        while not seen[j]:
+            seen[j] = True
+            ring.append(j)
+            j = int(elements.end[j])
+        rings.append(elements.nodes[np.asarray(ring)])
+    return rings
+
+
+def regularize_shape(shape: SketchShape, radius: float) -> SketchShape:
+    """The shape without its features below the scale ``radius``: a morphological
+    opening (erode, then dilate) followed by a closing (dilate, then erode).
+
+    The opening removes the parts thinner than ``2 radius`` (the manifold fix's slivers
+    around isolated strokes, ~1e-5 of the diagonal wide, and thin spikes); the closing
+    fills the gaps narrower than ``2 radius`` (the manifold fix's pinches, where two
+    boundary parts run 2e-5 of the diagonal apart, and narrow cracks), joining what
+    they separate. Elsewhere the boundary is unchanged, except that corners are rounded
+    to ``radius``. A component whose opening is empty (thinner than ``2 radius``
+    everywhere: an isolated stroke's sliver, a dot) is dilated by ``radius`` instead. The
+    strokes are kept: samples in removed parts lie outside the result (use
+    ``harmonic_extension(..., outside="nearest")``).
+
+    Why: a sliver of width ``w`` and length ``l`` carries Steklov eigenvalues from about
+    ``w (pi / l)^2 / 2`` up, far below the shape's own (about ``1 / size``), so the low
+    Steklov spectrum of a raw alpha-contours shape lives on its slivers; and boundaries
+    closer than an element length make the collocation operator indefinite. A radius of
+    a few percent of alpha removes both and changes the area by a fraction of a percent.
+    """
+    import shapely
+
+    from .mesh import shape_from_polygons
+
+    r = float(radius)
+    if not (np.isfinite(r) and r >= 0):
+        raise SketchError(f"radius: expected a number >= 0, got {radius!r}")
+    if r == 0:
+        return shape
+    x0, y0, x1, y1 = shape.bbox
+    diag = float(np.hypot(x1 - x0, y1 - y0))
+    pieces = []
+    for poly in getattr(shape.to_shapely(), "geoms", []):
+        opened = shapely.buffer(shapely.buffer(poly, -r, quad_segs=4), r, quad_segs=4)
+        if opened.is_empty or opened.area <= 1e-12 * diag * diag:
+            # a component thinner than 2 r everywhere (an isolated stroke's sliver, a
+            # dot): thickened to 2 r rather than dropped, so its strokes stay inside
+            opened = shapely.buffer(poly, r, quad_segs=4)
+        pieces.append(opened)
+    if not pieces:
+        raise SketchError("the shape has no area to regularize")
+    geom = shapely.union_all(pieces)
+    geom = shapely.buffer(shapely.buffer(geom, r, quad_segs=4), -r, quad_segs=4)
+    # no edge much shorter than the features kept (the buffers leave some): the element
+    # refinement would see the two neighbours of such an edge as a near-touching pair
+    geom = shapely.simplify(geom, 0.05 * r, preserve_topology=True)
+    polys = [g for g in getattr(geom, "geoms", [geom]) if g.geom_type == "Polygon"]
+    polys = [g for g in polys if not g.is_empty and g.area > 1e-12 * diag * diag]
+    if not polys:
+        raise SketchError("the regularization left nothing of the shape")
+    out = shape_from_polygons(polys, strokes=shape.strokes, alpha=shape.alpha)
+    out.step = shape.step
+    return out
+
+
+def coarsen_boundary(shape: SketchShape, max_vertices: int) -> tuple[SketchShape, float]:
+    """The shape with its contours simplified to at most ``max_vertices`` vertices.
+
+    Douglas-Peucker with topology preserved (``shapely.simplify``), the tolerance found
+    by bisection; the strokes are kept as they are. For boundary elements on sketches
+    whose contours have more vertices than an ``O(N^3)`` solve affords: low Steklov
+    eigenfunctions are smooth on the scale of the tolerance.
+
+    Returns
+    -------
+    shape : SketchShape
+        ``shape`` itself when it already has at most ``max_vertices`` contour vertices.
+    tolerance : float
+        The Hausdorff distance bound between the old and new boundary (sketch units; 0
+        when nothing changed). Stroke samples on the old boundary may lie this far outside
+        the new one: pass it as ``boundary_tol`` to :func:`harmonic_extension`.
+    """
+    import shapely
+
+    from .mesh import shape_from_polygons
+
+    n0 = sum(len(c.points) for c in shape.contours)
+    if n0 <= max_vertices:
+        return shape, 0.0
+    if max_vertices < 4 * len(shape.contours):
+        raise SketchError(
+            f"max_vertices = {max_vertices} is too small for {len(shape.contours)} contours"
+        )
+    geom = shape.to_shapely()
+
+    def count(g: Any) -> int:
+        polys = getattr(g, "geoms", [g])
+        return sum(
+            len(p.exterior.coords) - 1 + sum(len(r.coords) - 1 for r in p.interiors)
+            for p in polys
+            if not p.is_empty
+        )
+
+    x0, y0, x1, y1 = shape.bbox
+    diag = float(np.hypot(x1 - x0, y1 - y0))
+    lo, hi = 0.0, 0.05 * diag
+    best = shapely.simplify(geom, hi, preserve_topology=True)
+    if count(best) > max_vertices:
+        raise SketchError(
+            f"cannot coarsen the contours to {max_vertices} vertices "
+            f"({count(best)} left at a tolerance of 5 % of the diagonal)"
+        )
+    tol = hi
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        g = shapely.simplify(geom, mid, preserve_topology=True)
+        if count(g) <= max_vertices:
+            hi, best, tol = mid, g, mid
+        else:
+            lo = mid
+        if hi - lo < 1e-3 * hi:
+            break
+    polys = [p for p in getattr(best, "geoms", [best]) if not p.is_empty and p.area > 0]
+    out = shape_from_polygons(polys, strokes=shape.strokes, alpha=shape.alpha)
+    out.step = shape.step
+    return out, float(tol)
 
 
 def fem_steklov_eigenpairs(mesh: Any, k: int = 10) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

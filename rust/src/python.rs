@@ -623,11 +623,21 @@ fn py_validate_shape<'py>(
     Ok(out)
 }
 
-/// Panic inside a guarded call (tests check that a panic becomes `AlphaContoursError`).
+/// Panic inside a guarded call (tests check that a panic becomes `AlphaContoursError`);
+/// `helper=True`: on a helper thread of the call (`std::thread::scope`), as the stages'
+/// two-thread paths would.
 #[pyfunction]
-fn _panic_for_tests(py: Python<'_>, message: String) -> PyResult<()> {
+#[pyo3(signature = (message, helper = false))]
+fn _panic_for_tests(py: Python<'_>, message: String, helper: bool) -> PyResult<()> {
     run(py, "test", move || -> crate::Result<()> {
-        panic!("{message}")
+        if helper {
+            std::thread::scope(|sc| {
+                sc.spawn(|| -> () { panic!("{message}") });
+            });
+            Ok(())
+        } else {
+            panic!("{message}")
+        }
     })
 }
 

@@ -614,3 +614,113 @@ fn raw_curves_with_degeneracies() {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Found by the property tests (tests/test_properties.py)
+// ---------------------------------------------------------------------------------------
+
+/// Three strokes meeting at their end points in a right triangle with two sharp
+/// corners: the third side is missing from the preprocessed curves (a silently wrong
+/// shape: `validate` only sees the preprocessed curves), and with a larger step the
+/// pipeline panics (a NaN crossing point of two gap segments, see below, reaches the
+/// R-tree bulk load of `snap`).
+#[test]
+#[ignore = "known bug (preprocess merge/split of a closed chain of strokes; intersect::crossing_point NaN): run with --ignored"]
+fn triangle_of_three_strokes_keeps_every_side() {
+    let tri = |s: f64| {
+        open(vec![
+            vec![[0., s], [s, 0.]],
+            vec![[0., 0.], [s, 0.]],
+            vec![[0., s], [0., 0.]],
+        ])
+    };
+    for (s, h, alpha) in [(10.0, 2.5, 6.0), (10.0, 0.25, 6.0), (1.0, 0.25, 0.6)] {
+        let what = format!("triangle {s}, step {h}");
+        let shape = valid(tri(s), &opts(Some(alpha), Some(h)), &what);
+        // every side is covered by the preprocessed strokes
+        let side = line([0., s], [0., 0.], 20);
+        let tol = 0.5 * h + 1e-9 * s;
+        let covered = |p: Point| {
+            shape.strokes.iter().any(|c| {
+                c.windows(2)
+                    .any(|w| alphacontours::geom::point_segment_dist2(p, w[0], w[1]) <= tol * tol)
+            })
+        };
+        let missing: Vec<Point> = side.iter().copied().filter(|&p| !covered(p)).collect();
+        assert!(
+            missing.is_empty(),
+            "{what}: the side x = 0 is missing: {missing:?}"
+        );
+    }
+}
+
+/// `segment_intersection` of two nearly collinear segments that the exact predicates see
+/// as properly crossing: `crossing_point` divides by a denominator that rounds to 0 and
+/// returns NaN (gap segments of the triangle above).
+#[test]
+#[ignore = "known bug (intersect::crossing_point): run with --ignored"]
+fn nearly_parallel_crossing_is_finite() {
+    use alphacontours::intersect::{segment_intersection, SegmentIntersection};
+    let cases = [
+        (
+            [1.7386956521739136, 8.261304347826087],
+            [3.9126086956521737, 6.087391304347826],
+            [2.3913041304347833, 7.608695869565217],
+            [4.347391304347827, 5.652608695652173],
+        ),
+        (
+            [1.7386956521739136, 8.261304347826087],
+            [4.347391304347827, 5.652608695652173],
+            [2.3913041304347833, 7.608695869565217],
+            [4.34826043478261, 5.65173956521739],
+        ),
+        // two resampled copies of one segment (tests/fuzz_corpus/sketch/nan-nearly-parallel)
+        (
+            [2.4390243902439046e-05, 0.00012195121951219523],
+            [0.09092904656319288, 0.45464523281596436],
+            [0.0, 0.0],
+            [0.09090909090909101, 0.45454545454545503],
+        ),
+    ];
+    for (a, b, c, d) in cases {
+        let pts = match segment_intersection(a, b, c, d) {
+            Some(SegmentIntersection::Point(q)) => vec![q],
+            Some(SegmentIntersection::Overlap(p, q)) => vec![p, q],
+            None => vec![],
+        };
+        for q in pts {
+            assert!(
+                q[0].is_finite() && q[1].is_finite(),
+                "{a:?} {b:?} x {c:?} {d:?}: {q:?}"
+            );
+            for k in 0..2 {
+                let lo = a[k].min(b[k]).max(c[k].min(d[k])) - 1e-9;
+                let hi = a[k].max(b[k]).min(c[k].max(d[k])) + 1e-9;
+                assert!(q[k] >= lo && q[k] <= hi, "{q:?} outside both boxes");
+            }
+        }
+    }
+}
+
+/// Found by pyfuzz: `boundaryCurve{2147483647}` made the `.m` reader allocate 2^31
+/// curves, and a `_curves.m` point count of 1e10 a 160 GB buffer (aborts that kill the
+/// Python process); a count of `usize::MAX` overflowed (a panic). Now input errors.
+#[test]
+fn huge_counts_in_matlab_files_are_input_errors() {
+    use alphacontours::io::matlab::{read_curves_m_str, read_m_str};
+    let e = read_m_str(
+        "boundaryCurve{2147483647} = [0, 0; 10, 0; ];\nopenCurve = [true];\n",
+        "a.m",
+    )
+    .unwrap_err();
+    assert!(e.is_input() && e.to_string().contains("2147483647"), "{e}");
+    for n in ["10000000000", "18446744073709551615"] {
+        let text = format!("nCurves\n1\ncurve1\n{n}\n0 0 1 1\n");
+        let e = read_curves_m_str(&text, "a_curves.m").unwrap_err();
+        assert!(e.is_input(), "{e}");
+    }
+    let text = "nCurves\n18446744073709551615\ncurve1\n2\n0 0 1 1\n";
+    assert!(read_curves_m_str(text, "a_curves.m")
+        .unwrap_err()
+        .is_input());
+}

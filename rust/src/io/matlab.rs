@@ -241,10 +241,12 @@ pub fn read_m_str(text: &str, file: &str) -> Result<Vec<Stroke>> {
                 cur.expect(b'{', file, "after boundaryCurve")?;
                 cur.skip_ws(true);
                 let tok = cur.token();
+                // Every index 1..=k must be assigned (each assignment takes more than 16
+                // bytes), so a larger index is an error, not a huge allocation.
                 let k: usize = tok
                     .parse()
                     .ok()
-                    .filter(|&k| k >= 1)
+                    .filter(|&k| k >= 1 && k <= text.len() / 16 + 1)
                     .ok_or_else(|| cur.err(file, format!("bad curve index '{tok}'")))?;
                 cur.expect(b'}', file, "after the curve index")?;
                 cur.expect(b'=', file, "in the boundaryCurve assignment")?;
@@ -372,6 +374,12 @@ pub fn read_curves_m_str(text: &str, file: &str) -> Result<Vec<Stroke>> {
             format!("line {ln}: expected the number of curves, got '{n}'"),
         )
     })?;
+    if n == 0 {
+        return Err(Error::input_in(
+            file,
+            format!("line {ln}: no curves (nCurves = 0)"),
+        ));
+    }
     let mut out = Vec::with_capacity(n.min(1 << 20));
     for i in 1..=n {
         let (ln, name) = next(&format!("'curve{i}'"))?;
@@ -388,23 +396,23 @@ pub fn read_curves_m_str(text: &str, file: &str) -> Result<Vec<Stroke>> {
                 format!("line {ln}: curve{i}: expected the number of points, got '{m}'"),
             )
         })?;
-        let mut pts = Vec::with_capacity(m.min(1 << 24));
+        let mut pts = Vec::with_capacity(m.min(1 << 16));
         if m > 0 {
             let (ln, data) = next("the coordinates")?;
-            let mut vals = Vec::with_capacity(2 * m);
+            let mut vals = Vec::with_capacity(2 * m.min(1 << 16));
             for tok in data.split_ascii_whitespace() {
                 let v = parse_number(tok).ok_or_else(|| {
                     Error::input_in(file, format!("line {ln}: curve{i}: not a number: '{tok}'"))
                 })?;
                 vals.push(v);
             }
-            if vals.len() != 2 * m {
+            if vals.len() % 2 != 0 || vals.len() / 2 != m {
                 return Err(Error::input_in(
                     file,
                     format!(
                         "line {ln}: curve{i}: {} values, expected {} (2 x {m})",
                         vals.len(),
-                        2 * m
+                        m.saturating_mul(2)
                     ),
                 ));
             }

@@ -1,0 +1,340 @@
+"""``alphacontours eigs``: Laplacian eigenfunctions of the sketch shape, drawn on the
+strokes (paper Fig. 12 top) or on the mesh; ``--fiedler`` for the Fiedler vector alone
+(Fig. 13).
+
+::
+
+    alphacontours eigs SKETCH [-k 10] [--alpha auto|FLOAT] [--step FLOAT] [--fill-holes]
+                       [--on strokes|mesh] [--fiedler] [--boundary neumann|dirichlet]
+                       [--mass lumped|full] [--skip S] [--with-constant] [--npz OUT.npz]
+                       -o OUT.png
+
+The shape is triangulated (every stroke sample a vertex), the ``k`` smallest eigenpairs
+of ``L phi = lambda M phi`` (cotangent Laplacian, Neumann boundary by default) are
+computed and each eigenfunction is drawn in its own panel, restricted to the strokes,
+with a shared colour bar (each function scaled by its largest magnitude) and its
+eigenvalue in the title (1 / sketch units squared). The constant eigenfunctions
+(eigenvalue 0, one per connected component of the shape) are skipped unless
+``--with-constant``. This module also holds the helpers the ``steklov`` subcommand
+shares.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import SketchError
+
+#: Picture formats of ``-o`` (matplotlib).
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
+
+
+# -- helpers shared with the steklov subcommand ---------------------------------------
+
+
+def positive_float(text: str) -> float:
+    """argparse type: a positive finite number."""
+    try:
+        v = float(text)
+    except ValueError:
+        v = float("nan")
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return v
+
+
+def positive_int(text: str) -> int:
+    """argparse type: a positive integer."""
+    try:
+        v = int(text)
+    except ValueError:
+        v = 0
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return v
+
+
+def alpha_value(text: str) -> float | None:
+    """argparse type: ``auto`` or a positive number."""
+    return None if text == "auto" else positive_float(text)
+
+
+def add_shape_arguments(p: argparse.ArgumentParser) -> None:
+    """SKETCH, ``--alpha``, ``--step``, ``--fill-holes``, ``-k``, ``--on``, ``-o``, ``--npz``,
+    ``--dpi``."""
+    p.add_argument("sketch", metavar="SKETCH", help="sketch file (.svg, .scap, .m, .json, .npz)")
+    p.add_argument(
+        "-k",
+        type=positive_int,
+        default=10,
+        metavar="K",
+        help="number of eigenfunctions drawn (default 10)",
+    )
+    p.add_argument(
+        "--alpha",
+        type=alpha_value,
+        default=None,
+        metavar="auto|FLOAT",
+        help="alpha radius in sketch units (default: auto)",
+    )
+    p.add_argument(
+        "--step",
+        type=positive_float,
+        default=None,
+        metavar="FLOAT",
+        help="absolute resampling step in sketch units (default: 0.5%% of the bbox diagonal)",
+    )
+    p.add_argument(
+        "--fill-holes",
+        action="store_true",
+        help="use the outer contours only, holes filled (as in the paper's Fig. 12)",
+    )
+    p.add_argument(
+        "--on",
+        choices=("strokes", "mesh"),
+        default="strokes",
+        help="draw on the stroke samples (default) or over the whole triangulated shape",
+    )
+    p.add_argument(
+        "-o",
+        "--output",
+        metavar="OUT",
+        default=None,
+        help="picture: .png, .svg or .pdf (a grid of K panels, one colour bar)",
+    )
+    p.add_argument(
+        "--npz",
+        metavar="OUT.npz",
+        default=None,
+        help="also save the eigenvalues and eigenvectors (see the module help)",
+    )
+    p.add_argument("--dpi", type=positive_int, default=120, help="PNG resolution (default 120)")
+
+
+def check_outputs(args: argparse.Namespace) -> tuple[Path | None, Path | None]:
+    """Validate ``-o`` / ``--npz`` before any work; SketchError on a bad name."""
+    if args.output is None and args.npz is None:
+        raise SketchError("nothing to write: give -o OUT.png and/or --npz OUT.npz")
+    out = npz = None
+    if args.output is not None:
+        out = Path(args.output)
+        if out.suffix.lower() not in FIGURE_SUFFIXES:
+            raise SketchError(
+                f"{args.output}: unknown picture format {out.suffix or '(no suffix)'!r} "
+                f"(expected {', '.join(FIGURE_SUFFIXES)})"
+            )
+    if args.npz is not None:
+        npz = Path(args.npz)
+        if npz.suffix.lower() != ".npz":
+            raise SketchError(f"{args.npz}: --npz expects a file name ending in .npz")
+    for p in (out, npz):
+        if p is not None and p.parent != Path("") and not p.parent.is_dir():
+            raise SketchError(f"{p}: cannot write: no such directory {str(p.parent)!r}")
+    return out, npz
+
+
+def load_shape(args: argparse.Namespace) -> Any:
+    """The sketch shape of ``args.sketch`` (holes filled with ``args.fill_holes``)."""
+    from ..io import load
+    from ..mesh import shape_from_polygons
+    from ..sketch import alpha_contours
+
+    shape = alpha_contours(load(args.sketch), alpha=args.alpha, step=args.step)
+    if args.fill_holes and shape.interiors:
+        step = shape.step
+        shape = shape_from_polygons(
+            filled_exteriors(shape), strokes=shape.strokes, alpha=shape.alpha
+        )
+        shape.step = step
+    return shape
+
+
+def filled_exteriors(shape: Any) -> list[Any]:
+    """The shape with every hole filled, as shapely polygons without interiors: the union
+    of the regions bounded by the exterior contours (an island inside a hole is absorbed
+    by the component around it instead of becoming a hole of it)."""
+    import shapely
+
+    polys = [shapely.Polygon(c.points) for c in shape.exteriors]
+    geom = shapely.union_all([shapely.make_valid(p) for p in polys])
+    for _ in range(4):  # unions of filled polygons can enclose new holes: fill them too
+        parts = [g for g in getattr(geom, "geoms", [geom]) if g.geom_type == "Polygon"]
+        filled = [shapely.Polygon(p.exterior) for p in parts if not p.is_empty]
+        if not any(len(p.interiors) for p in parts):
+            return filled
+        geom = shapely.union_all(filled)
+    return filled
+
+
+def save_figure(fig: Any, out: Path, dpi: int) -> None:
+    try:
+        fig.savefig(str(out), dpi=dpi, facecolor="white")
+    except OSError as e:
+        raise SketchError(f"{out}: cannot write: {e.strerror or e}") from None
+
+
+def save_npz(path: Path, strokes: list[np.ndarray], **arrays: Any) -> None:
+    """``arrays`` plus the strokes flattened: ``strokes`` (N, 2), ``stroke_offsets``."""
+    flat = np.concatenate(strokes) if strokes else np.zeros((0, 2))
+    offs = np.cumsum([0] + [len(s) for s in strokes]).astype(np.int64)
+    try:
+        np.savez_compressed(path, strokes=flat, stroke_offsets=offs, **arrays)
+    except OSError as e:
+        raise SketchError(f"{path}: cannot write: {e.strerror or e}") from None
+
+
+def print_warnings(caught: list[warnings.WarningMessage]) -> None:
+    seen = set()
+    for w in caught:
+        text = " ".join(str(w.message).split())
+        if text not in seen:
+            seen.add(text)
+            print(f"alphacontours: warning: {text}", file=sys.stderr)
+
+
+def mesh_components(mesh: Any) -> int:
+    """Number of connected components of a mesh (through shared vertices)."""
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+
+    t = np.asarray(mesh.triangles)
+    n = len(mesh.vertices)
+    r = np.concatenate([t[:, 0], t[:, 1], t[:, 2]])
+    c = np.concatenate([t[:, 1], t[:, 2], t[:, 0]])
+    g = sp.coo_matrix((np.ones(len(r)), (r, c)), shape=(n, n))
+    return int(connected_components(g, directed=False)[0])
+
+
+# -- the subcommand --------------------------------------------------------------------
+
+
+def register(subparsers: Any) -> None:
+    p = subparsers.add_parser(
+        "eigs",
+        help="Laplacian eigenfunctions of the sketch shape, drawn on the strokes",
+        description=(
+            "Triangulate the sketch shape, compute the smallest eigenpairs of its "
+            "cotangent Laplacian (L phi = lambda M phi) and draw the eigenfunctions "
+            "restricted to the strokes (paper Figs. 12 and 13)."
+        ),
+    )
+    add_shape_arguments(p)
+    p.add_argument(
+        "--fiedler",
+        action="store_true",
+        help="draw only the Fiedler vector: the first eigenfunction with a non-zero "
+        "eigenvalue (on a connected shape, the eigenvector of the second smallest one)",
+    )
+    p.add_argument(
+        "--boundary",
+        choices=("neumann", "dirichlet"),
+        default="neumann",
+        help="boundary condition (default neumann: free boundary)",
+    )
+    p.add_argument(
+        "--mass",
+        choices=("lumped", "full"),
+        default="lumped",
+        help="mass matrix (default lumped)",
+    )
+    p.add_argument(
+        "--skip",
+        type=int,
+        default=0,
+        metavar="S",
+        help="skip the S lowest non-constant eigenfunctions (default 0)",
+    )
+    p.add_argument(
+        "--with-constant",
+        action="store_true",
+        help="also draw the constant eigenfunctions (Neumann eigenvalue 0, one per "
+        "connected component)",
+    )
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..fields_plot import eigenfunction_figure
+    from ..operators import eigenpairs
+
+    t0 = time.perf_counter()
+    out, npz = check_outputs(args)
+    shape = load_shape(args)
+    mesh = shape.triangulate()
+    neumann = args.boundary == "neumann"
+    n_zero = mesh_components(mesh) if neumann else 0
+    skip = neumann and (args.fiedler or not args.with_constant)
+    if args.skip < 0:
+        raise SketchError(f"--skip: expected a number >= 0, got {args.skip}")
+    want = 1 if args.fiedler else args.k
+    k_solve = want + args.skip + (n_zero if skip else 0)
+    n_unknowns = mesh.n_vertices - (len(mesh.boundary_vertices) if not neumann else 0)
+    if k_solve > n_unknowns:
+        raise SketchError(
+            f"-k {args.k}: the mesh has only {n_unknowns} unknowns"
+            + (f" ({n_zero} of them constant modes)" if skip else "")
+        )
+    evals, evecs = eigenpairs(mesh, k_solve, boundary=args.boundary, mass=args.mass)
+    chosen = np.arange(len(evals))
+    if skip:
+        chosen = chosen[evals > 0.0]  # the constants come out as exact zeros
+    chosen = chosen[args.skip : args.skip + want]
+    name = Path(args.sketch).name
+    if args.fiedler:
+        what = "Fiedler vector"
+    else:
+        what = "Laplacian eigenfunctions"
+    where = "on the strokes" if args.on == "strokes" else "on the shape"
+    bc = args.boundary.capitalize()
+    suptitle = (
+        f"{name}: {what} {where}\n"
+        f"{bc}, alpha = {shape.alpha:.3g}, {mesh.n_vertices} vertices; "
+        f"$\\lambda$ in 1/units$^2$"
+    )
+    if out is not None:
+        fig = eigenfunction_figure(
+            mesh,
+            evecs[:, chosen],
+            evals[chosen],
+            strokes=shape.strokes,
+            on=args.on,
+            ncols=None,
+            panel_size=6.0 if args.fiedler else 3.2,
+            invert_y=True,
+            indices=chosen,
+            suptitle=suptitle,
+        )
+        save_figure(fig, out, args.dpi)
+    if npz is not None:
+        stroke_values = np.concatenate(
+            [evecs[np.asarray(ids)][:, chosen] for ids in mesh.stroke_vertices]
+        ) if mesh.stroke_vertices else np.zeros((0, len(chosen)))
+        save_npz(
+            npz,
+            shape.strokes,
+            evals=evals[chosen],
+            evecs=evecs[:, chosen],
+            indices=chosen,
+            all_evals=evals,
+            vertices=mesh.vertices,
+            triangles=mesh.triangles,
+            stroke_values=stroke_values,
+            alpha=np.float64(shape.alpha),
+        )
+    shown = ", ".join(f"{v:.4g}" for v in evals[chosen][:4])
+    more = ", ..." if len(chosen) > 4 else ""
+    targets = " and ".join(str(p) for p in (out, npz) if p is not None)
+    print(
+        f"{targets}: {len(chosen)} eigenfunction(s), lambda = {shown}{more}; "
+        f"mesh {mesh.n_vertices} vertices, {mesh.n_triangles} triangles, "
+        f"{n_zero if neumann else 0} component(s); {time.perf_counter() - t0:.2f} s"
+    )
+    return 0
