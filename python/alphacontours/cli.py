@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import NoReturn
 
 from . import __version__
+from .commands._args import alpha_value, positive_float
 from .errors import AlphaContoursError, SketchError
 from .io import SUFFIXES, load
 from .sketch import alpha_contours
@@ -50,28 +51,6 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> NoReturn:
         _fail(2, f"{message} (see '{self.prog} --help')")
-
-
-def _alpha(text: str) -> float | None:
-    if text == "auto":
-        return None
-    try:
-        v = float(text)
-    except ValueError:
-        v = float("nan")
-    if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"expected 'auto' or a positive number, got {text!r}")
-    return v
-
-
-def _positive(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        v = float("nan")
-    if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
-    return v
 
 
 def _warn(warnings: list[str]) -> None:
@@ -190,7 +169,7 @@ def build_parser() -> argparse.ArgumentParser:
     info = sub.add_parser("info", help="statistics of a sketch and its automatic alpha")
     info.add_argument("sketch", metavar="SKETCH", help=f"sketch file ({formats})")
     info.add_argument(
-        "--step", type=_positive, default=None, help="absolute resampling step (sketch units)"
+        "--step", type=positive_float, default=None, help="absolute resampling step (sketch units)"
     )
     info.add_argument("--json", action="store_true", help="print one JSON object")
     info.set_defaults(func=_cmd_info)
@@ -199,14 +178,14 @@ def build_parser() -> argparse.ArgumentParser:
     shape.add_argument("sketch", metavar="SKETCH", help=f"sketch file ({formats})")
     shape.add_argument(
         "--alpha",
-        type=_alpha,
+        type=alpha_value,
         default=None,
         metavar="auto|FLOAT",
         help="alpha radius in sketch units (default: auto)",
     )
     shape.add_argument(
         "--step",
-        type=_positive,
+        type=positive_float,
         default=None,
         metavar="FLOAT",
         help="absolute resampling step in sketch units (default: 0.5%% of the bbox diagonal; "

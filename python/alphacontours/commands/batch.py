@@ -35,7 +35,8 @@ def _count(minimum: int):
 
 
 def register(subparsers: Any) -> None:
-    from ..cli import _alpha, _positive
+    from ._args import alpha_value as _alpha
+    from ._args import positive_float as _positive
 
     p = subparsers.add_parser(
         "batch",

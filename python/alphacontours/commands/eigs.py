@@ -314,9 +314,11 @@ def run(args: argparse.Namespace) -> int:
         )
         save_figure(fig, out, args.dpi)
     if npz is not None:
-        stroke_values = np.concatenate(
-            [evecs[np.asarray(ids)][:, chosen] for ids in mesh.stroke_vertices]
-        ) if mesh.stroke_vertices else np.zeros((0, len(chosen)))
+        stroke_values = (
+            np.concatenate([evecs[np.asarray(ids)][:, chosen] for ids in mesh.stroke_vertices])
+            if mesh.stroke_vertices
+            else np.zeros((0, len(chosen)))
+        )
         save_npz(
             npz,
             shape.strokes,

@@ -16,16 +16,7 @@ import argparse
 from typing import Any
 
 from ..errors import SketchError
-
-
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        v = 0
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    return v
+from ._args import positive_int as _positive_int
 
 
 def register(subparsers: Any) -> None:

@@ -21,27 +21,13 @@ from typing import Any
 import numpy as np
 
 from ..errors import SketchError
+from ._args import alpha_value
+from ._args import positive_float as positive
 
 LAPLACIANS = ("shape", "alpha-shape", "point-cloud", "raster")
 
 
 # -- shared helpers ----------------------------------------------------------------------
-
-
-def positive(text: str) -> float:
-    """argparse type: a positive finite number."""
-    try:
-        v = float(text)
-    except ValueError:
-        v = float("nan")
-    if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
-    return v
-
-
-def alpha_value(text: str) -> float | None:
-    """argparse type: ``auto`` or a positive number."""
-    return None if text == "auto" else positive(text)
 
 
 def numbers(count: int, what: str):

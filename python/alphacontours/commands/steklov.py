@@ -160,13 +160,13 @@ def run(args: argparse.Namespace) -> int:
     mesh = None
     if args.on == "mesh":
         mesh = shape.triangulate()
-        values = harmonic_extension(
-            op, u, mesh.vertices, boundary_tol=btol, outside="nearest"
-        )
+        values = harmonic_extension(op, u, mesh.vertices, boundary_tol=btol, outside="nearest")
         panels: list[Any] = [values[:, j] for j in range(len(chosen))]
-        stroke_values = np.concatenate(
-            [values[np.asarray(ids)] for ids in mesh.stroke_vertices]
-        ) if mesh.stroke_vertices else np.zeros((0, len(chosen)))
+        stroke_values = (
+            np.concatenate([values[np.asarray(ids)] for ids in mesh.stroke_vertices])
+            if mesh.stroke_vertices
+            else np.zeros((0, len(chosen)))
+        )
     else:
         pts = np.concatenate(shape.strokes) if shape.strokes else np.zeros((0, 2))
         stroke_values = harmonic_extension(op, u, pts, boundary_tol=btol, outside="nearest")
@@ -178,8 +178,7 @@ def run(args: argparse.Namespace) -> int:
     name = Path(args.sketch).name
     where = "on the strokes" if args.on == "strokes" else "on the shape"
     opened = (
-        f", regularized at {2 * radius / shape.alpha:.3g} alpha "
-        f"(area {100 * area_change:+.2g} %)"
+        f", regularized at {2 * radius / shape.alpha:.3g} alpha (area {100 * area_change:+.2g} %)"
         if radius > 0
         else ""
     )
