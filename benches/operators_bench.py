@@ -269,7 +269,7 @@ def sketch_pipeline(name: str = PIPELINE_SKETCH, k: int = 50, target: float = 5.
     t.append(time.perf_counter())
     L = cotan_laplacian(mesh)
     t.append(time.perf_counter())
-    mass_matrix(mesh)
+    M = mass_matrix(mesh)
     t.append(time.perf_counter())
     w, x = eigenpairs(mesh, k)
     t.append(time.perf_counter())
@@ -290,9 +290,16 @@ def sketch_pipeline(name: str = PIPELINE_SKETCH, k: int = 50, target: float = 5.
     total = t[-1] - t[0]
     verdict = "ok" if total < target else "over"
     print(f"| **total** (target < {target:g} s: {verdict}) | **{total:.2f}** |")
-    resid = np.abs(np.einsum("ij,ij->j", x, L @ x) - w).max() / max(w.max(), 1e-300)
+    import scipy.sparse as sp
+
+    c = sp.triu(L, k=1).tocoo()
+    d = x[c.row] - x[c.col]
+    energy = np.einsum("e,ej,ej->j", -c.data, d, d)  # x^T L x edge by edge
+    resid = np.abs(energy - w).max() / max(w.max(), 1e-300)
+    orth = np.abs(x.T @ (M @ x) - np.eye(k)).max()
     print(
-        f"\nmin eigenvalue {w.min():.3g}; max |x^T L x - lambda| / lambda_max = {resid:.1e}"
+        f"\nmin eigenvalue {w.min():.3g}; max |x^T L x - lambda| / lambda_max = {resid:.1e}; "
+        f"max |X^T M X - I| = {orth:.1e}"
     )
 
 

@@ -23,9 +23,7 @@ from conftest import corpus_params
 
 def sketch_params() -> list:
     """``corpus_params()`` without the original code's ``.m`` files."""
-    return [
-        p for p in corpus_params() if p.values[0] is None or p.values[0].suffix != ".m"
-    ]
+    return [p for p in corpus_params() if p.values[0] is None or p.values[0].suffix != ".m"]
 
 
 def fans_per_vertex(tris: np.ndarray, nv: int) -> np.ndarray:
@@ -94,14 +92,20 @@ def test_corpus_mesh_and_spectrum(path):
     assert np.all(np.diff(w) >= 0)
     assert w.min() >= -1e-8 * max(w.max(), 0.0)
     # the pairs are consistent: M-orthonormal, and each eigenvalue is its vector's
-    # Rayleigh quotient
+    # Rayleigh quotient, with the Dirichlet energy summed edge by edge (x^T L x itself
+    # loses ~1e-8 to cancellation with cotangent weights up to 1e7: the constants of tiny
+    # components come out at -4e-8 instead of 0)
     L, M = cotan_laplacian(mesh), mass_matrix(mesh)
     np.testing.assert_allclose(x.T @ (M @ x), np.eye(10), atol=1e-8)
-    rq = np.einsum("ij,ij->j", x, L @ x)
     scale = max(float(w.max()), 1e-300)
-    # absolute floor: a shape with >= 10 components has 10 zero eigenvalues, whose
-    # Rayleigh quotients are the solver residual in the null space (~1e-4 of the largest)
-    np.testing.assert_allclose(rq, w, rtol=1e-6, atol=max(1e-3 * scale, 1e-9))
+    np.testing.assert_allclose(dirichlet_energy(L, x), w, rtol=1e-8, atol=1e-12 * scale)
+
+
+def dirichlet_energy(L: sp.spmatrix, x: np.ndarray) -> np.ndarray:
+    """``x_j^T L x_j`` for each column, as ``sum over edges -L_ij (x_i - x_j)^2``."""
+    c = sp.triu(L, k=1).tocoo()
+    d = x[c.row] - x[c.col]
+    return np.einsum("e,ej,ej->j", -c.data, d, d)
 
 
 # -- a densely hatched disk ------------------------------------------------------------

@@ -35,35 +35,66 @@ def corpus_files() -> list[Path]:
     return sorted(p for p in CORPUS.rglob("*") if p.is_file() and not p.name.startswith("."))
 
 
-@lru_cache(maxsize=1)
-def replay_all() -> dict[str, dict]:
-    """Replay every corpus file; a crash marks the file in flight and the rest go on in a
-    new subprocess."""
-    todo = [str(p) for p in corpus_files()]
+#: Seconds without progress after which a replay counts as a hang.
+HANG_SECONDS = 120.0
+
+
+def _replay(files: list[str]) -> tuple[dict[str, dict], str | None, str]:
+    """Replay ``files`` in one subprocess; returns (results, file in flight when it died or
+    hung, why)."""
+    import selectors
+    import time
+
+    p = subprocess.Popen(
+        [sys.executable, str(PYFUZZ), "--check", *files],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert p.stdout is not None
     results: dict[str, dict] = {}
-    while todo:
-        r = subprocess.run(
-            [sys.executable, str(PYFUZZ), "--check", *todo],
-            capture_output=True,
-            text=True,
-            timeout=600,
-        )
-        current = None
-        for line in r.stdout.splitlines():
+    current = None
+    sel = selectors.DefaultSelector()
+    sel.register(p.stdout, selectors.EVENT_READ)
+    try:
+        while True:
+            t0 = time.monotonic()
+            if not sel.select(HANG_SECONDS):
+                p.kill()
+                p.wait()
+                return results, current, f"no progress for {time.monotonic() - t0:.0f} s (a hang)"
+            line = p.stdout.readline()
+            if not line:
+                break
             msg = json.loads(line)
             if "begin" in msg:
                 current = msg["begin"]
             else:
                 results[msg["file"]] = msg
                 current = None
-        if current is not None:  # died on this one
-            results[current] = {
-                "file": current,
-                "finding": "crash",
-                "detail": f"exit status {r.returncode}: {r.stderr[-2000:]}",
-            }
-        elif r.returncode not in (0, 1):
-            raise RuntimeError(f"pyfuzz --check failed: {r.returncode}: {r.stderr[-2000:]}")
+        p.wait()
+        err = p.stderr.read() if p.stderr else ""
+        return results, current, f"exit status {p.returncode}: {err[-2000:]}"
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+
+
+@lru_cache(maxsize=1)
+def replay_all() -> dict[str, dict]:
+    """Replay every corpus file; a crash or a hang marks the file in flight and the rest
+    go on in a new subprocess."""
+    todo = [str(p) for p in corpus_files()]
+    results: dict[str, dict] = {}
+    while todo:
+        got, current, why = _replay(todo)
+        results.update(got)
+        if current is not None:
+            kind = "hang" if "hang" in why else "crash"
+            results[current] = {"file": current, "finding": kind, "detail": why}
+        elif len(got) < len(todo) and not any(f in got for f in todo):
+            raise RuntimeError(f"pyfuzz --check failed: {why}")
         todo = [f for f in todo if f not in results]
     return results
 

@@ -323,9 +323,7 @@ def test_needle_spike_narrower_than_1e9_keeps_its_stroke_samples():
     diagonal wide (seen on 7 corpus sketches). Merging the spike's two sides would cancel
     it and leave the samples outside the mesh."""
     half = 2e-10 * np.hypot(12.0, 10.0)  # half-width at the base
-    ring = np.array(
-        [[0, 0], [10, 0], [10, 5 - half], [12, 5], [10, 5 + half], [10, 10], [0, 10.0]]
-    )
+    ring = np.array([[0, 0], [10, 0], [10, 5 - half], [12, 5], [10, 5 + half], [10, 10], [0, 10.0]])
     xs = np.array([8.0, 9.0, 10.0, 10.5, 11.0, 11.9, 12.0])
     stroke = np.c_[xs, np.full_like(xs, 5.0)]
     shape = shape_from_polygons(ring, strokes=[stroke])

@@ -369,8 +369,14 @@ def function_grid_figure(
         p, s = panels[j], scales[j]
         if kinds[j] == "mesh":
             mappable = draw_mesh_function(
-                mesh, np.asarray(p) / s, ax, cmap=cmap, vmin=-vmax, vmax=vmax,
-                symmetric=True, invert_y=invert_y,
+                mesh,
+                np.asarray(p) / s,
+                ax,
+                cmap=cmap,
+                vmin=-vmax,
+                vmax=vmax,
+                symmetric=True,
+                invert_y=invert_y,
             )
         else:
             if outline is not None:
@@ -496,7 +502,6 @@ def eigenfunction_figure(
         colorbar=colorbar,
         colorbar_label=_colorbar_label(normalize, r"\varphi"),
     )
-
 
 
 def _colorbar_label(normalize: bool | float, symbol: str) -> str:

@@ -313,10 +313,38 @@ def _sparse_block(
         return z
 
     opinv = spla.LinearOperator((n, n), matvec=solve, dtype=np.float64)
-    w, x = spla.eigsh(
-        L.tocsc(), k=k, M=Mc, sigma=sigma, which="LM", OPinv=opinv, ncv=ncv, tol=tol
-    )
+    w, x = spla.eigsh(L.tocsc(), k=k, M=Mc, sigma=sigma, which="LM", OPinv=opinv, ncv=ncv, tol=tol)
     return w, x
+
+
+def _rayleigh_ritz(
+    L: sp.spmatrix, M: sp.spmatrix, x: np.ndarray, *, neumann: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rayleigh-Ritz on the span of ``x``: the eigenpairs of ``(x^T L x, x^T M x)``.
+
+    ``x^T L x`` is assembled edge by edge, ``sum_ij w_ij (x_i - x_j)^2`` (plus, for a
+    Dirichlet block, the diagonal left by the eliminated boundary vertices), which has
+    no cancellation: on meshes with cotangent weights up to ~1e7 and masses spanning 15
+    orders of magnitude the shift-inverted ``sigma + 1 / mu`` is accurate to ~1e-3 for
+    the smallest eigenvalues, these Rayleigh quotients to ~1e-5 (they agree across
+    shifts), and they are >= 0 whenever the weights are (conforming meshes).
+    """
+    Lc = L.tocoo()
+    upper = Lc.row < Lc.col
+    r, c, wgt = Lc.row[upper], Lc.col[upper], -Lc.data[upper]
+    d = x[r] - x[c]
+    K = (d * wgt[:, None]).T @ d
+    if not neumann:  # couplings to the removed (boundary) vertices
+        rest = L.diagonal() - np.bincount(np.r_[r, c], weights=np.r_[wgt, wgt], minlength=len(x))
+        K += (x * rest[:, None]).T @ x
+    B = x.T @ (M @ x)
+    K, B = 0.5 * (K + K.T), 0.5 * (B + B.T)
+    try:
+        w, y = sla.eigh(K, B, check_finite=False)
+    except (sla.LinAlgError, ValueError):  # x rank deficient: keep the pairs as they are
+        num = np.einsum("ij,ji->i", x.T, L @ x)
+        return num / np.einsum("ij,ji->i", x.T, M @ x), x
+    return w, x @ y
 
 
 def _smallest_pairs(
@@ -361,6 +389,7 @@ def _smallest_pairs(
                         stage="operators",
                     ) from None
                 w, x = _dense_block(L, M, k, sig, deflate)
+        w, x = _rayleigh_ritz(L, M, x, neumann=neumann)
         ws.append(w)
         xs.append(x)
     return np.concatenate(ws), np.concatenate(xs, axis=1)

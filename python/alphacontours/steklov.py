@@ -631,7 +631,10 @@ def steklov_eigenpairs(
         op_inv = spla.LinearOperator(
             (n, n), matvec=lambda v: sla.cho_solve(c, v, check_finite=False), dtype=np.float64
         )
-        lam, y = spla.eigsh(B, k=k, sigma=sigma, which="LM", OPinv=op_inv)
+        from .operators import _SingleThreadedBlas
+
+        with _SingleThreadedBlas():  # one-vector triangular solves: threads only contend
+            lam, y = spla.eigsh(B, k=k, sigma=sigma, which="LM", OPinv=op_inv)
     order = np.argsort(lam)
     lam, y = lam[order], y[:, order]
     scale = float(np.abs(np.diag(B)).max())

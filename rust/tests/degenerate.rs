@@ -724,3 +724,28 @@ fn huge_counts_in_matlab_files_are_input_errors() {
         .unwrap_err()
         .is_input());
 }
+
+/// Found by pyfuzz: an elliptic arc to an end point beyond the `f32` range
+/// (`A5 5 0 1 0 1e39 0`) made usvg loop forever; now an input error, fast.
+#[test]
+fn svg_numbers_beyond_f32_are_input_errors() {
+    use alphacontours::io::svg::read_svg_str;
+    for d in [
+        "M0 0 A5 5 0 1 0 1e39 0",
+        "M0 0 a5 5 0 1 0 13.5e38 0",
+        "M0 0 L 1e39 0",
+        "M0 0 L1 1 A5 5 0 1 0 340282350000000000000000000000000000001 0",
+    ] {
+        let text =
+            format!("<svg xmlns='http://www.w3.org/2000/svg'><path d='{d}' stroke='black'/></svg>");
+        let e = timed(Duration::from_secs(10), d, || read_svg_str(&text, "a.svg")).unwrap_err();
+        assert!(
+            e.is_input() && e.to_string().contains("out of range"),
+            "{d}: {e}"
+        );
+    }
+    // large but in range, and numbers in other attributes, are fine
+    let text = "<svg xmlns='http://www.w3.org/2000/svg'><path id='p1e99' d='M0 0 L 3e38 0' \
+                stroke='black'/></svg>";
+    assert_eq!(read_svg_str(text, "a.svg").unwrap().len(), 1);
+}

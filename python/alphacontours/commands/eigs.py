@@ -22,7 +22,6 @@ shares.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 import warnings
@@ -32,39 +31,13 @@ from typing import Any
 import numpy as np
 
 from ..errors import SketchError
+from ._args import alpha_value, positive_float, positive_int
 
 #: Picture formats of ``-o`` (matplotlib).
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 # -- helpers shared with the steklov subcommand ---------------------------------------
-
-
-def positive_float(text: str) -> float:
-    """argparse type: a positive finite number."""
-    try:
-        v = float(text)
-    except ValueError:
-        v = float("nan")
-    if not (math.isfinite(v) and v > 0):
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
-    return v
-
-
-def positive_int(text: str) -> int:
-    """argparse type: a positive integer."""
-    try:
-        v = int(text)
-    except ValueError:
-        v = 0
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    return v
-
-
-def alpha_value(text: str) -> float | None:
-    """argparse type: ``auto`` or a positive number."""
-    return None if text == "auto" else positive_float(text)
 
 
 def add_shape_arguments(p: argparse.ArgumentParser) -> None:
@@ -114,7 +87,9 @@ def add_shape_arguments(p: argparse.ArgumentParser) -> None:
         "--npz",
         metavar="OUT.npz",
         default=None,
-        help="also save the eigenvalues and eigenvectors (see the module help)",
+        help="also save the eigenvalues (evals), the eigenfunctions (evecs; boundary_values "
+        "for steklov) and their values at the stroke samples (stroke_values, with "
+        "strokes and stroke_offsets)",
     )
     p.add_argument("--dpi", type=positive_int, default=120, help="PNG resolution (default 120)")
 

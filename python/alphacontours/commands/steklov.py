@@ -39,11 +39,11 @@ from typing import Any
 import numpy as np
 
 from ..errors import SketchError
+from ._args import positive_int
 from .eigs import (
     add_shape_arguments,
     check_outputs,
     load_shape,
-    positive_int,
     print_warnings,
     save_figure,
     save_npz,

@@ -141,6 +141,16 @@ pub fn read_svg_str(text: &str, file: &str) -> Result<Vec<Stroke>> {
         ));
     }
 
+    if let Some((attr, number)) = f32_overflow(&doc) {
+        return Err(Error::input_in(
+            file,
+            format!(
+                "number {number} in attribute '{attr}' is out of range (the SVG parser works \
+                 in f32: |x| <= 3.4e38)"
+            ),
+        ));
+    }
+
     let opt = usvg::Options::default();
     let tree = usvg::Tree::from_xmltree(&doc, &opt)
         .map_err(|e| Error::input_in(file, format!("cannot interpret SVG: {e}")))?;
@@ -163,6 +173,79 @@ pub fn read_svg_str(text: &str, file: &str) -> Result<Vec<Stroke>> {
         ));
     }
     Ok(reader.strokes)
+}
+
+/// Attributes with geometry (or styles that may hold it) that usvg parses as `f32`.
+const GEOMETRY_ATTRIBUTES: &[&str] = &[
+    "d",
+    "points",
+    "x",
+    "y",
+    "x1",
+    "y1",
+    "x2",
+    "y2",
+    "cx",
+    "cy",
+    "r",
+    "rx",
+    "ry",
+    "width",
+    "height",
+    "viewBox",
+    "transform",
+    "style",
+];
+
+/// The first number in a geometry attribute that overflows `f32` (usvg would make it
+/// infinite, and an elliptic arc to an infinite end point makes it loop forever), as
+/// `(attribute, number)`.
+fn f32_overflow(doc: &roxmltree::Document) -> Option<(String, String)> {
+    for node in doc.descendants().filter(|n| n.is_element()) {
+        for a in node.attributes() {
+            if a.namespace().is_some() || !GEOMETRY_ATTRIBUTES.contains(&a.name()) {
+                continue;
+            }
+            let v = a.value().as_bytes();
+            let mut i = 0;
+            while i < v.len() {
+                if !(v[i].is_ascii_digit()
+                    || (v[i] == b'.' && v.get(i + 1).is_some_and(u8::is_ascii_digit)))
+                {
+                    i += 1;
+                    continue;
+                }
+                // mantissa [digits][.digits], then an optional exponent e[+-]digits
+                let start = i;
+                while i < v.len() && v[i].is_ascii_digit() {
+                    i += 1;
+                }
+                if i < v.len() && v[i] == b'.' {
+                    i += 1;
+                    while i < v.len() && v[i].is_ascii_digit() {
+                        i += 1;
+                    }
+                }
+                if i < v.len() && (v[i] == b'e' || v[i] == b'E') {
+                    let mut j = i + 1;
+                    if j < v.len() && (v[j] == b'+' || v[j] == b'-') {
+                        j += 1;
+                    }
+                    if j < v.len() && v[j].is_ascii_digit() {
+                        while j < v.len() && v[j].is_ascii_digit() {
+                            j += 1;
+                        }
+                        i = j;
+                    }
+                }
+                let text = &a.value()[start..i];
+                if text.parse::<f64>().is_ok_and(|x| x > f32::MAX as f64) {
+                    return Some((a.name().to_string(), text.to_string()));
+                }
+            }
+        }
+    }
+    None
 }
 
 /// Byte offset just after `<svg` when the root element is an `svg` element without any
