@@ -118,9 +118,6 @@ KNOWN_FINDINGS = [
     .splitlines()
     if ln.strip() and not ln.lstrip().startswith("#")
 ]
-# Also known: a NaN made by the intersection insertion of two nearly parallel segments
-# (tests/fuzz_corpus/sketch/nan-*.sketch.json) is reported as a SketchError "non-finite
-# coordinate" although the input is finite: taken as known below.
 
 
 def _known(message: str) -> bool:
@@ -138,8 +135,8 @@ def shape_or_none(strokes, closed, alpha, step) -> SketchShape | str | None:
         sk = ac.Sketch(strokes, closed=closed)
         shape = ac.alpha_contours(sk, alpha=alpha, step=step)
     except SketchError as e:
-        if "non-finite" in str(e):  # the inputs are finite: an internal NaN (known bug)
-            return KNOWN
+        if "non-finite" in str(e):  # the inputs are finite: an internal NaN is a bug
+            pytest.fail(f"finite input reported as non-finite: {e}")
         return None
     except AlphaContoursError as e:  # a stage failure or a panic: a bug
         if _known(str(e)):
@@ -249,16 +246,12 @@ def _translate(sk, alpha, step, dx, dy, rel, slivers=True) -> None:
     )
 
 
-@pytest.mark.xfail(
-    reason="known bug: the intersection insertion is frame-dependent (exact predicates on "
-    "resampled, rounded samples of overlapping strokes): translated sketches differ by up "
-    "to ~1e-6 in area (IoU > 0.9999). Fix proposed: run the pipeline in coordinates "
-    "relative to the bounding-box corner. Not strict: random examples may miss it."
-)
 @examples(50)
 @given(sketches(exact=True), ALPHAS, STEPS, st.integers(-1000, 1000), st.integers(-1000, 1000))
 def test_translation_by_integers(sk, alpha, step, dx, dy) -> None:
-    """Exactly translated input (coordinates multiples of 1/8): areas to 1e-9."""
+    """Exactly translated input (coordinates multiples of 1/8): areas to 1e-9. Holds
+    because the pipeline computes relative to a rounded frame origin that translates
+    with the input (pipeline.rs, ``frame_origin``), and exact copies are dropped."""
     _translate(sk, alpha, step, dx, dy, rel=1e-9)
 
 

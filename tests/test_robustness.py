@@ -41,7 +41,6 @@ GOOD_SVG = (
 
 #: Bugs found by these tests, not fixed yet (see the robustness report): the tests pass
 #: once the fix lands, and then this marker must go (strict).
-KNOWN_BUG = pytest.mark.xfail(strict=True, reason="known bug, fix proposed (robustness report)")
 
 
 def _write(tmp_path: Path, name: str, content: str | bytes) -> Path:
@@ -126,7 +125,7 @@ BAD_FILES: dict[str, tuple[str, str | bytes, tuple[str, ...]]] = {
         "fills.svg",
         f'<svg {NS}><path d="M0 0 L10 0 L10 10 Z" fill="red"/><rect width="5" height="5"/>'
         '<circle cx="3" cy="3" r="2" fill="blue" stroke="none"/></svg>',
-        ("no strokes",),
+        ("no strokes", "3 shape element(s) has a stroke paint"),
     ),
     "zero-stroke-width": (
         "w0.svg",
@@ -154,7 +153,7 @@ BAD_FILES: dict[str, tuple[str, str | bytes, tuple[str, ...]]] = {
     "transform-scale-0": (
         "s0.svg",
         f'<svg {NS}><path d="M0 0 L5 5" stroke="black" transform="scale(0)"/></svg>',
-        ("no strokes",),
+        ("no strokes", "1 stroked element(s) were all dropped", "scale(0)"),
     ),
     "transform-matrix-0": (
         "m0.svg",
@@ -312,13 +311,11 @@ def _py_bad_file(tmp_path: Path, case: str) -> Path:
     return p
 
 
-@KNOWN_BUG
 @pytest.mark.parametrize("case", sorted(PY_BAD_FILES))
 def test_python_readers_raise_sketch_errors(tmp_path: Path, case: str) -> None:
     assert_clear_error(_py_bad_file(tmp_path, case), PY_BAD_FILES[case])
 
 
-@KNOWN_BUG
 def test_blank_npz_message_is_not_about_pickles(tmp_path: Path) -> None:
     p = _write(tmp_path, "blank.npz", b" \n")
     e = assert_clear_error(p, "npz")
@@ -350,7 +347,6 @@ def test_cli_bad_file_exit_2_one_line(tmp_path: Path, capsys, case: str) -> None
     assert not (tmp_path / "out.json").exists()
 
 
-@KNOWN_BUG
 @pytest.mark.parametrize(
     "case", ["npy-named-npz", "json-cluster-not-int", "json-nested-too-deeply"]
 )
@@ -785,6 +781,24 @@ def test_panic_becomes_alpha_contours_error(capfd) -> None:
         with pytest.raises(AlphaContoursError):
             _core._panic_for_tests("again")
     assert shape_of([SQUARE], alpha=20.0).area > 99
+
+
+@pytest.mark.parametrize("stage", ["snap", "gaps", "arrangement", "ball", "contours"])
+@pytest.mark.parametrize("helper", [False, True])
+def test_panic_names_the_pipeline_stage_it_happened_in(capfd, stage: str, helper: bool) -> None:
+    """A panic inside a stage of the pipeline is reported with that stage, not with the
+    entry point's name (on the calling thread and on a stage's helper thread)."""
+    with pytest.raises(AlphaContoursError) as info:
+        _core._panic_for_tests(f"boom in {stage}", helper=helper, in_stage=stage)
+    assert info.value.stage == stage
+    assert f"internal error in stage '{stage}'" in str(info.value)
+    # the next call starts afresh: no stale stage
+    with pytest.raises(AlphaContoursError) as info:
+        _core._panic_for_tests("boom")
+    assert info.value.stage == "test"
+    with pytest.raises(ValueError, match="in_stage"):
+        _core._panic_for_tests("boom", in_stage="nowhere")
+    assert "panicked" not in capfd.readouterr().err
 
 
 def test_panic_on_a_helper_thread_of_the_core(capfd) -> None:

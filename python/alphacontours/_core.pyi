@@ -92,5 +92,7 @@ def validate_shape(
 ) -> ValidationDict:
     """The core's checks of a shape's invariants."""
 
-def _panic_for_tests(message: str) -> None:
+def _panic_for_tests(
+    message: str, helper: bool = False, in_stage: str | None = None
+) -> None:
     """Panic inside a guarded call (raises AlphaContoursError)."""

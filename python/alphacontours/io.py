@@ -31,6 +31,7 @@ from __future__ import annotations
 import json
 import os
 import zipfile
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -89,7 +90,7 @@ def load(path: PathLike) -> Sketch:
 # -- JSON ---------------------------------------------------------------------------------
 
 
-def _read_json(p: Path, name: str) -> tuple[list, list[bool] | None, list[int] | None]:
+def _read_json(p: Path, name: str) -> tuple[list, Sequence[object] | None, Sequence[object] | None]:
     try:
         with open(p, encoding="utf-8") as f:
             data = json.load(f)
@@ -97,6 +98,8 @@ def _read_json(p: Path, name: str) -> tuple[list, list[bool] | None, list[int] |
         raise SketchError(f"{name}: not a UTF-8 text file ({e.reason})") from None
     except json.JSONDecodeError as e:
         raise SketchError(f"{name}: invalid JSON: {e}") from None
+    except RecursionError:
+        raise SketchError(f"{name}: invalid JSON: nested too deeply") from None
     except OSError as e:
         raise SketchError(f"{name}: cannot read: {e.strerror or e}") from None
 
@@ -118,15 +121,15 @@ def _read_json(p: Path, name: str) -> tuple[list, list[bool] | None, list[int] |
         )
 
     strokes = []
-    per_closed: list[bool] = []
-    per_cluster: list[int] = []
+    per_closed: list[object] = []
+    per_cluster: list[object] = []
     for i, item in enumerate(items):
         if isinstance(item, dict):
             if "points" not in item:
                 raise SketchError(f"{name}: stroke {i}: object without 'points'")
             strokes.append(item["points"])
-            per_closed.append(bool(item.get("closed", False)))
-            per_cluster.append(int(item.get("cluster", -1)))
+            per_closed.append(item.get("closed", False))
+            per_cluster.append(item.get("cluster", -1))
         else:
             strokes.append(item)
             per_closed.append(False)
@@ -155,7 +158,13 @@ def write_json(sketch: Sketch, path: PathLike) -> None:
 # -- NPZ ----------------------------------------------------------------------------------
 
 
-def _read_npz(p: Path, name: str) -> tuple[list, list[bool] | None, list[int] | None]:
+def _read_npz(
+    p: Path, name: str
+) -> tuple[list, Sequence[object] | np.ndarray | None, Sequence[object] | np.ndarray | None]:
+    if not zipfile.is_zipfile(p):
+        raise SketchError(
+            f"{name}: not a .npz archive (expected a zip file written by numpy.savez)"
+        )
     try:
         with np.load(p, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files}
@@ -206,10 +215,11 @@ def _read_npz(p: Path, name: str) -> tuple[list, list[bool] | None, list[int] | 
         strokes = [arrays[f"stroke_{i}"] for i in index]
     closed = arrays.get("closed")
     clusters = arrays.get("clusters")
+    # Converted (and checked, naming the stroke) by Sketch.
     return (
         strokes,
-        None if closed is None else [bool(c) for c in np.atleast_1d(closed)],
-        None if clusters is None else [int(c) for c in np.atleast_1d(clusters)],
+        None if closed is None else np.atleast_1d(closed),
+        None if clusters is None else np.atleast_1d(clusters),
     )
 
 

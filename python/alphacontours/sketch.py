@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Union
+from typing import TYPE_CHECKING, TypeVar, Union
 
 import numpy as np
 
@@ -24,6 +24,7 @@ if TYPE_CHECKING:
     from .shape import SketchShape
 
 PathLike = Union[str, "os.PathLike[str]"]
+T = TypeVar("T")
 
 #: Default resampling step, as a fraction of the bounding-box diagonal (the paper's 0.5 %).
 DEFAULT_STEP_FRACTION = 0.005
@@ -36,13 +37,62 @@ def _prefix(source: str | None) -> str:
     return f"{source}: " if source else ""
 
 
+def _as_flag(value: object) -> bool:
+    """A per-stroke boolean (``closed``): a Python or numpy bool or integer 0/1."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)) and int(value) in (0, 1):
+        return bool(value)
+    raise ValueError(f"expected true/false, got {value!r}")
+
+
+def _as_cluster_id(value: object) -> int:
+    """A per-stroke cluster id: an integer (or an integral float), ``-1`` for none."""
+    if isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"expected an integer cluster id, got {value!r}")
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)) and np.isfinite(value) and float(value).is_integer():
+        return int(value)
+    raise ValueError(f"expected an integer cluster id, got {value!r}")
+
+
+def _as_per_stroke(
+    values: object, name: str, convert: Callable[[object], T], source: str | None
+) -> list[T]:
+    """``values`` (one per stroke: a list or a 1-D array) converted one by one, or a
+    :class:`SketchError` naming the list and the stroke."""
+    if isinstance(values, np.ndarray):
+        if values.ndim != 1:
+            raise SketchError(
+                f"{_prefix(source)}{name}: expected a 1-D array (one value per stroke), "
+                f"got shape {values.shape}"
+            )
+        values = values.tolist()
+    if isinstance(values, (str, bytes)) or not isinstance(values, Sequence):
+        raise SketchError(
+            f"{_prefix(source)}{name}: expected a list with one value per stroke, "
+            f"got {type(values).__name__}"
+        )
+    out = []
+    for i, v in enumerate(values):
+        try:
+            out.append(convert(v))
+        except (TypeError, ValueError, OverflowError) as e:
+            raise SketchError(f"{_prefix(source)}stroke {i}: {name}: {e}") from None
+    return out
+
+
 def _as_stroke_array(data: object, index: int, source: str | None) -> np.ndarray:
     """One stroke as a C-contiguous ``(n, 2)`` float64 array, or a :class:`SketchError`
     that states the expected and the actual shape."""
     where = f"{_prefix(source)}stroke {index}"
     try:
-        a = np.array(data, dtype=np.float64)  # a copy: the Sketch owns its arrays
-    except (TypeError, ValueError) as e:
+        raw = np.asarray(data)
+        if raw.dtype.kind == "c":
+            raise SketchError(f"{where}: expected real coordinates, got complex numbers")
+        a = np.array(raw, dtype=np.float64)  # a copy: the Sketch owns its arrays
+    except (TypeError, ValueError, OverflowError) as e:
         raise SketchError(f"{where}: expected an (n, 2) array of numbers ({e})") from None
     if a.ndim != 2 or a.shape[1] != 2:
         raise SketchError(f"{where}: expected an (n, 2) array, got shape {a.shape}")
@@ -129,8 +179,12 @@ class Sketch:
         if closed is None or isinstance(closed, (bool, np.bool_)):
             self.closed: list[bool] = [bool(closed)] * n
         else:
-            self.closed = [bool(c) for c in closed]
-        self.clusters: list[int] = [-1] * n if clusters is None else [int(c) for c in clusters]
+            self.closed = _as_per_stroke(closed, "closed", _as_flag, self.source)
+        self.clusters: list[int] = (
+            [-1] * n
+            if clusters is None
+            else _as_per_stroke(clusters, "clusters", _as_cluster_id, self.source)
+        )
         for name, values in (("closed", self.closed), ("clusters", self.clusters)):
             if len(values) != n:
                 raise SketchError(

@@ -21,7 +21,7 @@
 
 use rstar::{RTree, RTreeObject, AABB};
 
-use crate::geom::{dist2, dot, lerp, orient_sign, sub, Point, Polyline};
+use crate::geom::{dist2, dot, lerp, orient_sign, point_segment_dist2, sub, Point, Polyline};
 
 /// A segment of an indexed polyline: `curves[curve][seg] -> curves[curve][seg + 1]`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -162,6 +162,12 @@ fn crossing_point(a: Point, b: Point, c: Point, d: Point) -> Point {
     let den = r[0] * s[1] - r[1] * s[0];
     let t = ((c[0] - a[0]) * s[1] - (c[1] - a[1]) * s[0]) / den;
     let u = ((c[0] - a[0]) * r[1] - (c[1] - a[1]) * r[0]) / den;
+    if !(t.is_finite() && u.is_finite()) {
+        // Nearly parallel segments whose (exactly decided) proper crossing has a
+        // denominator rounded to zero or overflowing: the crossing is then within
+        // rounding of an end point; take the end point nearest to the other segment.
+        return nearest_endpoint(a, b, c, d);
+    }
     let t = t.clamp(0.0, 1.0);
     let u = u.clamp(0.0, 1.0);
     // Interpolate from the nearer end of each segment, then average the two estimates.
@@ -184,6 +190,24 @@ fn crossing_point(a: Point, b: Point, c: Point, d: Point) -> Point {
         }
     }
     p
+}
+
+/// Of the four end points, the one closest to the other segment (the crossing point of
+/// two nearly parallel, properly crossing segments when it cannot be constructed).
+fn nearest_endpoint(a: Point, b: Point, c: Point, d: Point) -> Point {
+    let cands = [
+        (point_segment_dist2(a, c, d), a),
+        (point_segment_dist2(b, c, d), b),
+        (point_segment_dist2(c, a, b), c),
+        (point_segment_dist2(d, a, b), d),
+    ];
+    let mut best = cands[0];
+    for &cand in &cands[1..] {
+        if cand.0.total_cmp(&best.0).is_lt() {
+            best = cand;
+        }
+    }
+    best.1
 }
 
 /// An R-tree of the segments of a set of polylines.
@@ -948,11 +972,7 @@ pub fn insert_intersections(curves: &[Polyline]) -> Vec<Polyline> {
     }
 
     // Merge nearby points on one segment.
-    interior.sort_by(|x, y| {
-        (x.0, x.1)
-            .partial_cmp(&(y.0, y.1))
-            .unwrap_or(std::cmp::Ordering::Equal)
-    });
+    interior.sort_by(|x, y| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)));
     for w in interior.windows(2) {
         if w[0].0 == w[1].0 && dist2(ev_point[w[0].2], ev_point[w[1].2]) <= tol2 {
             dsu.union(w[0].2, w[1].2);
@@ -1025,11 +1045,7 @@ pub fn insert_intersections(curves: &[Polyline]) -> Vec<Polyline> {
                 .iter()
                 .map(|&(_, r)| (param_along(a, b, rep[r].expect("representative")), r)),
         );
-        list.sort_by(|x, y| {
-            x.0.partial_cmp(&y.0)
-                .unwrap_or(std::cmp::Ordering::Equal)
-                .then(x.1.cmp(&y.1))
-        });
+        list.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
         let pts: Vec<Point> = list
             .iter()
             .map(|x| rep[x.1].expect("representative"))
@@ -1077,6 +1093,26 @@ mod tests {
         fn f(&mut self) -> f64 {
             (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
         }
+    }
+
+    #[test]
+    fn nearly_parallel_crossing_is_finite() {
+        // Found by fuzzing: the exact predicates see a proper crossing, but the
+        // denominator of the constructed point rounds to zero (a NaN sample before).
+        let (a, b) = (
+            [2.4390243902439046e-05, 0.00012195121951219523],
+            [0.09092904656319288, 0.45464523281596436],
+        );
+        let (c, d) = ([0.0, 0.0], [0.09090909090909101, 0.45454545454545503]);
+        for (p, q, r, s) in [(a, b, c, d), (c, d, a, b), (b, a, d, c)] {
+            let x = crossing_point(p, q, r, s);
+            assert!(x[0].is_finite() && x[1].is_finite(), "{x:?}");
+            assert!(point_segment_dist2(x, p, q) < 1e-20 || point_segment_dist2(x, r, s) < 1e-20);
+        }
+        // Exactly parallel input (zero denominator) cannot reach it through
+        // segment_intersection, but the construction itself stays finite.
+        let x = crossing_point([0., 0.], [1., 1.], [0., 1e-300], [1., 1. + 1e-300]);
+        assert!(x[0].is_finite() && x[1].is_finite());
     }
 
     #[test]

@@ -1,5 +1,6 @@
 //! The whole Alpha Contours pipeline, stage by stage, timed.
 
+use std::cell::Cell;
 use std::time::Instant;
 
 use crate::alpha::automatic_alpha;
@@ -7,7 +8,7 @@ use crate::arrangement::Arrangement;
 use crate::ball::empty_ball_test;
 use crate::contours::extract_contours;
 use crate::gaps::gap_segments;
-use crate::geom::{bbox_diagonal, dist, signed_area, Point, Polyline, Stroke};
+use crate::geom::{add, bbox_diagonal, dist, signed_area, sub, Point, Polyline, Stroke};
 use crate::intersect::insert_intersections;
 use crate::preprocess::{preprocess, PreprocessOptions};
 use crate::snap::snap_curves;
@@ -106,6 +107,58 @@ pub struct SketchShape {
 /// Raw strokes to sketch shape: preprocessing, automatic alpha (unless given),
 /// intersection insertion, then [`alpha_contours_curves`].
 pub fn alpha_contours(strokes: &[Stroke], opts: &ShapeOptions) -> Result<SketchShape> {
+    // Everything is computed relative to the bounding-box corner (see [`frame_origin`]).
+    let origin = frame_origin(strokes.iter().flat_map(|s| s.points.iter()));
+    let local: Vec<Stroke> = strokes
+        .iter()
+        .map(|s| Stroke {
+            points: s.points.iter().map(|&p| sub(p, origin)).collect(),
+            closed: s.closed,
+            cluster: s.cluster,
+        })
+        .collect();
+    let shape = shape_of_strokes(&local, opts)?;
+    drop(local);
+    let diag =
+        crate::geom::bbox(strokes.iter().map(|s| &s.points)).map_or(0.0, |(lo, hi)| dist(lo, hi));
+    let risky = precision_is_tight(origin, diag, opts);
+    back_to_input_frame(shape, origin, risky, || shape_of_strokes(strokes, opts))
+}
+
+/// A shape computed relative to `origin`, translated back. When the sketch is so small
+/// for its distance from the origin that the manifold fix's offsets come within 1e4 units
+/// in the last place of the coordinates, the translated shape is validated, and if the
+/// translation broke it, `in_input_frame()` (the shape computed in the input's own frame)
+/// is returned instead.
+fn back_to_input_frame(
+    mut shape: SketchShape,
+    origin: Point,
+    precision_is_tight: bool,
+    in_input_frame: impl FnOnce() -> Result<SketchShape>,
+) -> Result<SketchShape> {
+    if origin == [0.0, 0.0] {
+        return Ok(shape);
+    }
+    shape.translate(origin);
+    if precision_is_tight {
+        let diag = bbox_diagonal(&shape.strokes);
+        let rep = crate::validate::validate(&shape.contours, &shape.strokes, 1e-9 * diag);
+        if !rep.is_valid() {
+            return in_input_frame();
+        }
+    }
+    Ok(shape)
+}
+
+/// The manifold fix's offsets (`opts.manifold_eps * diag`) are within 1e4 units in the
+/// last place of coordinates at `origin` (then [`back_to_input_frame`] validates, and the
+/// callers keep a copy of their input for it).
+fn precision_is_tight(origin: Point, diag: f64, opts: &ShapeOptions) -> bool {
+    let far = origin[0].abs().max(origin[1].abs()) + diag;
+    origin != [0.0, 0.0] && far * f64::EPSILON * 1e4 > opts.manifold_eps * diag
+}
+
+fn shape_of_strokes(strokes: &[Stroke], opts: &ShapeOptions) -> Result<SketchShape> {
     let t0 = Instant::now();
     let mut clock = Clock::new();
     // Alpha is computed on the resampled curves before intersection points are inserted,
@@ -113,20 +166,26 @@ pub fn alpha_contours(strokes: &[Stroke], opts: &ShapeOptions) -> Result<SketchS
     let mut popts = opts.preprocess.clone();
     let insert = popts.insert_intersections;
     popts.insert_intersections = false;
+    enter_stage("preprocess");
     let pre = preprocess(strokes, &popts)?;
     clock.lap("preprocess");
+    enter_stage("alpha");
     let alpha = match opts.alpha {
         Some(a) => a,
         None => automatic_alpha(&pre.curves),
     };
     clock.lap("alpha");
+    enter_stage("intersections");
     let curves = if insert {
-        insert_intersections(&pre.curves)
+        let mut curves = pre.curves;
+        let diag = bbox_diagonal(&curves);
+        snap_curves(&mut curves, opts.snap_tol * diag);
+        insert_intersections(&curves)
     } else {
         pre.curves
     };
     clock.lap("intersections");
-    let mut shape = alpha_contours_curves(curves, alpha, opts)?;
+    let mut shape = shape_of_curves(curves, alpha, opts)?;
     shape.step = pre.step;
     let mut timings = clock.laps;
     timings.extend(shape.timings.into_iter().filter(|(k, _)| *k != "total"));
@@ -146,6 +205,18 @@ pub fn alpha_contours_from_curves(
     curves: Vec<Polyline>,
     opts: &ShapeOptions,
 ) -> Result<SketchShape> {
+    let origin = frame_origin(curves.iter().flatten());
+    let risky = precision_is_tight(origin, bbox_diagonal(&curves), opts);
+    let copy = risky.then(|| curves.clone());
+    let mut local = curves;
+    shift_curves(&mut local, origin);
+    let shape = shape_of_preprocessed(local, opts)?;
+    back_to_input_frame(shape, origin, risky, || {
+        shape_of_preprocessed(copy.unwrap_or_default(), opts)
+    })
+}
+
+fn shape_of_preprocessed(curves: Vec<Polyline>, opts: &ShapeOptions) -> Result<SketchShape> {
     let t0 = Instant::now();
     let mut clock = Clock::new();
     let curves: Vec<Polyline> = curves.into_iter().filter(|c| c.len() >= 2).collect();
@@ -162,18 +233,20 @@ pub fn alpha_contours_from_curves(
     if curves.is_empty() {
         return Err(Error::input("no stroke with two or more samples"));
     }
+    enter_stage("alpha");
     let alpha = match opts.alpha {
         Some(a) => a,
         None => automatic_alpha(&curves),
     };
     clock.lap("alpha");
+    enter_stage("intersections");
     let curves = if opts.preprocess.insert_intersections {
         insert_intersections(&curves)
     } else {
         curves
     };
     clock.lap("intersections");
-    let mut shape = alpha_contours_curves(curves, alpha, opts)?;
+    let mut shape = shape_of_curves(curves, alpha, opts)?;
     let mut timings = clock.laps;
     timings.extend(shape.timings.into_iter().filter(|(k, _)| *k != "total"));
     timings.push(("total", t0.elapsed().as_secs_f64()));
@@ -184,6 +257,79 @@ pub fn alpha_contours_from_curves(
 /// The sketch shape of curves that are already preprocessed (and, normally, have their
 /// intersection points inserted), at radius `alpha` (sketch units).
 pub fn alpha_contours_curves(
+    mut curves: Vec<Polyline>,
+    alpha: f64,
+    opts: &ShapeOptions,
+) -> Result<SketchShape> {
+    let origin = frame_origin(curves.iter().flatten());
+    let risky = precision_is_tight(origin, bbox_diagonal(&curves), opts);
+    let copy = risky.then(|| curves.clone());
+    shift_curves(&mut curves, origin);
+    let shape = shape_of_curves(curves, alpha, opts)?;
+    back_to_input_frame(shape, origin, risky, || {
+        shape_of_curves(copy.unwrap_or_default(), alpha, opts)
+    })
+}
+
+/// The origin of the frame the pipeline computes in: the centre of the finite points'
+/// bounding box, rounded to a multiple of `q`, the largest power of two not above
+/// 1/1024 of the box's diagonal (`[0, 0]` for an empty or degenerate box).
+///
+/// Far from the origin (a drawing at x ~ 1e6) the constructed points (crossings, circle
+/// crossings, offsets) then keep their relative precision. The rounding makes the choice
+/// commute with the exact transformations: a sketch translated by a multiple of `q`
+/// (integers, for a sketch larger than 1024 units), rotated by a multiple of 90 degrees
+/// about the origin or scaled by a power of two has its origin transformed the same way,
+/// so on grid coordinates (where the subtraction is exact) the pipeline sees exactly the
+/// same local input and the shapes agree to rounding.
+fn frame_origin<'a>(points: impl Iterator<Item = &'a Point>) -> Point {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in points {
+        if p[0].is_finite() && p[1].is_finite() {
+            lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+            hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+        }
+    }
+    let diag = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
+    if !(diag.is_finite() && diag > 0.0) {
+        return [0.0, 0.0];
+    }
+    let q = (diag / 1024.0).log2().floor().exp2();
+    if !(q.is_finite() && q > 0.0) {
+        return [0.0, 0.0];
+    }
+    // `round` is symmetric under negation (halves away from zero), as the 90-degree
+    // rotations need.
+    let centre = |k: usize| ((0.5 * lo[k] + 0.5 * hi[k]) / q).round() * q;
+    [centre(0), centre(1)]
+}
+
+/// Translate `curves` by `-origin`.
+fn shift_curves(curves: &mut [Polyline], origin: Point) {
+    if origin != [0.0, 0.0] {
+        for p in curves.iter_mut().flatten() {
+            *p = sub(*p, origin);
+        }
+    }
+}
+
+impl SketchShape {
+    /// Translate every point of the shape (strokes, contours, gap segments) by `v`.
+    pub fn translate(&mut self, v: Point) {
+        if v == [0.0, 0.0] {
+            return;
+        }
+        let mv = |p: &mut Point| *p = add(*p, v);
+        self.strokes.iter_mut().flatten().for_each(mv);
+        self.contours
+            .iter_mut()
+            .flat_map(|c| c.points.iter_mut())
+            .for_each(mv);
+        self.gap_segments.iter_mut().flatten().for_each(mv);
+    }
+}
+
+fn shape_of_curves(
     mut curves: Vec<Polyline>,
     alpha: f64,
     opts: &ShapeOptions,
@@ -210,6 +356,7 @@ pub fn alpha_contours_curves(
     }
     let mut warnings = Vec::new();
     let diag = bbox_diagonal(&curves);
+    enter_stage("snap");
     snap_curves(&mut curves, opts.snap_tol * diag);
     clock.lap("snap");
     let max_spacing = curves
@@ -222,14 +369,31 @@ pub fn alpha_contours_curves(
              not alpha-connected, so gaps are closed less than the method intends (the shape is still valid)"
         ));
     }
+    enter_stage("gaps");
     let gaps = gap_segments(&curves, alpha, opts.gap_rule, opts.gap_targets);
     clock.lap("gaps");
+    enter_stage("arrangement");
     let arr = Arrangement::build_noded(&curves, &gaps, opts.snap_tol * diag)?;
     clock.lap("arrangement");
+    enter_stage("ball");
     let test = empty_ball_test(&arr, alpha, opts.ball_distance)?;
     clock.lap("ball");
     let eps = opts.manifold_eps * diag.max(f64::MIN_POSITIVE);
-    let (contours, _stats) = extract_contours(&arr, &test.exterior, &curves, eps)?;
+    enter_stage("contours");
+    let (mut contours, _stats) = extract_contours(&arr, &test.exterior, &curves, eps)?;
+    canonical_order(&mut contours);
+    let bad = crate::validate::degenerate_contours(&contours);
+    if let Some(&first) = bad.first() {
+        return Err(Error::stage(
+            "contours",
+            format!(
+                "internal error: {} contour(s) are degenerate or wrongly oriented (first: contour {first} of {}, {} points); please report this sketch",
+                bad.len(),
+                contours.len(),
+                contours[first].points.len()
+            ),
+        ));
+    }
     clock.lap("contours");
     let area = contours.iter().map(|c| signed_area(&c.points)).sum();
     let mut timings = clock.laps;
@@ -244,6 +408,57 @@ pub fn alpha_contours_curves(
         timings,
         warnings,
     })
+}
+
+thread_local! {
+    static CURRENT_STAGE: Cell<Option<&'static str>> = const { Cell::new(None) };
+}
+
+/// The pipeline's stages, in order (the names of `SketchShape::timings` and of errors).
+pub const STAGES: &[&str] = &[
+    "preprocess",
+    "alpha",
+    "intersections",
+    "snap",
+    "gaps",
+    "arrangement",
+    "ball",
+    "contours",
+];
+
+/// Record that the calling thread enters pipeline stage `name` (read back by
+/// [`current_stage`], e.g. to name the stage of a panic).
+pub fn enter_stage(name: &'static str) {
+    CURRENT_STAGE.with(|s| s.set(Some(name)));
+}
+
+/// The pipeline stage the calling thread entered last (`None` before any), for error
+/// reports: after a panic inside [`alpha_contours`] it names the stage that panicked.
+pub fn current_stage() -> Option<&'static str> {
+    CURRENT_STAGE.with(|s| s.get())
+}
+
+/// Forget the stage recorded by the calling thread (before a new call).
+pub fn reset_stage() {
+    CURRENT_STAGE.with(|s| s.set(None));
+}
+
+/// Put `contours` in a canonical order, independent of the internal numbering of the
+/// triangulation: each starts at its lexicographically smallest `(x, y)` vertex (the
+/// orientation is kept) and the contours are sorted by that vertex. An exterior contour
+/// then comes before the holes it contains (a hole's leftmost vertex has the exterior's
+/// boundary to its left).
+pub fn canonical_order(contours: &mut [Contour]) {
+    let lex = |a: &Point, b: &Point| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1]));
+    for c in contours.iter_mut() {
+        if let Some((k, _)) = c.points.iter().enumerate().min_by(|a, b| lex(a.1, b.1)) {
+            c.points.rotate_left(k);
+        }
+    }
+    contours.sort_by(|a, b| match (a.points.first(), b.points.first()) {
+        (Some(p), Some(q)) => lex(p, q),
+        _ => a.points.len().cmp(&b.points.len()),
+    });
 }
 
 struct Clock {
@@ -268,6 +483,77 @@ impl Clock {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn exact_translations_give_the_same_shape() {
+        // Grid coordinates translated by integers: the pipeline sees the same local input.
+        let base = vec![
+            vec![[0.0, 0.0], [4.0, 0.5], [8.0, 0.0]],
+            vec![[0.0, 0.25], [0.5, 6.0], [8.0, 6.0], [8.0, 0.25]],
+            vec![[2.0, 2.0], [6.0, 4.0]],
+            vec![[2.0, 4.0], [6.0, 2.0]],
+            vec![[-3.0, 9.0], [-3.0, 9.5]],
+        ];
+        let opts = ShapeOptions {
+            alpha: Some(1.0),
+            ..Default::default()
+        };
+        let shape_at = |d: Point| {
+            let strokes: Vec<Stroke> = base
+                .iter()
+                .map(|c| Stroke::open(c.iter().map(|&p| add(p, d)).collect()))
+                .collect();
+            alpha_contours(&strokes, &opts).unwrap()
+        };
+        let a = shape_at([0.0, 0.0]);
+        for d in [[1.0, 0.0], [-7.0, 3.0], [1024.0, -4096.0], [0.125, 0.5]] {
+            let b = shape_at(d);
+            assert!(
+                (a.area - b.area).abs() <= 1e-12 * a.area,
+                "{d:?}: {} {}",
+                a.area,
+                b.area
+            );
+            assert_eq!(a.contours.len(), b.contours.len());
+            for (ca, cb) in a.contours.iter().zip(&b.contours) {
+                assert_eq!(ca.points.len(), cb.points.len(), "{d:?}");
+                for (p, q) in ca.points.iter().zip(&cb.points) {
+                    assert!(dist(add(*p, d), *q) < 1e-9, "{d:?}: {p:?} {q:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn repeated_calls_give_identical_shapes() {
+        // Found by the property tests: a closed stroke, its open copy and three short
+        // strokes; every call must give the same contours, bit for bit.
+        let pts = |v: &[[f64; 2]]| v.to_vec();
+        let tri = pts(&[[1., 11.], [6., 5.], [2., 0.]]);
+        let mut strokes = vec![
+            Stroke::open(tri.clone()),
+            Stroke::open(tri),
+            Stroke::open(pts(&[[6., 5.], [2., 10.]])),
+            Stroke::open(pts(&[[6., 5.], [0., 6.]])),
+            Stroke::open(pts(&[[2., 5.], [3., 4.]])),
+        ];
+        strokes[0].closed = true;
+        let opts = ShapeOptions {
+            alpha: Some(1.5),
+            preprocess: PreprocessOptions {
+                step: crate::preprocess::Step::Absolute(0.25),
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let first = alpha_contours(&strokes, &opts).unwrap();
+        for _ in 0..20 {
+            let again = alpha_contours(&strokes, &opts).unwrap();
+            assert_eq!(again.strokes, first.strokes);
+            assert_eq!(again.gap_segments, first.gap_segments);
+            assert_eq!(again.contours, first.contours);
+        }
+    }
     use crate::validate::validate;
     use std::f64::consts::{PI, TAU};
 

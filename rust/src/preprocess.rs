@@ -114,6 +114,12 @@ pub struct PreprocessOptions {
     /// Which pieces of the sharp-angle split are dropped. Default `Length(0.5)` (pieces
     /// made by a cut and shorter than `h / 2`); the original: `Edges(2)`.
     pub min_piece: MinPiece,
+    /// Drop strokes that repeat an earlier stroke exactly (the same samples, in the same
+    /// or the reverse order, and the same `closed` flag), with a warning. A copy draws
+    /// nothing new, but it makes the stroke overlap itself collinearly everywhere, and
+    /// resampled from the other end the two copies cross at rounding level all along
+    /// (frame-dependent results). Default `true`; the original: `false`.
+    pub drop_duplicates: bool,
 }
 
 impl Default for PreprocessOptions {
@@ -127,6 +133,7 @@ impl Default for PreprocessOptions {
             respect_closed: true,
             densify: true,
             min_piece: MinPiece::default(),
+            drop_duplicates: true,
         }
     }
 }
@@ -151,6 +158,7 @@ impl PreprocessOptions {
             respect_closed: false,
             densify: false,
             min_piece: MinPiece::Edges(2),
+            drop_duplicates: false,
         }
     }
 }
@@ -182,7 +190,11 @@ pub const DENSIFY_FRACTION: f64 = 0.25;
 /// Validate, merge, split and resample `strokes`.
 pub fn preprocess(strokes: &[Stroke], opts: &PreprocessOptions) -> Result<Preprocessed> {
     let mut warnings = Vec::new();
-    let curves = validate_with(strokes, opts.respect_closed, &mut warnings)?;
+    let mut index = Vec::new();
+    let mut curves = validate_with(strokes, opts.respect_closed, &mut warnings, &mut index)?;
+    if opts.drop_duplicates {
+        drop_duplicate_curves(&mut curves, &index, &mut warnings);
+    }
     let step = match opts.step {
         Step::Absolute(h) => {
             if !(h.is_finite() && h > 0.0) {
@@ -261,7 +273,7 @@ pub fn preprocess(strokes: &[Stroke], opts: &PreprocessOptions) -> Result<Prepro
 /// Step 0: finite coordinates, no consecutive duplicates, at least 2 distinct points.
 /// Closed strokes repeat their first point at the end.
 pub fn validate(strokes: &[Stroke], warnings: &mut Vec<String>) -> Result<Vec<Polyline>> {
-    validate_with(strokes, true, warnings)
+    validate_with(strokes, true, warnings, &mut Vec::new())
 }
 
 /// [`validate`]; with `respect_closed == false` every stroke is taken as open.
@@ -269,7 +281,9 @@ fn validate_with(
     strokes: &[Stroke],
     respect_closed: bool,
     warnings: &mut Vec<String>,
+    index: &mut Vec<usize>,
 ) -> Result<Vec<Polyline>> {
+    index.clear();
     let mut out = Vec::with_capacity(strokes.len());
     for (i, s) in strokes.iter().enumerate() {
         if let Some(j) = s
@@ -311,11 +325,68 @@ fn validate_with(
             }
         }
         out.push(pts);
+        index.push(i);
     }
     if out.is_empty() {
         return Err(Error::input("no stroke with at least 2 distinct points"));
     }
     Ok(out)
+}
+
+/// Remove the curves that repeat an earlier one exactly (same points in the same or the
+/// reverse order; a closed curve repeats its first point, so the flag is part of the
+/// sequence). One warning with the count and the first duplicate, named by its input
+/// stroke index `index[i]` (`index` empty: by its position in `curves`).
+pub fn drop_duplicate_curves(
+    curves: &mut Vec<Polyline>,
+    index: &[usize],
+    warnings: &mut Vec<String>,
+) {
+    use std::collections::hash_map::Entry;
+    if curves.len() < 2 {
+        return;
+    }
+    // Canonical key: the bit patterns of the sequence, or of its reverse when that is
+    // smaller; `0.0` and `-0.0` are the same point.
+    let bits = |p: &Point| [(p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits()];
+    let key = |c: &Polyline| -> Vec<[u64; 2]> {
+        let fwd = c.iter().map(bits);
+        let rev = c.iter().rev().map(bits);
+        if fwd.clone().lt(rev.clone()) {
+            fwd.collect()
+        } else {
+            rev.collect()
+        }
+    };
+    let mut seen: HashMap<Vec<[u64; 2]>, usize> = HashMap::with_capacity(curves.len());
+    let mut keep = vec![true; curves.len()];
+    let mut first_dup: Option<(usize, usize)> = None;
+    for (i, c) in curves.iter().enumerate() {
+        match seen.entry(key(c)) {
+            Entry::Occupied(e) => {
+                keep[i] = false;
+                first_dup.get_or_insert((i, *e.get()));
+            }
+            Entry::Vacant(e) => {
+                e.insert(i);
+            }
+        }
+    }
+    let dropped = keep.iter().filter(|k| !**k).count();
+    if let Some((i, j)) = first_dup {
+        let name = |k: usize| index.get(k).copied().unwrap_or(k);
+        warnings.push(format!(
+            "{dropped} duplicate stroke(s) dropped (exact copies of other strokes; first: \
+             stroke {} repeats stroke {})",
+            name(i),
+            name(j)
+        ));
+        let mut k = 0;
+        curves.retain(|_| {
+            k += 1;
+            keep[k - 1]
+        });
+    }
 }
 
 fn is_closed(c: &[Point]) -> bool {
@@ -437,11 +508,21 @@ fn merge_curves_with(curves: Vec<Polyline>, tol: f64, skip_loops: bool) -> Vec<P
             grid.remove(a1, i);
             grid.remove(b0, j);
             grid.remove(b1, j);
-            let d00 = dist(a0, b0) < tol;
-            let d01 = dist(a0, b1) < tol;
+            // One joint, in this order of preference: end of i to start of j, end of i
+            // to end of j, start of i to start of j, start of i to end of j. When two
+            // hold (the merge closes a cycle) the other one becomes the loop's seam.
+            let d10 = dist(a1, b0) < tol;
             let d11 = dist(a1, b1) < tol;
-            let flip_j = d01 || d11;
-            let flip_i = d01 || d00;
+            let d00 = dist(a0, b0) < tol;
+            let (flip_i, flip_j) = if d10 {
+                (false, false)
+            } else if d11 {
+                (false, true)
+            } else if d00 {
+                (true, false)
+            } else {
+                (true, true)
+            };
             if flip_i {
                 ci.reverse();
             }
@@ -449,6 +530,11 @@ fn merge_curves_with(curves: Vec<Polyline>, tol: f64, skip_loops: bool) -> Vec<P
                 cj.reverse();
             }
             ci.extend_from_slice(&cj[1..]);
+            if ci.len() >= 4 && dist(ci[0], *ci.last().expect("non-empty")) < tol {
+                // The merge closed a cycle: make it an exact loop.
+                let n = ci.len();
+                ci[n - 1] = ci[0];
+            }
             let (c0, c1) = ends(&ci);
             grid.insert(c0, i);
             grid.insert(c1, i);
@@ -1135,6 +1221,11 @@ pub fn resample(c: &Polyline, h: f64) -> Result<Polyline> {
     let mut rounds = 0;
     while out.len() <= 2 {
         let l = dist(out[0], out[out.len() - 1]);
+        if l <= 0.0 && total > 0.0 && total.is_finite() {
+            // An open curve that comes back to its start (a back-and-forth stroke):
+            // its chord is a point, so resample the curve itself with two edges.
+            return Ok(resample_edges_with(c, &lens, total, edges.max(2)));
+        }
         if l <= 0.0 || l.is_nan() || rounds > 4000 {
             return Err(Error::stage(
                 "preprocess",
@@ -1268,6 +1359,83 @@ mod tests {
         assert_eq!(merged.len(), 2);
     }
 
+    #[test]
+    fn merge_closing_a_cycle_keeps_every_side() {
+        // Three sides of a triangle, drawn so that the last merge joins both ends: the
+        // result is one exact loop through all three corners, each side once.
+        let a = vec![[0., 10.], [10., 0.]];
+        let b = vec![[0., 0.], [10., 0.]];
+        let c = vec![[0., 10.], [0., 0.]];
+        for tol in [1e-10, 0.5] {
+            let merged = merge_curves(vec![a.clone(), b.clone(), c.clone()], tol);
+            assert_eq!(merged.len(), 1);
+            let m = &merged[0];
+            assert_eq!(m.len(), 4, "{m:?}");
+            assert_eq!(m[0], m[3]);
+            let mut corners: Vec<Point> = m[..3].to_vec();
+            corners.sort_by(|p, q| p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])));
+            assert_eq!(corners, vec![[0., 0.], [0., 10.], [10., 0.]]);
+        }
+        // Preprocessed (default options), the loop is split at its two sharp corners and
+        // every side survives: the samples reach all three corners' neighbourhoods.
+        let strokes: Vec<Stroke> = [a, b, c].into_iter().map(open).collect();
+        for h in [2.5, 1.0] {
+            let out = preprocess(&strokes, &opts(h)).unwrap();
+            let len: f64 = out
+                .curves
+                .iter()
+                .map(|c| c.windows(2).map(|w| dist(w[0], w[1])).sum::<f64>())
+                .sum();
+            let perimeter = 20.0 + 200f64.sqrt();
+            assert!((len - perimeter).abs() < 0.01 * perimeter, "h {h}: {len}");
+        }
+    }
+
+    #[test]
+    fn back_and_forth_curve_longer_than_twice_the_step_resamples() {
+        // a -> b -> a (open, first == last), resampled with a step longer than the
+        // whole curve: two edges through the far end instead of an error.
+        let c = vec![[0., 0.], [1., 0.], [0., 0.]];
+        let r = resample(&c, 10.0).unwrap();
+        assert_eq!(r, vec![[0., 0.], [1., 0.], [0., 0.]]);
+    }
+
+    #[test]
+    fn exact_copies_are_dropped_by_default() {
+        let a = vec![[0., 0.], [0., 1.], [2., 0.]];
+        let rev: Polyline = a.iter().rev().copied().collect();
+        let b = vec![[5., 5.], [6., 5.]];
+        let strokes: Vec<Stroke> = vec![
+            open(a.clone()),
+            open(vec![[9., 9.]]), // dropped before: one point
+            open(rev),
+            open(b.clone()),
+            open(a.clone()),
+        ];
+        let out = preprocess(&strokes, &opts(0.25)).unwrap();
+        let w = out.warnings.join("\n");
+        assert!(
+            w.contains("2 duplicate stroke(s) dropped") && w.contains("stroke 2 repeats stroke 0"),
+            "{w}"
+        );
+        let single = preprocess(&[open(a.clone()), open(b.clone())], &opts(0.25)).unwrap();
+        assert_eq!(out.curves, single.curves);
+        // A closed copy of an open stroke is not the same stroke.
+        let mut closed = open(a.clone());
+        closed.closed = true;
+        let out = preprocess(&[open(a.clone()), closed], &opts(0.25)).unwrap();
+        assert!(!out.warnings.join(" ").contains("duplicate"));
+        // The original keeps copies.
+        let o = PreprocessOptions {
+            insert_intersections: false,
+            ..PreprocessOptions::original(0.25)
+        };
+        let l = line([0., 0.], [3., 1.], 10);
+        let out = preprocess(&[open(l.clone()), open(l)], &o).unwrap();
+        assert!(!out.warnings.join(" ").contains("duplicate"));
+        let _ = a;
+    }
+
     /// Reference implementation of the original merge loop (quadratic restart).
     fn merge_naive(mut curves: Vec<Polyline>, tol: f64) -> Vec<Polyline> {
         'outer: loop {
@@ -1278,8 +1446,15 @@ mod tests {
                     let (d00, d01, d10, d11) =
                         (dist(a0, b0), dist(a0, b1), dist(a1, b0), dist(a1, b1));
                     if d00.min(d01).min(d10).min(d11) < tol {
-                        let flip_j = d01 < tol || d11 < tol;
-                        let flip_i = d01 < tol || d00 < tol;
+                        let (flip_i, flip_j) = if d10 < tol {
+                            (false, false)
+                        } else if d11 < tol {
+                            (false, true)
+                        } else if d00 < tol {
+                            (true, false)
+                        } else {
+                            (true, true)
+                        };
                         if flip_i {
                             curves[i].reverse();
                         }
@@ -1288,6 +1463,11 @@ mod tests {
                             cj.reverse();
                         }
                         curves[i].extend_from_slice(&cj[1..]);
+                        let c = &mut curves[i];
+                        if c.len() >= 4 && dist(c[0], *c.last().unwrap()) < tol {
+                            let n = c.len();
+                            c[n - 1] = c[0];
+                        }
                         continue 'outer;
                     }
                 }

@@ -109,6 +109,7 @@ fn panic_message(payload: &(dyn Any + Send)) -> String {
 /// Run `f` (a core call of stage `stage`), turning a panic into a [`Failure::Panic`].
 fn guarded<T>(stage: &'static str, f: impl FnOnce() -> crate::Result<T>) -> Result<T, Failure> {
     GUARDED.with(|g| g.set(true));
+    crate::pipeline::reset_stage();
     ACTIVE.fetch_add(1, Ordering::SeqCst);
     let result = catch_unwind(AssertUnwindSafe(f));
     ACTIVE.fetch_sub(1, Ordering::SeqCst);
@@ -130,6 +131,8 @@ fn guarded<T>(stage: &'static str, f: impl FnOnce() -> crate::Result<T>) -> Resu
                     }
                 }
             }
+            // the pipeline records the stage it is in: name that one, not the entry point
+            let stage = crate::pipeline::current_stage().unwrap_or(stage);
             Err(Failure::Panic { stage, message })
         }
     }
@@ -626,10 +629,35 @@ fn py_validate_shape<'py>(
 /// Panic inside a guarded call (tests check that a panic becomes `AlphaContoursError`);
 /// `helper=True`: on a helper thread of the call (`std::thread::scope`), as the stages'
 /// two-thread paths would.
+/// `in_stage`: a pipeline stage name (`"gaps"`, ...) entered before the panic, as the
+/// pipeline does; the error must then name that stage.
 #[pyfunction]
-#[pyo3(signature = (message, helper = false))]
-fn _panic_for_tests(py: Python<'_>, message: String, helper: bool) -> PyResult<()> {
+#[pyo3(signature = (message, helper = false, in_stage = None))]
+fn _panic_for_tests(
+    py: Python<'_>,
+    message: String,
+    helper: bool,
+    in_stage: Option<String>,
+) -> PyResult<()> {
+    let stage = match in_stage.as_deref() {
+        None => None,
+        Some(name) => Some(
+            crate::pipeline::STAGES
+                .iter()
+                .copied()
+                .find(|s| *s == name)
+                .ok_or_else(|| {
+                    pyo3::exceptions::PyValueError::new_err(format!(
+                        "in_stage: expected one of {:?}, got {name:?}",
+                        crate::pipeline::STAGES
+                    ))
+                })?,
+        ),
+    };
     run(py, "test", move || -> crate::Result<()> {
+        if let Some(name) = stage {
+            crate::pipeline::enter_stage(name);
+        }
         if helper {
             std::thread::scope(|sc| {
                 sc.spawn(|| -> () { panic!("{message}") });

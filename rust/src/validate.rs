@@ -104,13 +104,10 @@ pub(crate) fn locate_point(tree: &RTree<EdgeObj>, p: Point, tol: f64, xmax: f64)
 /// Check the invariants of `contours` against the stroke samples `strokes`.
 /// `tol` is the boundary tolerance in sketch units.
 pub fn validate(contours: &[Contour], strokes: &[Polyline], tol: f64) -> ValidationReport {
-    let mut rep = ValidationReport::default();
-    for (ci, c) in contours.iter().enumerate() {
-        let a = signed_area(&c.points);
-        if c.points.len() < 3 || (a > 0.0) != c.exterior || a == 0.0 {
-            rep.bad_contours.push(ci);
-        }
-    }
+    let mut rep = ValidationReport {
+        bad_contours: degenerate_contours(contours),
+        ..Default::default()
+    };
     let tree = edge_tree(contours);
     for e in tree.iter() {
         let (ci, i) = e.data;
@@ -159,6 +156,21 @@ pub fn validate(contours: &[Contour], strokes: &[Polyline], tol: f64) -> Validat
         }
     }
     rep
+}
+
+/// Indices of the contours with fewer than 3 points, zero area, or an orientation that
+/// disagrees with their kind (exterior: counter-clockwise, positive signed area). Linear
+/// time: the pipeline runs it on every shape it returns.
+pub fn degenerate_contours(contours: &[Contour]) -> Vec<usize> {
+    contours
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| {
+            let a = signed_area(&c.points);
+            c.points.len() < 3 || (a > 0.0) != c.exterior || a == 0.0
+        })
+        .map(|(ci, _)| ci)
+        .collect()
 }
 
 /// Even-odd containment of many points (`true`: inside or within `tol` of the boundary).

@@ -167,12 +167,51 @@ pub fn read_svg_str(text: &str, file: &str) -> Result<Vec<Stroke>> {
     };
     reader.group(tree.root(), &to_user)?;
     if reader.strokes.is_empty() {
-        return Err(Error::input_in(
-            file,
-            "no strokes found (only filled shapes / empty drawing)",
-        ));
+        return Err(Error::input_in(file, no_strokes_message(&doc)));
     }
     Ok(reader.strokes)
+}
+
+/// Why an SVG gave no stroke, from what its XML holds: no drawing element at all, only
+/// unstroked (filled) shapes, or stroked elements that the rendering rules drop.
+fn no_strokes_message(doc: &roxmltree::Document) -> String {
+    const SHAPES: &[&str] = &[
+        "path", "line", "polyline", "polygon", "rect", "circle", "ellipse",
+    ];
+    let mut shapes = 0usize;
+    let mut stroked = 0usize;
+    for node in doc.descendants().filter(|n| n.is_element()) {
+        if !SHAPES.contains(&node.tag_name().name()) {
+            continue;
+        }
+        shapes += 1;
+        let attr = node.attribute("stroke").map(str::trim);
+        let style = node.attribute("style").and_then(|st| {
+            st.split(';').find_map(|decl| {
+                let (k, v) = decl.split_once(':')?;
+                (k.trim() == "stroke").then(|| v.trim())
+            })
+        });
+        if style.or(attr).is_some_and(|v| !v.is_empty() && v != "none") {
+            stroked += 1;
+        }
+    }
+    if shapes == 0 {
+        "no strokes found: the drawing has no path, line, polyline, polygon, rect, circle \
+         or ellipse element"
+            .to_string()
+    } else if stroked == 0 {
+        format!(
+            "no strokes found: none of its {shapes} shape element(s) has a stroke paint \
+             (filled, unstroked shapes are not strokes; a stroke set by a CSS class counts)"
+        )
+    } else {
+        format!(
+            "no strokes found: {stroked} stroked element(s) were all dropped when rendering \
+             the SVG (a degenerate transform such as scale(0), zero size or empty geometry, \
+             display:none, or a stroke width of 0)"
+        )
+    }
 }
 
 /// Attributes with geometry (or styles that may hold it) that usvg parses as `f32`.
@@ -884,10 +923,21 @@ mod tests {
             r#"<rect width="10" height="10"/><path d="M0 0 L5 5"/>"#,
         ));
         assert!(
-            e.contains("no strokes found (only filled shapes / empty drawing)"),
+            e.contains("no strokes found: none of its 2 shape element(s) has a stroke paint"),
             "{e}"
         );
-        assert!(err(&doc("")).contains("no strokes"));
+        let e = err(&doc(""));
+        assert!(
+            e.contains("no strokes found: the drawing has no path"),
+            "{e}"
+        );
+        let e = err(&doc(
+            r#"<path d="M0 0 L5 5" style="fill:none; stroke: black" transform="scale(0)"/>"#,
+        ));
+        assert!(
+            e.contains("no strokes found: 1 stroked element(s) were all dropped"),
+            "{e}"
+        );
         // an overflowing transform: input error, no panic
         // (usvg drops elements with an invalid transform)
         let e = err(&doc(
