@@ -55,13 +55,17 @@ KNOWN_DIFFERENCES = {
 }
 
 #: Sketches whose shape changes by more than 3 % IoU when the step is divided by 4 (at the
-#: same alpha), with the lowest IoU accepted. Each is a single face whose largest empty
-#: disc is within a sampling error of alpha: the chords of the coarse sampling shrink the
-#: face just below the threshold (dancer2: one 547 units^2 lens, in a shape of 10^4).
+#: same alpha), with the lowest IoU accepted (measured IoU in parentheses). Diagnosis with
+#: numbers and pictures: docs/sampling.md.
 SAMPLING_EXCEPTIONS = {
-    "dancer2.svg": 0.90,  # (0.917)
-    "Bee02_SA_cluster.scap": 0.95,  # (0.964)
-    "1.svg": 0.94,  # (0.954)
+    # one 550 units^2 lens whose largest empty disc converges to alpha + 0.019 (0.27 %):
+    # the samples at step h hold no such disc (6.925 < alpha = 6.958, even measured to a
+    # smooth curve through them); at h/2 they do (0.920)
+    "dancer2.svg": 0.90,
+    # a tiny shape (slivers and small windows): the resampling at step h cuts the obtuse
+    # corners of the windows, and through the cut corners two gap segments close small
+    # faces (0.960)
+    "1.svg": 0.94,
 }
 
 

@@ -31,7 +31,10 @@ use std::collections::HashMap;
 use rstar::primitives::{GeomWithData, Line};
 use rstar::{RTree, AABB};
 
-use crate::geom::{cross, dot, orient_sign, segments_intersect, sub, Point, Polyline};
+use crate::geom::{
+    cross, dot, line_intersection_param, orient_sign, segments_cross_properly, segments_intersect,
+    sub, Point, Polyline,
+};
 use crate::pipeline::{GapRule, GapTargets};
 
 /// The sketch as a graph: distinct points (bit-exact) and stroke edges between them.
@@ -292,9 +295,23 @@ pub fn gap_segments(
         }
         if targets == GapTargets::Continuous {
             // Points where a stroke leaves the ball: the extreme angles of the part of the
-            // sketch inside the ball are reached at its vertices or there.
+            // sketch inside the ball are reached at its vertices or there. And points
+            // where the outward tangent ray of p (the angle cut, 0 = 2 pi) crosses the
+            // sketch: a component straddling the cut has its extreme angles there, on
+            // both sides (the sample rule takes the samples nearest to the cut, which
+            // move with the step).
             let env =
                 AABB::from_corners([p[0] - alpha, p[1] - alpha], [p[0] + alpha, p[1] + alpha]);
+            let tlen = dot(tangent, tangent).sqrt();
+            let ray_end = if tlen > 0.0 {
+                Some(crate::geom::lerp(
+                    p,
+                    crate::geom::add(p, tangent),
+                    r_clip / tlen,
+                ))
+            } else {
+                None
+            };
             let mut chord = n_comp;
             for s in seg_tree.locate_in_envelope_intersecting(&env) {
                 let (a, b) = s.data;
@@ -302,9 +319,6 @@ pub fn gap_segments(
                     a == vp || in_ball[a as usize],
                     b == vp || in_ball[b as usize],
                 );
-                if ia && ib {
-                    continue;
-                }
                 let (pa, pb) = (g.points[a as usize], g.points[b as usize]);
                 let d = sub(pb, pa);
                 let f = sub(pa, p);
@@ -315,7 +329,6 @@ pub fn gap_segments(
                 if qa == 0.0 || disc <= 0.0 {
                     continue;
                 }
-                let sq = disc.sqrt();
                 let comp = if ia {
                     label[a as usize]
                 } else if ib {
@@ -327,6 +340,25 @@ pub fn gap_segments(
                 if comp == 0 {
                     continue; // alpha-connected to p
                 }
+                if let Some(e) = ray_end {
+                    // the cut ray crosses this segment properly (not at its ends: its
+                    // vertices are candidates already)
+                    if a != vp && b != vp && segments_cross_properly(p, e, pa, pb) {
+                        if let Some(t) = line_intersection_param(pa, pb, p, e) {
+                            if t > 0.0 && t < 1.0 {
+                                let q = crate::geom::lerp(pa, pb, t);
+                                for angle in [0.0, std::f64::consts::TAU] {
+                                    cands.push((group(comp), angle, tgts.len() as u32));
+                                    tgts.push(Target::OnSegment(q, a, b));
+                                }
+                            }
+                        }
+                    }
+                }
+                if ia && ib {
+                    continue;
+                }
+                let sq = disc.sqrt();
                 for t in [(-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)] {
                     if t > 0.0 && t < 1.0 {
                         let q = crate::geom::lerp(pa, pb, t);
@@ -441,6 +473,42 @@ mod tests {
         let a = gap_segments(&c, 3.5, GapRule::PerComponent, GapTargets::Samples);
         let b = gap_segments(&c, 3.5, GapRule::TwoPerEndpoint, GapTargets::Samples);
         assert!(a.len() > b.len(), "{a:?} vs {b:?}");
+    }
+
+    #[test]
+    fn a_stroke_across_the_tangent_ray_gets_the_gap_where_the_ray_meets_it() {
+        // Endpoint (0,0) of a stroke along +x, outward tangent -x; a wall at x = -2
+        // crosses the angle cut (angle 0 = 2 pi). The sample rule ends the extreme-angle
+        // segments at the wall samples nearest to y = 0, which move with the sampling;
+        // the continuous rule ends them at (-2, 0) for any sampling.
+        let stroke = line([0., 0.], [10., 0.], 10);
+        for n in [7usize, 10, 29] {
+            let wall: Polyline = (0..=n)
+                .map(|i| [-2.0, -4.3 + 8.0 * i as f64 / n as f64])
+                .collect();
+            let c = vec![stroke.clone(), wall];
+            let g = gap_segments(&c, 3.0, GapRule::PerComponent, GapTargets::Continuous);
+            let to_wall: Vec<_> = g
+                .iter()
+                .filter(|s| s.contains(&[0., 0.]) && (s[0][0] < -1.0 || s[1][0] < -1.0))
+                .collect();
+            assert_eq!(to_wall.len(), 1, "n = {n}: {g:?}");
+            let q = if to_wall[0][0] == [0., 0.] {
+                to_wall[0][1]
+            } else {
+                to_wall[0][0]
+            };
+            assert!(
+                (q[0] + 2.0).abs() < 1e-12 && q[1].abs() < 1e-12,
+                "n = {n}: {q:?}"
+            );
+            let s = gap_segments(&c, 3.0, GapRule::PerComponent, GapTargets::Samples);
+            assert!(
+                s.iter()
+                    .all(|s| s[0][1] != 0.0 || s[1][1] != 0.0 || s[0][0] >= 0.0),
+                "{s:?}"
+            );
+        }
     }
 
     #[test]
