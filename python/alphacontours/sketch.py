@@ -317,7 +317,8 @@ def alpha_contours(
         short whole strokes; step 4 units unless ``step`` is given).
     gap_targets : {"continuous", "samples"}
         Where gap segments may end: ``"continuous"`` adds, to the samples, the points
-        where strokes leave the alpha-ball (insensitive to the sampling step);
+        where strokes leave the alpha-ball or cross the endpoint's tangent ray
+        (insensitive to the sampling step);
         ``"samples"``: sketch samples only (the paper's definition, the original code).
     ball_distance : {"segments", "vertices"}
         Distance used by the empty-ball test: to the sketch segments (exact) or to the

@@ -11,7 +11,9 @@
 //!   predicates; touching and collinear overlap count as meeting).
 //!
 //! With [`GapTargets::Continuous`] (the default) the candidates also include the points
-//! where a stroke leaves the ball (its crossings with the circle of radius alpha): the
+//! where a stroke leaves the ball (its crossings with the circle of radius alpha) and the
+//! points where the outward tangent ray of `p` crosses a stroke (angles are cut there, so
+//! a component across the ray has its extreme angles on both sides of that point): the
 //! extreme angles of the sketch inside the ball are attained at its vertices *or* there,
 //! so the chosen segments no longer jump from sample to sample when the sampling step
 //! changes (with [`GapTargets::Samples`], the paper's and the original code's rule, the
