@@ -306,7 +306,12 @@ def test_pipeline_on_reference_sketches(
     shared: Path, name: str, alpha: float, n_ext: int, n_int: int, area: float
 ) -> None:
     sk = ac.load(shared / "sketches/alphacontours-paper" / name)
-    shape = pipeline_or_skip(ac.alpha_contours, sk, alpha=alpha, step=4.0)
+    # at the original's discretization (gap segments end at samples), as in
+    # test_corpus_shape.py: the continuous targets are the limit of that rule as the step
+    # goes to 0; on Flower_fig4 the gap segments of petal ends whose tangent ray meets the
+    # centre circle then reduce to one segment each, and one petal is no longer joined to
+    # the centre (2 exteriors, 4 holes; docs/sampling.md)
+    shape = pipeline_or_skip(ac.alpha_contours, sk, alpha=alpha, step=4.0, gap_targets="samples")
     _check_real_shape(shape)
     assert (len(shape.exteriors), len(shape.interiors)) == (n_ext, n_int)
     assert shape.area == pytest.approx(area, rel=0.03)
