@@ -33,6 +33,7 @@ pub mod io;
 pub mod pipeline;
 pub mod preprocess;
 pub mod snap;
+pub mod spatial;
 pub mod validate;
 
 #[cfg(feature = "python")]

@@ -16,12 +16,11 @@
 //! is 1e-9 of the bounding-box diagonal: every move is far below the sampling step and
 //! the validation tolerance of the output.
 
-use rstar::primitives::{GeomWithData, Line};
-use rstar::{PointDistance, RTree, AABB};
-
-use std::collections::HashMap;
+use rstar::primitives::Line;
+use rstar::PointDistance;
 
 use crate::geom::{dist2, dot, sub, Point, Polyline};
+use crate::spatial::{point_key, point_map, PointIndex, PointMap};
 
 /// What [`snap_curves`] changed.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -39,10 +38,23 @@ pub fn snap_curves(curves: &mut Vec<Polyline>, tol: f64) -> SnapStats {
     snap_curves_from(curves, 0, tol)
 }
 
-type SegObj = GeomWithData<Line<[f64; 2]>, (u32, u32)>;
-
-fn key(p: Point) -> (u64, u64) {
-    ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits())
+/// Mean length of the non-degenerate segments (1 when there is none).
+fn mean_segment_length(curves: &[Polyline]) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for c in curves {
+        for w in c.windows(2) {
+            let l = dist2(w[0], w[1]).sqrt();
+            if l > 0.0 {
+                sum += l;
+                n += 1;
+            }
+        }
+    }
+    if n == 0 || !(sum > 0.0) {
+        1.0
+    } else {
+        sum / n as f64
+    }
 }
 
 /// [`snap_curves`] when `curves[..n_old]` are already snapped among themselves: only the
@@ -56,37 +68,42 @@ pub fn snap_curves_from(curves: &mut Vec<Polyline>, n_old: usize, tol: f64) -> S
     let tol2 = tol * tol;
     let n_old = n_old.min(curves.len());
 
-    // Distinct points: old ones first, so that they win as cluster representatives.
-    let mut index: HashMap<(u64, u64), u32> = HashMap::new();
-    let mut pts: Vec<Point> = Vec::new();
+    // Distinct points in order of first occurrence (old curves come first, so that old
+    // points win as cluster representatives), and the point id of every sample.
+    let total: usize = curves.iter().map(|c| c.len()).sum();
+    let mut index: PointMap<u32> = point_map(total);
+    let mut pts: Vec<Point> = Vec::with_capacity(total);
+    let mut n_old_pts = 0;
+    let mut ids: Vec<Vec<u32>> = Vec::with_capacity(curves.len());
     for (ci, c) in curves.iter().enumerate() {
         if ci == n_old {
-            break;
+            n_old_pts = pts.len();
         }
-        for &p in c {
-            index.entry(key(p)).or_insert_with(|| {
-                pts.push(p);
-                (pts.len() - 1) as u32
-            });
-        }
+        ids.push(
+            c.iter()
+                .map(|&p| {
+                    *index.entry(point_key(p)).or_insert_with(|| {
+                        pts.push(p);
+                        (pts.len() - 1) as u32
+                    })
+                })
+                .collect(),
+        );
     }
-    let n_old_pts = pts.len();
-    for c in &curves[n_old..] {
-        for &p in c {
-            index.entry(key(p)).or_insert_with(|| {
-                pts.push(p);
-                (pts.len() - 1) as u32
-            });
-        }
+    if n_old == curves.len() {
+        n_old_pts = pts.len();
     }
+    drop(index);
     let is_new = |i: usize| n_old == 0 || i >= n_old_pts;
+    let cell = 2.0 * mean_segment_length(curves);
 
     // 1. Merge clusters of points closer than `tol` (queries from new points only).
-    let tree: RTree<GeomWithData<[f64; 2], u32>> = RTree::bulk_load(
+    let all_index = PointIndex::new(
         pts.iter()
             .enumerate()
-            .map(|(i, p)| GeomWithData::new(*p, i as u32))
+            .map(|(i, p)| (*p, i as u32))
             .collect(),
+        cell,
     );
     let mut parent: Vec<u32> = (0..pts.len() as u32).collect();
     fn find(parent: &mut [u32], mut x: u32) -> u32 {
@@ -97,100 +114,122 @@ pub fn snap_curves_from(curves: &mut Vec<Polyline>, n_old: usize, tol: f64) -> S
         }
         x
     }
+    let mut any_merge = false;
     for (i, p) in pts.iter().enumerate() {
         if !is_new(i) {
             continue;
         }
-        for o in tree.locate_within_distance(*p, tol2) {
-            let j = o.data as usize;
-            if j != i && dist2(pts[j], *p) < tol2 {
-                let (a, b) = (find(&mut parent, i as u32), find(&mut parent, j as u32));
+        let (lo, hi) = ([p[0] - tol, p[1] - tol], [p[0] + tol, p[1] + tol]);
+        all_index.for_each_in_box(lo, hi, |j, q| {
+            if j as usize != i && dist2(q, *p) < tol2 {
+                let (a, b) = (find(&mut parent, i as u32), find(&mut parent, j));
                 if a != b {
                     parent[a.max(b) as usize] = a.min(b);
+                    any_merge = true;
+                }
+            }
+        });
+    }
+    if any_merge {
+        for (c, cid) in curves.iter_mut().zip(ids.iter_mut()) {
+            for (p, i) in c.iter_mut().zip(cid.iter_mut()) {
+                let r = find(&mut parent, *i);
+                if r != *i {
+                    *p = pts[r as usize];
+                    *i = r;
+                    stats.merged += 1;
                 }
             }
         }
     }
-    for c in curves.iter_mut() {
-        for p in c.iter_mut() {
-            let i = index[&key(*p)];
-            let r = find(&mut parent, i) as usize;
-            if r != i as usize {
-                *p = pts[r];
-                stats.merged += 1;
+    // consecutive repeats (equal ids <=> equal points)
+    for (c, cid) in curves.iter_mut().zip(ids.iter_mut()) {
+        if cid.windows(2).any(|w| w[0] == w[1]) {
+            let mut k = 0;
+            for j in 0..cid.len() {
+                if j == 0 || cid[j] != cid[k - 1] {
+                    cid[k] = cid[j];
+                    c[k] = c[j];
+                    k += 1;
+                }
             }
+            cid.truncate(k);
+            c.truncate(k);
         }
-        c.dedup();
     }
     // (curves collapsing to one point are dropped; keep the old/new split right)
     let mut n_old_kept = n_old;
-    let mut k = 0usize;
-    curves.retain(|c| {
-        let keep = c.len() >= 2;
-        if !keep {
-            stats.dropped += 1;
-            if k < n_old {
-                n_old_kept -= 1;
+    if curves.iter().any(|c| c.len() < 2) {
+        let mut kept_c = Vec::with_capacity(curves.len());
+        let mut kept_i = Vec::with_capacity(curves.len());
+        for (k, (c, cid)) in std::mem::take(curves).into_iter().zip(ids).enumerate() {
+            if c.len() >= 2 {
+                kept_c.push(c);
+                kept_i.push(cid);
+            } else {
+                stats.dropped += 1;
+                if k < n_old {
+                    n_old_kept -= 1;
+                }
             }
         }
-        k += 1;
-        keep
-    });
+        *curves = kept_c;
+        ids = kept_i;
+    }
     let n_old = n_old_kept;
 
     // 2. Vertices closer than `tol` to a segment they are not an end of: inserted there.
     // Pairs tested: every vertex against new segments, new vertices against old segments.
-    let mut seg_new = Vec::new();
-    let mut seg_old = Vec::new();
-    for (ci, c) in curves.iter().enumerate() {
-        for si in 0..c.len() - 1 {
-            let o = GeomWithData::new(Line::new(c[si], c[si + 1]), (ci as u32, si as u32));
-            if n_old == 0 || ci >= n_old {
-                seg_new.push(o);
-            } else {
-                seg_old.push(o);
-            }
+    let mut occurs = vec![false; pts.len()];
+    for cid in &ids {
+        for &i in cid {
+            occurs[i as usize] = true;
         }
     }
-    let tree_new = RTree::bulk_load(seg_new);
-    let tree_old = RTree::bulk_load(seg_old);
+    // new points (the only candidates of old segments), in their own small index
+    let new_index = (n_old > 0).then(|| {
+        PointIndex::new(
+            (n_old_pts..pts.len())
+                .filter(|&i| occurs[i])
+                .map(|i| (pts[i], i as u32))
+                .collect(),
+            cell,
+        )
+    });
     let mut splits: Vec<(u32, u32, f64, Point)> = Vec::new();
-    let mut probe = |p: Point, tree: &RTree<SegObj>| {
-        let env = AABB::from_corners([p[0] - tol, p[1] - tol], [p[0] + tol, p[1] + tol]);
-        for s in tree.locate_in_envelope_intersecting(&env) {
-            let l = s.geom();
-            if l.from == p || l.to == p {
-                continue;
-            }
-            if l.distance_2(&p) < tol2 {
-                let d = sub(l.to, l.from);
-                let t = dot(sub(p, l.from), d) / dot(d, d);
-                if t > 0.0 && t < 1.0 {
-                    splits.push((s.data.0, s.data.1, t, p));
+    for (ci, (c, cid)) in curves.iter().zip(&ids).enumerate() {
+        let old_seg = n_old > 0 && ci < n_old;
+        let idx = match (&new_index, old_seg) {
+            (Some(ni), true) => ni,
+            _ => &all_index,
+        };
+        for si in 0..c.len() - 1 {
+            let (a, b) = (c[si], c[si + 1]);
+            let (ia, ib) = (cid[si], cid[si + 1]);
+            let lo = [a[0].min(b[0]) - tol, a[1].min(b[1]) - tol];
+            let hi = [a[0].max(b[0]) + tol, a[1].max(b[1]) + tol];
+            let l = Line::new(a, b);
+            idx.for_each_in_box(lo, hi, |j, p| {
+                if j == ia || j == ib || !occurs[j as usize] || p == a || p == b {
+                    return;
                 }
-            }
-        }
-    };
-    let mut seen: HashMap<(u64, u64), bool> = HashMap::new();
-    for (ci, c) in curves.iter().enumerate() {
-        for &p in c {
-            let new_pt = n_old == 0 || ci >= n_old;
-            let e = seen.entry(key(p)).or_insert(false);
-            if *e && !new_pt {
-                continue;
-            }
-            let first = !*e;
-            *e = true;
-            if first {
-                probe(p, &tree_new);
-            }
-            if new_pt && n_old > 0 && index.get(&key(p)).is_none_or(|&i| is_new(i as usize)) {
-                probe(p, &tree_old);
-            }
+                if l.distance_2(&p) < tol2 {
+                    let d = sub(b, a);
+                    let t = dot(sub(p, a), d) / dot(d, d);
+                    if t > 0.0 && t < 1.0 {
+                        splits.push((ci as u32, si as u32, t, p));
+                    }
+                }
+            });
         }
     }
     if !splits.is_empty() {
-        splits.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)).then(a.2.total_cmp(&b.2)));
+        splits.sort_by(|a, b| {
+            (a.0, a.1)
+                .cmp(&(b.0, b.1))
+                .then(a.2.total_cmp(&b.2))
+                .then(point_key(a.3).cmp(&point_key(b.3)))
+        });
         splits.dedup_by(|a, b| a.0 == b.0 && a.1 == b.1 && a.3 == b.3);
         stats.inserted = splits.len();
         let mut by_curve: Vec<Vec<(u32, f64, Point)>> = vec![Vec::new(); curves.len()];

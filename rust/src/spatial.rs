@@ -1,0 +1,300 @@
+//! Small, fast spatial helpers shared by the stages: a hasher for bit-exact point keys
+//! and a uniform grid of points for box queries (with an R-tree fallback for very uneven
+//! densities).
+//!
+//! Both exist for speed only; they answer exactly what the std `HashMap` and the rstar
+//! R-tree they replace answer (box queries return every point in the closed box, in an
+//! unspecified order).
+
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+use rstar::primitives::GeomWithData;
+use rstar::{RTree, AABB};
+
+use crate::geom::Point;
+
+/// A fast, non-cryptographic hasher for integer keys (the bits of coordinates): a
+/// multiply-rotate accumulator with a 64-bit avalanche finaliser, so that keys differing
+/// only in their high bits (integer-valued coordinates have all-zero low mantissa bits)
+/// still spread over the buckets.
+#[derive(Default, Clone, Copy)]
+pub struct KeyHasher(u64);
+
+impl Hasher for KeyHasher {
+    #[inline]
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+    #[inline]
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(23) ^ v).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+    #[inline]
+    fn write_u32(&mut self, v: u32) {
+        self.write_u64(v as u64);
+    }
+    #[inline]
+    fn write_usize(&mut self, v: usize) {
+        self.write_u64(v as u64);
+    }
+    #[inline]
+    fn finish(&self) -> u64 {
+        let mut k = self.0;
+        k ^= k >> 33;
+        k = k.wrapping_mul(0xff51_afd7_ed55_8ccd);
+        k ^= k >> 33;
+        k = k.wrapping_mul(0xc4ce_b9fe_1a85_ec53);
+        k ^ (k >> 33)
+    }
+}
+
+/// `HashMap` keyed by [`point_key`] with the fast [`KeyHasher`].
+pub type PointMap<V> = HashMap<(u64, u64), V, BuildHasherDefault<KeyHasher>>;
+
+/// An empty [`PointMap`] with room for `n` keys.
+pub fn point_map<V>(n: usize) -> PointMap<V> {
+    PointMap::with_capacity_and_hasher(n, Default::default())
+}
+
+/// Bit-exact key of a point (`-0.0` and `+0.0` give the same key).
+#[inline]
+pub fn point_key(p: Point) -> (u64, u64) {
+    ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits())
+}
+
+/// A uniform grid over points: the points sorted by cell (row-major), so that the cells
+/// of one grid row in a query range are one contiguous slice.
+pub struct PointGrid {
+    origin: Point,
+    inv_cell: f64,
+    nx: usize,
+    ny: usize,
+    /// Points of cell `k`: `entries[start[k]..start[k + 1]]`.
+    start: Vec<u32>,
+    entries: Vec<(Point, u32)>,
+}
+
+/// Mean number of points per point above which a grid is refused (sum over cells of the
+/// squared count > `GRID_MAX_LOAD * n + 65536`): the R-tree copes better then.
+const GRID_MAX_LOAD: usize = 48;
+
+impl PointGrid {
+    /// Grid of `points` (id = position in the slice, or `ids[i]` when given), cell size
+    /// about `cell` (enlarged so that there are at most about `2n + 64` cells); `None` when
+    /// the points are too unevenly spread for that cell size, or a coordinate is not
+    /// finite.
+    pub fn new(points: &[(Point, u32)], cell: f64) -> Option<PointGrid> {
+        let n = points.len();
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for (p, _) in points {
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        if n == 0 {
+            lo = [0.0; 2];
+            hi = [0.0; 2];
+        }
+        if !(lo[0].is_finite() && lo[1].is_finite() && hi[0].is_finite() && hi[1].is_finite()) {
+            return None;
+        }
+        let (w, h) = (hi[0] - lo[0], hi[1] - lo[1]);
+        let max_cells = (2 * n + 64) as f64;
+        let mut cell = if cell.is_finite() && cell > 0.0 {
+            cell
+        } else {
+            (w.max(h)).max(1.0)
+        };
+        // at most about max_cells cells
+        let min_cell = ((w * h) / max_cells).sqrt().max(w.max(h) / max_cells);
+        if cell < min_cell {
+            cell = min_cell;
+        }
+        if !(cell > 0.0) {
+            cell = 1.0;
+        }
+        let inv_cell = 1.0 / cell;
+        let nx = ((w * inv_cell).floor() as usize).saturating_add(1).max(1);
+        let ny = ((h * inv_cell).floor() as usize).saturating_add(1).max(1);
+        let ncell = nx.checked_mul(ny)?;
+        if ncell as f64 > 4.0 * max_cells || ncell >= u32::MAX as usize || n >= u32::MAX as usize {
+            return None;
+        }
+        let cell_of = |p: Point| -> usize {
+            let ix = (((p[0] - lo[0]) * inv_cell) as usize).min(nx - 1);
+            let iy = (((p[1] - lo[1]) * inv_cell) as usize).min(ny - 1);
+            iy * nx + ix
+        };
+        let mut start = vec![0u32; ncell + 1];
+        let cells: Vec<u32> = points.iter().map(|(p, _)| cell_of(*p) as u32).collect();
+        for &c in &cells {
+            start[c as usize + 1] += 1;
+        }
+        let mut load = 0usize;
+        for k in 0..ncell {
+            let c = start[k + 1] as usize;
+            load = load.saturating_add(c * c);
+            start[k + 1] += start[k];
+        }
+        if load > GRID_MAX_LOAD.saturating_mul(n).saturating_add(65536) {
+            return None;
+        }
+        let mut fill = start.clone();
+        let mut entries = vec![([0.0; 2], 0u32); n];
+        for (i, &c) in cells.iter().enumerate() {
+            entries[fill[c as usize] as usize] = points[i];
+            fill[c as usize] += 1;
+        }
+        Some(PointGrid {
+            origin: lo,
+            inv_cell,
+            nx,
+            ny,
+            start,
+            entries,
+        })
+    }
+
+    /// Call `f(id, point)` for every point in the closed box `[lo, hi]`.
+    #[inline]
+    pub fn for_each_in_box(&self, lo: Point, hi: Point, mut f: impl FnMut(u32, Point)) {
+        let fx0 = (lo[0] - self.origin[0]) * self.inv_cell;
+        let fy0 = (lo[1] - self.origin[1]) * self.inv_cell;
+        let fx1 = (hi[0] - self.origin[0]) * self.inv_cell;
+        let fy1 = (hi[1] - self.origin[1]) * self.inv_cell;
+        // NaN boxes match nothing
+        if !(fx1 >= 0.0 && fy1 >= 0.0 && fx0 <= fx1 && fy0 <= fy1) {
+            return;
+        }
+        let clamp = |v: f64, n: usize| -> usize {
+            if v <= 0.0 {
+                0
+            } else {
+                (v as usize).min(n - 1)
+            }
+        };
+        if fx0 > self.nx as f64 || fy0 > self.ny as f64 {
+            return;
+        }
+        let (ix0, ix1) = (clamp(fx0, self.nx), clamp(fx1, self.nx));
+        let (iy0, iy1) = (clamp(fy0, self.ny), clamp(fy1, self.ny));
+        for iy in iy0..=iy1 {
+            let row = iy * self.nx;
+            let (a, b) = (
+                self.start[row + ix0] as usize,
+                self.start[row + ix1 + 1] as usize,
+            );
+            for &(p, id) in &self.entries[a..b] {
+                if p[0] >= lo[0] && p[0] <= hi[0] && p[1] >= lo[1] && p[1] <= hi[1] {
+                    f(id, p);
+                }
+            }
+        }
+    }
+}
+
+/// Box queries over points: a [`PointGrid`] when the points are spread evenly enough,
+/// an R-tree otherwise.
+pub enum PointIndex {
+    Grid(PointGrid),
+    Tree(RTree<GeomWithData<Point, u32>>),
+}
+
+impl PointIndex {
+    /// Index of `points` (with their ids), grid cell size about `cell` (tried, then half,
+    /// then a quarter of it, before the R-tree).
+    pub fn new(points: Vec<(Point, u32)>, cell: f64) -> PointIndex {
+        for f in [1.0, 0.5, 0.25] {
+            if let Some(g) = PointGrid::new(&points, cell * f) {
+                return PointIndex::Grid(g);
+            }
+        }
+        PointIndex::Tree(RTree::bulk_load(
+            points
+                .into_iter()
+                .map(|(p, i)| GeomWithData::new(p, i))
+                .collect(),
+        ))
+    }
+
+    /// Call `f(id, point)` for every point in the closed box `[lo, hi]`.
+    #[inline]
+    pub fn for_each_in_box(&self, lo: Point, hi: Point, mut f: impl FnMut(u32, Point)) {
+        match self {
+            PointIndex::Grid(g) => g.for_each_in_box(lo, hi, f),
+            PointIndex::Tree(t) => {
+                for o in t.locate_in_envelope(&AABB::from_corners(lo, hi)) {
+                    f(o.data, *o.geom());
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn brute(points: &[(Point, u32)], lo: Point, hi: Point) -> Vec<u32> {
+        let mut v: Vec<u32> = points
+            .iter()
+            .filter(|(p, _)| p[0] >= lo[0] && p[0] <= hi[0] && p[1] >= lo[1] && p[1] <= hi[1])
+            .map(|&(_, i)| i)
+            .collect();
+        v.sort_unstable();
+        v
+    }
+
+    #[test]
+    fn grid_and_tree_answer_box_queries_exactly() {
+        let mut s = 12345u64;
+        let mut rnd = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 11) as f64) / ((1u64 << 53) as f64)
+        };
+        let mut pts: Vec<(Point, u32)> = (0..2000)
+            .map(|i| ([rnd() * 100.0, rnd() * 50.0], i))
+            .collect();
+        // a dense cluster and exact duplicates
+        for i in 0..300 {
+            pts.push(([10.0 + rnd() * 1e-6, 10.0], 2000 + i));
+        }
+        pts.push(([0.0, 0.0], 9999));
+        pts.push(([100.0, 50.0], 10000));
+        for cell in [0.5, 2.0, 1e-9, f64::NAN] {
+            let idx = PointIndex::new(pts.clone(), cell);
+            for _ in 0..200 {
+                let (x, y) = (rnd() * 120.0 - 10.0, rnd() * 70.0 - 10.0);
+                let (w, h) = (rnd() * 10.0, rnd() * 10.0);
+                let (lo, hi) = ([x, y], [x + w, y + h]);
+                let mut got = Vec::new();
+                idx.for_each_in_box(lo, hi, |i, _| got.push(i));
+                got.sort_unstable();
+                assert_eq!(got, brute(&pts, lo, hi));
+            }
+            let mut got = Vec::new();
+            idx.for_each_in_box([0.0, 0.0], [0.0, 0.0], |i, _| got.push(i));
+            assert_eq!(got, vec![9999]);
+            let mut got = Vec::new();
+            idx.for_each_in_box([100.0, 50.0], [200.0, 60.0], |i, _| got.push(i));
+            assert_eq!(got, vec![10000]);
+        }
+    }
+
+    #[test]
+    fn key_hasher_spreads_integer_coordinates() {
+        let mut m: PointMap<u32> = point_map(0);
+        for i in 0..10000u32 {
+            m.insert(point_key([i as f64, (i % 7) as f64]), i);
+        }
+        assert_eq!(m.len(), 10000);
+        assert_eq!(m[&point_key([42.0, 0.0])], 42);
+        assert_eq!(m[&point_key([-0.0, 0.0])], 0);
+    }
+}
