@@ -19,16 +19,18 @@
 //! triangulation two-dimensional even for collinear input; the face containing the frame
 //! is the unbounded face ([`UNBOUNDED`]).
 
-use std::collections::HashMap;
-
 use spade::handles::{FixedDirectedEdgeHandle, FixedVertexHandle};
-use spade::{ConstrainedDelaunayTriangulation, Point2, PositionInTriangulation, Triangulation};
+use spade::{
+    ConstrainedDelaunayTriangulation, DelaunayTriangulation, HasPosition, Point2,
+    PositionInTriangulation, Triangulation,
+};
 
 use crate::geom::{Point, Polyline};
 use crate::intersect::{
     insert_intersections, param_along, segment_intersection, SegmentIntersection,
 };
 use crate::snap::snap_curves_from;
+use crate::spatial::{point_key, point_map, PointMap};
 use crate::{Error, Result};
 use rstar::primitives::{GeomWithData, Line};
 use rstar::{RTree, AABB};
@@ -37,6 +39,31 @@ use rstar::{RTree, AABB};
 pub const UNBOUNDED: u32 = 0;
 
 pub(crate) type Cdt = ConstrainedDelaunayTriangulation<Point2<f64>>;
+
+/// A vertex of the (unconstrained) Delaunay triangulation of the arrangement vertices
+/// that the empty-ball test uses: its position and its index in the arrangement.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Site {
+    pub pos: Point2<f64>,
+    /// Index of the arrangement (CDT) vertex at the same position.
+    pub vertex: u32,
+}
+
+impl HasPosition for Site {
+    type Scalar = f64;
+    fn position(&self) -> Point2<f64> {
+        self.pos
+    }
+}
+
+/// Delaunay triangulation of the arrangement's non-frame vertices.
+pub(crate) type SiteDt = DelaunayTriangulation<Site>;
+
+/// The Delaunay triangulation of `sites` (spade's bulk load).
+pub(crate) fn site_triangulation(sites: Vec<Site>) -> Result<SiteDt> {
+    SiteDt::bulk_load(sites)
+        .map_err(|e| Error::stage("ball", format!("Delaunay triangulation failed: {e:?}")))
+}
 
 /// Per-face data.
 #[derive(Debug, Clone, Default)]
@@ -57,6 +84,10 @@ pub struct Arrangement {
     pub faces: Vec<FaceInfo>,
     /// Number of frame vertices (the first vertices of the triangulation).
     pub(crate) n_frame: usize,
+    /// The Delaunay triangulation of the non-frame vertices, built on a second thread
+    /// while the constrained triangulation is (by [`Arrangement::build_noded`]; `None`
+    /// otherwise, or when the constrained triangulation added vertices).
+    pub(crate) sites: Option<SiteDt>,
 }
 
 fn to_spade(p: Point) -> Point2<f64> {
@@ -80,7 +111,7 @@ impl Arrangement {
         let mut polys: Vec<Polyline> = curves.to_vec();
         polys.extend(segments.iter().map(|s| vec![s[0], s[1]]));
         let polys = insert_intersections(&polys);
-        Self::from_noded(polys)
+        Self::from_noded(polys, false)
     }
 
     /// The arrangement of `curves` that are already noded among themselves (their
@@ -112,7 +143,7 @@ impl Arrangement {
             );
         }
         let t = std::time::Instant::now();
-        let r = Self::from_noded(polys);
+        let r = Self::from_noded(polys, true);
         if prof {
             eprintln!(
                 "  arrangement: triangulation + faces {:.3} s",
@@ -122,7 +153,9 @@ impl Arrangement {
         r
     }
 
-    fn from_noded(polys: Vec<Polyline>) -> Result<Arrangement> {
+    /// `with_sites`: also build the Delaunay triangulation of the vertices for the
+    /// empty-ball test ([`Arrangement::sites`]), concurrently.
+    fn from_noded(polys: Vec<Polyline>, with_sites: bool) -> Result<Arrangement> {
         let all = polys.iter().flatten();
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for p in all {
@@ -155,12 +188,11 @@ impl Arrangement {
         // Distinct vertices (frame first) and deduplicated edges, bulk loaded: after noding
         // no two edges cross, so spade's bulk CDT loader applies. Any conflict it reports
         // (rounding) is added afterwards through the splitting path.
-        let mut index: HashMap<(u64, u64), usize> = HashMap::new();
-        let mut verts: Vec<Point2<f64>> =
-            Vec::with_capacity(polys.iter().map(|c| c.len()).sum::<usize>() + 4);
+        let total = polys.iter().map(|c| c.len()).sum::<usize>() + 4;
+        let mut index: PointMap<usize> = point_map(total);
+        let mut verts: Vec<Point2<f64>> = Vec::with_capacity(total);
         let mut id = |p: Point, verts: &mut Vec<Point2<f64>>| -> usize {
-            let key = ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits());
-            *index.entry(key).or_insert_with(|| {
+            *index.entry(point_key(p)).or_insert_with(|| {
                 verts.push(to_spade(p));
                 verts.len() - 1
             })
@@ -191,10 +223,34 @@ impl Arrangement {
                 ))
             })?;
         }
+        drop(index);
         let mut conflicts = Vec::new();
-        let bulk = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            Cdt::try_bulk_load_cdt(verts.clone(), edges.clone(), |e| conflicts.push(e))
-        }));
+        let n_frame = frame.len();
+        // The Delaunay triangulation of the vertices for the empty-ball test, on a second
+        // thread: it needs the same vertices and nothing else.
+        let (bulk, sites) = std::thread::scope(|scope| {
+            let sites = with_sites.then(|| {
+                let verts = &verts;
+                scope.spawn(move || {
+                    site_triangulation(
+                        verts[n_frame..]
+                            .iter()
+                            .enumerate()
+                            .map(|(i, &pos)| Site {
+                                pos,
+                                vertex: (i + n_frame) as u32,
+                            })
+                            .collect(),
+                    )
+                    .ok()
+                })
+            });
+            let bulk = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                Cdt::try_bulk_load_cdt(verts.clone(), edges.clone(), |e| conflicts.push(e))
+            }));
+            let sites = sites.and_then(|h| h.join().ok().flatten());
+            (bulk, sites)
+        });
         let prof = std::env::var_os("ALPHACONTOURS_PROFILE").is_some();
         if prof {
             let ok = matches!(&bulk, Ok(Ok(c)) if c.num_vertices() == verts.len());
@@ -227,11 +283,14 @@ impl Arrangement {
             )?;
         }
 
+        // the sites are exactly the non-frame vertices unless splitting added some
+        let sites = sites.filter(|_| cdt.num_vertices() == verts.len());
         let mut arr = Arrangement {
             cdt,
             face_of: Vec::new(),
             faces: Vec::new(),
-            n_frame: 4,
+            n_frame,
+            sites,
         };
         arr.label_faces();
         Ok(arr)

@@ -30,11 +30,11 @@
 use rstar::primitives::Line;
 use rstar::{PointDistance, RTree};
 use spade::handles::FixedVertexHandle;
-use spade::{DelaunayTriangulation, Point2, Triangulation};
+use spade::Triangulation;
 
-use crate::arrangement::{Arrangement, UNBOUNDED};
+use crate::arrangement::{site_triangulation, Arrangement, Site, SiteDt, UNBOUNDED};
 use crate::pipeline::BallDistance;
-use crate::{Error, Result};
+use crate::Result;
 
 /// Result of the empty-ball test.
 #[derive(Debug, Clone, Default)]
@@ -72,11 +72,6 @@ pub fn empty_ball_test(arr: &Arrangement, alpha: f64, distance: BallDistance) ->
     }
 
     let constraint_segs = arr.constraint_segments();
-    let pts: Vec<Point2<f64>> = arr
-        .vertex_positions()
-        .into_iter()
-        .map(|p| Point2::new(p[0], p[1]))
-        .collect();
     // Refinement margin: a point-Voronoi vertex can fall short of the medial axis
     // maximum by up to about half the longest edge (long gap segments carry no sites).
     let max_edge = constraint_segs
@@ -86,9 +81,26 @@ pub fn empty_ball_test(arr: &Arrangement, alpha: f64, distance: BallDistance) ->
     let spacing = max_edge;
     let prof = std::env::var_os("ALPHACONTOURS_PROFILE").is_some();
     let t0 = std::time::Instant::now();
-    let n_sites = pts.len();
-    let dt: DelaunayTriangulation<Point2<f64>> = DelaunayTriangulation::bulk_load(pts)
-        .map_err(|e| Error::stage("ball", format!("Delaunay triangulation failed: {e:?}")))?;
+    let n_sites = arr.cdt.num_vertices() - arr.n_frame;
+    // The Delaunay triangulation of the vertices: built with the arrangement (on a second
+    // thread) by the pipeline, here otherwise.
+    let own_dt: Option<SiteDt> = match &arr.sites {
+        Some(dt) if dt.num_vertices() == n_sites => None,
+        _ => Some(site_triangulation(
+            arr.cdt
+                .vertices()
+                .skip(arr.n_frame)
+                .map(|v| Site {
+                    pos: v.position(),
+                    vertex: v.fix().index() as u32,
+                })
+                .collect(),
+        )?),
+    };
+    let dt: &SiteDt = match (&own_dt, &arr.sites) {
+        (Some(dt), _) | (None, Some(dt)) => dt,
+        (None, None) => unreachable!(),
+    };
     if prof {
         eprintln!(
             "  ball: Delaunay of {n_sites} sites {:.3} s",
@@ -96,23 +108,51 @@ pub fn empty_ball_test(arr: &Arrangement, alpha: f64, distance: BallDistance) ->
         );
     }
 
-    let segs: Vec<Line<[f64; 2]>> = constraint_segs
-        .into_iter()
-        .map(|[a, b]| Line::new(a, b))
-        .collect();
-    let tree = RTree::bulk_load(segs);
-
     let alpha2 = alpha * alpha;
     let margin = 0.5 * spacing;
-    // Walk hints: the arrangement vertex at each site (same coordinates).
-    let hint_of: std::collections::HashMap<(u64, u64), FixedVertexHandle> = arr
-        .cdt
-        .vertices()
-        .map(|v| {
-            let p = v.position();
-            (((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits()), v.fix())
-        })
-        .collect();
+    // The R-tree of the segments is built on a second thread while the candidates (the
+    // circumcentres with radius >= alpha) are located in the arrangement.
+    let (tree, located) = std::thread::scope(|scope| {
+        let tree = scope.spawn(move || {
+            let segs: Vec<Line<[f64; 2]>> = constraint_segs
+                .into_iter()
+                .map(|[a, b]| Line::new(a, b))
+                .collect();
+            RTree::bulk_load(segs)
+        });
+        // (face, circumcentre, squared circumradius) of every candidate in a face that is
+        // tested, in the triangulation's order
+        let mut located: Vec<(u32, [f64; 2], f64)> = Vec::new();
+        for f in dt.inner_faces() {
+            let [a, _, _] = f.positions();
+            let c = f.circumcenter();
+            if !(c.x.is_finite() && c.y.is_finite()) {
+                continue;
+            }
+            let r2 = (c.x - a.x).powi(2) + (c.y - a.y).powi(2);
+            // The segment clearance never exceeds the distance to the nearest vertex (the
+            // circumradius), in particular near the face's medial-axis maximum: only
+            // Voronoi vertices with circumradius >= alpha can certify the face, so prune
+            // the others.
+            if r2 < alpha2 {
+                continue;
+            }
+            // walk hint: the arrangement vertex at the same position as the site
+            let mut hint = FixedVertexHandle::from_index(f.vertices()[0].data().vertex as usize);
+            let Some(face) = arr.locate([c.x, c.y], &mut hint) else {
+                continue;
+            };
+            if candidate_face[face as usize] {
+                located.push((face, [c.x, c.y], r2));
+            }
+        }
+        let tree = match tree.join() {
+            Ok(t) => t,
+            Err(e) => std::panic::resume_unwind(e),
+        };
+        (tree, located)
+    });
+    let n_located = located.len();
     let clearance = |p: [f64; 2]| -> f64 {
         tree.nearest_neighbor(&p)
             .map(|l| l.distance_2(&p).sqrt())
@@ -120,33 +160,11 @@ pub fn empty_ball_test(arr: &Arrangement, alpha: f64, distance: BallDistance) ->
     };
     // Near-threshold candidates of each undecided face, refined afterwards.
     let mut near: Vec<Vec<(f64, [f64; 2])>> = vec![Vec::new(); nf];
-    let mut hint = FixedVertexHandle::from_index(0);
-    let mut n_located = 0usize;
-    for f in dt.inner_faces() {
-        let [a, _, _] = f.positions();
-        let c = f.circumcenter();
-        if !(c.x.is_finite() && c.y.is_finite()) {
-            continue;
-        }
-        let r2 = (c.x - a.x).powi(2) + (c.y - a.y).powi(2);
-        // The segment clearance never exceeds the distance to the nearest vertex (the
-        // circumradius), in particular near the face's medial-axis maximum: only Voronoi
-        // vertices with circumradius >= alpha can certify the face, so prune the others.
-        if r2 < alpha2 {
-            continue;
-        }
-        n_located += 1;
-        if let Some(&h) = hint_of.get(&((a.x + 0.0).to_bits(), (a.y + 0.0).to_bits())) {
-            hint = h;
-        }
-        let Some(face) = arr.locate([c.x, c.y], &mut hint) else {
-            continue;
-        };
+    for (face, p, r2) in located {
         let fi = face as usize;
-        if !candidate_face[fi] || out.exterior[fi] {
+        if out.exterior[fi] {
             continue;
         }
-        let p = [c.x, c.y];
         let d = match distance {
             BallDistance::Vertices => r2.sqrt(),
             BallDistance::Segments => clearance(p),

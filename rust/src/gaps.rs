@@ -26,13 +26,12 @@
 //! measured counter-clockwise from the outward tangent at `p`, in `(0, 2 pi]`, as in the
 //! original code.
 
-use std::collections::HashMap;
-
 use rstar::primitives::{GeomWithData, Line};
 use rstar::{RTree, AABB};
 
 use crate::geom::{cross, dot, orient_sign, segments_intersect, sub, Point, Polyline};
 use crate::pipeline::{GapRule, GapTargets};
+use crate::spatial::{point_key, point_map, PointMap};
 
 /// The sketch as a graph: distinct points (bit-exact) and stroke edges between them.
 pub(crate) struct SketchGraph {
@@ -46,15 +45,15 @@ pub(crate) struct SketchGraph {
 
 impl SketchGraph {
     pub fn new(curves: &[Polyline]) -> Self {
-        let mut index: HashMap<(u64, u64), u32> = HashMap::new();
-        let mut points = Vec::new();
+        let total: usize = curves.iter().map(|c| c.len()).sum();
+        let mut index: PointMap<u32> = point_map(total);
+        let mut points = Vec::with_capacity(total);
         let mut ids = Vec::with_capacity(curves.len());
         for c in curves {
             let mut v = Vec::with_capacity(c.len());
             for p in c {
                 // +0.0 and -0.0 are the same point
-                let key = ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits());
-                let id = *index.entry(key).or_insert_with(|| {
+                let id = *index.entry(point_key(*p)).or_insert_with(|| {
                     points.push(*p);
                     (points.len() - 1) as u32
                 });
@@ -189,23 +188,33 @@ pub fn gap_segments(
     if g.len() < 2 || alpha.is_nan() || alpha <= 0.0 {
         return Vec::new();
     }
-    let point_tree: RTree<PointObj> = RTree::bulk_load(
-        g.points
-            .iter()
-            .enumerate()
-            .map(|(i, p)| GeomWithData::new(*p, i as u32))
-            .collect(),
-    );
-    let mut segs = Vec::new();
-    for v in &g.ids {
-        for w in v.windows(2) {
-            if w[0] != w[1] {
-                let (a, b) = (g.points[w[0] as usize], g.points[w[1] as usize]);
-                segs.push(GeomWithData::new(Line::new(a, b), (w[0], w[1])));
+    // the two R-trees, one on a second thread
+    let (point_tree, seg_tree) = std::thread::scope(|scope| {
+        let g = &g;
+        let points = scope.spawn(move || -> RTree<PointObj> {
+            RTree::bulk_load(
+                g.points
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| GeomWithData::new(*p, i as u32))
+                    .collect(),
+            )
+        });
+        let mut segs = Vec::new();
+        for v in &g.ids {
+            for w in v.windows(2) {
+                if w[0] != w[1] {
+                    let (a, b) = (g.points[w[0] as usize], g.points[w[1] as usize]);
+                    segs.push(GeomWithData::new(Line::new(a, b), (w[0], w[1])));
+                }
             }
         }
-    }
-    let seg_tree = RTree::bulk_load(segs);
+        let seg_tree = RTree::bulk_load(segs);
+        match points.join() {
+            Ok(t) => (t, seg_tree),
+            Err(e) => std::panic::resume_unwind(e),
+        }
+    });
 
     // Endpoints with their outward tangents.
     let mut endpoints: Vec<(u32, Point)> = Vec::new();
@@ -220,150 +229,31 @@ pub fn gap_segments(
         endpoints.push((v[n - 1], sub(e0, e1)));
     }
 
-    let alpha2 = alpha * alpha;
-    let mut out: Vec<[Point; 2]> = Vec::new();
-    // where strokes leave the ball: slightly inside the circle, so "within alpha" holds
-    let r_clip = alpha * (1.0 - 1e-9);
-    // Scratch space reused across endpoints: component label per vertex (u32::MAX = none).
-    let mut label = vec![u32::MAX; g.len()];
-    let mut in_ball = vec![false; g.len()];
-    let mut stack = Vec::new();
-    for &(vp, tangent) in &endpoints {
-        let p = g.points[vp as usize];
-        let ball: Vec<u32> = point_tree
-            .locate_within_distance(p, alpha2)
-            .filter(|o| {
-                let d2 = crate::geom::dist2(*o.geom(), p);
-                d2 < alpha2
-            })
-            .map(|o| o.data)
-            .collect();
-        for &v in &ball {
-            in_ball[v as usize] = true;
-        }
-        // Components of the sketch inside the ball; p's component gets label 0.
-        let mut n_comp = 0u32;
-        let mut seeds = vec![vp];
-        seeds.extend(ball.iter().copied());
-        for s in seeds {
-            if label[s as usize] != u32::MAX || !in_ball[s as usize] {
-                continue;
+    // The endpoints in two halves, one on a second thread when there are many; the
+    // results are concatenated in order (and sorted below), as if run in one loop.
+    let ctx = GapContext {
+        g: &g,
+        point_tree: &point_tree,
+        seg_tree: &seg_tree,
+        alpha,
+        rule,
+        targets,
+    };
+    let mut out = if endpoints.len() >= 2048 {
+        let (first, second) = endpoints.split_at(endpoints.len() / 2);
+        std::thread::scope(|scope| {
+            let ctx = &ctx;
+            let h = scope.spawn(move || ctx.run(second));
+            let mut out = ctx.run(first);
+            match h.join() {
+                Ok(o) => out.extend(o),
+                Err(e) => std::panic::resume_unwind(e),
             }
-            label[s as usize] = n_comp;
-            stack.push(s);
-            while let Some(x) = stack.pop() {
-                for &y in g.neighbours(x) {
-                    if in_ball[y as usize] && label[y as usize] == u32::MAX {
-                        label[y as usize] = n_comp;
-                        stack.push(y);
-                    }
-                }
-            }
-            n_comp += 1;
-        }
-        // Candidates not alpha-connected to p, with their angles.
-        let mut cands: Vec<(u32, f64, u32)> = Vec::new(); // (component, angle, target)
-        let mut tgts: Vec<Target> = Vec::new();
-        let angle_of = |q: Point| -> Option<f64> {
-            let d = sub(q, p);
-            if d == [0.0, 0.0] {
-                return None;
-            }
-            let mut angle = cross(tangent, d).atan2(dot(tangent, d));
-            if angle < 1e-10 {
-                angle += std::f64::consts::TAU;
-            }
-            Some(angle)
-        };
-        let group = |comp: u32| -> u32 {
-            match rule {
-                GapRule::PerComponent => comp,
-                GapRule::TwoPerEndpoint => 1,
-            }
-        };
-        for &q in &ball {
-            if q == vp || label[q as usize] == 0 {
-                continue;
-            }
-            if let Some(angle) = angle_of(g.points[q as usize]) {
-                cands.push((group(label[q as usize]), angle, tgts.len() as u32));
-                tgts.push(Target::Vertex(q));
-            }
-        }
-        if targets == GapTargets::Continuous {
-            // Points where a stroke leaves the ball: the extreme angles of the part of the
-            // sketch inside the ball are reached at its vertices or there.
-            let env =
-                AABB::from_corners([p[0] - alpha, p[1] - alpha], [p[0] + alpha, p[1] + alpha]);
-            let mut chord = n_comp;
-            for s in seg_tree.locate_in_envelope_intersecting(&env) {
-                let (a, b) = s.data;
-                let (ia, ib) = (
-                    a == vp || in_ball[a as usize],
-                    b == vp || in_ball[b as usize],
-                );
-                if ia && ib {
-                    continue;
-                }
-                let (pa, pb) = (g.points[a as usize], g.points[b as usize]);
-                let d = sub(pb, pa);
-                let f = sub(pa, p);
-                let qa = dot(d, d);
-                let qb = 2.0 * dot(f, d);
-                let qc = dot(f, f) - r_clip * r_clip;
-                let disc = qb * qb - 4.0 * qa * qc;
-                if qa == 0.0 || disc <= 0.0 {
-                    continue;
-                }
-                let sq = disc.sqrt();
-                let comp = if ia {
-                    label[a as usize]
-                } else if ib {
-                    label[b as usize]
-                } else {
-                    chord += 1; // a chord through the ball is a component of its own
-                    chord
-                };
-                if comp == 0 {
-                    continue; // alpha-connected to p
-                }
-                for t in [(-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)] {
-                    if t > 0.0 && t < 1.0 {
-                        let q = crate::geom::lerp(pa, pb, t);
-                        if let Some(angle) = angle_of(q) {
-                            cands.push((group(comp), angle, tgts.len() as u32));
-                            tgts.push(Target::OnSegment(q, a, b));
-                        }
-                    }
-                }
-            }
-        }
-        for &v in &ball {
-            in_ball[v as usize] = false;
-            label[v as usize] = u32::MAX;
-        }
-        label[vp as usize] = u32::MAX;
-        in_ball[vp as usize] = false;
-
-        cands.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
-        let mut i = 0;
-        while i < cands.len() {
-            let mut j = i;
-            while j < cands.len() && cands[j].0 == cands[i].0 {
-                j += 1;
-            }
-            let grp = &cands[i..j];
-            let free = |c: &(u32, f64, u32)| !meets_sketch(&seg_tree, &g, vp, tgts[c.2 as usize]);
-            // minimal angle: first candidate whose segment does not meet the sketch
-            if let Some(lo) = grp.iter().position(free) {
-                out.push([p, tgts[grp[lo].2 as usize].point(&g)]);
-                if let Some(hi) = grp[lo + 1..].iter().rposition(free) {
-                    out.push([p, tgts[grp[lo + 1 + hi].2 as usize].point(&g)]);
-                }
-            }
-            i = j;
-        }
-    }
+            out
+        })
+    } else {
+        ctx.run(&endpoints)
+    };
     // The same segment may come from both of its ends.
     let key = |p: Point| ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits());
     for s in out.iter_mut() {
@@ -374,6 +264,175 @@ pub fn gap_segments(
     out.sort_unstable_by_key(|s| (key(s[0]), key(s[1])));
     out.dedup();
     out
+}
+
+/// What the per-endpoint work of [`gap_segments`] reads.
+struct GapContext<'a> {
+    g: &'a SketchGraph,
+    point_tree: &'a RTree<PointObj>,
+    seg_tree: &'a RTree<SegObj>,
+    alpha: f64,
+    rule: GapRule,
+    targets: GapTargets,
+}
+
+impl GapContext<'_> {
+    /// The gap segments from `endpoints` (vertex, outward tangent), in order.
+    fn run(&self, endpoints: &[(u32, Point)]) -> Vec<[Point; 2]> {
+        let GapContext {
+            g,
+            point_tree,
+            seg_tree,
+            alpha,
+            rule,
+            targets,
+        } = *self;
+        let alpha2 = alpha * alpha;
+        let mut out: Vec<[Point; 2]> = Vec::new();
+        // where strokes leave the ball: slightly inside the circle, so "within alpha" holds
+        let r_clip = alpha * (1.0 - 1e-9);
+        // Scratch space reused across endpoints: component label per vertex (u32::MAX = none).
+        let mut label = vec![u32::MAX; g.len()];
+        let mut in_ball = vec![false; g.len()];
+        let mut stack = Vec::new();
+        for &(vp, tangent) in endpoints {
+            let p = g.points[vp as usize];
+            let ball: Vec<u32> = point_tree
+                .locate_within_distance(p, alpha2)
+                .filter(|o| {
+                    let d2 = crate::geom::dist2(*o.geom(), p);
+                    d2 < alpha2
+                })
+                .map(|o| o.data)
+                .collect();
+            for &v in &ball {
+                in_ball[v as usize] = true;
+            }
+            // Components of the sketch inside the ball; p's component gets label 0.
+            let mut n_comp = 0u32;
+            let mut seeds = vec![vp];
+            seeds.extend(ball.iter().copied());
+            for s in seeds {
+                if label[s as usize] != u32::MAX || !in_ball[s as usize] {
+                    continue;
+                }
+                label[s as usize] = n_comp;
+                stack.push(s);
+                while let Some(x) = stack.pop() {
+                    for &y in g.neighbours(x) {
+                        if in_ball[y as usize] && label[y as usize] == u32::MAX {
+                            label[y as usize] = n_comp;
+                            stack.push(y);
+                        }
+                    }
+                }
+                n_comp += 1;
+            }
+            // Candidates not alpha-connected to p, with their angles.
+            let mut cands: Vec<(u32, f64, u32)> = Vec::new(); // (component, angle, target)
+            let mut tgts: Vec<Target> = Vec::new();
+            let angle_of = |q: Point| -> Option<f64> {
+                let d = sub(q, p);
+                if d == [0.0, 0.0] {
+                    return None;
+                }
+                let mut angle = cross(tangent, d).atan2(dot(tangent, d));
+                if angle < 1e-10 {
+                    angle += std::f64::consts::TAU;
+                }
+                Some(angle)
+            };
+            let group = |comp: u32| -> u32 {
+                match rule {
+                    GapRule::PerComponent => comp,
+                    GapRule::TwoPerEndpoint => 1,
+                }
+            };
+            for &q in &ball {
+                if q == vp || label[q as usize] == 0 {
+                    continue;
+                }
+                if let Some(angle) = angle_of(g.points[q as usize]) {
+                    cands.push((group(label[q as usize]), angle, tgts.len() as u32));
+                    tgts.push(Target::Vertex(q));
+                }
+            }
+            if targets == GapTargets::Continuous {
+                // Points where a stroke leaves the ball: the extreme angles of the part of the
+                // sketch inside the ball are reached at its vertices or there.
+                let env =
+                    AABB::from_corners([p[0] - alpha, p[1] - alpha], [p[0] + alpha, p[1] + alpha]);
+                let mut chord = n_comp;
+                for s in seg_tree.locate_in_envelope_intersecting(&env) {
+                    let (a, b) = s.data;
+                    let (ia, ib) = (
+                        a == vp || in_ball[a as usize],
+                        b == vp || in_ball[b as usize],
+                    );
+                    if ia && ib {
+                        continue;
+                    }
+                    let (pa, pb) = (g.points[a as usize], g.points[b as usize]);
+                    let d = sub(pb, pa);
+                    let f = sub(pa, p);
+                    let qa = dot(d, d);
+                    let qb = 2.0 * dot(f, d);
+                    let qc = dot(f, f) - r_clip * r_clip;
+                    let disc = qb * qb - 4.0 * qa * qc;
+                    if qa == 0.0 || disc <= 0.0 {
+                        continue;
+                    }
+                    let sq = disc.sqrt();
+                    let comp = if ia {
+                        label[a as usize]
+                    } else if ib {
+                        label[b as usize]
+                    } else {
+                        chord += 1; // a chord through the ball is a component of its own
+                        chord
+                    };
+                    if comp == 0 {
+                        continue; // alpha-connected to p
+                    }
+                    for t in [(-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)] {
+                        if t > 0.0 && t < 1.0 {
+                            let q = crate::geom::lerp(pa, pb, t);
+                            if let Some(angle) = angle_of(q) {
+                                cands.push((group(comp), angle, tgts.len() as u32));
+                                tgts.push(Target::OnSegment(q, a, b));
+                            }
+                        }
+                    }
+                }
+            }
+            for &v in &ball {
+                in_ball[v as usize] = false;
+                label[v as usize] = u32::MAX;
+            }
+            label[vp as usize] = u32::MAX;
+            in_ball[vp as usize] = false;
+
+            cands.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
+            let mut i = 0;
+            while i < cands.len() {
+                let mut j = i;
+                while j < cands.len() && cands[j].0 == cands[i].0 {
+                    j += 1;
+                }
+                let grp = &cands[i..j];
+                let free = |c: &(u32, f64, u32)| !meets_sketch(seg_tree, g, vp, tgts[c.2 as usize]);
+                // minimal angle: first candidate whose segment does not meet the sketch
+                if let Some(lo) = grp.iter().position(free) {
+                    out.push([p, tgts[grp[lo].2 as usize].point(g)]);
+                    if let Some(hi) = grp[lo + 1..].iter().rposition(free) {
+                        out.push([p, tgts[grp[lo + 1 + hi].2 as usize].point(g)]);
+                    }
+                }
+                i = j;
+            }
+        }
+        out
+    }
 }
 
 #[cfg(test)]
