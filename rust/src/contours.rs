@@ -31,6 +31,7 @@ use spade::Triangulation;
 use crate::arrangement::Arrangement;
 use crate::geom::{dist, orient2d, signed_area, Point, Polyline};
 use crate::pipeline::Contour;
+use crate::spatial::PointIndex;
 use crate::{Error, Result};
 
 /// Statistics of the boundary extraction.
@@ -60,31 +61,18 @@ pub fn extract_contours(
     let cdt = &arr.cdt;
     let face = |e: FixedDirectedEdgeHandle| -> u32 { arr.left_face(e) };
 
-    // Stroke segments, to recognise stroke edges among exterior-exterior constraint edges.
-    let stroke_tree: RTree<Line<[f64; 2]>> = RTree::bulk_load(
-        strokes
-            .iter()
-            .flat_map(|c| {
-                c.windows(2)
-                    .filter(|w| w[0] != w[1])
-                    .map(|w| Line::new(w[0], w[1]))
-            })
-            .collect(),
-    );
     let diag = crate::geom::bbox_diagonal(strokes).max(f64::MIN_POSITIVE);
     // generous: stroke vertices may have been snapped by up to 1e-9 of the diagonal
-    let on_stroke_tol2 = (1e-8 * diag).powi(2);
-    let is_stroke_edge = |a: Point, b: Point| -> bool {
-        let m = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
-        stroke_tree
-            .nearest_neighbor(&m)
-            .is_some_and(|l| l.distance_2(&m) <= on_stroke_tol2)
-    };
+    let on_stroke_tol = 1e-8 * diag;
+    let on_stroke_tol2 = on_stroke_tol.powi(2);
 
     // Boundary half-edges: constraint edges with an exterior face on the right and the
-    // shape (an interior face, or the stroke itself) on the left.
+    // shape (an interior face, or the stroke itself) on the left. Constraint edges with
+    // exterior faces on both sides are boundary (both ways) when they are stroke edges:
+    // their midpoint within `on_stroke_tol` of a stroke segment (decided below).
     let n_dir = cdt.num_directed_edges();
     let mut boundary = vec![false; n_dir];
+    let mut both_exterior: Vec<(FixedDirectedEdgeHandle, Point)> = Vec::new();
     for e in cdt.undirected_edges() {
         if !e.is_constraint_edge() {
             continue;
@@ -98,10 +86,56 @@ pub fn extract_contours(
             (true, false) => boundary[d.rev().fix().index()] = true,
             (true, true) => {
                 let [a, b] = e.positions();
-                if is_stroke_edge([a.x, a.y], [b.x, b.y]) {
-                    boundary[d.fix().index()] = true;
-                    boundary[d.rev().fix().index()] = true;
+                both_exterior.push((d.fix(), [0.5 * (a.x + b.x), 0.5 * (a.y + b.y)]));
+            }
+        }
+    }
+    if !both_exterior.is_empty() {
+        // Every stroke segment against the (few) midpoints near it: the same test as the
+        // nearest stroke segment within the tolerance, without an index of all strokes.
+        let mean_len = {
+            let (mut sum, mut n) = (0.0, 0usize);
+            for c in strokes {
+                for w in c.windows(2) {
+                    sum += dist(w[0], w[1]);
+                    n += 1;
                 }
+            }
+            if n > 0 && sum > 0.0 {
+                sum / n as f64
+            } else {
+                1.0
+            }
+        };
+        let mids = PointIndex::new(
+            both_exterior
+                .iter()
+                .enumerate()
+                .map(|(i, &(_, m))| (m, i as u32))
+                .collect(),
+            2.0 * mean_len,
+        );
+        let mut on_stroke = vec![false; both_exterior.len()];
+        let r = 2.0 * on_stroke_tol;
+        for c in strokes {
+            for w in c.windows(2) {
+                if w[0] == w[1] {
+                    continue;
+                }
+                let lo = [w[0][0].min(w[1][0]) - r, w[0][1].min(w[1][1]) - r];
+                let hi = [w[0][0].max(w[1][0]) + r, w[0][1].max(w[1][1]) + r];
+                let l = Line::new(w[0], w[1]);
+                mids.for_each_in_box(lo, hi, |i, m| {
+                    if !on_stroke[i as usize] && l.distance_2(&m) <= on_stroke_tol2 {
+                        on_stroke[i as usize] = true;
+                    }
+                });
+            }
+        }
+        for (&(d, _), on) in both_exterior.iter().zip(on_stroke) {
+            if on {
+                boundary[d.index()] = true;
+                boundary[cdt.directed_edge(d).rev().fix().index()] = true;
             }
         }
     }
