@@ -239,7 +239,7 @@ pub fn gap_segments(
         rule,
         targets,
     };
-    let mut out = if endpoints.len() >= 2048 {
+    let mut out = if endpoints.len() >= 512 {
         let (first, second) = endpoints.split_at(endpoints.len() / 2);
         std::thread::scope(|scope| {
             let ctx = &ctx;

@@ -50,7 +50,7 @@ fn mean_segment_length(curves: &[Polyline]) -> f64 {
             }
         }
     }
-    if n == 0 || !(sum > 0.0) {
+    if n == 0 || sum.is_nan() || sum <= 0.0 {
         1.0
     } else {
         sum / n as f64

@@ -114,7 +114,7 @@ impl PointGrid {
         if cell < min_cell {
             cell = min_cell;
         }
-        if !(cell > 0.0) {
+        if cell.is_nan() || cell <= 0.0 {
             cell = 1.0;
         }
         let inv_cell = 1.0 / cell;
