@@ -245,6 +245,13 @@ def main() -> int:
     ap.add_argument("--json", default=None)
     ap.add_argument("--timeout", type=float, default=900)
     ap.add_argument(
+        "--dump",
+        default=None,
+        metavar="N:PATH",
+        help="write the generated sketch of N samples as an original-style X_curves.m file "
+        "(for `cargo run --release --example profile -- PATH 10`) and exit",
+    )
+    ap.add_argument(
         "--alpha",
         default="10",
         help="alpha radius (default 10 = 10 sample spacings, the automatic alpha of the "
@@ -252,6 +259,15 @@ def main() -> int:
         "3%% of the bbox diagonal)",
     )
     args = ap.parse_args()
+    if args.dump:
+        n, path = args.dump.split(":", 1)
+        curves = generate(int(n))
+        with open(path, "w") as f:
+            f.write(f"nCurves\n{len(curves)}\n")
+            for i, c in enumerate(curves):
+                flat = " ".join(repr(float(v)) for v in c.reshape(-1))
+                f.write(f"curve{i + 1}\n{len(c)}\n{flat}\n")
+        return 0
     if args.child is not None:
         child(args.child, args.mode, None if args.alpha == "auto" else float(args.alpha))
         return 0

@@ -19,7 +19,10 @@
 //! 7. [`ball`]: the empty-ball (maximum inscribed circle) test of every face;
 //! 8. [`contours`]: the boundary of the union of interior faces and the manifold fix;
 //! 9. [`pipeline`]: all of the above, timed;
-//! 10. [`validate`]: checks of the output invariants (simple, disjoint contours; containment).
+//! 10. [`validate`]: checks of the output invariants (simple, disjoint contours; containment);
+//!
+//! and [`spatial`]: a fast hasher for point keys and a uniform point grid, shared by the
+//! stages.
 
 pub mod alpha;
 pub mod arrangement;
