@@ -120,6 +120,10 @@ pub struct PreprocessOptions {
     /// resampled from the other end the two copies cross at rounding level all along
     /// (frame-dependent results). Default `true`; the original: `false`.
     pub drop_duplicates: bool,
+    /// Merge curves at junctions too (points where three or more curve end points meet):
+    /// the original merges the first pair found there. Default `false`: curves that meet
+    /// at a junction stay separate and share the point.
+    pub merge_at_junctions: bool,
 }
 
 impl Default for PreprocessOptions {
@@ -134,6 +138,7 @@ impl Default for PreprocessOptions {
             densify: true,
             min_piece: MinPiece::default(),
             drop_duplicates: true,
+            merge_at_junctions: false,
         }
     }
 }
@@ -159,6 +164,7 @@ impl PreprocessOptions {
             densify: false,
             min_piece: MinPiece::Edges(2),
             drop_duplicates: false,
+            merge_at_junctions: true,
         }
     }
 }
@@ -231,7 +237,12 @@ pub fn preprocess(strokes: &[Stroke], opts: &PreprocessOptions) -> Result<Prepro
             )));
         }
     }
-    let curves = merge_curves_with(curves, opts.merge_tol, opts.respect_closed);
+    let curves = merge_curves_with(
+        curves,
+        opts.merge_tol,
+        opts.respect_closed,
+        opts.merge_at_junctions,
+    );
     let before = curves.len();
     let split = split_and_resample_par(&curves, opts, step);
     drop(curves);
@@ -439,12 +450,22 @@ impl EndpointGrid {
 /// (`mergeCurvesSharingEndpoints.m`: repeatedly merge the lexicographically first pair
 /// `i < j` whose end points are closer than `tol`), in `O(n)` hash look-ups per merge.
 pub fn merge_curves(curves: Vec<Polyline>, tol: f64) -> Vec<Polyline> {
-    merge_curves_with(curves, tol, false)
+    merge_curves_with(curves, tol, false, true)
 }
 
 /// [`merge_curves`]; with `skip_loops`, closed loops (first point == last point, at least
 /// 4 points) take no part in it: the first pair `i < j` of curves that are not loops.
-fn merge_curves_with(curves: Vec<Polyline>, tol: f64, skip_loops: bool) -> Vec<Polyline> {
+/// Without `at_junctions`, no two curves are merged at a junction: a point where three or
+/// more end points meet (within `tol`), such as the centre of strokes drawn as spokes.
+/// There is no continuation to choose there, and merging an arbitrary pair (the
+/// original's rule) makes a sharp V that the sharp-angle split then cuts, leaving cut ends
+/// pulled back around the junction and a fan of gap segments between them.
+fn merge_curves_with(
+    curves: Vec<Polyline>,
+    tol: f64,
+    skip_loops: bool,
+    at_junctions: bool,
+) -> Vec<Polyline> {
     if tol <= 0.0 || tol.is_nan() || curves.len() < 2 {
         return curves;
     }
@@ -460,12 +481,46 @@ fn merge_curves_with(curves: Vec<Polyline>, tol: f64, skip_loops: bool) -> Vec<P
         grid.insert(*c.last().expect("non-empty"), i);
     }
     let ends = |c: &Polyline| (c[0], *c.last().expect("non-empty"));
+    // junction[i]: curve i's start / end lies at a junction. Merges only consume end
+    // points (never at a junction), so the flags travel with the end points.
+    let mut junction = vec![[false; 2]; n];
+    if !at_junctions {
+        let mut near = Vec::new();
+        for (i, c) in curves.iter().enumerate() {
+            let (c0, c1) = ends(c.as_ref().expect("alive"));
+            for (e, p) in [c0, c1].into_iter().enumerate() {
+                near.clear();
+                grid.near(p, &mut near);
+                near.sort_unstable();
+                near.dedup();
+                let count: usize = near
+                    .iter()
+                    .map(|&k| {
+                        let (k0, k1) = ends(curves[k].as_ref().expect("alive"));
+                        usize::from(dist(k0, p) < tol) + usize::from(dist(k1, p) < tol)
+                    })
+                    .sum();
+                junction[i][e] = count >= 3;
+            }
+        }
+    }
+    let junction = std::cell::RefCell::new(junction);
     let eligible = |c: &Polyline| !(skip_loops && is_closed(c));
-    let matches = |ci: &Polyline, cj: &Polyline| {
+    // Joints (end x of i, end y of j) that may be merged: close, and not at a junction.
+    let joints = |i: usize, ci: &Polyline, j: usize, cj: &Polyline| {
         let (a0, a1) = ends(ci);
         let (b0, b1) = ends(cj);
-        dist(a0, b0) < tol || dist(a0, b1) < tol || dist(a1, b0) < tol || dist(a1, b1) < tol
+        let jn = junction.borrow();
+        let ok = |x: usize, y: usize| !(jn[i][x] || jn[j][y]);
+        [
+            dist(a0, b0) < tol && ok(0, 0),
+            dist(a0, b1) < tol && ok(0, 1),
+            dist(a1, b0) < tol && ok(1, 0),
+            dist(a1, b1) < tol && ok(1, 1),
+        ]
     };
+    let matches =
+        |i: usize, ci: &Polyline, j: usize, cj: &Polyline| joints(i, ci, j, cj).iter().any(|&b| b);
     let mut cand = Vec::new();
     // Smallest alive j satisfying `pred(j)` among the curves with an end point near an
     // end point of curve i.
@@ -491,7 +546,7 @@ fn merge_curves_with(curves: Vec<Polyline>, tol: f64, skip_loops: bool) -> Vec<P
                 continue;
             }
             if let Some(cj) = curves[j].as_ref() {
-                if eligible(cj) && matches(ci, cj) {
+                if eligible(cj) && matches(i, ci, j, cj) {
                     best = Some(j);
                 }
             }
@@ -504,6 +559,7 @@ fn merge_curves_with(curves: Vec<Polyline>, tol: f64, skip_loops: bool) -> Vec<P
             let mut cj = curves[j].take().expect("alive");
             let (a0, a1) = ends(&ci);
             let (b0, b1) = ends(&cj);
+            let [d00, _, d10, d11] = joints(i, &ci, j, &cj);
             grid.remove(a0, i);
             grid.remove(a1, i);
             grid.remove(b0, j);
@@ -511,9 +567,6 @@ fn merge_curves_with(curves: Vec<Polyline>, tol: f64, skip_loops: bool) -> Vec<P
             // One joint, in this order of preference: end of i to start of j, end of i
             // to end of j, start of i to start of j, start of i to end of j. When two
             // hold (the merge closes a cycle) the other one becomes the loop's seam.
-            let d10 = dist(a1, b0) < tol;
-            let d11 = dist(a1, b1) < tol;
-            let d00 = dist(a0, b0) < tol;
             let (flip_i, flip_j) = if d10 {
                 (false, false)
             } else if d11 {
@@ -528,6 +581,13 @@ fn merge_curves_with(curves: Vec<Polyline>, tol: f64, skip_loops: bool) -> Vec<P
             }
             if flip_j {
                 cj.reverse();
+            }
+            {
+                let mut jn = junction.borrow_mut();
+                let (fi, fj) = (jn[i], jn[j]);
+                let start = if flip_i { fi[1] } else { fi[0] };
+                let end = if flip_j { fj[0] } else { fj[1] };
+                jn[i] = [start, end];
             }
             ci.extend_from_slice(&cj[1..]);
             if ci.len() >= 4 && dist(ci[0], *ci.last().expect("non-empty")) < tol {
@@ -1398,6 +1458,30 @@ mod tests {
         let c = vec![[0., 0.], [1., 0.], [0., 0.]];
         let r = resample(&c, 10.0).unwrap();
         assert_eq!(r, vec![[0., 0.], [1., 0.], [0., 0.]]);
+    }
+
+    #[test]
+    fn no_merge_at_junctions_by_default() {
+        // Six spokes from the origin: the original merges pairs of them into sharp Vs
+        // (then cut at the centre); by default they stay six curves through the origin.
+        let spokes: Vec<Polyline> = (0..6)
+            .map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / 6.0;
+                vec![[0., 0.], [5. * t.cos(), 5. * t.sin()]]
+            })
+            .collect();
+        let strokes: Vec<Stroke> = spokes.iter().cloned().map(open).collect();
+        let out = preprocess(&strokes, &opts(0.5)).unwrap();
+        assert_eq!(out.curves.len(), 6);
+        assert!(out.curves.iter().all(|c| c[0] == [0., 0.]));
+        assert_eq!(merge_curves(spokes.clone(), 1e-10).len(), 3);
+        // Two strokes meeting at a point still merge, also next to a junction elsewhere.
+        let mut two = spokes;
+        two.push(vec![[20., 0.], [30., 0.]]);
+        two.push(vec![[30., 0.], [30., 10.]]);
+        let strokes: Vec<Stroke> = two.into_iter().map(open).collect();
+        let out = preprocess(&strokes, &opts(0.5)).unwrap();
+        assert_eq!(out.curves.len(), 7);
     }
 
     #[test]

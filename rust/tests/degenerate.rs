@@ -435,6 +435,26 @@ fn many_strokes_through_one_point() {
             )
         });
     }
+    // Many spokes sharing their start point: no merge at the junction (the original
+    // merges pairs into sharp Vs, whose cut ends then fan out ~n^2 crossing gap segments
+    // around the centre: 83 s for 100 spokes before). Now no gap segment at the centre.
+    let n = 400;
+    let spokes: Vec<Polyline> = (0..n)
+        .map(|k| {
+            let t = TAU * k as f64 / n as f64;
+            vec![[0., 0.], [10. * t.cos(), 10. * t.sin()]]
+        })
+        .collect();
+    let s = timed(Duration::from_secs(60), "spokes 400", || {
+        valid(open(spokes), &ShapeOptions::default(), "spokes 400")
+    });
+    assert_eq!(s.strokes.len(), n);
+    assert!(
+        s.gap_segments
+            .iter()
+            .all(|g| g[0][0].hypot(g[0][1]) > 1.0 && g[1][0].hypot(g[1][1]) > 1.0),
+        "a gap segment near the junction"
+    );
     // a pencil of lines through an interior point of a circle
     let mut c = vec![circle([0., 0.], 10., 200)];
     let first = c[0][0];
