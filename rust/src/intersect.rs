@@ -210,6 +210,44 @@ fn nearest_endpoint(a: Point, b: Point, c: Point, d: Point) -> Point {
     best.1
 }
 
+/// The first-hit query's update for one indexed segment `c -> d` (id `id`): where the
+/// query segment `a -> b` meets it, at parameters `t` along `a -> b` strictly inside
+/// `(window[0], window[1])` and within `[window[2], window[3]]`, keep the smallest `t`
+/// (ties: the smallest id) in `best`.
+#[inline]
+fn first_hit_update(
+    a: Point,
+    b: Point,
+    c: Point,
+    d: Point,
+    id: SegId,
+    window: [f64; 4],
+    best: &mut Option<(f64, SegId)>,
+) {
+    let Some(what) = segment_intersection(a, b, c, d) else {
+        return;
+    };
+    let [t_lo, t_hi, lo, hi] = window;
+    let mut consider = |p: Point| {
+        let t = param_along(a, b, p);
+        if t > t_lo
+            && t < t_hi
+            && t >= lo
+            && t <= hi
+            && best.is_none_or(|(bt, bid)| t < bt || (t == bt && id < bid))
+        {
+            *best = Some((t, id));
+        }
+    };
+    match what {
+        SegmentIntersection::Point(p) => consider(p),
+        SegmentIntersection::Overlap(p, q) => {
+            consider(p);
+            consider(q);
+        }
+    }
+}
+
 /// An R-tree of the segments of a set of polylines.
 pub struct SegmentIndex {
     tree: RTree<IndexedSeg>,
@@ -354,27 +392,7 @@ impl SegmentIndex {
                 if skip(s.id) {
                     continue;
                 }
-                let Some(what) = segment_intersection(a, b, s.a, s.b) else {
-                    continue;
-                };
-                let mut consider = |p: Point| {
-                    let t = param_along(a, b, p);
-                    if t > t_lo
-                        && t < t_hi
-                        && t >= lo
-                        && t <= hi
-                        && best.is_none_or(|(bt, bid)| t < bt || (t == bt && s.id < bid))
-                    {
-                        best = Some((t, s.id));
-                    }
-                };
-                match what {
-                    SegmentIntersection::Point(p) => consider(p),
-                    SegmentIntersection::Overlap(p, q) => {
-                        consider(p);
-                        consider(q);
-                    }
-                }
+                first_hit_update(a, b, s.a, s.b, s.id, [t_lo, t_hi, lo, hi], &mut best);
             }
             if best.is_some() {
                 return best;
@@ -726,27 +744,7 @@ impl SegmentGrid {
                         if skip(s.id) {
                             continue;
                         }
-                        let Some(what) = segment_intersection(a, b, s.a, s.b) else {
-                            continue;
-                        };
-                        let mut consider = |p: Point| {
-                            let t = param_along(a, b, p);
-                            if t > t_lo
-                                && t < t_hi
-                                && t >= lo
-                                && t <= hi
-                                && best.is_none_or(|(bt, bid)| t < bt || (t == bt && s.id < bid))
-                            {
-                                best = Some((t, s.id));
-                            }
-                        };
-                        match what {
-                            SegmentIntersection::Point(p) => consider(p),
-                            SegmentIntersection::Overlap(p, q) => {
-                                consider(p);
-                                consider(q);
-                            }
-                        }
+                        first_hit_update(a, b, s.a, s.b, s.id, [t_lo, t_hi, lo, hi], &mut best);
                     }
                 }
             }

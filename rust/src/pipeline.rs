@@ -487,7 +487,7 @@ mod tests {
     #[test]
     fn exact_translations_give_the_same_shape() {
         // Grid coordinates translated by integers: the pipeline sees the same local input.
-        let base = vec![
+        let base = [
             vec![[0.0, 0.0], [4.0, 0.5], [8.0, 0.0]],
             vec![[0.0, 0.25], [0.5, 6.0], [8.0, 6.0], [8.0, 0.25]],
             vec![[2.0, 2.0], [6.0, 4.0]],
