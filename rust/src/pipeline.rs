@@ -177,10 +177,7 @@ fn shape_of_strokes(strokes: &[Stroke], opts: &ShapeOptions) -> Result<SketchSha
     clock.lap("alpha");
     enter_stage("intersections");
     let curves = if insert {
-        let mut curves = pre.curves;
-        let diag = bbox_diagonal(&curves);
-        snap_curves(&mut curves, opts.snap_tol * diag);
-        insert_intersections(&curves)
+        snapped_with_intersections(pre.curves, opts)
     } else {
         pre.curves
     };
@@ -241,7 +238,7 @@ fn shape_of_preprocessed(curves: Vec<Polyline>, opts: &ShapeOptions) -> Result<S
     clock.lap("alpha");
     enter_stage("intersections");
     let curves = if opts.preprocess.insert_intersections {
-        insert_intersections(&curves)
+        snapped_with_intersections(curves, opts)
     } else {
         curves
     };
@@ -269,6 +266,17 @@ pub fn alpha_contours_curves(
     back_to_input_frame(shape, origin, risky, || {
         shape_of_curves(copy.unwrap_or_default(), alpha, opts)
     })
+}
+
+/// `curves` snapped (as in [`shape_of_curves`]), then with every stroke-stroke
+/// intersection inserted. Snapping first makes near-coincident copies of a stroke (a
+/// retraced or copied stroke resampled from its other end: vertices 1e-16 off each
+/// other's segments) share their vertices, so that the insertion sees exact overlaps
+/// instead of rounding-level crossings all along, which would depend on the frame.
+fn snapped_with_intersections(mut curves: Vec<Polyline>, opts: &ShapeOptions) -> Vec<Polyline> {
+    let diag = bbox_diagonal(&curves);
+    snap_curves(&mut curves, opts.snap_tol * diag);
+    insert_intersections(&curves)
 }
 
 /// The origin of the frame the pipeline computes in: the centre of the finite points'
