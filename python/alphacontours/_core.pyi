@@ -92,5 +92,17 @@ def validate_shape(
 ) -> ValidationDict:
     """The core's checks of a shape's invariants."""
 
+def layer_potentials(
+    nodes: _Points,
+    end: npt.NDArray[np.int64],
+    targets: _Points,
+    self_targets: bool = False,
+    threads: int = 1,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Exact single- and double-layer integrals of unit densities over the straight
+    elements ``nodes[j] -> nodes[end[j]]`` at ``targets``: ``(V, K)``, each a flat array of
+    ``m * n`` entries in column-major order (``.reshape(m, n, order="F")``).
+    ``self_targets``: targets are the element midpoints, ``K[i, i] = 0``."""
+
 def _panic_for_tests(message: str) -> None:
     """Panic inside a guarded call (raises AlphaContoursError)."""

@@ -54,7 +54,6 @@ import os
 import time
 import warnings
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -82,8 +81,6 @@ __all__ = [
     "steklov",
     "steklov_eigenpairs",
 ]
-
-_TWO_PI = 2.0 * np.pi
 
 
 @dataclass
@@ -317,10 +314,12 @@ def layer_potentials(
     targets: np.ndarray,
     *,
     self_targets: bool = False,
-    block: int = 1_000_000,
     workers: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Exact single- and double-layer integrals of unit densities over each element.
+
+    Assembled in Rust (``alphacontours._core.layer_potentials``, the closed forms of the
+    module notes), in parallel, without the GIL.
 
     Parameters
     ----------
@@ -331,72 +330,31 @@ def layer_potentials(
     self_targets : bool
         ``True`` when ``targets`` are the element midpoints (row ``i`` on element ``i``):
         the principal value ``K[i, i] = 0`` is used there.
-    block : int
-        Matrix entries per work item (memory ~ 10 * 8 * block bytes per worker).
     workers : int, optional
-        Threads (numpy releases the GIL in its kernels); default ``os.cpu_count()``.
+        Threads; default ``os.cpu_count()``. The result does not depend on it.
 
     Returns
     -------
-    V, K : (m, N) float64 arrays
-        ``V[i, j] = int_{e_j} G(x_i, y) ds``, ``K[i, j] = int_{e_j} dG/dn_y(x_i, y) ds``.
+    V, K : (m, N) float64 arrays, Fortran-ordered (column-major, as LAPACK factorises them)
+        ``V[i, j] = int_{e_j} G(x_i, y) ds``, ``K[i, j] = int_{e_j} dG/dn_y(x_i, y) ds``
+        (``G = -(1 / 2 pi) log r``, ``n`` the outward normal).
     """
-    x = np.asarray(targets, dtype=np.float64)
-    p = elements.nodes
-    b_idx = elements.end
-    d = p[b_idx] - p
-    ln = np.hypot(d[:, 0], d[:, 1])
-    tx, ty = d[:, 0] / ln, d[:, 1] / ln
-    m, n = len(x), len(p)
-    if self_targets and m != n:
-        raise SketchError(f"self_targets needs {n} targets (one per element), got {m}")
-    V = np.empty((m, n))
-    K = np.empty((m, n))
+    from . import _core
 
-    def rows(r0: int, r1: int) -> None:
-        xs = x[r0:r1]
-        dx = p[None, :, 0] - xs[:, None, 0]  # node - target
-        dy = p[None, :, 1] - xs[:, None, 1]
-        r2 = dx * dx + dy * dy
-        zero = r2 == 0.0
-        with np.errstate(divide="ignore"):
-            la = np.log(r2, out=r2)
-        if zero.any():
-            la[zero] = 0.0  # s * log r^2 -> 0 where the target is a node (s = 0 there)
-        phi = np.arctan2(dy, dx)
-        # element j runs from node j (a) to node end[j] (b); s along t, h along n
-        s1 = dx * tx
-        s1 += dy * ty
-        h = dx * ty
-        h -= dy * tx
-        theta = np.take(phi, b_idx, axis=1)
-        theta -= phi
-        theta -= _TWO_PI * np.round(theta / _TWO_PI)  # signed subtended angle, (-pi, pi]
-        vb = np.take(la, b_idx, axis=1)
-        vb *= s1 + ln  # s2 * log r_b^2
-        la *= s1  # s1 * log r_a^2
-        vb -= la
-        vb *= 0.5
-        vb -= ln
-        h *= theta
-        vb += np.abs(h, out=h)
-        vb *= -1.0 / _TWO_PI
-        V[r0:r1] = vb
-        theta *= -1.0 / _TWO_PI
-        K[r0:r1] = theta
-
-    step = max(1, block // max(n, 1))
-    spans = [(r0, min(m, r0 + step)) for r0 in range(0, m, step)]
-    nw = workers or os.cpu_count() or 1
-    if nw > 1 and len(spans) > 1:
-        with ThreadPoolExecutor(max_workers=nw) as pool:
-            list(pool.map(lambda s: rows(*s), spans))
-    else:
-        for s in spans:
-            rows(*s)
-    if self_targets:
-        K[np.arange(n), np.arange(n)] = 0.0
-    return V, K
+    x = np.ascontiguousarray(targets, dtype=np.float64).reshape(-1, 2)
+    n = elements.n
+    if self_targets and len(x) != n:
+        raise SketchError(f"self_targets needs {n} targets (one per element), got {len(x)}")
+    nw = int(workers or os.cpu_count() or 1)
+    v, k = _core.layer_potentials(
+        np.ascontiguousarray(elements.nodes, dtype=np.float64),
+        np.ascontiguousarray(elements.end, dtype=np.int64),
+        x,
+        bool(self_targets),
+        max(1, nw),
+    )
+    shape = (len(x), n)
+    return v.reshape(shape, order="F"), k.reshape(shape, order="F")
 
 
 @dataclass
@@ -450,17 +408,48 @@ class SteklovOperator:
 
         ``P^T (A + A^T) / 2 P`` with ``P`` the ``diag(lengths)``-orthogonal projection
         off :attr:`kernel`, so that the component constants stay exactly in the kernel
-        (plain symmetrisation would move them by the asymmetry).
+        (plain symmetrisation would move them by the asymmetry). Units: 1 (lengths times
+        1 / length); exactly symmetric, Fortran-ordered.
         """
-        w = self.elements.lengths
-        A = w[:, None] * self.S
-        A = 0.5 * (A + A.T)
-        Z = self.kernel
-        AZ = A @ Z  # P = I - Z Z^T W;  P^T A P = A - WZ (AZ)^T - AZ (WZ)^T + WZ (Z^T A Z) (WZ)^T
-        WZ = w[:, None] * Z
-        A -= WZ @ AZ.T + AZ @ WZ.T
-        A += WZ @ (Z.T @ AZ) @ WZ.T
-        return 0.5 * (A + A.T)
+        return _energy(self.S, self.elements.lengths, self.kernel)
+
+
+def _energy(
+    S: np.ndarray, w: np.ndarray, Z: np.ndarray, *, half_scaled: bool = False
+) -> np.ndarray:
+    """``P^T sym(diag(w) S) P`` (see :meth:`SteklovOperator.symmetric_matrix`), built with
+    one ``N x N`` array (rank-``c`` updates in place, symmetrised by blocks);
+    ``half_scaled``: ``W^{-1/2} (...) W^{-1/2}`` instead, the standard symmetric form of
+    ``A u = lambda W u``."""
+    from scipy.linalg import blas
+
+    A = np.multiply(S, w[:, None], order="F")
+    # P = I - Z Z^T W: P^T A_s P = A_s - WZ G^T - G WZ^T with A_s = sym(A), G = A_s Z -
+    # WZ (Z^T A_s Z) / 2; the update is symmetric, so it can precede the symmetrisation
+    AZ = 0.5 * (A @ Z + A.T @ Z)
+    WZ = w[:, None] * Z
+    M = Z.T @ AZ
+    G = AZ - 0.5 * WZ @ (0.5 * (M + M.T))
+    A = blas.dgemm(-1.0, WZ, G, beta=1.0, c=A, trans_b=True, overwrite_c=True)
+    A = blas.dgemm(-1.0, G, WZ, beta=1.0, c=A, trans_b=True, overwrite_c=True)
+    _symmetrize(A)
+    if half_scaled:
+        isw = 1.0 / np.sqrt(w)
+        A *= isw[:, None]
+        A *= isw[None, :]
+    return A
+
+
+def _symmetrize(A: np.ndarray, block: int = 512) -> None:
+    """``A <- (A + A^T) / 2`` in place, by blocks (no ``N x N`` temporary)."""
+    n = A.shape[0]
+    for i0 in range(0, n, block):
+        i1 = min(n, i0 + block)
+        for j0 in range(i0, n, block):
+            j1 = min(n, j0 + block)
+            avg = 0.5 * (A[i0:i1, j0:j1] + A[j0:j1, i0:i1].T)
+            A[i0:i1, j0:j1] = avg
+            A[j0:j1, i0:i1] = avg.T
 
 
 def _frame(elements: BoundaryElements) -> tuple[np.ndarray, float]:
@@ -517,21 +506,14 @@ def steklov(
     local = BoundaryElements((el.nodes - center) * scale, el.end, el.contour)
     V, K = layer_potentials(local, local.midpoints, self_targets=True)
     t1 = time.perf_counter()
-    rhs = K
+    rhs = K  # I/2 + K, in place (Fortran-ordered, as dgetrs wants it)
     rhs[np.diag_indices_from(rhs)] += 0.5
-    try:
-        lu = sla.lu_factor(V, check_finite=False)
-    except (sla.LinAlgError, ValueError) as exc:  # pragma: no cover - singular V
-        raise AlphaContoursError(
-            f"single-layer matrix is singular: {exc}", stage="steklov"
-        ) from exc
-    if not np.all(np.isfinite(lu[0])) or np.min(np.abs(np.diag(lu[0]))) == 0.0:
-        raise AlphaContoursError("single-layer matrix is singular", stage="steklov")
     kernel = _component_constants(rhs, el)
-    S = sla.lu_solve(lu, rhs, check_finite=False) * scale
+    S = _solve_in_place(V, rhs)  # V^{-1} (I/2 + K); V and rhs are overwritten
+    del V, K, rhs
+    S *= scale
     t2 = time.perf_counter()
-    A = el.lengths[:, None] * S
-    asym = float(np.linalg.norm(A - A.T) / np.linalg.norm(A))
+    asym = _asymmetry(S, el.lengths)
     return SteklovOperator(
         elements=el,
         S=S,
@@ -542,6 +524,42 @@ def steklov(
         info=info,
         seconds={"build": t1 - t0, "solve": t2 - t1},
     )
+
+
+def _solve_in_place(V: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """``V^{-1} rhs`` by LU (LAPACK ``dgetrf`` / ``dgetrs``), overwriting both arguments
+    (no copies when they are Fortran-ordered float64); the result is ``rhs``'s memory.
+
+    Raises
+    ------
+    AlphaContoursError
+        ``V`` is singular (an exactly zero or non-finite pivot).
+    """
+    from scipy.linalg import lapack
+
+    lu, piv, info = lapack.dgetrf(V, overwrite_a=True)
+    if info < 0:  # pragma: no cover - bad argument: a bug
+        raise AlphaContoursError(f"dgetrf: illegal argument {-info}", stage="steklov")
+    if info > 0 or not np.all(np.isfinite(np.diagonal(lu))):
+        raise AlphaContoursError("single-layer matrix is singular", stage="steklov")
+    x, info = lapack.dgetrs(lu, piv, rhs, overwrite_b=True)
+    if info != 0:  # pragma: no cover - bad argument: a bug
+        raise AlphaContoursError(f"dgetrs: illegal argument {-info}", stage="steklov")
+    return x
+
+
+def _asymmetry(S: np.ndarray, w: np.ndarray, block: int = 256) -> float:
+    """``||A - A^T||_F / ||A||_F`` for ``A = diag(w) @ S``, by blocks of rows (memory
+    ``O(block N)`` instead of two ``N x N`` temporaries)."""
+    n = len(w)
+    num = den = 0.0
+    for r0 in range(0, n, block):
+        r1 = min(n, r0 + block)
+        rows = w[r0:r1, None] * S[r0:r1]
+        cols = (S[:, r0:r1] * w[:, None]).T
+        num += float(np.sum((rows - cols) ** 2))
+        den += float(np.sum(rows**2))
+    return float(np.sqrt(num / den)) if den > 0 else 0.0
 
 
 def _component_constants(rhs: np.ndarray, el: BoundaryElements) -> np.ndarray:
@@ -611,34 +629,45 @@ def steklov_eigenpairs(
     if not isinstance(k, (int, np.integer)) or not 1 <= k <= n:
         raise SketchError(f"k must be an integer in [1, {n}], got {k!r}")
     w = op.elements.lengths
-    A = op.symmetric_matrix()
     isw = 1.0 / np.sqrt(w)
-    B = isw[:, None] * A * isw[None, :]  # W^{-1/2} A W^{-1/2}, standard symmetric
+    B = _energy(op.S, w, op.kernel, half_scaled=True)  # W^{-1/2} A W^{-1/2}
+    diag_scale = float(np.abs(np.diagonal(B)).max())
     chol = None
     if n > 600 and k <= n // 8:
         if sigma is None:
-            sigma = -1e-6 * float(np.abs(np.diag(B)).mean())
+            sigma = -1e-6 * float(np.abs(np.diagonal(B)).mean())
         if not sigma < 0:
             raise SketchError(f"sigma must be negative, got {sigma}")
-        try:
-            chol = sla.cho_factor(B - sigma * np.eye(n), check_finite=False)
-        except sla.LinAlgError:  # B has eigenvalues below sigma: use the dense solver
-            chol = None
+        from scipy.linalg import lapack
+
+        B[np.diag_indices(n)] -= sigma
+        c, info = lapack.dpotrf(B, lower=False, clean=False, overwrite_a=True)
+        if info == 0:
+            chol = c
+        else:  # B has eigenvalues below sigma: the dense solver, on a rebuilt B
+            del B, c
+            B = _energy(op.S, w, op.kernel, half_scaled=True)
     if chol is None:
-        lam, y = sla.eigh(B, subset_by_index=[0, k - 1], driver="evr")
-    else:
-        c = chol
-        op_inv = spla.LinearOperator(
-            (n, n), matvec=lambda v: sla.cho_solve(c, v, check_finite=False), dtype=np.float64
+        lam, y = sla.eigh(
+            B, subset_by_index=[0, k - 1], driver="evr", overwrite_a=True, check_finite=False
         )
+    else:
+        factor = (chol, False)
+        op_inv = spla.LinearOperator(
+            (n, n),
+            matvec=lambda v: sla.cho_solve(factor, v, check_finite=False),
+            dtype=np.float64,
+        )
+        # shift-invert mode only applies OPinv; the matrix itself is never multiplied
+        unused = spla.LinearOperator((n, n), matvec=_never, dtype=np.float64)
         from .operators import _SingleThreadedBlas
 
         with _SingleThreadedBlas():  # one-vector triangular solves: threads only contend
-            lam, y = spla.eigsh(B, k=k, sigma=sigma, which="LM", OPinv=op_inv)
+            lam, y = spla.eigsh(unused, k=k, sigma=sigma, which="LM", OPinv=op_inv)
+    del B, chol
     order = np.argsort(lam)
     lam, y = lam[order], y[:, order]
-    scale = float(np.abs(np.diag(B)).max())
-    if lam[0] < -1e-8 * scale:
+    if lam[0] < -1e-8 * diag_scale:
         warnings.warn(
             f"the discrete Steklov operator is not positive semi-definite (smallest "
             f"eigenvalue {lam[0]:.3g}, asymmetry {op.asymmetry:.2g}): the collocation is "
@@ -652,6 +681,10 @@ def steklov_eigenpairs(
     pick = np.argmax(np.abs(u), axis=0)
     u *= np.sign(u[pick, np.arange(u.shape[1])])
     return lam, u
+
+
+def _never(v: np.ndarray) -> np.ndarray:  # pragma: no cover - eigsh's shift-invert mode
+    raise AssertionError("eigsh multiplied by the matrix in shift-invert mode")
 
 
 def _boundary_values(op: SteklovOperator, values: Any) -> np.ndarray:

@@ -20,10 +20,14 @@
 //! 8. [`contours`]: the boundary of the union of interior faces and the manifold fix;
 //! 9. [`pipeline`]: all of the above, timed;
 //! 10. [`validate`]: checks of the output invariants (simple, disjoint contours; containment).
+//!
+//! Outside the pipeline, [`bem`] assembles the boundary-element matrices of the Steklov
+//! operator (the Python package's `steklov` module).
 
 pub mod alpha;
 pub mod arrangement;
 pub mod ball;
+pub mod bem;
 pub mod contours;
 pub mod error;
 pub mod gaps;

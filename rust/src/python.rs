@@ -26,14 +26,14 @@ use std::sync::mpsc::{sync_channel, RecvTimeoutError};
 use std::sync::{Mutex, Once};
 use std::time::Duration;
 
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::geom::{Point, Polyline, Stroke};
 use crate::pipeline::{BallDistance, Contour, GapRule, GapTargets, ShapeOptions};
 use crate::preprocess::{PreprocessOptions, Step};
-use crate::{alpha, io, pipeline, preprocess, validate, Error};
+use crate::{alpha, bem, io, pipeline, preprocess, validate, Error};
 
 // ---------------------------------------------------------------------------------------
 // Errors and panics
@@ -623,6 +623,39 @@ fn py_validate_shape<'py>(
     Ok(out)
 }
 
+/// Exact single- and double-layer matrices of straight boundary elements (`bem`): two
+/// flat float64 arrays of `m * n` entries in column-major order (reshape with
+/// `order="F"` to `(m, n)`), moved to numpy without a copy.
+#[pyfunction]
+#[pyo3(name = "layer_potentials")]
+#[pyo3(signature = (nodes, end, targets, self_targets = false, threads = 1))]
+#[allow(clippy::type_complexity)]
+fn py_layer_potentials<'py>(
+    py: Python<'py>,
+    nodes: PyReadonlyArray2<'py, f64>,
+    end: PyReadonlyArray1<'py, i64>,
+    targets: PyReadonlyArray2<'py, f64>,
+    self_targets: bool,
+    threads: usize,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let nodes = points_from_array(&nodes)
+        .ok_or_else(|| sketch_error(py, "nodes: expected an (n, 2) array".into()))?;
+    let targets = points_from_array(&targets)
+        .ok_or_else(|| sketch_error(py, "targets: expected an (m, 2) array".into()))?;
+    let end = end
+        .as_array()
+        .iter()
+        .map(|&e| usize::try_from(e).unwrap_or(usize::MAX))
+        .collect::<Vec<usize>>();
+    let mats = run(py, "steklov", move || {
+        bem::layer_potentials(&nodes, &end, &targets, self_targets, threads)
+    })?;
+    Ok((
+        PyArray1::from_vec(py, mats.single),
+        PyArray1::from_vec(py, mats.double),
+    ))
+}
+
 /// Panic inside a guarded call (tests check that a panic becomes `AlphaContoursError`);
 /// `helper=True`: on a helper thread of the call (`std::thread::scope`), as the stages'
 /// two-thread paths would.
@@ -654,6 +687,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(py_alpha_contours, m)?)?;
     m.add_function(wrap_pyfunction!(py_contains_points, m)?)?;
     m.add_function(wrap_pyfunction!(py_validate_shape, m)?)?;
+    m.add_function(wrap_pyfunction!(py_layer_potentials, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     Ok(())
 }
