@@ -48,6 +48,7 @@ from .steklov import (
     fem_steklov_eigenpairs,
     harmonic_extension,
     regularize_shape,
+    sketch_steklov,
     steklov,
     steklov_eigenpairs,
 )
@@ -89,6 +90,7 @@ __all__ = [
     "restrict_to_strokes",
     "run_gallery",
     "shape_from_polygons",
+    "sketch_steklov",
     "steklov",
     "steklov_eigenpairs",
     "triangulate_shape",

@@ -68,6 +68,7 @@ from .shape import SketchShape
 
 __all__ = [
     "BoundaryElements",
+    "SketchSteklov",
     "SteklovOperator",
     "boundary_elements",
     "boundary_interpolant",
@@ -78,6 +79,7 @@ __all__ = [
     "layer_potentials",
     "refine_elements",
     "regularize_shape",
+    "sketch_steklov",
     "steklov",
     "steklov_eigenpairs",
 ]
@@ -894,6 +896,104 @@ def regularize_shape(shape: SketchShape, radius: float) -> SketchShape:
     out = shape_from_polygons(polys, strokes=shape.strokes, alpha=shape.alpha)
     out.step = shape.step
     return out
+
+
+@dataclass
+class SketchSteklov:
+    """The Steklov operator of a sketch shape as :func:`sketch_steklov` builds it.
+
+    Attributes
+    ----------
+    operator : SteklovOperator
+        Built on :attr:`boundary`.
+    domain : SketchShape
+        The shape after :func:`regularize_shape` (the input itself at radius 0).
+    boundary : SketchShape
+        ``domain`` with its contours coarsened to the element budget (:func:`coarsen_boundary`).
+    radius : float
+        The regularization radius used, sketch units (raised from the requested one when
+        the budget forced a coarsening by more than half of it; warned about).
+    tolerance : float
+        Hausdorff bound of the coarsening, sketch units (0: not coarsened). Pass
+        ``max(2 * tolerance, ...)`` as ``boundary_tol`` to :func:`harmonic_extension`.
+    """
+
+    operator: SteklovOperator
+    domain: SketchShape
+    boundary: SketchShape
+    radius: float
+    tolerance: float
+
+
+def sketch_steklov(
+    shape: SketchShape, *, regularize: float = 0.05, max_elements: int = 3000
+) -> SketchSteklov:
+    """The boundary-element Steklov operator of an alpha-contours shape, made robust to
+    the manifold fix's slivers and pinches (what ``alphacontours steklov`` does).
+
+    1. :func:`regularize_shape` at the radius ``regularize * shape.alpha`` (default
+       ``0.05 alpha``): removes the slivers (width ~1e-5 of the diagonal) and fills the
+       pinches, whose boundaries no affordable element size resolves and whose tiny
+       Steklov eigenvalues would otherwise fill the low spectrum;
+    2. :func:`coarsen_boundary` to ``0.6 * max_elements`` contour vertices (the rest of
+       the budget for the refinement of near gaps); should that move the boundary by more
+       than half the radius (parts closer than an element again), the radius is raised to
+       twice the coarsening tolerance and step 1 repeated (up to 4 times; warned);
+    3. :func:`steklov` with ``max_elements``.
+
+    On every sketch of the shared corpus the result is positive semi-definite to
+    round-off (``tests/test_steklov_corpus.py``).
+
+    Parameters
+    ----------
+    shape : SketchShape
+        With a finite ``alpha`` (sketch units) when ``regularize > 0``.
+    regularize : float, default 0.05
+        Radius in units of ``shape.alpha``; 0 keeps the shape as it is.
+    max_elements : int, default 3000
+        Boundary-element budget (time ``O(N^3)``, memory ``~40 N^2`` bytes); at least 16.
+
+    Raises
+    ------
+    SketchError
+        Bad ``regularize`` / ``max_elements``, or nothing left of the shape.
+    """
+    r = float(regularize)
+    if not (np.isfinite(r) and r >= 0):
+        raise SketchError(f"regularize: expected a number >= 0, got {regularize!r}")
+    if int(max_elements) < 16:
+        raise SketchError(f"max_elements: expected at least 16, got {max_elements!r}")
+    alpha = float(shape.alpha) if shape.alpha is not None else float("nan")
+    if r > 0 and not (np.isfinite(alpha) and alpha > 0):
+        raise SketchError(f"regularize > 0 needs a shape with a finite alpha, got {shape.alpha}")
+    radius = r * alpha if r > 0 else 0.0
+    budget = int(0.6 * max_elements)
+    for _ in range(4):
+        domain = regularize_shape(shape, radius)
+        n_raw = sum(len(c.points) for c in domain.contours)
+        coarse, tol = coarsen_boundary(domain, budget)
+        # coarsening by more than half the radius brings boundary parts closer than an
+        # element again (an indefinite operator): regularize more coarsely instead
+        if radius == 0 or tol <= 0.5 * radius:
+            break
+        radius = 2.0 * tol
+    if r > 0 and radius > r * alpha:
+        warnings.warn(
+            f"regularization radius raised to {radius / alpha:.3g} alpha to fit "
+            f"{max_elements} boundary elements (raise max_elements for finer detail)",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    if tol > 0:
+        warnings.warn(
+            f"contours coarsened from {n_raw} to "
+            f"{sum(len(c.points) for c in coarse.contours)} vertices "
+            f"(tolerance {tol:.3g} sketch units) for the boundary-element solve",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    op = steklov(coarse, max_elements=int(max_elements))
+    return SketchSteklov(op, domain, coarse, float(radius), float(tol))
 
 
 def coarsen_boundary(shape: SketchShape, max_vertices: int) -> tuple[SketchShape, float]:

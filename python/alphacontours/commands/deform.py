@@ -29,7 +29,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import SketchError
-from .heat import add_sketch_arguments, check_output, load_shape, save_figure
+from ._args import add_sketch_arguments, load_shape
+from .heat import check_output, save_figure
 
 
 def register(subparsers: Any) -> None:

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import SketchError
-from ._args import alpha_value, positive_float, positive_int
+from ._args import add_sketch_arguments, load_shape, positive_int
 
 #: Picture formats of ``-o`` (matplotlib).
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
@@ -41,34 +41,15 @@ FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 def add_shape_arguments(p: argparse.ArgumentParser) -> None:
-    """SKETCH, ``--alpha``, ``--step``, ``--fill-holes``, ``-k``, ``--on``, ``-o``, ``--npz``,
-    ``--dpi``."""
-    p.add_argument("sketch", metavar="SKETCH", help="sketch file (.svg, .scap, .m, .json, .npz)")
+    """SKETCH, ``--alpha``, ``--step``, ``--fill-holes`` (:func:`._args.add_sketch_arguments`),
+    ``-k``, ``--on``, ``-o``, ``--npz``, ``--dpi``."""
+    add_sketch_arguments(p)
     p.add_argument(
         "-k",
         type=positive_int,
         default=10,
         metavar="K",
         help="number of eigenfunctions drawn (default 10)",
-    )
-    p.add_argument(
-        "--alpha",
-        type=alpha_value,
-        default=None,
-        metavar="auto|FLOAT",
-        help="alpha radius in sketch units (default: auto)",
-    )
-    p.add_argument(
-        "--step",
-        type=positive_float,
-        default=None,
-        metavar="FLOAT",
-        help="absolute resampling step in sketch units (default: 0.5%% of the bbox diagonal)",
-    )
-    p.add_argument(
-        "--fill-holes",
-        action="store_true",
-        help="use the outer contours only, holes filled (as in the paper's Fig. 12)",
     )
     p.add_argument(
         "--on",
@@ -116,39 +97,6 @@ def check_outputs(args: argparse.Namespace) -> tuple[Path | None, Path | None]:
     return out, npz
 
 
-def load_shape(args: argparse.Namespace) -> Any:
-    """The sketch shape of ``args.sketch`` (holes filled with ``args.fill_holes``)."""
-    from ..io import load
-    from ..mesh import shape_from_polygons
-    from ..sketch import alpha_contours
-
-    shape = alpha_contours(load(args.sketch), alpha=args.alpha, step=args.step)
-    if args.fill_holes and shape.interiors:
-        step = shape.step
-        shape = shape_from_polygons(
-            filled_exteriors(shape), strokes=shape.strokes, alpha=shape.alpha
-        )
-        shape.step = step
-    return shape
-
-
-def filled_exteriors(shape: Any) -> list[Any]:
-    """The shape with every hole filled, as shapely polygons without interiors: the union
-    of the regions bounded by the exterior contours (an island inside a hole is absorbed
-    by the component around it instead of becoming a hole of it)."""
-    import shapely
-
-    polys = [shapely.Polygon(c.points) for c in shape.exteriors]
-    geom = shapely.union_all([shapely.make_valid(p) for p in polys])
-    for _ in range(4):  # unions of filled polygons can enclose new holes: fill them too
-        parts = [g for g in getattr(geom, "geoms", [geom]) if g.geom_type == "Polygon"]
-        filled = [shapely.Polygon(p.exterior) for p in parts if not p.is_empty]
-        if not any(len(p.interiors) for p in parts):
-            return filled
-        geom = shapely.union_all(filled)
-    return filled
-
-
 def save_figure(fig: Any, out: Path, dpi: int) -> None:
     try:
         fig.savefig(str(out), dpi=dpi, facecolor="white")
@@ -173,6 +121,22 @@ def print_warnings(caught: list[warnings.WarningMessage]) -> None:
         if text not in seen:
             seen.add(text)
             print(f"alphacontours: warning: {text}", file=sys.stderr)
+
+
+def print_summary(
+    out: Path | None,
+    npz: Path | None,
+    what: str,
+    evals: np.ndarray,
+    details: str,
+    seconds: float,
+) -> None:
+    """The closing line of ``eigs`` and ``steklov``: ``OUT: n <what>, lambda = l1, ...;
+    <details>; <seconds> s`` (the first four eigenvalues drawn)."""
+    shown = ", ".join(f"{v:.4g}" for v in evals[:4])
+    more = ", ..." if len(evals) > 4 else ""
+    targets = " and ".join(str(p) for p in (out, npz) if p is not None)
+    print(f"{targets}: {len(evals)} {what}, lambda = {shown}{more}; {details}; {seconds:.2f} s")
 
 
 def mesh_components(mesh: Any) -> int:
@@ -306,12 +270,13 @@ def run(args: argparse.Namespace) -> int:
             stroke_values=stroke_values,
             alpha=np.float64(shape.alpha),
         )
-    shown = ", ".join(f"{v:.4g}" for v in evals[chosen][:4])
-    more = ", ..." if len(chosen) > 4 else ""
-    targets = " and ".join(str(p) for p in (out, npz) if p is not None)
-    print(
-        f"{targets}: {len(chosen)} eigenfunction(s), lambda = {shown}{more}; "
+    print_summary(
+        out,
+        npz,
+        "eigenfunction(s)",
+        evals[chosen],
         f"mesh {mesh.n_vertices} vertices, {mesh.n_triangles} triangles, "
-        f"{n_zero if neumann else 0} component(s); {time.perf_counter() - t0:.2f} s"
+        f"{n_zero if neumann else 0} component(s)",
+        time.perf_counter() - t0,
     )
     return 0

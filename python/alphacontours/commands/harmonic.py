@@ -17,12 +17,11 @@ from typing import Any
 
 import numpy as np
 
+from ._args import add_sketch_arguments, load_shape
 from .heat import (
     LAPLACIANS,
-    add_sketch_arguments,
     build_domain,
     check_output,
-    load_shape,
     numbers,
     save_figure,
     write_values,

@@ -6,8 +6,8 @@
                        [--laplacian shape|alpha-shape|point-cloud|raster] -o OUT
 
 OUT is ``.png`` (picture), ``.npz`` or ``.json`` (temperatures per node and per stroke
-sample). This module also holds the helpers the ``harmonic`` and ``deform`` subcommands
-share (sketch loading options, point parsing).
+sample). This module also holds the output helpers the ``harmonic`` and ``deform``
+subcommands share (point parsing, output checks).
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import SketchError
-from ._args import alpha_value
+from ._args import add_sketch_arguments, load_shape
 from ._args import positive_float as positive
 
 LAPLACIANS = ("shape", "alpha-shape", "point-cloud", "raster")
@@ -44,44 +44,6 @@ def numbers(count: int, what: str):
         return vals
 
     return parse
-
-
-def add_sketch_arguments(p: argparse.ArgumentParser) -> None:
-    """SKETCH and the shape options (``--alpha``, ``--step``, ``--fill-holes``)."""
-    p.add_argument("sketch", metavar="SKETCH", help="sketch file (.svg, .scap, .m, .json, .npz)")
-    p.add_argument(
-        "--alpha",
-        type=alpha_value,
-        default=None,
-        metavar="auto|FLOAT",
-        help="alpha radius in sketch units (default: auto)",
-    )
-    p.add_argument(
-        "--step",
-        type=positive,
-        default=None,
-        metavar="FLOAT",
-        help="absolute resampling step in sketch units (default: 0.5%% of the bbox diagonal)",
-    )
-    p.add_argument(
-        "--fill-holes",
-        action="store_true",
-        help="use the outer boundary only (holes filled)",
-    )
-
-
-def load_shape(args: argparse.Namespace) -> Any:
-    """The sketch shape of ``args.sketch`` (holes filled with ``args.fill_holes``)."""
-    from ..io import load
-    from ..mesh import shape_from_polygons
-    from ..sketch import alpha_contours
-
-    shape = alpha_contours(load(args.sketch), alpha=args.alpha, step=args.step)
-    if getattr(args, "fill_holes", False):
-        shape = shape_from_polygons(
-            [c.points for c in shape.exteriors], strokes=shape.strokes, alpha=shape.alpha
-        )
-    return shape
 
 
 def check_output(path: str, suffixes: tuple[str, ...]) -> Path:

@@ -39,11 +39,11 @@ from typing import Any
 import numpy as np
 
 from ..errors import SketchError
-from ._args import positive_int
+from ._args import load_shape, positive_int
 from .eigs import (
     add_shape_arguments,
     check_outputs,
-    load_shape,
+    print_summary,
     print_warnings,
     save_figure,
     save_npz,
@@ -90,13 +90,7 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..fields_plot import _colorbar_label, function_grid_figure
-    from ..steklov import (
-        coarsen_boundary,
-        harmonic_extension,
-        regularize_shape,
-        steklov,
-        steklov_eigenpairs,
-    )
+    from ..steklov import harmonic_extension, sketch_steklov, steklov_eigenpairs
 
     t0 = time.perf_counter()
     out, npz = check_outputs(args)
@@ -109,33 +103,9 @@ def run(args: argparse.Namespace) -> int:
     shape = load_shape(args)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        radius = args.regularize * shape.alpha
-        budget = int(0.6 * args.max_elements)  # the rest for the refinement of near gaps
-        for _ in range(4):
-            domain = regularize_shape(shape, radius)
-            n_raw = sum(len(c.points) for c in domain.contours)
-            coarse, tol = coarsen_boundary(domain, budget)
-            # coarsening by more than half the radius brings boundary parts closer than an
-            # element again (an indefinite operator): regularize more coarsely instead
-            if radius == 0 or tol <= 0.5 * radius:
-                break
-            radius = 2.0 * tol
-        if radius > args.regularize * shape.alpha:
-            warnings.warn(
-                f"regularization radius raised to {radius / shape.alpha:.3g} alpha to fit "
-                f"{args.max_elements} boundary elements (raise --max-elements for finer detail)",
-                RuntimeWarning,
-                stacklevel=1,
-            )
-        if tol > 0:
-            warnings.warn(
-                f"contours coarsened from {n_raw} to "
-                f"{sum(len(c.points) for c in coarse.contours)} vertices "
-                f"(tolerance {tol:.3g} sketch units) for the boundary-element solve",
-                RuntimeWarning,
-                stacklevel=1,
-            )
-        op = steklov(coarse, max_elements=args.max_elements)
+        built = sketch_steklov(shape, regularize=args.regularize, max_elements=args.max_elements)
+        op, domain, coarse = built.operator, built.domain, built.boundary
+        radius, tol = built.radius, built.tolerance
         n_zero = op.kernel.shape[1]
         k_solve = n_zero + args.skip + args.k
         if k_solve > op.n:
@@ -216,12 +186,12 @@ def run(args: argparse.Namespace) -> int:
             alpha=np.float64(shape.alpha),
         )
     print_warnings(caught)
-    shown = ", ".join(f"{v:.4g}" for v in evals[chosen][:4])
-    more = ", ..." if len(chosen) > 4 else ""
-    targets = " and ".join(str(p) for p in (out, npz) if p is not None)
-    print(
-        f"{targets}: {len(chosen)} Steklov eigenfunction(s), lambda = {shown}{more}; "
-        f"{op.n} boundary elements, {n_zero} component(s), asymmetry {op.asymmetry:.2g}; "
-        f"{time.perf_counter() - t0:.2f} s"
+    print_summary(
+        out,
+        npz,
+        "Steklov eigenfunction(s)",
+        evals[chosen],
+        f"{op.n} boundary elements, {n_zero} component(s), asymmetry {op.asymmetry:.2g}",
+        time.perf_counter() - t0,
     )
     return 0
