@@ -134,28 +134,46 @@ def steklov_table(ns: list[int]) -> None:
             print(f"| {name} | {n} | {err:.2e} | {r} | {asym:.1e} | {tb:.2f} | {te:.2f} |")
 
 
-def bem_timing(n: int) -> None:
-    print(f"\n## BEM at N = {n} elements (unit circle)\n")
+def bem_timing(n: int, repeats: int = 3) -> None:
+    """``steklov()`` and ``steklov_eigenpairs(k=20)`` on a circle of ``n`` elements, best
+    of ``repeats`` (wall and process CPU seconds, with the load average), then a harmonic
+    extension."""
+    print(f"\n## BEM at N = {n} elements (unit circle), best of {repeats}\n")
+    print(
+        f"command: `python benches/operators_bench.py --only bem{' --quick' if n < 5000 else ''}`\n"
+    )
     shape = shape_from_polygons(circle(n))
-    t0 = time.perf_counter()
-    op = steklov(shape)
-    t1 = time.perf_counter()
-    w, _ = steklov_eigenpairs(op, 20)
+    runs = []
+    for _ in range(repeats):
+        load = os.getloadavg()[0]
+        w0, c0 = time.perf_counter(), time.process_time()
+        op = steklov(shape)
+        w1 = time.perf_counter()
+        w, _ = steklov_eigenpairs(op, 20)
+        w2, c2 = time.perf_counter(), time.process_time()
+        runs.append((w2 - w0, c2 - c0, w1 - w0, w2 - w1, op.seconds, load))
+    best = min(runs, key=lambda r: r[0])
+    total, cpu, t_op, t_eig, sec, load = best
+    print("| step | seconds (best run) |")
+    print("|---|---|")
+    print(f"| elements + V, K (exact integrals, Rust) | {sec['build']:.2f} |")
+    print(f"| S = V^-1 (I/2 + K) (LAPACK LU, in place) | {sec['solve']:.2f} |")
+    print(f"| steklov() total | {t_op:.2f} |")
+    print(f"| steklov_eigenpairs(k=20) | {t_eig:.2f} |")
+    verdict = "ok" if total < 10.0 else "over"
+    print(
+        f"| **steklov() + 20 eigenpairs (target < 10 s: {verdict})** | **{total:.2f}** "
+        f"(CPU {cpu:.2f} s, load average {load:.2f}) |"
+    )
+    print("\nall runs (wall s / load): " + ", ".join(f"{r[0]:.2f} / {r[5]:.2f}" for r in runs))
     t2 = time.perf_counter()
     pts = np.random.default_rng(0).uniform(-0.6, 0.6, (10_000, 2))
     ext = harmonic_extension(op, lambda p: p[:, 0] ** 2 - p[:, 1] ** 2, pts)
     t3 = time.perf_counter()
     err = np.abs(ext - (pts[:, 0] ** 2 - pts[:, 1] ** 2)).max()
-    print("| step | seconds |")
-    print("|---|---|")
-    print(f"| elements + V, K (exact integrals) | {op.seconds['build']:.2f} |")
-    print(f"| S = V^-1 (I/2 + K) (LU) | {op.seconds['solve']:.2f} |")
-    verdict = "ok" if t1 - t0 < 10.0 else "over"
-    print(f"| **steklov() total (build + solve; target < 10 s: {verdict})** | **{t1 - t0:.2f}** |")
-    print(f"| steklov_eigenpairs(k=20) | {t2 - t1:.2f} |")
-    print(f"| harmonic_extension at 10,000 points | {t3 - t2:.2f} |")
+    print(f"\nharmonic_extension at 10,000 points: {t3 - t2:.2f} s")
     print(
-        f"\nmax |lambda_k - k| / k over k = 1..9: "
+        f"max |lambda_k - k| / k over k = 1..9: "
         f"{np.max(np.abs(w[1:19] / disk_steklov(19)[1:] - 1)):.2e}; "
         f"extension error of x^2 - y^2 at 10,000 points: {err:.2e}"
     )

@@ -350,3 +350,28 @@ def test_cli_steklov(tmp_path, capsys):
         assert e.value.code == 2
         err = capsys.readouterr().err
         assert message in err and err.count("\n") == 1, err
+
+
+def test_sketch_steklov_raises_the_radius_until_positive():
+    """The sliver (half-width 3.6e-5) survives a regularization radius of 1e-5: with 600
+    elements the operator is indefinite, so the radius is doubled until the opening removes
+    the sliver (4e-5), and the result is positive semi-definite."""
+    from alphacontours.steklov import _is_psd, sketch_steklov
+
+    shape = sliver_shape()
+    assert not _is_psd(steklov(shape, refine=None))
+    shape.alpha = 0.1
+    with pytest.warns(RuntimeWarning, match="radius raised to 0.0004 alpha"):
+        built = sketch_steklov(shape, regularize=1e-4, max_elements=600)
+    assert built.radius == pytest.approx(4e-5)
+    assert _is_psd(built.operator)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no "not positive semi-definite" warning
+        w, _ = steklov_eigenpairs(built.operator, 5)
+    np.testing.assert_allclose(w[1:], [1, 1, 2, 2], rtol=0.03)  # the disk's spectrum
+    # nothing to raise at radius 0; bad arguments
+    assert sketch_steklov(shape, regularize=0.0, max_elements=600).radius == 0.0
+    with pytest.raises(SketchError, match="regularize"):
+        sketch_steklov(shape, regularize=-1.0)
+    with pytest.raises(SketchError, match="max_elements"):
+        sketch_steklov(shape, max_elements=8)

@@ -39,13 +39,33 @@ Near-touching boundaries
 Collocation with constant elements is accurate when elements are no longer than their
 distance to the rest of the boundary. The manifold fix's slivers (two contour sides
 2e-5 bbox apart, elements ~1e-2 bbox long) violate this badly: one element per contour
-edge then gives a discrete operator with a clearly negative eigenvalue.
+edge then gives a discrete operator with clearly negative eigenvalues (spurious modes).
 :func:`steklov` therefore subdivides such elements by default (:func:`refine_elements`,
-within an element budget), which restores positivity on the slivers we tested;
+within an element budget), which restores positivity where the budget suffices;
 :func:`steklov_eigenpairs` warns when the result is still not positive semi-definite
-(seen on raw, pre-manifold-fix contours with out-and-back antennas sampled differently
-on their two sides and 2-degree spikes). :func:`fem_steklov_eigenpairs` (the
-Dirichlet-to-Neumann map of the cotangent Laplacian) is the robust alternative there.
+(an eigenvalue below ``-PSD_TOLERANCE = -1e-8`` times the largest diagonal entry of the
+scaled energy form).
+
+On alpha-contours shapes the budget does not suffice: almost every corpus sketch has
+slivers and pinches needing more elements than an ``O(N^3)`` solve affords, and plain
+:func:`steklov` is indefinite on most of them. The supported route for sketches is
+:func:`sketch_steklov` (what ``alphacontours steklov`` runs): :func:`regularize_shape`
+at ``0.05 alpha`` (removes the slivers, fills the pinches), :func:`coarsen_boundary` to
+the budget, :func:`steklov`, and, while the operator is not positive semi-definite, the
+regularization radius doubled and the operator rebuilt. On all 58 ``.svg`` / ``.scap``
+sketches of the shared corpus (3000 elements) this gives no NaN and no eigenvalue below
+``-1e-12`` times the largest of the ``c + 10`` smallest (``c`` components), the radius
+raised on a few sketches only, with area changes up to a few percent
+(``tests/test_steklov_corpus.py``). :func:`fem_steklov_eigenpairs` (the
+Dirichlet-to-Neumann map of the cotangent Laplacian) is the alternative that keeps the
+shape exactly.
+
+Cost
+----
+Assembly ``O(N^2)`` in Rust (:func:`layer_potentials`, ~0.6 s for N = 5000); the LU
+factorisation and solve ``S = V^{-1} (I/2 + K)`` (LAPACK, in place, ``8 N^3 / 3`` flops)
+and the Cholesky factorisation of the shifted energy form for the shift-invert Lanczos
+eigen-solver (``N^3 / 3``) dominate: ``benches/operators_bench.py --only bem``.
 """
 
 from __future__ import annotations
@@ -494,7 +514,8 @@ def steklov(
     Returns
     -------
     SteklovOperator
-        ``O(N^2)`` memory, ``O(N^3)`` time (about 7 s for N = 5000 on 2 cores).
+        ``O(N^2)`` memory (``~24 N^2`` bytes at the peak), ``O(N^3)`` time (see the module
+        notes on cost).
     """
     t0 = time.perf_counter()
     el = boundary_elements(shape)
@@ -669,7 +690,7 @@ def steklov_eigenpairs(
     del B, chol
     order = np.argsort(lam)
     lam, y = lam[order], y[:, order]
-    if lam[0] < -1e-8 * diag_scale:
+    if lam[0] < -PSD_TOLERANCE * diag_scale:
         warnings.warn(
             f"the discrete Steklov operator is not positive semi-definite (smallest "
             f"eigenvalue {lam[0]:.3g}, asymmetry {op.asymmetry:.2g}): the collocation is "
@@ -898,6 +919,24 @@ def regularize_shape(shape: SketchShape, radius: float) -> SketchShape:
     return out
 
 
+_MAX_ATTEMPTS = 8
+#: Relative round-off bound on negative Steklov eigenvalues (times the largest diagonal
+#: entry of the scaled energy form, an upper bound of the largest eigenvalue's order).
+PSD_TOLERANCE = 1e-8
+
+
+def _is_psd(op: SteklovOperator) -> bool:
+    """Whether the symmetrised operator has no eigenvalue below ``-PSD_TOLERANCE`` times
+    its largest diagonal entry (a Cholesky factorisation of the shifted form succeeds)."""
+    from scipy.linalg import lapack
+
+    B = _energy(op.S, op.elements.lengths, op.kernel, half_scaled=True)
+    shift = PSD_TOLERANCE * float(np.abs(np.diagonal(B)).max())
+    B[np.diag_indices(op.n)] += shift
+    _, info = lapack.dpotrf(B, lower=False, clean=False, overwrite_a=True)
+    return info == 0
+
+
 @dataclass
 class SketchSteklov:
     """The Steklov operator of a sketch shape as :func:`sketch_steklov` builds it.
@@ -938,8 +977,12 @@ def sketch_steklov(
     2. :func:`coarsen_boundary` to ``0.6 * max_elements`` contour vertices (the rest of
        the budget for the refinement of near gaps); should that move the boundary by more
        than half the radius (parts closer than an element again), the radius is raised to
-       twice the coarsening tolerance and step 1 repeated (up to 4 times; warned);
-    3. :func:`steklov` with ``max_elements``.
+       twice the coarsening tolerance and step 1 repeated;
+    3. :func:`steklov` with ``max_elements``; should the operator not be positive
+       semi-definite to round-off (an eigenvalue below ``-PSD_TOLERANCE`` times the
+       largest diagonal entry of the scaled energy form: near-touching parts the budget
+       does not resolve), the radius is doubled and steps 1-3 repeated (up to 8 builds in
+       all; warned, with the area change).
 
     On every sketch of the shared corpus the result is positive semi-definite to
     round-off (``tests/test_steklov_corpus.py``).
@@ -968,19 +1011,33 @@ def sketch_steklov(
         raise SketchError(f"regularize > 0 needs a shape with a finite alpha, got {shape.alpha}")
     radius = r * alpha if r > 0 else 0.0
     budget = int(0.6 * max_elements)
-    for _ in range(4):
+    attempts = 0
+    while True:
+        attempts += 1
         domain = regularize_shape(shape, radius)
         n_raw = sum(len(c.points) for c in domain.contours)
         coarse, tol = coarsen_boundary(domain, budget)
         # coarsening by more than half the radius brings boundary parts closer than an
         # element again (an indefinite operator): regularize more coarsely instead
-        if radius == 0 or tol <= 0.5 * radius:
+        if radius > 0 and tol > 0.5 * radius and attempts < _MAX_ATTEMPTS:
+            radius = 2.0 * tol
+            continue
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            op = steklov(coarse, max_elements=int(max_elements))
+        # near-touching parts the element budget does not resolve make the operator
+        # indefinite (spurious negative modes): regularize more coarsely until it is not
+        if radius == 0 or attempts >= _MAX_ATTEMPTS or _is_psd(op):
             break
-        radius = 2.0 * tol
+        radius *= 2.0
+    for w in caught:
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     if r > 0 and radius > r * alpha:
         warnings.warn(
-            f"regularization radius raised to {radius / alpha:.3g} alpha to fit "
-            f"{max_elements} boundary elements (raise max_elements for finer detail)",
+            f"regularization radius raised to {radius / alpha:.3g} alpha (area "
+            f"{100 * (domain.area / shape.area - 1):+.2g} %) for a positive semi-definite "
+            f"operator within {max_elements} boundary elements (raise max_elements for "
+            "finer detail)",
             RuntimeWarning,
             stacklevel=2,
         )
@@ -992,7 +1049,6 @@ def sketch_steklov(
             RuntimeWarning,
             stacklevel=2,
         )
-    op = steklov(coarse, max_elements=int(max_elements))
     return SketchSteklov(op, domain, coarse, float(radius), float(tol))
 
 

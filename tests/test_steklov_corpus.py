@@ -1,0 +1,71 @@
+"""The boundary-element Steklov operator of real sketch shapes is positive semi-definite.
+
+:func:`alphacontours.steklov.sketch_steklov` (regularization at 0.05 alpha, coarsening to
+the element budget, refinement of near gaps, the radius raised while the operator is not
+positive semi-definite; the ``alphacontours steklov`` default) followed by
+:func:`steklov_eigenpairs`, with the default budget of 3000 elements: no NaN, no eigenvalue
+below ``-1e-8`` times the largest computed one, the constants (one per connected
+component) the only zero modes.
+
+The whole corpus takes about 10 minutes on 2 cores (every build is ``O(N^3)`` with
+``N ~ 2,700``), so by default a fixed subset of :data:`SUBSET` runs: two sketches on which
+the requested radius gives an indefinite operator (``Body_cage_upd``, ``Hummingbird_112``:
+the radius is raised), one that needs no change (``Eye05``) and a TU-Berlin sketch with
+manifold-fix slivers (``tu-berlin/162``). ``ALPHACONTOURS_FULL_CORPUS=1`` runs every
+``.svg`` and ``.scap`` sketch. Skipped without ``../shared``.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+
+import numpy as np
+import pytest
+
+import alphacontours as ac
+from alphacontours.steklov import sketch_steklov, steklov_eigenpairs
+from conftest import corpus_params
+
+SUBSET = (
+    "alphacontours-paper/Body_cage_upd.svg",
+    "alphacontours-paper/Hummingbird_112.svg",
+    "alphacontours-paper/Eye05.svg",
+    "tu-berlin/162.svg",
+)
+FULL = os.environ.get("ALPHACONTOURS_FULL_CORPUS", "") not in ("", "0")
+
+
+def params() -> list:
+    out = []
+    for p in corpus_params():
+        path = p.values[0]
+        if path is not None and path.suffix == ".m":
+            continue  # the original code's files: the same sketches are there as .svg
+        if path is not None and not FULL and p.id not in SUBSET:
+            p = pytest.param(
+                path, marks=pytest.mark.skip(reason="ALPHACONTOURS_FULL_CORPUS=1"), id=p.id
+            )
+        out.append(p)
+    return out
+
+
+@pytest.mark.parametrize("path", params())
+def test_corpus_steklov_is_positive_semidefinite(path):
+    shape = ac.alpha_contours(ac.load(path))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        built = sketch_steklov(shape)
+        op = built.operator
+        c = op.kernel.shape[1]
+        k = min(op.n, c + 10)
+        w, u = steklov_eigenpairs(op, k)
+    messages = [str(x.message) for x in caught]
+    assert not any("not positive semi-definite" in m for m in messages), messages
+    assert np.all(np.isfinite(w)) and np.all(np.isfinite(u))
+    assert w.min() >= -1e-8 * w.max(), (w.min(), w.max())
+    # the constants are the only zero modes; the spectrum above them is positive
+    np.testing.assert_allclose(w[:c], 0.0, atol=1e-8 * w.max())
+    assert np.all(w[c:] > 1e-8 * w.max())
+    # the regularization changed the shape by a few percent of its area at most
+    assert abs(built.domain.area / shape.area - 1) < 0.1
