@@ -354,16 +354,16 @@ def test_cli_steklov(tmp_path, capsys):
 
 def test_sketch_steklov_raises_the_radius_until_positive():
     """The sliver (half-width 3.6e-5) survives a regularization radius of 1e-5: with 600
-    elements the operator is indefinite, so the radius is doubled until the opening removes
-    the sliver (4e-5), and the result is positive semi-definite."""
+    elements the operator is indefinite, so the radius is raised by half until the opening
+    removes the sliver (1e-5 * 1.5^4 = 5.1e-5), and the result is positive semi-definite."""
     from alphacontours.steklov import _is_psd, sketch_steklov
 
     shape = sliver_shape()
     assert not _is_psd(steklov(shape, refine=None))
     shape.alpha = 0.1
-    with pytest.warns(RuntimeWarning, match="radius raised to 0.0004 alpha"):
+    with pytest.warns(RuntimeWarning, match="radius raised to 0.000506 alpha"):
         built = sketch_steklov(shape, regularize=1e-4, max_elements=600)
-    assert built.radius == pytest.approx(4e-5)
+    assert built.radius == pytest.approx(1e-5 * 1.5**4)
     assert _is_psd(built.operator)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no "not positive semi-definite" warning

@@ -52,10 +52,13 @@ slivers and pinches needing more elements than an ``O(N^3)`` solve affords, and 
 :func:`sketch_steklov` (what ``alphacontours steklov`` runs): :func:`regularize_shape`
 at ``0.05 alpha`` (removes the slivers, fills the pinches), :func:`coarsen_boundary` to
 the budget, :func:`steklov`, and, while the operator is not positive semi-definite, the
-regularization radius doubled and the operator rebuilt. On all 58 ``.svg`` / ``.scap``
-sketches of the shared corpus (3000 elements) this gives no NaN and no eigenvalue below
-``-1e-12`` times the largest of the ``c + 10`` smallest (``c`` components), the radius
-raised on a few sketches only, with area changes up to a few percent
+regularization radius raised by half and the operator rebuilt. On all 59 ``.svg`` /
+``.scap`` sketches of the shared corpus (3000 elements) this gives no NaN and no eigenvalue
+below ``-2e-12`` times the largest of the ``c + 10`` smallest (``c`` components; the
+negative ones are round-off of the zero modes); the radius stays at 0.05 alpha on 38
+sketches and is raised up to 0.41 alpha on the others; the area changes by at most a few
+percent (< 5 %) on 48 sketches, by up to 18 % on drawings with many thin parts (``LbkSmart03``,
+138 components) and by +24 % where the closing fills narrow gaps (``tu-berlin/81``)
 (``tests/test_steklov_corpus.py``). :func:`fem_steklov_eigenpairs` (the
 Dirichlet-to-Neumann map of the cotangent Laplacian) is the alternative that keeps the
 shape exactly.
@@ -981,8 +984,8 @@ def sketch_steklov(
     3. :func:`steklov` with ``max_elements``; should the operator not be positive
        semi-definite to round-off (an eigenvalue below ``-PSD_TOLERANCE`` times the
        largest diagonal entry of the scaled energy form: near-touching parts the budget
-       does not resolve), the radius is doubled and steps 1-3 repeated (up to 8 builds in
-       all; warned, with the area change).
+       does not resolve), the radius is raised by half and steps 1-3 repeated (up to 8
+       builds in all; warned, with the area change).
 
     On every sketch of the shared corpus the result is positive semi-definite to
     round-off (``tests/test_steklov_corpus.py``).
@@ -1029,7 +1032,7 @@ def sketch_steklov(
         # indefinite (spurious negative modes): regularize more coarsely until it is not
         if radius == 0 or attempts >= _MAX_ATTEMPTS or _is_psd(op):
             break
-        radius *= 2.0
+        radius *= 1.5
     for w in caught:
         warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     if r > 0 and radius > r * alpha:
