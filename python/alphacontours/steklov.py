@@ -495,6 +495,9 @@ def steklov(
 ) -> SteklovOperator:
     """Boundary-element Steklov (Dirichlet-to-Neumann) operator of a shape.
 
+    For alpha-contours shapes use :func:`sketch_steklov`, which regularizes the manifold
+    fix's slivers first (this function on a raw sketch shape is usually indefinite).
+
     Parameters
     ----------
     shape : SketchShape
