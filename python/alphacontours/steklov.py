@@ -39,13 +39,36 @@ Near-touching boundaries
 Collocation with constant elements is accurate when elements are no longer than their
 distance to the rest of the boundary. The manifold fix's slivers (two contour sides
 2e-5 bbox apart, elements ~1e-2 bbox long) violate this badly: one element per contour
-edge then gives a discrete operator with a clearly negative eigenvalue.
+edge then gives a discrete operator with clearly negative eigenvalues (spurious modes).
 :func:`steklov` therefore subdivides such elements by default (:func:`refine_elements`,
-within an element budget), which restores positivity on the slivers we tested;
+within an element budget), which restores positivity where the budget suffices;
 :func:`steklov_eigenpairs` warns when the result is still not positive semi-definite
-(seen on raw, pre-manifold-fix contours with out-and-back antennas sampled differently
-on their two sides and 2-degree spikes). :func:`fem_steklov_eigenpairs` (the
-Dirichlet-to-Neumann map of the cotangent Laplacian) is the robust alternative there.
+(an eigenvalue below ``-PSD_TOLERANCE = -1e-8`` times the largest diagonal entry of the
+scaled energy form).
+
+On alpha-contours shapes the budget does not suffice: almost every corpus sketch has
+slivers and pinches needing more elements than an ``O(N^3)`` solve affords, and plain
+:func:`steklov` is indefinite on most of them. The supported route for sketches is
+:func:`sketch_steklov` (what ``alphacontours steklov`` runs): :func:`regularize_shape`
+at ``0.05 alpha`` (removes the slivers, fills the pinches), :func:`coarsen_boundary` to
+the budget, :func:`steklov`, and, while the operator is not positive semi-definite, the
+regularization radius raised by half and the operator rebuilt. On all 59 ``.svg`` /
+``.scap`` sketches of the shared corpus (3000 elements) this gives no NaN and no eigenvalue
+below ``-2e-12`` times the largest of the ``c + 10`` smallest (``c`` components; the
+negative ones are round-off of the zero modes); the radius stays at 0.05 alpha on 38
+sketches and is raised up to 0.41 alpha on the others; the area changes by at most a few
+percent (< 5 %) on 48 sketches, by up to 18 % on drawings with many thin parts (``LbkSmart03``,
+138 components) and by +24 % where the closing fills narrow gaps (``tu-berlin/81``)
+(``tests/test_steklov_corpus.py``). :func:`fem_steklov_eigenpairs` (the
+Dirichlet-to-Neumann map of the cotangent Laplacian) is the alternative that keeps the
+shape exactly.
+
+Cost
+----
+Assembly ``O(N^2)`` in Rust (:func:`layer_potentials`, ~0.6 s for N = 5000); the LU
+factorisation and solve ``S = V^{-1} (I/2 + K)`` (LAPACK, in place, ``8 N^3 / 3`` flops)
+and the Cholesky factorisation of the shifted energy form for the shift-invert Lanczos
+eigen-solver (``N^3 / 3``) dominate: ``benches/operators_bench.py --only bem``.
 """
 
 from __future__ import annotations
@@ -54,7 +77,6 @@ import os
 import time
 import warnings
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -69,6 +91,7 @@ from .shape import SketchShape
 
 __all__ = [
     "BoundaryElements",
+    "SketchSteklov",
     "SteklovOperator",
     "boundary_elements",
     "boundary_interpolant",
@@ -79,11 +102,10 @@ __all__ = [
     "layer_potentials",
     "refine_elements",
     "regularize_shape",
+    "sketch_steklov",
     "steklov",
     "steklov_eigenpairs",
 ]
-
-_TWO_PI = 2.0 * np.pi
 
 
 @dataclass
@@ -317,10 +339,12 @@ def layer_potentials(
     targets: np.ndarray,
     *,
     self_targets: bool = False,
-    block: int = 1_000_000,
     workers: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Exact single- and double-layer integrals of unit densities over each element.
+
+    Assembled in Rust (``alphacontours._core.layer_potentials``, the closed forms of the
+    module notes), in parallel, without the GIL.
 
     Parameters
     ----------
@@ -331,72 +355,31 @@ def layer_potentials(
     self_targets : bool
         ``True`` when ``targets`` are the element midpoints (row ``i`` on element ``i``):
         the principal value ``K[i, i] = 0`` is used there.
-    block : int
-        Matrix entries per work item (memory ~ 10 * 8 * block bytes per worker).
     workers : int, optional
-        Threads (numpy releases the GIL in its kernels); default ``os.cpu_count()``.
+        Threads; default ``os.cpu_count()``. The result does not depend on it.
 
     Returns
     -------
-    V, K : (m, N) float64 arrays
-        ``V[i, j] = int_{e_j} G(x_i, y) ds``, ``K[i, j] = int_{e_j} dG/dn_y(x_i, y) ds``.
+    V, K : (m, N) float64 arrays, Fortran-ordered (column-major, as LAPACK factorises them)
+        ``V[i, j] = int_{e_j} G(x_i, y) ds``, ``K[i, j] = int_{e_j} dG/dn_y(x_i, y) ds``
+        (``G = -(1 / 2 pi) log r``, ``n`` the outward normal).
     """
-    x = np.asarray(targets, dtype=np.float64)
-    p = elements.nodes
-    b_idx = elements.end
-    d = p[b_idx] - p
-    ln = np.hypot(d[:, 0], d[:, 1])
-    tx, ty = d[:, 0] / ln, d[:, 1] / ln
-    m, n = len(x), len(p)
-    if self_targets and m != n:
-        raise SketchError(f"self_targets needs {n} targets (one per element), got {m}")
-    V = np.empty((m, n))
-    K = np.empty((m, n))
+    from . import _core
 
-    def rows(r0: int, r1: int) -> None:
-        xs = x[r0:r1]
-        dx = p[None, :, 0] - xs[:, None, 0]  # node - target
-        dy = p[None, :, 1] - xs[:, None, 1]
-        r2 = dx * dx + dy * dy
-        zero = r2 == 0.0
-        with np.errstate(divide="ignore"):
-            la = np.log(r2, out=r2)
-        if zero.any():
-            la[zero] = 0.0  # s * log r^2 -> 0 where the target is a node (s = 0 there)
-        phi = np.arctan2(dy, dx)
-        # element j runs from node j (a) to node end[j] (b); s along t, h along n
-        s1 = dx * tx
-        s1 += dy * ty
-        h = dx * ty
-        h -= dy * tx
-        theta = np.take(phi, b_idx, axis=1)
-        theta -= phi
-        theta -= _TWO_PI * np.round(theta / _TWO_PI)  # signed subtended angle, (-pi, pi]
-        vb = np.take(la, b_idx, axis=1)
-        vb *= s1 + ln  # s2 * log r_b^2
-        la *= s1  # s1 * log r_a^2
-        vb -= la
-        vb *= 0.5
-        vb -= ln
-        h *= theta
-        vb += np.abs(h, out=h)
-        vb *= -1.0 / _TWO_PI
-        V[r0:r1] = vb
-        theta *= -1.0 / _TWO_PI
-        K[r0:r1] = theta
-
-    step = max(1, block // max(n, 1))
-    spans = [(r0, min(m, r0 + step)) for r0 in range(0, m, step)]
-    nw = workers or os.cpu_count() or 1
-    if nw > 1 and len(spans) > 1:
-        with ThreadPoolExecutor(max_workers=nw) as pool:
-            list(pool.map(lambda s: rows(*s), spans))
-    else:
-        for s in spans:
-            rows(*s)
-    if self_targets:
-        K[np.arange(n), np.arange(n)] = 0.0
-    return V, K
+    x = np.ascontiguousarray(targets, dtype=np.float64).reshape(-1, 2)
+    n = elements.n
+    if self_targets and len(x) != n:
+        raise SketchError(f"self_targets needs {n} targets (one per element), got {len(x)}")
+    nw = int(workers or os.cpu_count() or 1)
+    v, k = _core.layer_potentials(
+        np.ascontiguousarray(elements.nodes, dtype=np.float64),
+        np.ascontiguousarray(elements.end, dtype=np.int64),
+        x,
+        bool(self_targets),
+        max(1, nw),
+    )
+    shape = (len(x), n)
+    return v.reshape(shape, order="F"), k.reshape(shape, order="F")
 
 
 @dataclass
@@ -450,17 +433,48 @@ class SteklovOperator:
 
         ``P^T (A + A^T) / 2 P`` with ``P`` the ``diag(lengths)``-orthogonal projection
         off :attr:`kernel`, so that the component constants stay exactly in the kernel
-        (plain symmetrisation would move them by the asymmetry).
+        (plain symmetrisation would move them by the asymmetry). Units: 1 (lengths times
+        1 / length); exactly symmetric, Fortran-ordered.
         """
-        w = self.elements.lengths
-        A = w[:, None] * self.S
-        A = 0.5 * (A + A.T)
-        Z = self.kernel
-        AZ = A @ Z  # P = I - Z Z^T W;  P^T A P = A - WZ (AZ)^T - AZ (WZ)^T + WZ (Z^T A Z) (WZ)^T
-        WZ = w[:, None] * Z
-        A -= WZ @ AZ.T + AZ @ WZ.T
-        A += WZ @ (Z.T @ AZ) @ WZ.T
-        return 0.5 * (A + A.T)
+        return _energy(self.S, self.elements.lengths, self.kernel)
+
+
+def _energy(
+    S: np.ndarray, w: np.ndarray, Z: np.ndarray, *, half_scaled: bool = False
+) -> np.ndarray:
+    """``P^T sym(diag(w) S) P`` (see :meth:`SteklovOperator.symmetric_matrix`), built with
+    one ``N x N`` array (rank-``c`` updates in place, symmetrised by blocks);
+    ``half_scaled``: ``W^{-1/2} (...) W^{-1/2}`` instead, the standard symmetric form of
+    ``A u = lambda W u``."""
+    from scipy.linalg import blas
+
+    A = np.multiply(S, w[:, None], order="F")
+    # P = I - Z Z^T W: P^T A_s P = A_s - WZ G^T - G WZ^T with A_s = sym(A), G = A_s Z -
+    # WZ (Z^T A_s Z) / 2; the update is symmetric, so it can precede the symmetrisation
+    AZ = 0.5 * (A @ Z + A.T @ Z)
+    WZ = w[:, None] * Z
+    M = Z.T @ AZ
+    G = AZ - 0.5 * WZ @ (0.5 * (M + M.T))
+    A = blas.dgemm(-1.0, WZ, G, beta=1.0, c=A, trans_b=True, overwrite_c=True)
+    A = blas.dgemm(-1.0, G, WZ, beta=1.0, c=A, trans_b=True, overwrite_c=True)
+    _symmetrize(A)
+    if half_scaled:
+        isw = 1.0 / np.sqrt(w)
+        A *= isw[:, None]
+        A *= isw[None, :]
+    return A
+
+
+def _symmetrize(A: np.ndarray, block: int = 512) -> None:
+    """``A <- (A + A^T) / 2`` in place, by blocks (no ``N x N`` temporary)."""
+    n = A.shape[0]
+    for i0 in range(0, n, block):
+        i1 = min(n, i0 + block)
+        for j0 in range(i0, n, block):
+            j1 = min(n, j0 + block)
+            avg = 0.5 * (A[i0:i1, j0:j1] + A[j0:j1, i0:i1].T)
+            A[i0:i1, j0:j1] = avg
+            A[j0:j1, i0:i1] = avg.T
 
 
 def _frame(elements: BoundaryElements) -> tuple[np.ndarray, float]:
@@ -480,6 +494,9 @@ def steklov(
     normalize: bool = True,
 ) -> SteklovOperator:
     """Boundary-element Steklov (Dirichlet-to-Neumann) operator of a shape.
+
+    For alpha-contours shapes use :func:`sketch_steklov`, which regularizes the manifold
+    fix's slivers first (this function on a raw sketch shape is usually indefinite).
 
     Parameters
     ----------
@@ -503,7 +520,8 @@ def steklov(
     Returns
     -------
     SteklovOperator
-        ``O(N^2)`` memory, ``O(N^3)`` time (about 7 s for N = 5000 on 2 cores).
+        ``O(N^2)`` memory (``~24 N^2`` bytes at the peak), ``O(N^3)`` time (see the module
+        notes on cost).
     """
     t0 = time.perf_counter()
     el = boundary_elements(shape)
@@ -517,21 +535,14 @@ def steklov(
     local = BoundaryElements((el.nodes - center) * scale, el.end, el.contour)
     V, K = layer_potentials(local, local.midpoints, self_targets=True)
     t1 = time.perf_counter()
-    rhs = K
+    rhs = K  # I/2 + K, in place (Fortran-ordered, as dgetrs wants it)
     rhs[np.diag_indices_from(rhs)] += 0.5
-    try:
-        lu = sla.lu_factor(V, check_finite=False)
-    except (sla.LinAlgError, ValueError) as exc:  # pragma: no cover - singular V
-        raise AlphaContoursError(
-            f"single-layer matrix is singular: {exc}", stage="steklov"
-        ) from exc
-    if not np.all(np.isfinite(lu[0])) or np.min(np.abs(np.diag(lu[0]))) == 0.0:
-        raise AlphaContoursError("single-layer matrix is singular", stage="steklov")
     kernel = _component_constants(rhs, el)
-    S = sla.lu_solve(lu, rhs, check_finite=False) * scale
+    S = _solve_in_place(V, rhs)  # V^{-1} (I/2 + K); V and rhs are overwritten
+    del V, K, rhs
+    S *= scale
     t2 = time.perf_counter()
-    A = el.lengths[:, None] * S
-    asym = float(np.linalg.norm(A - A.T) / np.linalg.norm(A))
+    asym = _asymmetry(S, el.lengths)
     return SteklovOperator(
         elements=el,
         S=S,
@@ -542,6 +553,42 @@ def steklov(
         info=info,
         seconds={"build": t1 - t0, "solve": t2 - t1},
     )
+
+
+def _solve_in_place(V: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """``V^{-1} rhs`` by LU (LAPACK ``dgetrf`` / ``dgetrs``), overwriting both arguments
+    (no copies when they are Fortran-ordered float64); the result is ``rhs``'s memory.
+
+    Raises
+    ------
+    AlphaContoursError
+        ``V`` is singular (an exactly zero or non-finite pivot).
+    """
+    from scipy.linalg import lapack
+
+    lu, piv, info = lapack.dgetrf(V, overwrite_a=True)
+    if info < 0:  # pragma: no cover - bad argument: a bug
+        raise AlphaContoursError(f"dgetrf: illegal argument {-info}", stage="steklov")
+    if info > 0 or not np.all(np.isfinite(np.diagonal(lu))):
+        raise AlphaContoursError("single-layer matrix is singular", stage="steklov")
+    x, info = lapack.dgetrs(lu, piv, rhs, overwrite_b=True)
+    if info != 0:  # pragma: no cover - bad argument: a bug
+        raise AlphaContoursError(f"dgetrs: illegal argument {-info}", stage="steklov")
+    return x
+
+
+def _asymmetry(S: np.ndarray, w: np.ndarray, block: int = 256) -> float:
+    """``||A - A^T||_F / ||A||_F`` for ``A = diag(w) @ S``, by blocks of rows (memory
+    ``O(block N)`` instead of two ``N x N`` temporaries)."""
+    n = len(w)
+    num = den = 0.0
+    for r0 in range(0, n, block):
+        r1 = min(n, r0 + block)
+        rows = w[r0:r1, None] * S[r0:r1]
+        cols = (S[:, r0:r1] * w[:, None]).T
+        num += float(np.sum((rows - cols) ** 2))
+        den += float(np.sum(rows**2))
+    return float(np.sqrt(num / den)) if den > 0 else 0.0
 
 
 def _component_constants(rhs: np.ndarray, el: BoundaryElements) -> np.ndarray:
@@ -611,34 +658,45 @@ def steklov_eigenpairs(
     if not isinstance(k, (int, np.integer)) or not 1 <= k <= n:
         raise SketchError(f"k must be an integer in [1, {n}], got {k!r}")
     w = op.elements.lengths
-    A = op.symmetric_matrix()
     isw = 1.0 / np.sqrt(w)
-    B = isw[:, None] * A * isw[None, :]  # W^{-1/2} A W^{-1/2}, standard symmetric
+    B = _energy(op.S, w, op.kernel, half_scaled=True)  # W^{-1/2} A W^{-1/2}
+    diag_scale = float(np.abs(np.diagonal(B)).max())
     chol = None
     if n > 600 and k <= n // 8:
         if sigma is None:
-            sigma = -1e-6 * float(np.abs(np.diag(B)).mean())
+            sigma = -1e-6 * float(np.abs(np.diagonal(B)).mean())
         if not sigma < 0:
             raise SketchError(f"sigma must be negative, got {sigma}")
-        try:
-            chol = sla.cho_factor(B - sigma * np.eye(n), check_finite=False)
-        except sla.LinAlgError:  # B has eigenvalues below sigma: use the dense solver
-            chol = None
+        from scipy.linalg import lapack
+
+        B[np.diag_indices(n)] -= sigma
+        c, info = lapack.dpotrf(B, lower=False, clean=False, overwrite_a=True)
+        if info == 0:
+            chol = c
+        else:  # B has eigenvalues below sigma: the dense solver, on a rebuilt B
+            del B, c
+            B = _energy(op.S, w, op.kernel, half_scaled=True)
     if chol is None:
-        lam, y = sla.eigh(B, subset_by_index=[0, k - 1], driver="evr")
-    else:
-        c = chol
-        op_inv = spla.LinearOperator(
-            (n, n), matvec=lambda v: sla.cho_solve(c, v, check_finite=False), dtype=np.float64
+        lam, y = sla.eigh(
+            B, subset_by_index=[0, k - 1], driver="evr", overwrite_a=True, check_finite=False
         )
+    else:
+        factor = (chol, False)
+        op_inv = spla.LinearOperator(
+            (n, n),
+            matvec=lambda v: sla.cho_solve(factor, v, check_finite=False),
+            dtype=np.float64,
+        )
+        # shift-invert mode only applies OPinv; the matrix itself is never multiplied
+        unused = spla.LinearOperator((n, n), matvec=_never, dtype=np.float64)
         from .operators import _SingleThreadedBlas
 
         with _SingleThreadedBlas():  # one-vector triangular solves: threads only contend
-            lam, y = spla.eigsh(B, k=k, sigma=sigma, which="LM", OPinv=op_inv)
+            lam, y = spla.eigsh(unused, k=k, sigma=sigma, which="LM", OPinv=op_inv)
+    del B, chol
     order = np.argsort(lam)
     lam, y = lam[order], y[:, order]
-    scale = float(np.abs(np.diag(B)).max())
-    if lam[0] < -1e-8 * scale:
+    if lam[0] < -PSD_TOLERANCE * diag_scale:
         warnings.warn(
             f"the discrete Steklov operator is not positive semi-definite (smallest "
             f"eigenvalue {lam[0]:.3g}, asymmetry {op.asymmetry:.2g}): the collocation is "
@@ -652,6 +710,10 @@ def steklov_eigenpairs(
     pick = np.argmax(np.abs(u), axis=0)
     u *= np.sign(u[pick, np.arange(u.shape[1])])
     return lam, u
+
+
+def _never(v: np.ndarray) -> np.ndarray:  # pragma: no cover - eigsh's shift-invert mode
+    raise AssertionError("eigsh multiplied by the matrix in shift-invert mode")
 
 
 def _boundary_values(op: SteklovOperator, values: Any) -> np.ndarray:
@@ -861,6 +923,139 @@ def regularize_shape(shape: SketchShape, radius: float) -> SketchShape:
     out = shape_from_polygons(polys, strokes=shape.strokes, alpha=shape.alpha)
     out.step = shape.step
     return out
+
+
+_MAX_ATTEMPTS = 8
+#: Relative round-off bound on negative Steklov eigenvalues (times the largest diagonal
+#: entry of the scaled energy form, an upper bound of the largest eigenvalue's order).
+PSD_TOLERANCE = 1e-8
+
+
+def _is_psd(op: SteklovOperator) -> bool:
+    """Whether the symmetrised operator has no eigenvalue below ``-PSD_TOLERANCE`` times
+    its largest diagonal entry (a Cholesky factorisation of the shifted form succeeds)."""
+    from scipy.linalg import lapack
+
+    B = _energy(op.S, op.elements.lengths, op.kernel, half_scaled=True)
+    shift = PSD_TOLERANCE * float(np.abs(np.diagonal(B)).max())
+    B[np.diag_indices(op.n)] += shift
+    _, info = lapack.dpotrf(B, lower=False, clean=False, overwrite_a=True)
+    return info == 0
+
+
+@dataclass
+class SketchSteklov:
+    """The Steklov operator of a sketch shape as :func:`sketch_steklov` builds it.
+
+    Attributes
+    ----------
+    operator : SteklovOperator
+        Built on :attr:`boundary`.
+    domain : SketchShape
+        The shape after :func:`regularize_shape` (the input itself at radius 0).
+    boundary : SketchShape
+        ``domain`` with its contours coarsened to the element budget (:func:`coarsen_boundary`).
+    radius : float
+        The regularization radius used, sketch units (raised from the requested one when
+        the budget forced a coarsening by more than half of it; warned about).
+    tolerance : float
+        Hausdorff bound of the coarsening, sketch units (0: not coarsened). Pass
+        ``max(2 * tolerance, ...)`` as ``boundary_tol`` to :func:`harmonic_extension`.
+    """
+
+    operator: SteklovOperator
+    domain: SketchShape
+    boundary: SketchShape
+    radius: float
+    tolerance: float
+
+
+def sketch_steklov(
+    shape: SketchShape, *, regularize: float = 0.05, max_elements: int = 3000
+) -> SketchSteklov:
+    """The boundary-element Steklov operator of an alpha-contours shape, made robust to
+    the manifold fix's slivers and pinches (what ``alphacontours steklov`` does).
+
+    1. :func:`regularize_shape` at the radius ``regularize * shape.alpha`` (default
+       ``0.05 alpha``): removes the slivers (width ~1e-5 of the diagonal) and fills the
+       pinches, whose boundaries no affordable element size resolves and whose tiny
+       Steklov eigenvalues would otherwise fill the low spectrum;
+    2. :func:`coarsen_boundary` to ``0.6 * max_elements`` contour vertices (the rest of
+       the budget for the refinement of near gaps); should that move the boundary by more
+       than half the radius (parts closer than an element again), the radius is raised to
+       twice the coarsening tolerance and step 1 repeated;
+    3. :func:`steklov` with ``max_elements``; should the operator not be positive
+       semi-definite to round-off (an eigenvalue below ``-PSD_TOLERANCE`` times the
+       largest diagonal entry of the scaled energy form: near-touching parts the budget
+       does not resolve), the radius is raised by half and steps 1-3 repeated (up to 8
+       builds in all; warned, with the area change).
+
+    On every sketch of the shared corpus the result is positive semi-definite to
+    round-off (``tests/test_steklov_corpus.py``).
+
+    Parameters
+    ----------
+    shape : SketchShape
+        With a finite ``alpha`` (sketch units) when ``regularize > 0``.
+    regularize : float, default 0.05
+        Radius in units of ``shape.alpha``; 0 keeps the shape as it is.
+    max_elements : int, default 3000
+        Boundary-element budget (time ``O(N^3)``, memory ``~40 N^2`` bytes); at least 16.
+
+    Raises
+    ------
+    SketchError
+        Bad ``regularize`` / ``max_elements``, or nothing left of the shape.
+    """
+    r = float(regularize)
+    if not (np.isfinite(r) and r >= 0):
+        raise SketchError(f"regularize: expected a number >= 0, got {regularize!r}")
+    if int(max_elements) < 16:
+        raise SketchError(f"max_elements: expected at least 16, got {max_elements!r}")
+    alpha = float(shape.alpha) if shape.alpha is not None else float("nan")
+    if r > 0 and not (np.isfinite(alpha) and alpha > 0):
+        raise SketchError(f"regularize > 0 needs a shape with a finite alpha, got {shape.alpha}")
+    radius = r * alpha if r > 0 else 0.0
+    budget = int(0.6 * max_elements)
+    attempts = 0
+    while True:
+        attempts += 1
+        domain = regularize_shape(shape, radius)
+        n_raw = sum(len(c.points) for c in domain.contours)
+        coarse, tol = coarsen_boundary(domain, budget)
+        # coarsening by more than half the radius brings boundary parts closer than an
+        # element again (an indefinite operator): regularize more coarsely instead
+        if radius > 0 and tol > 0.5 * radius and attempts < _MAX_ATTEMPTS:
+            radius = 2.0 * tol
+            continue
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            op = steklov(coarse, max_elements=int(max_elements))
+        # near-touching parts the element budget does not resolve make the operator
+        # indefinite (spurious negative modes): regularize more coarsely until it is not
+        if radius == 0 or attempts >= _MAX_ATTEMPTS or _is_psd(op):
+            break
+        radius *= 1.5
+    for w in caught:
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    if r > 0 and radius > r * alpha:
+        warnings.warn(
+            f"regularization radius raised to {radius / alpha:.3g} alpha (area "
+            f"{100 * (domain.area / shape.area - 1):+.2g} %) for a positive semi-definite "
+            f"operator within {max_elements} boundary elements (raise max_elements for "
+            "finer detail)",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    if tol > 0:
+        warnings.warn(
+            f"contours coarsened from {n_raw} to "
+            f"{sum(len(c.points) for c in coarse.contours)} vertices "
+            f"(tolerance {tol:.3g} sketch units) for the boundary-element solve",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    return SketchSteklov(op, domain, coarse, float(radius), float(tol))
 
 
 def coarsen_boundary(shape: SketchShape, max_vertices: int) -> tuple[SketchShape, float]:

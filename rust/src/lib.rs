@@ -22,11 +22,13 @@
 //! 10. [`validate`]: checks of the output invariants (simple, disjoint contours; containment);
 //!
 //! and [`spatial`]: a fast hasher for point keys and a uniform point grid, shared by the
-//! stages.
+//! stages. Outside the pipeline, [`bem`] assembles the boundary-element matrices of the
+//! Steklov operator (the Python package's `steklov` module).
 
 pub mod alpha;
 pub mod arrangement;
 pub mod ball;
+pub mod bem;
 pub mod contours;
 pub mod error;
 pub mod gaps;
