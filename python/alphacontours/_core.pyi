@@ -104,7 +104,5 @@ def layer_potentials(
     ``m * n`` entries in column-major order (``.reshape(m, n, order="F")``).
     ``self_targets``: targets are the element midpoints, ``K[i, i] = 0``."""
 
-def _panic_for_tests(
-    message: str, helper: bool = False, in_stage: str | None = None
-) -> None:
+def _panic_for_tests(message: str, helper: bool = False, in_stage: str | None = None) -> None:
     """Panic inside a guarded call (raises AlphaContoursError)."""
