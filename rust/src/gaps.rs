@@ -32,8 +32,8 @@ use rstar::primitives::{GeomWithData, Line};
 use rstar::{RTree, AABB};
 
 use crate::geom::{
-    cross, dot, line_intersection_param, orient_sign, segments_cross_properly, segments_intersect,
-    sub, Point, Polyline,
+    cross, dot, line_intersection_param, orient_sign, point_segment_dist2, segments_cross_properly,
+    segments_intersect, sub, Point, Polyline,
 };
 use crate::pipeline::{GapRule, GapTargets};
 use crate::spatial::{point_key, point_map, PointMap};
@@ -129,7 +129,12 @@ impl Target {
 
 /// Does the segment from vertex `vp` to `target` meet a stroke segment anywhere but at
 /// its two ends?
-fn meets_sketch(tree: &RTree<SegObj>, g: &SketchGraph, vp: u32, target: Target) -> bool {
+///
+/// A sketch vertex (other than `p` and the target) closer than `tol` to the segment also
+/// counts as meeting it: snapping would put that vertex on the gap segment, and without
+/// this rule a rounding-level perturbation of the input (a translation, say) decides
+/// whether a target collinear with `p` and a nearer target is taken.
+fn meets_sketch(tree: &RTree<SegObj>, g: &SketchGraph, vp: u32, target: Target, tol: f64) -> bool {
     let p = g.points[vp as usize];
     let q = target.point(g);
     let (vq, host) = match target {
@@ -137,13 +142,22 @@ fn meets_sketch(tree: &RTree<SegObj>, g: &SketchGraph, vp: u32, target: Target) 
         Target::OnSegment(_, a, b) => (u32::MAX, Some((a.min(b), a.max(b)))),
     };
     let env = AABB::from_corners(
-        [p[0].min(q[0]), p[1].min(q[1])],
-        [p[0].max(q[0]), p[1].max(q[1])],
+        [p[0].min(q[0]) - tol, p[1].min(q[1]) - tol],
+        [p[0].max(q[0]) + tol, p[1].max(q[1]) + tol],
     );
     let d = sub(q, p);
+    let tol2 = tol * tol;
     for s in tree.locate_in_envelope_intersecting(&env) {
         let (a, b) = s.data;
         let (pa, pb) = (g.points[a as usize], g.points[b as usize]);
+        for (v, pv) in [(a, pa), (b, pb)] {
+            if v != vp && v != vq && point_segment_dist2(pv, p, q) < tol2 {
+                let on_host_end = host.is_some_and(|(h0, h1)| (v == h0 || v == h1) && pv == q);
+                if !on_host_end {
+                    return true;
+                }
+            }
+        }
         if host == Some((a.min(b), a.max(b))) {
             // the gap ends inside this segment: it may only touch it there, so p must not
             // lie on its line (that would be an overlap)
@@ -236,6 +250,19 @@ pub fn gap_segments(
 
     // The endpoints in two halves, one on a second thread when there are many; the
     // results are concatenated in order (and sorted below), as if run in one loop.
+    let tol = {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in &g.points {
+            lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+            hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+        }
+        let diag = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
+        if diag.is_finite() {
+            1e-9 * diag
+        } else {
+            0.0
+        }
+    };
     let ctx = GapContext {
         g: &g,
         point_tree: &point_tree,
@@ -243,6 +270,7 @@ pub fn gap_segments(
         alpha,
         rule,
         targets,
+        tol,
     };
     let mut out = if endpoints.len() >= 512 {
         let (first, second) = endpoints.split_at(endpoints.len() / 2);
@@ -279,6 +307,9 @@ struct GapContext<'a> {
     alpha: f64,
     rule: GapRule,
     targets: GapTargets,
+    /// Proximity tolerance of [`meets_sketch`] (1e-9 of the bounding-box diagonal, the
+    /// snapping tolerance).
+    tol: f64,
 }
 
 impl GapContext<'_> {
@@ -291,6 +322,7 @@ impl GapContext<'_> {
             alpha,
             rule,
             targets,
+            tol,
         } = *self;
         let alpha2 = alpha * alpha;
         let mut out: Vec<[Point; 2]> = Vec::new();
@@ -454,7 +486,8 @@ impl GapContext<'_> {
                     j += 1;
                 }
                 let grp = &cands[i..j];
-                let free = |c: &(u32, f64, u32)| !meets_sketch(seg_tree, g, vp, tgts[c.2 as usize]);
+                let free =
+                    |c: &(u32, f64, u32)| !meets_sketch(seg_tree, g, vp, tgts[c.2 as usize], tol);
                 // minimal angle: first candidate whose segment does not meet the sketch
                 if let Some(lo) = grp.iter().position(free) {
                     out.push([p, tgts[grp[lo].2 as usize].point(g)]);
@@ -480,6 +513,30 @@ mod tests {
                 [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
             })
             .collect()
+    }
+
+    #[test]
+    fn a_target_behind_a_vertex_within_the_tolerance_is_not_free() {
+        // p ends a stroke; another stroke starts at `near` and goes on to `far`, both on
+        // p's ray (up to rounding: the coordinates are translated). The segment p -> far
+        // passes through `near`, so only `near` may be a gap target, whatever the
+        // rounding.
+        let dir = [-0.562, -7.0];
+        let mut taken_far = 0;
+        for k in 0..200 {
+            let dx = 32.0 + k as f64 * 0.37;
+            let t = |p: Point| [p[0] + dx, p[1]];
+            let p0 = t([1., 5.]);
+            let near = t([1. + 0.0714 * dir[0], 5. + 0.0714 * dir[1]]);
+            let far = t([1. + 0.1 * dir[0], 5. + 0.1 * dir[1]]);
+            let c = vec![vec![p0, t([3., 5.2])], vec![near, far, t([-2.0, 2.5])]];
+            let g = gap_segments(&c, 2.5, GapRule::PerComponent, GapTargets::Samples);
+            taken_far += g
+                .iter()
+                .filter(|s| s.contains(&p0) && s.contains(&far))
+                .count();
+        }
+        assert_eq!(taken_far, 0);
     }
 
     #[test]

@@ -268,6 +268,28 @@ pub fn alpha_contours_curves(
     })
 }
 
+/// [`snap_curves`], except for the curves that snapping would collapse to a point (all
+/// their samples within `2 tol` of each other: a stroke below 1e-9 of the diagonal, such
+/// as a tiny closed loop far from the rest): those are kept as they are, after the others,
+/// so that the shape still contains them.
+fn snap_except_tiny(curves: &mut Vec<Polyline>, tol: f64) {
+    let tiny = |c: &Polyline| {
+        crate::geom::bbox(std::iter::once(c)).is_some_and(|(lo, hi)| {
+            let d = dist(lo, hi);
+            d > 0.0 && d < 2.0 * tol
+        })
+    };
+    if !curves.iter().any(tiny) {
+        snap_curves(curves, tol);
+        return;
+    }
+    let (small, mut rest): (Vec<Polyline>, Vec<Polyline>) =
+        std::mem::take(curves).into_iter().partition(tiny);
+    snap_curves(&mut rest, tol);
+    rest.extend(small);
+    *curves = rest;
+}
+
 /// `curves` snapped (as in [`shape_of_curves`]), then with every stroke-stroke
 /// intersection inserted. Snapping first makes near-coincident copies of a stroke (a
 /// retraced or copied stroke resampled from its other end: vertices 1e-16 off each
@@ -275,7 +297,7 @@ pub fn alpha_contours_curves(
 /// instead of rounding-level crossings all along, which would depend on the frame.
 fn snapped_with_intersections(mut curves: Vec<Polyline>, opts: &ShapeOptions) -> Vec<Polyline> {
     let diag = bbox_diagonal(&curves);
-    snap_curves(&mut curves, opts.snap_tol * diag);
+    snap_except_tiny(&mut curves, opts.snap_tol * diag);
     insert_intersections(&curves)
 }
 
@@ -365,7 +387,7 @@ fn shape_of_curves(
     let mut warnings = Vec::new();
     let diag = bbox_diagonal(&curves);
     enter_stage("snap");
-    snap_curves(&mut curves, opts.snap_tol * diag);
+    snap_except_tiny(&mut curves, opts.snap_tol * diag);
     clock.lap("snap");
     let max_spacing = curves
         .iter()
@@ -530,6 +552,23 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_stroke_below_the_snapping_tolerance_is_kept() {
+        // Found by fuzzing: a 4-unit stroke 4e9 units from the rest is smaller than the
+        // snapping tolerance (1e-9 of the diagonal); it must not vanish from the shape.
+        let strokes = vec![
+            Stroke::open(vec![[0., 0.], [15., 5.], [30., 0.]]),
+            Stroke::open(vec![[4294967296.0, 28.0], [4294967296.0, 32.0]]),
+        ];
+        let s = alpha_contours(&strokes, &ShapeOptions::default()).unwrap();
+        let diag = bbox_diagonal(&s.strokes);
+        let rep = crate::validate::validate(&s.contours, &s.strokes, 1e-9 * diag);
+        assert!(rep.is_valid(), "{}", rep.summary());
+        let far: Vec<Point> = vec![[4294967296.0, 28.0], [4294967296.0, 30.0]];
+        let inside = crate::validate::contains_points(&s.contours, &far, 1e-9 * diag);
+        assert!(inside.iter().all(|&b| b), "{inside:?}");
     }
 
     #[test]
