@@ -151,7 +151,11 @@ fn meets_sketch(tree: &RTree<SegObj>, g: &SketchGraph, vp: u32, target: Target, 
         let (a, b) = s.data;
         let (pa, pb) = (g.points[a as usize], g.points[b as usize]);
         for (v, pv) in [(a, pa), (b, pb)] {
-            if v != vp && v != vq && point_segment_dist2(pv, p, q) < tol2 {
+            if v != vp
+                && v != vq
+                && rstar::Envelope::contains_point(&env, &pv)
+                && point_segment_dist2(pv, p, q) < tol2
+            {
                 let on_host_end = host.is_some_and(|(h0, h1)| (v == h0 || v == h1) && pv == q);
                 if !on_host_end {
                     return true;
