@@ -254,19 +254,11 @@ pub fn gap_segments(
 
     // The endpoints in two halves, one on a second thread when there are many; the
     // results are concatenated in order (and sorted below), as if run in one loop.
-    let tol = {
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for p in &g.points {
-            lo = [lo[0].min(p[0]), lo[1].min(p[1])];
-            hi = [hi[0].max(p[0]), hi[1].max(p[1])];
-        }
-        let diag = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
-        if diag.is_finite() {
-            1e-9 * diag
-        } else {
-            0.0
-        }
-    };
+    // the snapping tolerance: 1e-9 of the bounding-box diagonal
+    let tol = crate::geom::bbox(std::iter::once(&g.points))
+        .map(|(lo, hi)| 1e-9 * crate::geom::dist(lo, hi))
+        .filter(|t| t.is_finite())
+        .unwrap_or(0.0);
     let ctx = GapContext {
         g: &g,
         point_tree: &point_tree,

@@ -248,6 +248,21 @@ fn first_hit_update(
     }
 }
 
+/// `x` and `y` are consecutive segments of one curve (including the last and first
+/// segments of a closed curve); `closed` and `nseg` per curve.
+#[inline]
+fn segments_adjacent(closed: &[bool], nseg: &[usize], x: SegId, y: SegId) -> bool {
+    if x.curve != y.curve {
+        return false;
+    }
+    let (i, j) = if x.seg <= y.seg {
+        (x.seg, y.seg)
+    } else {
+        (y.seg, x.seg)
+    };
+    j == i + 1 || (closed[x.curve] && i == 0 && j + 1 == nseg[x.curve])
+}
+
 /// An R-tree of the segments of a set of polylines.
 pub struct SegmentIndex {
     tree: RTree<IndexedSeg>,
@@ -303,15 +318,7 @@ impl SegmentIndex {
     /// The two segments share a vertex as consecutive segments of one curve (including
     /// the last and first segments of a closed curve).
     pub fn adjacent(&self, x: SegId, y: SegId) -> bool {
-        if x.curve != y.curve {
-            return false;
-        }
-        let (i, j) = if x.seg <= y.seg {
-            (x.seg, y.seg)
-        } else {
-            (y.seg, x.seg)
-        };
-        j == i + 1 || (self.closed[x.curve] && i == 0 && j + 1 == self.nseg[x.curve])
+        segments_adjacent(&self.closed, &self.nseg, x, y)
     }
 
     /// Segments whose bounding box meets the box spanned by `lo`, `hi`:
@@ -676,15 +683,7 @@ impl SegmentGrid {
 
     /// See [`SegmentIndex::adjacent`].
     pub fn adjacent(&self, x: SegId, y: SegId) -> bool {
-        if x.curve != y.curve {
-            return false;
-        }
-        let (i, j) = if x.seg <= y.seg {
-            (x.seg, y.seg)
-        } else {
-            (y.seg, x.seg)
-        };
-        j == i + 1 || (self.closed[x.curve] && i == 0 && j + 1 == self.nseg[x.curve])
+        segments_adjacent(&self.closed, &self.nseg, x, y)
     }
 
     /// Exactly [`SegmentIndex::first_hit`] on the same curves.

@@ -202,31 +202,29 @@ pub fn alpha_contours_from_curves(
     curves: Vec<Polyline>,
     opts: &ShapeOptions,
 ) -> Result<SketchShape> {
+    curves_in_local_frame(curves, opts, |c| shape_of_preprocessed(c, opts))
+}
+
+/// `compute(curves)` in the local frame of [`frame_origin`], translated back by
+/// [`back_to_input_frame`] (which may call `compute` again on the input as given).
+fn curves_in_local_frame(
+    mut curves: Vec<Polyline>,
+    opts: &ShapeOptions,
+    compute: impl Fn(Vec<Polyline>) -> Result<SketchShape>,
+) -> Result<SketchShape> {
     let origin = frame_origin(curves.iter().flatten());
     let risky = precision_is_tight(origin, bbox_diagonal(&curves), opts);
     let copy = risky.then(|| curves.clone());
-    let mut local = curves;
-    shift_curves(&mut local, origin);
-    let shape = shape_of_preprocessed(local, opts)?;
-    back_to_input_frame(shape, origin, risky, || {
-        shape_of_preprocessed(copy.unwrap_or_default(), opts)
-    })
+    shift_curves(&mut curves, origin);
+    let shape = compute(curves)?;
+    back_to_input_frame(shape, origin, risky, || compute(copy.unwrap_or_default()))
 }
 
 fn shape_of_preprocessed(curves: Vec<Polyline>, opts: &ShapeOptions) -> Result<SketchShape> {
     let t0 = Instant::now();
     let mut clock = Clock::new();
     let curves: Vec<Polyline> = curves.into_iter().filter(|c| c.len() >= 2).collect();
-    for (i, c) in curves.iter().enumerate() {
-        if let Some(j) = c
-            .iter()
-            .position(|p| !(p[0].is_finite() && p[1].is_finite()))
-        {
-            return Err(Error::input(format!(
-                "stroke {i}: non-finite coordinate at sample {j}"
-            )));
-        }
-    }
+    check_finite(&curves)?;
     if curves.is_empty() {
         return Err(Error::input("no stroke with two or more samples"));
     }
@@ -254,18 +252,26 @@ fn shape_of_preprocessed(curves: Vec<Polyline>, opts: &ShapeOptions) -> Result<S
 /// The sketch shape of curves that are already preprocessed (and, normally, have their
 /// intersection points inserted), at radius `alpha` (sketch units).
 pub fn alpha_contours_curves(
-    mut curves: Vec<Polyline>,
+    curves: Vec<Polyline>,
     alpha: f64,
     opts: &ShapeOptions,
 ) -> Result<SketchShape> {
-    let origin = frame_origin(curves.iter().flatten());
-    let risky = precision_is_tight(origin, bbox_diagonal(&curves), opts);
-    let copy = risky.then(|| curves.clone());
-    shift_curves(&mut curves, origin);
-    let shape = shape_of_curves(curves, alpha, opts)?;
-    back_to_input_frame(shape, origin, risky, || {
-        shape_of_curves(copy.unwrap_or_default(), alpha, opts)
-    })
+    curves_in_local_frame(curves, opts, |c| shape_of_curves(c, alpha, opts))
+}
+
+/// An input error naming the first stroke and sample with a NaN or infinite coordinate.
+fn check_finite(curves: &[Polyline]) -> Result<()> {
+    for (i, c) in curves.iter().enumerate() {
+        if let Some(j) = c
+            .iter()
+            .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            return Err(Error::input(format!(
+                "stroke {i}: non-finite coordinate at sample {j}"
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// [`snap_curves`], except for the curves that snapping would collapse to a point (all
@@ -273,20 +279,29 @@ pub fn alpha_contours_curves(
 /// as a tiny closed loop far from the rest): those are kept as they are, after the others,
 /// so that the shape still contains them.
 fn snap_except_tiny(curves: &mut Vec<Polyline>, tol: f64) {
-    let tiny = |c: &Polyline| {
-        crate::geom::bbox(std::iter::once(c)).is_some_and(|(lo, hi)| {
-            let d = dist(lo, hi);
-            d > 0.0 && d < 2.0 * tol
+    let tiny: Vec<bool> = curves
+        .iter()
+        .map(|c| {
+            crate::geom::bbox(std::iter::once(c)).is_some_and(|(lo, hi)| {
+                let d = dist(lo, hi);
+                d > 0.0 && d < 2.0 * tol
+            })
         })
-    };
-    if !curves.iter().any(tiny) {
+        .collect();
+    if !tiny.contains(&true) {
         snap_curves(curves, tol);
         return;
     }
-    let (small, mut rest): (Vec<Polyline>, Vec<Polyline>) =
-        std::mem::take(curves).into_iter().partition(tiny);
+    let (mut rest, mut small) = (Vec::new(), Vec::new());
+    for (c, t) in std::mem::take(curves).into_iter().zip(tiny) {
+        if t {
+            small.push(c);
+        } else {
+            rest.push(c);
+        }
+    }
     snap_curves(&mut rest, tol);
-    rest.extend(small);
+    rest.append(&mut small);
     *curves = rest;
 }
 
@@ -374,16 +389,7 @@ fn shape_of_curves(
     if curves.iter().all(|c| c.len() < 2) {
         return Err(Error::input("no stroke with two or more samples"));
     }
-    for (i, c) in curves.iter().enumerate() {
-        if let Some(j) = c
-            .iter()
-            .position(|p| !(p[0].is_finite() && p[1].is_finite()))
-        {
-            return Err(Error::input(format!(
-                "stroke {i}: non-finite coordinate at sample {j}"
-            )));
-        }
-    }
+    check_finite(&curves)?;
     let mut warnings = Vec::new();
     let diag = bbox_diagonal(&curves);
     enter_stage("snap");
