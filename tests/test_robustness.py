@@ -853,14 +853,15 @@ def test_cli_reports_a_panic_as_an_internal_error(tmp_path: Path) -> None:
     assert "boom" in lines[0] and "Traceback" not in r.stderr
 
 
-#: Writes a ~1M-sample sketch and runs the pipeline on it (about 10 s on one core).
+#: Writes a ~2M-sample sketch and runs the pipeline on it (about 10 s on this 2-core
+#: machine: the signal lands mid-run on a loaded machine too).
 LONG_RUN = textwrap.dedent(
     """
     import sys, time
     import numpy as np
     import alphacontours as ac
     x = np.arange(1000.0)
-    strokes = [np.stack([x, 3.0 * i + 0.5 * np.sin(x / 7.0 + i)], axis=1) for i in range(1000)]
+    strokes = [np.stack([x, 3.0 * i + 0.5 * np.sin(x / 7.0 + i)], axis=1) for i in range(2000)]
     print("start", flush=True)
     t = time.perf_counter()
     try:
@@ -873,8 +874,21 @@ LONG_RUN = textwrap.dedent(
 )
 
 
+def _default_sigint() -> None:
+    # A child of a non-interactive shell's background job inherits SIGINT ignored, and
+    # Python then installs no KeyboardInterrupt handler: start from the default, as a
+    # terminal does.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _interrupt(cmd: list[str], delay: float = 1.5) -> tuple[subprocess.CompletedProcess, float]:
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(
+        cmd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_default_sigint if os.name == "posix" else None,
+    )
     try:
         assert p.stdout is not None
         first = p.stdout.readline()
@@ -902,7 +916,7 @@ def test_sigint_stops_a_long_alpha_contours_call() -> None:
 def test_sigint_stops_the_cli(tmp_path: Path) -> None:
     x = np.arange(1000.0)
     sk = ac.Sketch(
-        [np.stack([x, 3.0 * i + 0.5 * np.sin(x / 7.0 + i)], axis=1) for i in range(1000)]
+        [np.stack([x, 3.0 * i + 0.5 * np.sin(x / 7.0 + i)], axis=1) for i in range(2000)]
     )
     src = tmp_path / "big.npz"
     sk.save_npz(src)

@@ -84,24 +84,47 @@ def _as_per_stroke(
 
 
 def _as_stroke_array(data: object, index: int, source: str | None) -> np.ndarray:
-    """One stroke as a C-contiguous ``(n, 2)`` float64 array, or a :class:`SketchError`
-    that states the expected and the actual shape."""
+    """One stroke as a C-contiguous ``(n, 2)`` float64 array (a copy: the Sketch owns
+    its arrays), or a :class:`SketchError` that states the expected and the actual shape.
+    Finiteness is checked by the caller, over all strokes at once (:func:`_check_finite`).
+    """
+    # Fast paths: an (n, 2) float64 array, or a list of pairs of real numbers.
+    if isinstance(data, np.ndarray):
+        if data.dtype == np.float64 and data.ndim == 2 and data.shape[1] == 2:
+            return np.array(data, order="C")
+    elif isinstance(data, list):
+        try:
+            a = np.array(data, dtype=np.float64)
+        except (TypeError, ValueError, OverflowError):
+            a = None  # the general path below says what is wrong
+        if a is not None and a.ndim == 2 and a.shape[1] == 2:
+            return a
     where = f"{_prefix(source)}stroke {index}"
     try:
         raw = np.asarray(data)
         if raw.dtype.kind == "c":
             raise SketchError(f"{where}: expected real coordinates, got complex numbers")
-        a = np.array(raw, dtype=np.float64)  # a copy: the Sketch owns its arrays
+        a = np.array(raw, dtype=np.float64)
     except (TypeError, ValueError, OverflowError) as e:
         raise SketchError(f"{where}: expected an (n, 2) array of numbers ({e})") from None
     if a.ndim != 2 or a.shape[1] != 2:
         raise SketchError(f"{where}: expected an (n, 2) array, got shape {a.shape}")
-    if not np.isfinite(a).all():
-        bad = int(np.flatnonzero(~np.isfinite(a).all(axis=1))[0])
-        raise SketchError(
-            f"{where}: non-finite coordinate (NaN or infinity) at sample {bad}: {a[bad].tolist()}"
-        )
     return np.ascontiguousarray(a)
+
+
+def _check_finite(strokes: list[np.ndarray], source: str | None) -> None:
+    """A :class:`SketchError` naming the first stroke and sample with a NaN or infinite
+    coordinate (one vectorised check over all strokes, then a search on failure)."""
+    if not strokes or np.isfinite(np.concatenate(strokes)).all():
+        return
+    for i, a in enumerate(strokes):
+        ok = np.isfinite(a).all(axis=1)
+        if not ok.all():
+            bad = int(np.flatnonzero(~ok)[0])
+            raise SketchError(
+                f"{_prefix(source)}stroke {i}: non-finite coordinate (NaN or infinity) at "
+                f"sample {bad}: {a[bad].tolist()}"
+            )
 
 
 def _check_positive(name: str, value: float) -> float:
@@ -173,6 +196,7 @@ class Sketch:
         self.strokes: list[np.ndarray] = [
             _as_stroke_array(s, i, self.source) for i, s in enumerate(strokes)
         ]
+        _check_finite(self.strokes, self.source)
         n = len(self.strokes)
         if n == 0:
             raise SketchError(f"{_prefix(self.source)}the sketch has no strokes")

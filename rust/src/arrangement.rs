@@ -228,6 +228,7 @@ impl Arrangement {
         let n_frame = frame.len();
         // The Delaunay triangulation of the vertices for the empty-ball test, on a second
         // thread: it needs the same vertices and nothing else.
+        let t_cdt = std::time::Instant::now();
         let (bulk, sites) = std::thread::scope(|scope| {
             let sites = with_sites.then(|| {
                 let verts = &verts;
@@ -248,7 +249,14 @@ impl Arrangement {
             let bulk = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 Cdt::try_bulk_load_cdt(verts.clone(), edges.clone(), |e| conflicts.push(e))
             }));
+            let t_bulk = t_cdt.elapsed().as_secs_f64();
             let sites = sites.and_then(|h| h.join().ok().flatten());
+            if std::env::var_os("ALPHACONTOURS_PROFILE").is_some() {
+                eprintln!(
+                    "  arrangement: CDT {t_bulk:.4} s, with the sites' Delaunay {:.4} s",
+                    t_cdt.elapsed().as_secs_f64()
+                );
+            }
             (bulk, sites)
         });
         let prof = std::env::var_os("ALPHACONTOURS_PROFILE").is_some();
@@ -292,7 +300,14 @@ impl Arrangement {
             n_frame,
             sites,
         };
+        let t_faces = std::time::Instant::now();
         arr.label_faces();
+        if prof {
+            eprintln!(
+                "  arrangement: faces {:.4} s",
+                t_faces.elapsed().as_secs_f64()
+            );
+        }
         Ok(arr)
     }
 

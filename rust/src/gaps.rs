@@ -35,6 +35,7 @@ use crate::geom::{
     cross, dot, line_intersection_param, orient_sign, point_segment_dist2, segments_cross_properly,
     segments_intersect, sub, Point, Polyline,
 };
+use crate::intersect::SegmentGrid;
 use crate::pipeline::{GapRule, GapTargets};
 use crate::spatial::{point_key, point_map, PointMap};
 
@@ -110,6 +111,56 @@ impl SketchGraph {
 type PointObj = GeomWithData<[f64; 2], u32>;
 type SegObj = GeomWithData<Line<[f64; 2]>, (u32, u32)>;
 
+/// Box queries over the stroke segments (as vertex-id pairs): a uniform grid, or an
+/// R-tree when the segments are too unevenly spread for one.
+enum SegQuery {
+    Grid(SegmentGrid),
+    Tree(RTree<SegObj>),
+}
+
+impl SegQuery {
+    fn new(curves: &[Polyline], g: &SketchGraph) -> Self {
+        if let Some(grid) = SegmentGrid::new(curves) {
+            return SegQuery::Grid(grid);
+        }
+        let mut segs = Vec::new();
+        for v in &g.ids {
+            for w in v.windows(2) {
+                if w[0] != w[1] {
+                    let (a, b) = (g.points[w[0] as usize], g.points[w[1] as usize]);
+                    segs.push(GeomWithData::new(Line::new(a, b), (w[0], w[1])));
+                }
+            }
+        }
+        SegQuery::Tree(RTree::bulk_load(segs))
+    }
+
+    /// `f(a, b)` (vertex ids) for every segment whose bounding box meets the closed box
+    /// `[lo, hi]`, until `f` returns `false`; `false` if it was stopped.
+    fn for_each_in_box(
+        &self,
+        g: &SketchGraph,
+        lo: Point,
+        hi: Point,
+        mut f: impl FnMut(u32, u32) -> bool,
+    ) -> bool {
+        match self {
+            SegQuery::Grid(grid) => grid.for_each_in_box(lo, hi, |id, _, _| {
+                let v = &g.ids[id.curve];
+                f(v[id.seg], v[id.seg + 1])
+            }),
+            SegQuery::Tree(tree) => {
+                for s in tree.locate_in_envelope_intersecting(&AABB::from_corners(lo, hi)) {
+                    if !f(s.data.0, s.data.1) {
+                        return false;
+                    }
+                }
+                true
+            }
+        }
+    }
+}
+
 /// Where a gap segment ends: at a sketch vertex, or at a point inside a stroke segment
 /// (where the stroke leaves the ball).
 #[derive(Debug, Clone, Copy)]
@@ -134,28 +185,23 @@ impl Target {
 /// counts as meeting it: snapping would put that vertex on the gap segment, and without
 /// this rule a rounding-level perturbation of the input (a translation, say) decides
 /// whether a target collinear with `p` and a nearer target is taken.
-fn meets_sketch(tree: &RTree<SegObj>, g: &SketchGraph, vp: u32, target: Target, tol: f64) -> bool {
+fn meets_sketch(segs: &SegQuery, g: &SketchGraph, vp: u32, target: Target, tol: f64) -> bool {
     let p = g.points[vp as usize];
     let q = target.point(g);
     let (vq, host) = match target {
         Target::Vertex(v) => (v, None),
         Target::OnSegment(_, a, b) => (u32::MAX, Some((a.min(b), a.max(b)))),
     };
-    let env = AABB::from_corners(
-        [p[0].min(q[0]) - tol, p[1].min(q[1]) - tol],
-        [p[0].max(q[0]) + tol, p[1].max(q[1]) + tol],
-    );
+    let lo = [p[0].min(q[0]) - tol, p[1].min(q[1]) - tol];
+    let hi = [p[0].max(q[0]) + tol, p[1].max(q[1]) + tol];
+    let in_box = |v: Point| v[0] >= lo[0] && v[0] <= hi[0] && v[1] >= lo[1] && v[1] <= hi[1];
     let d = sub(q, p);
     let tol2 = tol * tol;
-    for s in tree.locate_in_envelope_intersecting(&env) {
-        let (a, b) = s.data;
+    // `meets(a, b)`: the gap meets stroke segment a b (vertex ids)
+    let meets = |a: u32, b: u32| -> bool {
         let (pa, pb) = (g.points[a as usize], g.points[b as usize]);
         for (v, pv) in [(a, pa), (b, pb)] {
-            if v != vp
-                && v != vq
-                && rstar::Envelope::contains_point(&env, &pv)
-                && point_segment_dist2(pv, p, q) < tol2
-            {
+            if v != vp && v != vq && in_box(pv) && point_segment_dist2(pv, p, q) < tol2 {
                 let on_host_end = host.is_some_and(|(h0, h1)| (v == h0 || v == h1) && pv == q);
                 if !on_host_end {
                     return true;
@@ -165,10 +211,7 @@ fn meets_sketch(tree: &RTree<SegObj>, g: &SketchGraph, vp: u32, target: Target, 
         if host == Some((a.min(b), a.max(b))) {
             // the gap ends inside this segment: it may only touch it there, so p must not
             // lie on its line (that would be an overlap)
-            if orient_sign(pa, pb, p) == 0 {
-                return true;
-            }
-            continue;
+            return orient_sign(pa, pb, p) == 0;
         }
         let shared_p = a == vp || b == vp;
         let shared_q = a == vq || b == vq;
@@ -187,16 +230,11 @@ fn meets_sketch(tree: &RTree<SegObj>, g: &SketchGraph, vp: u32, target: Target, 
             // collinearly, i.e. the other end lies on the ray towards the gap segment.
             let dir = if shared_p { d } else { sub(p, q) };
             let far = if shared_p { q } else { p };
-            if orient_sign(base, far, other) == 0 && dot(dir, sub(other, base)) > 0.0 {
-                return true;
-            }
-            continue;
+            return orient_sign(base, far, other) == 0 && dot(dir, sub(other, base)) > 0.0;
         }
-        if segments_intersect(p, q, pa, pb) {
-            return true;
-        }
-    }
-    false
+        segments_intersect(p, q, pa, pb)
+    };
+    !segs.for_each_in_box(g, lo, hi, |a, b| !meets(a, b))
 }
 
 /// Compute the gap segments of `curves` (preprocessed, with their intersection points
@@ -211,8 +249,10 @@ pub fn gap_segments(
     if g.len() < 2 || alpha.is_nan() || alpha <= 0.0 {
         return Vec::new();
     }
-    // the two R-trees, one on a second thread
-    let (point_tree, seg_tree) = std::thread::scope(|scope| {
+    // the two spatial indexes, one on a second thread: an R-tree of the vertices (the
+    // candidates) and a grid of the stroke segments (the crossing tests: box queries only,
+    // for which the grid is faster than the R-tree, with the R-tree as its fallback)
+    let (points, segs) = std::thread::scope(|scope| {
         let g = &g;
         let points = scope.spawn(move || -> RTree<PointObj> {
             RTree::bulk_load(
@@ -223,18 +263,9 @@ pub fn gap_segments(
                     .collect(),
             )
         });
-        let mut segs = Vec::new();
-        for v in &g.ids {
-            for w in v.windows(2) {
-                if w[0] != w[1] {
-                    let (a, b) = (g.points[w[0] as usize], g.points[w[1] as usize]);
-                    segs.push(GeomWithData::new(Line::new(a, b), (w[0], w[1])));
-                }
-            }
-        }
-        let seg_tree = RTree::bulk_load(segs);
+        let segs = SegQuery::new(curves, g);
         match points.join() {
-            Ok(t) => (t, seg_tree),
+            Ok(t) => (t, segs),
             Err(e) => std::panic::resume_unwind(e),
         }
     });
@@ -261,8 +292,8 @@ pub fn gap_segments(
         .unwrap_or(0.0);
     let ctx = GapContext {
         g: &g,
-        point_tree: &point_tree,
-        seg_tree: &seg_tree,
+        points: &points,
+        segs: &segs,
         alpha,
         rule,
         targets,
@@ -298,8 +329,8 @@ pub fn gap_segments(
 /// What the per-endpoint work of [`gap_segments`] reads.
 struct GapContext<'a> {
     g: &'a SketchGraph,
-    point_tree: &'a RTree<PointObj>,
-    seg_tree: &'a RTree<SegObj>,
+    points: &'a RTree<PointObj>,
+    segs: &'a SegQuery,
     alpha: f64,
     rule: GapRule,
     targets: GapTargets,
@@ -313,8 +344,8 @@ impl GapContext<'_> {
     fn run(&self, endpoints: &[(u32, Point)]) -> Vec<[Point; 2]> {
         let GapContext {
             g,
-            point_tree,
-            seg_tree,
+            points,
+            segs,
             alpha,
             rule,
             targets,
@@ -330,14 +361,14 @@ impl GapContext<'_> {
         let mut stack = Vec::new();
         for &(vp, tangent) in endpoints {
             let p = g.points[vp as usize];
-            let ball: Vec<u32> = point_tree
+            // the vertices within alpha of p, in id order (so that the result does not
+            // depend on the index's order)
+            let mut ball: Vec<u32> = points
                 .locate_within_distance(p, alpha2)
-                .filter(|o| {
-                    let d2 = crate::geom::dist2(*o.geom(), p);
-                    d2 < alpha2
-                })
+                .filter(|o| crate::geom::dist2(*o.geom(), p) < alpha2)
                 .map(|o| o.data)
                 .collect();
+            ball.sort_unstable();
             for &v in &ball {
                 in_ball[v as usize] = true;
             }
@@ -397,8 +428,6 @@ impl GapContext<'_> {
                 // sketch: a component straddling the cut has its extreme angles there, on
                 // both sides (the sample rule takes the samples nearest to the cut, which
                 // move with the step).
-                let env =
-                    AABB::from_corners([p[0] - alpha, p[1] - alpha], [p[0] + alpha, p[1] + alpha]);
                 let tlen = dot(tangent, tangent).sqrt();
                 let ray_end = if tlen > 0.0 {
                     Some(crate::geom::lerp(
@@ -410,8 +439,8 @@ impl GapContext<'_> {
                     None
                 };
                 let mut chord = n_comp;
-                for s in seg_tree.locate_in_envelope_intersecting(&env) {
-                    let (a, b) = s.data;
+                let (lo, hi) = ([p[0] - alpha, p[1] - alpha], [p[0] + alpha, p[1] + alpha]);
+                segs.for_each_in_box(g, lo, hi, |a, b| {
                     let (ia, ib) = (
                         a == vp || in_ball[a as usize],
                         b == vp || in_ball[b as usize],
@@ -424,7 +453,7 @@ impl GapContext<'_> {
                     let qc = dot(f, f) - r_clip * r_clip;
                     let disc = qb * qb - 4.0 * qa * qc;
                     if qa == 0.0 || disc <= 0.0 {
-                        continue;
+                        return true;
                     }
                     let comp = if ia {
                         label[a as usize]
@@ -435,7 +464,7 @@ impl GapContext<'_> {
                         chord
                     };
                     if comp == 0 {
-                        continue; // alpha-connected to p
+                        return true; // alpha-connected to p
                     }
                     if let Some(e) = ray_end {
                         // the cut ray crosses this segment properly (not at its ends: its
@@ -453,7 +482,7 @@ impl GapContext<'_> {
                         }
                     }
                     if ia && ib {
-                        continue;
+                        return true;
                     }
                     let sq = disc.sqrt();
                     for t in [(-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)] {
@@ -465,7 +494,8 @@ impl GapContext<'_> {
                             }
                         }
                     }
-                }
+                    true
+                });
             }
             for &v in &ball {
                 in_ball[v as usize] = false;
@@ -483,7 +513,7 @@ impl GapContext<'_> {
                 }
                 let grp = &cands[i..j];
                 let free =
-                    |c: &(u32, f64, u32)| !meets_sketch(seg_tree, g, vp, tgts[c.2 as usize], tol);
+                    |c: &(u32, f64, u32)| !meets_sketch(segs, g, vp, tgts[c.2 as usize], tol);
                 // minimal angle: first candidate whose segment does not meet the sketch
                 if let Some(lo) = grp.iter().position(free) {
                     out.push([p, tgts[grp[lo].2 as usize].point(g)]);

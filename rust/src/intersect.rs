@@ -686,6 +686,40 @@ impl SegmentGrid {
         segments_adjacent(&self.closed, &self.nseg, x, y)
     }
 
+    /// Call `f(id, a, b)` for every segment `a b` whose bounding box meets the closed box
+    /// `[lo, hi]` (the segments `RTree::locate_in_envelope_intersecting` returns), once
+    /// each, until `f` returns `false`. Returns `false` if it was stopped.
+    pub fn for_each_in_box(
+        &self,
+        lo: Point,
+        hi: Point,
+        mut f: impl FnMut(SegId, Point, Point) -> bool,
+    ) -> bool {
+        if self.segs.is_empty() || !(lo[0] <= hi[0] && lo[1] <= hi[1]) {
+            return true;
+        }
+        let (x0, x1) = (self.col(lo[0]), self.col(hi[0]));
+        let (y0, y1) = (self.row(lo[1]), self.row(hi[1]));
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                for &e in self.cell(x, y) {
+                    let s = &self.segs[e as usize];
+                    // Reported by the first cell of the query range that holds it.
+                    if (s.cx as usize).max(x0) != x || (s.cy as usize).max(y0) != y {
+                        continue;
+                    }
+                    if s.lo[0] > hi[0] || s.lo[1] > hi[1] || s.hi[0] < lo[0] || s.hi[1] < lo[1] {
+                        continue;
+                    }
+                    if !f(s.id, s.a, s.b) {
+                        return false;
+                    }
+                }
+            }
+        }
+        true
+    }
+
     /// Exactly [`SegmentIndex::first_hit`] on the same curves.
     pub fn first_hit(
         &self,

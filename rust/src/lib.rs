@@ -46,3 +46,10 @@ mod python;
 
 pub use error::{Error, Result};
 pub use geom::{Point, Polyline, Stroke};
+
+/// The global allocator of everything linked with this crate (the Python extension, the
+/// tests and the benchmarks): mimalloc, which the stages' many small, short-lived vectors
+/// (candidate lists, face walks, R-tree nodes) favour. Feature `mimalloc` (default).
+#[cfg(feature = "mimalloc")]
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;

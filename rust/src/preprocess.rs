@@ -38,7 +38,6 @@
 //! strokes stay closed.
 
 use std::borrow::Cow;
-use std::collections::HashMap;
 
 use crate::geom::{
     bbox_diagonal, cross, dist, dot, lerp, norm, orient_sign, sub, Point, Polyline, Stroke,
@@ -344,6 +343,18 @@ fn validate_with(
     Ok(out)
 }
 
+/// The bit patterns of `c`'s points (see [`crate::spatial::point_key`]), in the order
+/// (forward or reverse) whose sequence is lexicographically smaller.
+fn canonical_bits(c: &[Point]) -> impl Iterator<Item = (u64, u64)> + Clone + '_ {
+    use crate::spatial::point_key;
+    let forward = c
+        .iter()
+        .map(|&p| point_key(p))
+        .lt(c.iter().rev().map(|&p| point_key(p)));
+    let n = c.len();
+    (0..n).map(move |k| point_key(c[if forward { k } else { n - 1 - k }]))
+}
+
 /// Remove the curves that repeat an earlier one exactly (same points in the same or the
 /// reverse order; a closed curve repeats its first point, so the flag is part of the
 /// sequence). One warning with the count and the first duplicate, named by its input
@@ -353,34 +364,37 @@ pub fn drop_duplicate_curves(
     index: &[usize],
     warnings: &mut Vec<String>,
 ) {
-    use std::collections::hash_map::Entry;
+    use std::hash::Hasher;
     if curves.len() < 2 {
         return;
     }
-    // Canonical key: the bit patterns of the sequence, or of its reverse when that is
-    // smaller; `0.0` and `-0.0` are the same point.
-    let bits = |p: &Point| [(p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits()];
-    let key = |c: &Polyline| -> Vec<[u64; 2]> {
-        let fwd = c.iter().map(bits);
-        let rev = c.iter().rev().map(bits);
-        if fwd.clone().lt(rev.clone()) {
-            fwd.collect()
-        } else {
-            rev.collect()
+    // Canonical form: the bit patterns of the sequence, or of its reverse when that is
+    // smaller; `0.0` and `-0.0` are the same point. Curves are bucketed by a hash of the
+    // canonical form (no copy of it) and compared exactly within a bucket.
+    let fingerprint = |c: &Polyline| {
+        let mut h = crate::spatial::KeyHasher::default();
+        h.write_usize(c.len());
+        for (x, y) in canonical_bits(c) {
+            h.write_u64(x);
+            h.write_u64(y);
         }
+        h.finish()
     };
-    let mut seen: HashMap<Vec<[u64; 2]>, usize> = HashMap::with_capacity(curves.len());
+    let mut seen: crate::spatial::KeyMap<u64, Vec<usize>> =
+        crate::spatial::KeyMap::with_capacity_and_hasher(curves.len(), Default::default());
     let mut keep = vec![true; curves.len()];
     let mut first_dup: Option<(usize, usize)> = None;
     for (i, c) in curves.iter().enumerate() {
-        match seen.entry(key(c)) {
-            Entry::Occupied(e) => {
-                keep[i] = false;
-                first_dup.get_or_insert((i, *e.get()));
-            }
-            Entry::Vacant(e) => {
-                e.insert(i);
-            }
+        let bucket = seen.entry(fingerprint(c)).or_default();
+        let same = |&&j: &&usize| {
+            let o: &Polyline = &curves[j];
+            o.len() == c.len() && canonical_bits(o).eq(canonical_bits(c))
+        };
+        if let Some(&j) = bucket.iter().find(same) {
+            keep[i] = false;
+            first_dup.get_or_insert((i, j));
+        } else {
+            bucket.push(i);
         }
     }
     let dropped = keep.iter().filter(|k| !**k).count();
@@ -407,7 +421,7 @@ fn is_closed(c: &[Point]) -> bool {
 /// Grid hash of curve end points for the merge step.
 struct EndpointGrid {
     cell: f64,
-    map: HashMap<(i64, i64), Vec<usize>>,
+    map: crate::spatial::KeyMap<(i64, i64), Vec<usize>>,
 }
 
 impl EndpointGrid {
@@ -473,7 +487,7 @@ fn merge_curves_with(
     let mut curves: Vec<Option<Polyline>> = curves.into_iter().map(Some).collect();
     let mut grid = EndpointGrid {
         cell: tol,
-        map: HashMap::new(),
+        map: Default::default(),
     };
     for (i, c) in curves.iter().enumerate() {
         let c = c.as_ref().expect("alive");

@@ -209,7 +209,15 @@ pub fn snap_curves_from(curves: &mut Vec<Polyline>, n_old: usize, tol: f64) -> S
             let lo = [a[0].min(b[0]) - tol, a[1].min(b[1]) - tol];
             let hi = [a[0].max(b[0]) + tol, a[1].max(b[1]) + tol];
             let l = Line::new(a, b);
+            let ab = sub(b, a);
+            let ab2 = dot(ab, ab);
             idx.for_each_in_box(lo, hi, |j, p| {
+                // cheap rejection first: farther than tol from the segment's line (with a
+                // margin for rounding; the exact test follows)
+                let c = crate::geom::cross(ab, sub(p, a));
+                if c * c > 4.0 * tol2 * ab2 {
+                    return;
+                }
                 if j == ia || j == ib || !occurs[j as usize] || p == a || p == b {
                     return;
                 }

@@ -51,8 +51,11 @@ impl Hasher for KeyHasher {
     }
 }
 
+/// `HashMap` with the fast [`KeyHasher`], for integer keys.
+pub type KeyMap<K, V> = HashMap<K, V, BuildHasherDefault<KeyHasher>>;
+
 /// `HashMap` keyed by [`point_key`] with the fast [`KeyHasher`].
-pub type PointMap<V> = HashMap<(u64, u64), V, BuildHasherDefault<KeyHasher>>;
+pub type PointMap<V> = KeyMap<(u64, u64), V>;
 
 /// An empty [`PointMap`] with room for `n` keys.
 pub fn point_map<V>(n: usize) -> PointMap<V> {
