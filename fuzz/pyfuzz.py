@@ -352,17 +352,24 @@ class Finding(Exception):
 
 def _uncovered(shape, sketch) -> list:
     """Points along the input strokes farther than step / 2 from the shape (what the
-    preprocessing may drop: hooks at sharp turns); zero-length strokes are dropped as
-    documented and skipped here. ``shape.validate()`` only sees the preprocessed
-    strokes, so a stroke lost by the preprocessing is found here."""
+    preprocessing may drop: hooks at sharp turns); zero-length strokes, and strokes
+    shorter than the coordinates' resolution, are dropped as documented and skipped
+    here. ``shape.validate()`` only sees the preprocessed strokes, so a stroke lost by
+    the preprocessing is found here."""
+
     import numpy as np
 
     if not math.isfinite(shape.step):
         return []
     t = np.linspace(0.0, 1.0, 9)[:, None]
     parts = []
+    # The pipeline computes relative to the bounding-box centre: a stroke whose extent is
+    # below the floating-point resolution there is one point (dropped, with a warning).
+    pts = np.concatenate(sketch.strokes)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    resolution = 4.0 * float(np.spacing(float(np.abs(hi - lo).max()) + 1e-300))
     for p, c in zip(sketch.strokes, sketch.closed):
-        if len(p) < 2 or not (p != p[0]).any():
+        if len(p) < 2 or not (p != p[0]).any() or np.ptp(p, axis=0).max() <= resolution:
             continue
         q = np.vstack([p, p[:1]]) if c else p
         parts += [p] + [a + t * (b - a) for a, b in zip(q[:-1], q[1:])]

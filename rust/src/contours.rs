@@ -29,7 +29,7 @@ use spade::handles::{FixedDirectedEdgeHandle, FixedVertexHandle};
 use spade::Triangulation;
 
 use crate::arrangement::Arrangement;
-use crate::geom::{dist, orient2d, signed_area, Point, Polyline};
+use crate::geom::{dist, dot, orient2d, signed_area, sub, Point, Polyline};
 use crate::pipeline::Contour;
 use crate::spatial::PointIndex;
 use crate::{Error, Result};
@@ -316,6 +316,35 @@ pub fn extract_contours(
             stats.min_eps = stats.min_eps.min(e);
             pts.push(y);
         }
+        if n == 2 {
+            // An isolated stroke of one segment a b: both tips moved along the segment,
+            // which leaves a two-point polygon. Its sides are separated at the midpoint,
+            // by at most the tips' offsets (capped by the local feature size like them:
+            // the nearest other boundary edge is nearest at an end point of one of the
+            // two), giving the sliver a', m - n e, b', m + n e (counter-clockwise).
+            let (a, b) = (pos(c[0]), pos(c[1]));
+            let e = eps[c[0].index()].min(eps[c[1].index()]);
+            let d = sub(b, a);
+            let len = dot(d, d).sqrt();
+            let nrm = [-d[1] / len, d[0] / len];
+            let m = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
+            let below = [m[0] - e * nrm[0], m[1] - e * nrm[1]];
+            let above = [m[0] + e * nrm[0], m[1] + e * nrm[1]];
+            let sliver = vec![pts[0], below, pts[1], above];
+            let ok =
+                (0..4).all(|i| orient2d(sliver[i], sliver[(i + 1) % 4], sliver[(i + 2) % 4]) > 0.0);
+            if !ok {
+                return Err(Error::stage(
+                    "manifold",
+                    format!(
+                        "cannot widen the isolated stroke segment ({}, {}) - ({}, {}): offset {e:e} is below the floating-point resolution",
+                        a[0], a[1], b[0], b[1]
+                    ),
+                ));
+            }
+            stats.n_moved += 2;
+            pts = sliver;
+        }
         let a = signed_area(&pts);
         contours.push(Contour {
             exterior: a > 0.0,
@@ -384,6 +413,27 @@ mod tests {
         assert_eq!(st.n_moved, 6);
         let a = area(&cs);
         assert!(a > 0.0 && a < 1e-2, "{a}");
+    }
+
+    #[test]
+    fn isolated_one_segment_stroke_becomes_a_sliver() {
+        // Found by fuzzing (preprocess=False): a stroke of one segment gave a two-point
+        // contour. It must be a sliver around the segment, tips and midpoint inside.
+        let c = vec![vec![[0., 0.], [1., 0.]], vec![[0., 5.], [3., 9.]]];
+        let (cs, _) = shape(&c, 1.0);
+        assert_eq!(cs.len(), 2, "{cs:?}");
+        for k in &cs {
+            assert!(k.exterior && k.points.len() == 4, "{k:?}");
+            let a = signed_area(&k.points);
+            assert!(a > 0.0 && a < 1e-2, "{a}");
+        }
+        let diag = crate::geom::bbox_diagonal(&c);
+        let samples: Vec<Point> =
+            vec![[0., 0.], [0.5, 0.], [1., 0.], [0., 5.], [1.5, 7.], [3., 9.]];
+        let inside = crate::validate::contains_points(&cs, &samples, 1e-9 * diag);
+        assert!(inside.iter().all(|&b| b), "{inside:?}");
+        let rep = crate::validate::validate(&cs, &c, 1e-9 * diag);
+        assert!(rep.is_valid(), "{}", rep.summary());
     }
 
     #[test]

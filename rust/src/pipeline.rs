@@ -117,12 +117,37 @@ pub fn alpha_contours(strokes: &[Stroke], opts: &ShapeOptions) -> Result<SketchS
             cluster: s.cluster,
         })
         .collect();
-    let shape = shape_of_strokes(&local, opts)?;
+    let shape = shape_of_strokes(&local, opts);
     drop(local);
     let diag =
         crate::geom::bbox(strokes.iter().map(|s| &s.points)).map_or(0.0, |(lo, hi)| dist(lo, hi));
     let risky = precision_is_tight(origin, diag, opts);
-    back_to_input_frame(shape, origin, risky, || shape_of_strokes(strokes, opts))
+    match shape {
+        Ok(shape) => back_to_input_frame(shape, origin, risky, || shape_of_strokes(strokes, opts)),
+        Err(err) => retry_in_input_frame(err, origin, || shape_of_strokes(strokes, opts)),
+    }
+}
+
+/// After a failure relative to `origin`: if a stage failed (not an input error, nor an
+/// internal error, which is a bug to see), the shape computed in the input's own frame
+/// when that succeeds, else the first error. The
+/// frame decides where the floating-point resolution is finest: a sketch whose details
+/// lie near the input's origin but far from its bounding-box centre (a tiny drawing at the
+/// end of a stroke 10^10 units long) can only be resolved in the input frame. (In that
+/// frame the shape is valid, but not bit-identical under translation of the input.)
+fn retry_in_input_frame(
+    err: Error,
+    origin: Point,
+    in_input_frame: impl FnOnce() -> Result<SketchShape>,
+) -> Result<SketchShape> {
+    match err {
+        Error::Stage { ref message, .. }
+            if origin != [0.0, 0.0] && !message.starts_with("internal error") =>
+        {
+            in_input_frame().map_err(|_| err)
+        }
+        other => Err(other),
+    }
 }
 
 /// A shape computed relative to `origin`, translated back. When the sketch is so small
@@ -214,10 +239,14 @@ fn curves_in_local_frame(
 ) -> Result<SketchShape> {
     let origin = frame_origin(curves.iter().flatten());
     let risky = precision_is_tight(origin, bbox_diagonal(&curves), opts);
-    let copy = risky.then(|| curves.clone());
+    // a copy in the input frame, for the fallbacks (see `or_in_input_frame`)
+    let copy = (origin != [0.0, 0.0]).then(|| curves.clone());
     shift_curves(&mut curves, origin);
-    let shape = compute(curves)?;
-    back_to_input_frame(shape, origin, risky, || compute(copy.unwrap_or_default()))
+    let input = || compute(copy.unwrap_or_default());
+    match compute(curves) {
+        Ok(shape) => back_to_input_frame(shape, origin, risky, input),
+        Err(err) => retry_in_input_frame(err, origin, input),
+    }
 }
 
 fn shape_of_preprocessed(curves: Vec<Polyline>, opts: &ShapeOptions) -> Result<SketchShape> {
@@ -575,6 +604,28 @@ mod tests {
         let far: Vec<Point> = vec![[4294967296.0, 28.0], [4294967296.0, 30.0]];
         let inside = crate::validate::contains_points(&s.contours, &far, 1e-9 * diag);
         assert!(inside.iter().all(|&b| b), "{inside:?}");
+    }
+
+    #[test]
+    fn details_resolvable_only_in_the_input_frame_give_a_shape() {
+        // Found by fuzzing: two short strokes at the input's origin and one stroke 4e10
+        // long from there. Relative to the bounding-box centre the short strokes lie at
+        // |x| = 2e10, where the manifold fix cannot separate their boundary (the feature is
+        // below the floating-point resolution); in the input frame it can.
+        let strokes = vec![
+            Stroke::open(vec![[3., 0.], [8., 5.]]),
+            Stroke::open(vec![[0., 0.], [10., 10.]]),
+            Stroke::open(vec![[10., 10.], [42949672970.0, 20.0]]),
+        ];
+        let s = alpha_contours(&strokes, &ShapeOptions::default()).unwrap();
+        let diag = bbox_diagonal(&s.strokes);
+        let rep = crate::validate::validate(&s.contours, &s.strokes, 1e-9 * diag);
+        assert!(rep.is_valid(), "{}", rep.summary());
+        // the same on the curves entry point
+        let curves: Vec<Polyline> = strokes.iter().map(|s| s.points.clone()).collect();
+        let c = alpha_contours_from_curves(curves, &ShapeOptions::default()).unwrap();
+        let rep = crate::validate::validate(&c.contours, &c.strokes, 1e-9 * diag);
+        assert!(rep.is_valid(), "{}", rep.summary());
     }
 
     #[test]
