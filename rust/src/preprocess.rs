@@ -260,9 +260,23 @@ pub fn preprocess(strokes: &[Stroke], opts: &PreprocessOptions) -> Result<Prepro
             split.dropped, split.pieces
         ));
     }
-    let curves: Vec<Polyline> = interleave(split.chains)
+    let mut curves: Vec<Polyline> = interleave(split.chains)
         .into_iter()
         .collect::<Result<_>>()?;
+    if opts.drop_duplicates {
+        // A stroke retracing itself exactly (back and forth along one line) is cut at
+        // every turn into pieces that repeat each other sample for sample: keep one of
+        // each, or the intersection insertion puts every piece's samples into every other.
+        let before = curves.len();
+        drop_duplicate_curves(&mut curves, &[], &mut Vec::new());
+        if curves.len() < before {
+            warnings.push(format!(
+                "{} piece(s) dropped after the sharp-angle split: exact repeats of other \
+                 pieces (a stroke retracing itself)",
+                before - curves.len()
+            ));
+        }
+    }
     if curves.is_empty() {
         return Err(Error::input(
             "no curve left after preprocessing (every stroke had at most 2 edges between sharp turns)",
@@ -1496,6 +1510,38 @@ mod tests {
         let strokes: Vec<Stroke> = two.into_iter().map(open).collect();
         let out = preprocess(&strokes, &opts(0.5)).unwrap();
         assert_eq!(out.curves.len(), 7);
+    }
+
+    #[test]
+    fn a_stroke_retracing_itself_keeps_one_piece_per_pass_direction() {
+        // Found by fuzzing: one stroke going back and forth 100 times along one segment.
+        // Cut at every turn, its pieces repeat each other; without dropping the repeats,
+        // the intersection insertion put every piece's samples into every other (95k
+        // samples from 303 points, 12 s).
+        let pts: Polyline = (0..101)
+            .map(|k| if k % 2 == 0 { [1., 1.] } else { [5., 5.] })
+            .collect();
+        let out = preprocess(&[open(pts.clone())], &opts(0.25)).unwrap();
+        let n: usize = out.curves.iter().map(|c| c.len()).sum();
+        assert!(
+            out.curves.len() <= 4 && n < 200,
+            "{} curves, {n} samples",
+            out.curves.len()
+        );
+        assert!(
+            out.warnings
+                .join(" ")
+                .contains("exact repeats of other pieces"),
+            "{:?}",
+            out.warnings
+        );
+        // without the option, every piece stays
+        let keep = PreprocessOptions {
+            drop_duplicates: false,
+            ..opts(0.25)
+        };
+        let all = preprocess(&[open(pts)], &keep).unwrap();
+        assert!(all.curves.len() > 50, "{}", all.curves.len());
     }
 
     #[test]
