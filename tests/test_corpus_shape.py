@@ -55,18 +55,11 @@ KNOWN_DIFFERENCES = {
 }
 
 #: Sketches whose shape changes by more than 3 % IoU when the step is divided by 4 (at the
-#: same alpha), with the lowest IoU accepted (measured IoU in parentheses). Diagnosis with
-#: numbers and pictures: docs/sampling.md.
-SAMPLING_EXCEPTIONS = {
-    # one 550 units^2 lens whose largest empty disc converges to alpha + 0.019 (0.27 %):
-    # the samples at step h hold no such disc (6.925 < alpha = 6.958, even measured to a
-    # smooth curve through them); at h/2 they do (0.920)
-    "dancer2.svg": 0.90,
-    # a tiny shape (slivers and small windows): the resampling at step h cuts the obtuse
-    # corners of the windows, and through the cut corners two gap segments close small
-    # faces (0.960)
-    "1.svg": 0.94,
-}
+#: same alpha), with the lowest IoU accepted. None left: dancer2.svg (0.920) and
+#: tu-berlin/1.svg (0.960) were fixed by deciding near-threshold faces on the input strokes
+#: and by the corner-preserving resampling (docs/sampling.md). Kept, empty, so that a new
+#: exception has to be written down here.
+SAMPLING_EXCEPTIONS: dict[str, float] = {}
 
 
 def reference_params() -> list:

@@ -322,3 +322,51 @@ def test_triangulate_calls_the_mesher(square_with_hole: SketchShape) -> None:
     mesh = square_with_hole.triangulate()
     assert mesh.vertices.shape[1] == 2 and mesh.triangles.shape[1] == 3
     assert len(mesh.triangles) > 0
+
+
+def _circle(r: float, n: int) -> np.ndarray:
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    return np.c_[r * np.cos(t), r * np.sin(t)]
+
+
+def test_a_face_is_decided_on_the_input_stroke_not_its_chords() -> None:
+    # A circle of radius 10 (2000 input points) resampled at step 7: a 9-gon of inradius
+    # 10 cos(20 deg) = 9.397. At alpha 9.7 the chords hold no empty disc of radius alpha,
+    # the drawn circle does: exterior with the input geometry (the default), interior
+    # (the 9-gon's area, 289.3) with the samples only.
+    sk = ac.Sketch.from_polylines([_circle(10.0, 2000)], closed=[True])
+    on_input = ac.alpha_contours(sk, alpha=9.7, step=7.0)
+    on_samples = ac.alpha_contours(sk, alpha=9.7, step=7.0, ball_geometry="samples")
+    assert on_samples.area == pytest.approx(4.5 * 100 * math.sin(2 * math.pi / 9), rel=1e-3)
+    assert on_input.area < 1.0
+    # beyond the circle's radius both are interior
+    assert ac.alpha_contours(sk, alpha=10.2, step=7.0).area == pytest.approx(on_samples.area)
+    with pytest.raises(SketchError):
+        ac.alpha_contours(sk, ball_geometry="chords")
+
+
+def test_corner_preserving_resampling_keeps_an_octagons_corners() -> None:
+    # An octagon of side 10 (turns of 45 degrees, none sharp) drawn as one closed stroke
+    # with 50 input points per side, step 4: every corner is a sample with the default
+    # corner rule, most are cut with corner_angle=False.
+    k, side = 8, 10.0
+    corners = [np.zeros(2)]
+    for i in range(k - 1):
+        t = 2 * np.pi * i / k
+        corners.append(corners[-1] + side * np.array([np.cos(t), np.sin(t)]))
+    ring = [*corners, corners[0]]
+    pts = np.concatenate([np.linspace(a, b, 50, endpoint=False) for a, b in zip(ring, ring[1:])])
+    sk = ac.Sketch.from_polylines([pts], closed=[True])
+
+    def kept(curves) -> int:
+        s = np.concatenate(curves)
+        return sum(bool((np.hypot(*(s - c).T) < 1e-9).any()) for c in corners)
+
+    assert kept(sk.preprocess(step=4.0).curves) == 8
+    assert kept(sk.preprocess(step=4.0, corner_angle=False).curves) < 8
+    assert kept(sk.preprocess(step=4.0, corner_angle=50).curves) < 8
+    # the original preprocessing has no corner rule
+    orig = sk.preprocess(step=4.0, preprocessing="original", insert_intersections=False)
+    assert kept(orig.curves) < 8
+    with pytest.raises(SketchError):
+        sk.preprocess(corner_angle=200)

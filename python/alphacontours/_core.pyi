@@ -48,6 +48,7 @@ def preprocess(
     split_self_intersections: bool = True,
     insert_intersections: bool = True,
     preprocessing: Literal["paper", "original"] = "paper",
+    corner_angle: float | None = None,
 ) -> tuple[list[_Points], float, list[str]]:
     """(curves, absolute step, warnings); closed curves repeat their first point."""
 
@@ -72,8 +73,11 @@ def alpha_contours(
     preprocess: bool = True,
     gap_targets: Literal["continuous", "samples"] = "continuous",
     preprocessing: Literal["paper", "original"] = "paper",
+    corner_angle: float | None = None,
+    ball_geometry: Literal["input", "samples"] = "input",
 ) -> ShapeDict:
-    """The whole pipeline. ``alpha=None``: automatic; ``step``: absolute step or None."""
+    """The whole pipeline. ``alpha=None``: automatic; ``step``: absolute step or None;
+    ``corner_angle``: None for the preset's rule, negative for off."""
 
 def contains_points(
     contours: list[_Points], points: _Points, tol: float, exterior: list[bool] | None = None

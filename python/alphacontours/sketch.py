@@ -114,6 +114,26 @@ def _check_positive(name: str, value: float) -> float:
     return v
 
 
+def _corner_angle(value: object) -> float | None:
+    """``corner_angle`` for the core: None (the preset's rule), -1.0 (off, from False)
+    or an angle in degrees in [0, 180)."""
+    if value is None:
+        return None
+    if value is False:
+        return -1.0
+    if isinstance(value, bool):
+        raise SketchError("corner_angle: expected None, False or an angle in degrees, got True")
+    try:
+        v = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise SketchError(
+            f"corner_angle: expected None, False or an angle in degrees, got {value!r}"
+        ) from None
+    if not (math.isfinite(v) and 0 <= v < 180):
+        raise SketchError(f"corner_angle: expected an angle in [0, 180) degrees, got {value!r}")
+    return v
+
+
 @dataclass
 class Preprocessed:
     """Result of :meth:`Sketch.preprocess`.
@@ -267,6 +287,7 @@ class Sketch:
         split_self_intersections: bool = True,
         merge_tol: float = 1e-10,
         preprocessing: str = "paper",
+        corner_angle: float | bool | None = None,
     ) -> Preprocessed:
         """Validate, merge, split and resample the strokes (the paper's Sec. 4 preprocessing).
 
@@ -287,6 +308,12 @@ class Sketch:
             ``"original"`` reproduces the original MATLAB pipeline exactly (see
             :func:`alpha_contours`): with ``step=4.0`` and ``insert_intersections=False``
             the output equals the original's ``X_curves.m``.
+        corner_angle : float or False or None
+            Corner-preserving resampling: the input vertices where a curve turns by more
+            than this many degrees are kept as samples (at least half a step apart along
+            the curve); the pieces between them are resampled uniformly. ``None``: the
+            preset's rule (25 degrees for ``"paper"``, off for ``"original"``);
+            ``False``: off (plain uniform resampling).
         """
         step_abs = None if step is None else _check_positive("step", step)
         curves, used_step, warnings = _core.preprocess(
@@ -300,6 +327,7 @@ class Sketch:
             split_self_intersections=bool(split_self_intersections),
             insert_intersections=bool(insert_intersections),
             preprocessing=str(preprocessing),
+            corner_angle=_corner_angle(corner_angle),
         )
         return Preprocessed(list(curves), float(used_step), list(warnings))
 
@@ -349,6 +377,8 @@ def alpha_contours(
     preprocess: bool = True,
     gap_targets: str = "continuous",
     preprocessing: str = "paper",
+    corner_angle: float | bool | None = None,
+    ball_geometry: str = "input",
 ) -> SketchShape:
     """The sketch shape of ``sketch`` (Alpha Contours, Myronova et al. 2023).
 
@@ -377,9 +407,16 @@ def alpha_contours(
     ball_distance : {"segments", "vertices"}
         Distance used by the empty-ball test: to the sketch segments (exact) or to the
         sketch vertices (the original code's).
+    ball_geometry : {"input", "samples"}
+        ``"input"``: a face whose clearance to the resampled strokes is within their
+        deviation from the input strokes of alpha is decided on the input strokes (the
+        curves before resampling) and the gap segments, so that its decision does not
+        flip with the step; ``"samples"``: on the resampled strokes only (the paper, the
+        original code). Only with ``ball_distance="segments"`` and ``preprocess=True``.
     manifold_eps : float
         Offset of the manifold fix, as a fraction of the bounding-box diagonal (1e-5).
     step_frac, insert_intersections, split_sharp_angles, split_self_intersections, merge_tol
+    corner_angle
         Preprocessing options, see :meth:`Sketch.preprocess`.
     preprocess : bool
         ``False``: the strokes are taken as already preprocessed curves (for example the
@@ -409,6 +446,10 @@ def alpha_contours(
     step_v = None if step is None else _check_positive("step", step)
     if gap_rule not in _GAP_RULES:
         raise SketchError(f"gap_rule: expected one of {_GAP_RULES}, got {gap_rule!r}")
+    if ball_geometry not in ("input", "samples"):
+        raise SketchError(
+            f"ball_geometry: expected one of ('input', 'samples'), got {ball_geometry!r}"
+        )
     if ball_distance not in _BALL_DISTANCES:
         raise SketchError(
             f"ball_distance: expected one of {_BALL_DISTANCES}, got {ball_distance!r}"
@@ -433,5 +474,7 @@ def alpha_contours(
         preprocess=bool(preprocess),
         gap_targets=str(gap_targets),
         preprocessing=str(preprocessing),
+        corner_angle=_corner_angle(corner_angle),
+        ball_geometry=str(ball_geometry),
     )
     return SketchShape.from_core(out)

@@ -5,12 +5,12 @@ use std::time::Instant;
 
 use crate::alpha::automatic_alpha;
 use crate::arrangement::Arrangement;
-use crate::ball::empty_ball_test;
+use crate::ball::{empty_ball_test, empty_ball_test_with_input, DeviationGrid, InputGeometry};
 use crate::contours::extract_contours;
 use crate::gaps::gap_segments;
 use crate::geom::{add, bbox_diagonal, dist, signed_area, sub, Point, Polyline, Stroke};
 use crate::intersect::insert_intersections;
-use crate::preprocess::{preprocess, PreprocessOptions};
+use crate::preprocess::{preprocess, preprocess_keeping_input, EdgeSpan, PreprocessOptions};
 use crate::snap::snap_curves;
 use crate::{Error, Result};
 
@@ -46,6 +46,20 @@ pub enum BallDistance {
     Vertices,
 }
 
+/// What the empty-ball test measures the clearance to, for the faces whose decision the
+/// resampling could change (see [`crate::ball::empty_ball_test_with_input`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BallGeometry {
+    /// The input strokes (the curves before resampling) and the gap segments, for the
+    /// faces whose clearance to the resampled strokes is within their deviation from the
+    /// input of alpha. Only with [`BallDistance::Segments`] and when the pipeline
+    /// resamples (not on curves given as preprocessed).
+    #[default]
+    Input,
+    /// The resampled strokes and the gap segments only (the paper, the original code).
+    Samples,
+}
+
 /// Options of [`alpha_contours`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShapeOptions {
@@ -55,6 +69,7 @@ pub struct ShapeOptions {
     pub gap_rule: GapRule,
     pub gap_targets: GapTargets,
     pub ball_distance: BallDistance,
+    pub ball_geometry: BallGeometry,
     /// Manifold-fix offset as a fraction of the bounding-box diagonal (paper: 1e-5).
     pub manifold_eps: f64,
     /// Snapping tolerance as a fraction of the bounding-box diagonal (1e-9): vertices
@@ -70,6 +85,7 @@ impl Default for ShapeOptions {
             gap_rule: GapRule::default(),
             gap_targets: GapTargets::default(),
             ball_distance: BallDistance::default(),
+            ball_geometry: BallGeometry::default(),
             manifold_eps: 1e-5,
             snap_tol: 1e-9,
         }
@@ -167,7 +183,14 @@ fn shape_of_strokes(strokes: &[Stroke], opts: &ShapeOptions) -> Result<SketchSha
     let insert = popts.insert_intersections;
     popts.insert_intersections = false;
     enter_stage("preprocess");
-    let pre = preprocess(strokes, &popts)?;
+    let on_input =
+        opts.ball_geometry == BallGeometry::Input && opts.ball_distance == BallDistance::Segments;
+    let mut pre = if on_input {
+        preprocess_keeping_input(strokes, &popts)?
+    } else {
+        preprocess(strokes, &popts)?
+    };
+    let input = std::mem::take(&mut pre.input);
     clock.lap("preprocess");
     enter_stage("alpha");
     let alpha = match opts.alpha {
@@ -176,13 +199,19 @@ fn shape_of_strokes(strokes: &[Stroke], opts: &ShapeOptions) -> Result<SketchSha
     };
     clock.lap("alpha");
     enter_stage("intersections");
+    let curves = std::mem::take(&mut pre.curves);
     let curves = if insert {
-        snapped_with_intersections(pre.curves, opts)
+        snapped_with_intersections(curves, opts)
     } else {
-        pre.curves
+        curves
     };
     clock.lap("intersections");
-    let mut shape = shape_of_curves(curves, alpha, opts)?;
+    let input = on_input.then_some(InputPolylines {
+        curves: input.as_slice(),
+        deviation: pre.input_deviation,
+        edges: &pre.edge_spans,
+    });
+    let mut shape = shape_of_curves(curves, alpha, opts, input)?;
     shape.step = pre.step;
     let mut timings = clock.laps;
     timings.extend(shape.timings.into_iter().filter(|(k, _)| *k != "total"));
@@ -241,7 +270,7 @@ fn shape_of_preprocessed(curves: Vec<Polyline>, opts: &ShapeOptions) -> Result<S
         curves
     };
     clock.lap("intersections");
-    let mut shape = shape_of_curves(curves, alpha, opts)?;
+    let mut shape = shape_of_curves(curves, alpha, opts, None)?;
     let mut timings = clock.laps;
     timings.extend(shape.timings.into_iter().filter(|(k, _)| *k != "total"));
     timings.push(("total", t0.elapsed().as_secs_f64()));
@@ -256,7 +285,7 @@ pub fn alpha_contours_curves(
     alpha: f64,
     opts: &ShapeOptions,
 ) -> Result<SketchShape> {
-    curves_in_local_frame(curves, opts, |c| shape_of_curves(c, alpha, opts))
+    curves_in_local_frame(curves, opts, |c| shape_of_curves(c, alpha, opts, None))
 }
 
 /// An input error naming the first stroke and sample with a NaN or infinite coordinate.
@@ -374,10 +403,22 @@ impl SketchShape {
     }
 }
 
+/// The input geometry for [`BallGeometry::Input`]: the curves before resampling, the
+/// global bound on their distance to the resampled curves, and each resampled edge with
+/// its own bound.
+#[derive(Clone, Copy)]
+struct InputPolylines<'a> {
+    curves: &'a [Polyline],
+    deviation: f64,
+    edges: &'a [EdgeSpan],
+}
+
+/// `input`: see [`InputPolylines`] (then the faces near the threshold are decided on it).
 fn shape_of_curves(
     mut curves: Vec<Polyline>,
     alpha: f64,
     opts: &ShapeOptions,
+    input: Option<InputPolylines<'_>>,
 ) -> Result<SketchShape> {
     let t0 = Instant::now();
     let mut clock = Clock::new();
@@ -412,7 +453,26 @@ fn shape_of_curves(
     let arr = Arrangement::build_noded(&curves, &gaps, opts.snap_tol * diag)?;
     clock.lap("arrangement");
     enter_stage("ball");
-    let test = empty_ball_test(&arr, alpha, opts.ball_distance)?;
+    let test = match input {
+        Some(inp) if inp.deviation > 0.0 => {
+            // snapping moves vertices by up to the tolerance (twice, for the slack)
+            let slack = 2.0 * opts.snap_tol * diag;
+            let grid = DeviationGrid::new(inp.edges, alpha + inp.deviation, slack);
+            empty_ball_test_with_input(
+                &arr,
+                alpha,
+                opts.ball_distance,
+                Some(&InputGeometry {
+                    curves: inp.curves,
+                    spans: inp.edges,
+                    gaps: &gaps,
+                    deviation: inp.deviation + slack,
+                    local: grid.as_ref(),
+                }),
+            )?
+        }
+        _ => empty_ball_test(&arr, alpha, opts.ball_distance)?,
+    };
     clock.lap("ball");
     let eps = opts.manifold_eps * diag.max(f64::MIN_POSITIVE);
     enter_stage("contours");

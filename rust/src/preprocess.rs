@@ -27,7 +27,11 @@
 //!    the first part is final and the rest is appended to the list and examined again.
 //! 5. Uniform arc-length resampling (`resample_polygon.m`): `ceil(L / h)` equal edges;
 //!    while the result has at most 2 points, resample *that result* with half the step
-//!    (exactly as the original script does). A closed loop gets at least 3 edges.
+//!    (exactly as the original script does). A closed loop gets at least 3 edges. By
+//!    default ([`PreprocessOptions::corner_angle_deg`]) the vertices where the curve turns
+//!    by more than 25 degrees are kept as samples (at least `h / 2` apart along the curve)
+//!    and each piece between them gets `ceil(len / h)` equal edges: uniform resampling
+//!    would cut those corners with a chord (the original: off).
 //! 6. Optionally, [`crate::intersect::insert_intersections`].
 //!
 //! [`PreprocessOptions::original`] reproduces the original script's output exactly (it
@@ -41,7 +45,8 @@ use std::borrow::Cow;
 use std::collections::HashMap;
 
 use crate::geom::{
-    bbox_diagonal, cross, dist, dot, lerp, norm, orient_sign, sub, Point, Polyline, Stroke,
+    bbox_diagonal, cross, dist, dot, lerp, norm, orient_sign, point_segment_dist2, sub, Point,
+    Polyline, Stroke,
 };
 use crate::{Error, Result};
 use rstar::primitives::{GeomWithData, Rectangle};
@@ -124,6 +129,15 @@ pub struct PreprocessOptions {
     /// the original merges the first pair found there. Default `false`: curves that meet
     /// at a junction stay separate and share the point.
     pub merge_at_junctions: bool,
+    /// Corner-preserving resampling (step 5): the vertices where the curve turns by more
+    /// than this angle (degrees, between consecutive edge directions) are kept as
+    /// samples, and each piece between kept points is resampled with `ceil(len / h)`
+    /// equal edges. A corner is kept only when it is at least `h / 2` away, along the
+    /// curve, from every point already kept (the curve's ends and the corners with a
+    /// larger turn, taken first), so no edge gets shorter than `h / 2` (in arc length)
+    /// and none longer than `h`. `None`: plain uniform resampling (the original's).
+    /// Default `Some(`[`DEFAULT_CORNER_ANGLE_DEG`]`)`; the original: `None`.
+    pub corner_angle_deg: Option<f64>,
 }
 
 impl Default for PreprocessOptions {
@@ -139,6 +153,7 @@ impl Default for PreprocessOptions {
             min_piece: MinPiece::default(),
             drop_duplicates: true,
             merge_at_junctions: false,
+            corner_angle_deg: Some(DEFAULT_CORNER_ANGLE_DEG),
         }
     }
 }
@@ -165,6 +180,7 @@ impl PreprocessOptions {
             min_piece: MinPiece::Edges(2),
             drop_duplicates: false,
             merge_at_junctions: true,
+            corner_angle_deg: None,
         }
     }
 }
@@ -178,6 +194,35 @@ pub struct Preprocessed {
     pub step: f64,
     /// Human-readable notes on what was dropped or fixed (one-point strokes, ...).
     pub warnings: Vec<String>,
+    /// The curves just before resampling (after the merges and splits): the input
+    /// geometry the resampled `curves` approximate. Filled by [`preprocess_keeping_input`]
+    /// only (empty otherwise).
+    pub input: Vec<Polyline>,
+    /// How far the resampled curves deviate from the input geometry: the largest distance
+    /// from a vertex of a curve before resampling to the resampled edge whose span holds
+    /// it. It bounds the distance both ways: every point of the input geometry is within
+    /// it of the resampled curves and every point of these within it of the input (each
+    /// edge's span of input crosses every line perpendicular to the edge), so distances
+    /// to the two differ by at most this.
+    pub input_deviation: f64,
+    /// Every edge of the resampled curves (before intersection insertion) with its span
+    /// of input, for local bounds. Filled by [`preprocess_keeping_input`] only.
+    pub edge_spans: Vec<EdgeSpan>,
+}
+
+/// One edge of the resampled curves and the input it replaces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EdgeSpan {
+    /// The edge.
+    pub edge: [Point; 2],
+    /// The largest distance from an input vertex between the edge's ends to the edge: a
+    /// bound both ways on the distance between the edge and its span of input.
+    pub deviation: f64,
+    /// The curve of [`Preprocessed::input`] it was resampled from; its vertices
+    /// `lo..=hi` (their edges) hold the edge's span.
+    pub input: usize,
+    pub lo: usize,
+    pub hi: usize,
 }
 
 /// Fraction of the cut edge by which the ends of split pieces are pulled back.
@@ -189,12 +234,39 @@ pub const SPLIT_PULL_BACK: f64 = 1e-3;
 /// scale-invariant.
 pub const PARALLEL_SIN: f64 = 2.5e-8;
 
+/// Default [`PreprocessOptions::corner_angle_deg`] (degrees).
+pub const DEFAULT_CORNER_ANGLE_DEG: f64 = 25.0;
+
+/// A corner closer than this fraction of the step (along the curve) to a point already
+/// kept is not kept (see [`PreprocessOptions::corner_angle_deg`]).
+pub const CORNER_MIN_GAP: f64 = 0.5;
+
+/// The turn at a vertex is measured between the curve's directions over this fraction of
+/// the step before and after it (see [`PreprocessOptions::corner_angle_deg`]).
+pub const CORNER_WINDOW: f64 = 0.25;
+
 /// With [`PreprocessOptions::densify`], edges are cut so that none is longer than this
 /// fraction of the absolute step.
 pub const DENSIFY_FRACTION: f64 = 0.25;
 
 /// Validate, merge, split and resample `strokes`.
 pub fn preprocess(strokes: &[Stroke], opts: &PreprocessOptions) -> Result<Preprocessed> {
+    preprocess_impl(strokes, opts, false)
+}
+
+/// [`preprocess`], also returning the curves before resampling ([`Preprocessed::input`]).
+pub fn preprocess_keeping_input(
+    strokes: &[Stroke],
+    opts: &PreprocessOptions,
+) -> Result<Preprocessed> {
+    preprocess_impl(strokes, opts, true)
+}
+
+fn preprocess_impl(
+    strokes: &[Stroke],
+    opts: &PreprocessOptions,
+    keep_input: bool,
+) -> Result<Preprocessed> {
     let mut warnings = Vec::new();
     let mut index = Vec::new();
     let mut curves = validate_with(strokes, opts.respect_closed, &mut warnings, &mut index)?;
@@ -237,6 +309,13 @@ pub fn preprocess(strokes: &[Stroke], opts: &PreprocessOptions) -> Result<Prepro
             )));
         }
     }
+    if let Some(a) = opts.corner_angle_deg {
+        if !(a.is_finite() && (0.0..180.0).contains(&a)) {
+            return Err(Error::input(format!(
+                "corner_angle must be a number of degrees in [0, 180), got {a}"
+            )));
+        }
+    }
     let curves = merge_curves_with(
         curves,
         opts.merge_tol,
@@ -244,7 +323,7 @@ pub fn preprocess(strokes: &[Stroke], opts: &PreprocessOptions) -> Result<Prepro
         opts.merge_at_junctions,
     );
     let before = curves.len();
-    let split = split_and_resample_par(&curves, opts, step);
+    let split = split_and_resample_par(&curves, opts, step, keep_input);
     drop(curves);
     if split.dropped > 0 {
         let rule = match opts.min_piece {
@@ -261,9 +340,27 @@ pub fn preprocess(strokes: &[Stroke], opts: &PreprocessOptions) -> Result<Prepro
             split.dropped, split.pieces
         ));
     }
-    let curves: Vec<Polyline> = interleave(split.chains)
+    let input = split.input;
+    let resampled: Vec<Resampled> = interleave(split.chains)
         .into_iter()
         .collect::<Result<_>>()?;
+    let input_deviation = resampled
+        .iter()
+        .flat_map(|r| r.spans.iter().map(|s| s.deviation))
+        .fold(0.0f64, f64::max);
+    let mut edge_spans = Vec::new();
+    if keep_input {
+        for r in &resampled {
+            edge_spans.extend(r.curve.windows(2).zip(&r.spans).map(|(w, s)| EdgeSpan {
+                edge: [w[0], w[1]],
+                deviation: s.deviation,
+                input: r.input,
+                lo: s.lo,
+                hi: s.hi,
+            }));
+        }
+    }
+    let curves: Vec<Polyline> = resampled.into_iter().map(|r| r.curve).collect();
     if curves.is_empty() {
         return Err(Error::input(
             "no curve left after preprocessing (every stroke had at most 2 edges between sharp turns)",
@@ -278,6 +375,9 @@ pub fn preprocess(strokes: &[Stroke], opts: &PreprocessOptions) -> Result<Prepro
         curves,
         step,
         warnings,
+        input,
+        input_deviation,
+        edge_spans,
     })
 }
 
@@ -769,26 +869,42 @@ fn split_sharp_curve(
     emit_pieces(&poly, idx, cut_ends, opts.min_piece, step, out)
 }
 
+/// A resampled part and the span of input of each of its edges.
+struct Resampled {
+    curve: Polyline,
+    spans: Vec<Span>,
+    /// Index of the part in [`Split::input`] (when kept).
+    input: usize,
+}
+
 /// Self-intersection chains of resampled pieces, with the sharp-split counts.
 struct Split {
     /// Per piece of the sharp-angle split, in order: its self-intersection chain, each
-    /// part resampled.
-    chains: Vec<Vec<Result<Polyline>>>,
+    /// part resampled, with the deviation of each edge.
+    chains: Vec<Vec<Result<Resampled>>>,
     /// Pieces after the sharp-angle split.
     pieces: usize,
     /// Pieces dropped by the sharp-angle split.
     dropped: usize,
+    /// The parts before resampling (when kept).
+    input: Vec<Polyline>,
 }
 
 /// Steps 2 to 5 on (merged) curves, curve by curve: densification and sharp-angle split,
 /// then each piece's self-intersection chain, each part resampled.
-fn split_and_resample(curves: &[Polyline], opts: &PreprocessOptions, step: f64) -> Split {
+fn split_and_resample(
+    curves: &[Polyline],
+    opts: &PreprocessOptions,
+    step: f64,
+    keep_input: bool,
+) -> Split {
     let mut scratch = SharpScratch::default();
     let mut pieces: Vec<Polyline> = Vec::new();
     let mut out = Split {
         chains: Vec::with_capacity(curves.len()),
         pieces: 0,
         dropped: 0,
+        input: Vec::new(),
     };
     for c in curves {
         pieces.clear();
@@ -804,8 +920,26 @@ fn split_and_resample(curves: &[Polyline], opts: &PreprocessOptions, step: f64) 
             } else {
                 vec![p]
             };
-            out.chains
-                .push(chain.iter().map(|q| resample(q, step)).collect());
+            let base = out.input.len();
+            out.chains.push(
+                chain
+                    .iter()
+                    .enumerate()
+                    .map(|(k, q)| {
+                        let mut spans = Vec::new();
+                        resample_corners_dev(q, step, opts.corner_angle_deg, &mut spans).map(
+                            |curve| Resampled {
+                                curve,
+                                spans,
+                                input: base + k,
+                            },
+                        )
+                    })
+                    .collect(),
+            );
+            if keep_input {
+                out.input.extend(chain);
+            }
         }
     }
     out
@@ -813,10 +947,15 @@ fn split_and_resample(curves: &[Polyline], opts: &PreprocessOptions, step: f64) 
 
 /// [`split_and_resample`] on 2 threads for large inputs (each on a contiguous range of
 /// curves holding about half the points); the result does not depend on it.
-fn split_and_resample_par(curves: &[Polyline], opts: &PreprocessOptions, step: f64) -> Split {
+fn split_and_resample_par(
+    curves: &[Polyline],
+    opts: &PreprocessOptions,
+    step: f64,
+    keep_input: bool,
+) -> Split {
     let total: usize = curves.iter().map(|c| c.len()).sum();
     if curves.len() < 2 || crate::intersect::worker_threads(total, PARALLEL_MIN_POINTS) < 2 {
-        return split_and_resample(curves, opts, step);
+        return split_and_resample(curves, opts, step, keep_input);
     }
     let mut mid = 0;
     let mut acc = 0;
@@ -826,13 +965,25 @@ fn split_and_resample_par(curves: &[Polyline], opts: &PreprocessOptions, step: f
     }
     let (first, second) = curves.split_at(mid);
     let (mut a, b) = std::thread::scope(|sc| {
-        let h = sc.spawn(|| split_and_resample(second, opts, step));
-        let a = split_and_resample(first, opts, step);
+        let h = sc.spawn(|| split_and_resample(second, opts, step, keep_input));
+        let a = split_and_resample(first, opts, step, keep_input);
         (a, h.join().expect("preprocessing worker panicked"))
     });
-    a.chains.extend(b.chains);
+    let offset = a.input.len();
+    a.chains.extend(b.chains.into_iter().map(|chain| {
+        chain
+            .into_iter()
+            .map(|r| {
+                r.map(|mut r| {
+                    r.input += offset;
+                    r
+                })
+            })
+            .collect()
+    }));
     a.pieces += b.pieces;
     a.dropped += b.dropped;
+    a.input.extend(b.input);
     a
 }
 
@@ -1240,10 +1391,35 @@ pub fn resample_edges(c: &[Point], edges: usize) -> Polyline {
 
 /// [`resample_edges`] given the edge lengths `lens` of `c` and their sum `total`.
 fn resample_edges_with(c: &[Point], lens: &[f64], total: f64, edges: usize) -> Polyline {
+    resample_edges_dev(c, lens, total, edges, &mut Vec::new())
+}
+
+/// The span of input of one resampled edge: its deviation from it (the largest distance
+/// from an input vertex between the edge's ends to the edge) and the input vertices
+/// `lo..=hi` whose edges hold the span.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Span {
+    deviation: f64,
+    lo: usize,
+    hi: usize,
+}
+
+/// [`resample_edges_with`], appending to `dev` the span of each output edge (see
+/// [`Preprocessed::input_deviation`]).
+fn resample_edges_dev(
+    c: &[Point],
+    lens: &[f64],
+    total: f64,
+    edges: usize,
+    dev: &mut Vec<Span>,
+) -> Polyline {
     let mut out = Vec::with_capacity(edges + 1);
     out.push(c[0]);
     let mut j = 0usize;
     let mut cum = lens.first().copied().unwrap_or(0.0);
+    // the vertices of `c` after the previous sample's edge (`prev + 1..`) are not yet
+    // measured
+    let mut prev = 0usize;
     for i in 1..edges {
         let target = (i as f64 / edges as f64) * total;
         while cum < target && j + 1 < lens.len() {
@@ -1253,14 +1429,40 @@ fn resample_edges_with(c: &[Point], lens: &[f64], total: f64, edges: usize) -> P
         let how_far = lens[j] - (cum - target);
         let d = sub(c[j + 1], c[j]);
         let l = lens[j];
-        if l > 0.0 {
+        let q = if l > 0.0 {
             let u = [d[0] / l, d[1] / l];
-            out.push([c[j][0] + u[0] * how_far, c[j][1] + u[1] * how_far]);
+            [c[j][0] + u[0] * how_far, c[j][1] + u[1] * how_far]
         } else {
-            out.push(c[j]);
-        }
+            c[j]
+        };
+        let a = *out.last().expect("non-empty");
+        let d2 = c[prev + 1..=j]
+            .iter()
+            .map(|v| point_segment_dist2(*v, a, q))
+            .fold(0.0f64, f64::max);
+        // the edge's span: from the input edge holding `a` to the one holding `q`
+        dev.push(Span {
+            deviation: d2.sqrt(),
+            lo: prev,
+            hi: j + 1,
+        });
+        prev = prev.max(j);
+        out.push(q);
     }
-    out.push(*c.last().expect("non-empty"));
+    let last = *c.last().expect("non-empty");
+    let a = *out.last().expect("non-empty");
+    let n = c.len();
+    let from = (prev + 1).min(n.saturating_sub(1));
+    let d2 = c[from..n.saturating_sub(1)]
+        .iter()
+        .map(|v| point_segment_dist2(*v, a, last))
+        .fold(0.0f64, f64::max);
+    dev.push(Span {
+        deviation: d2.sqrt(),
+        lo: prev.min(n.saturating_sub(1)),
+        hi: n.saturating_sub(1),
+    });
+    out.push(last);
     out
 }
 
@@ -1268,15 +1470,26 @@ fn resample_edges_with(c: &[Point], lens: &[f64], total: f64, edges: usize) -> P
 /// most 2 points is resampled again, from that result, with half the step, until it has
 /// more (the original script's rule). A closed loop gets at least 3 edges.
 pub fn resample(c: &Polyline, h: f64) -> Result<Polyline> {
+    resample_dev(c, h, &mut Vec::new())
+}
+
+/// [`resample`], appending to `dev` the span of input of each output edge.
+fn resample_dev(c: &Polyline, h: f64, dev: &mut Vec<Span>) -> Result<Polyline> {
     // Edge lengths computed once (the same sum as `resample_edges` makes).
     let lens: Vec<f64> = c.windows(2).map(|w| norm(sub(w[1], w[0]))).collect();
+    resample_dev_with(c, &lens, h, dev)
+}
+
+/// [`resample_dev`] given the edge lengths `lens` of `c`.
+fn resample_dev_with(c: &Polyline, lens: &[f64], h: f64, dev: &mut Vec<Span>) -> Result<Polyline> {
     let total: f64 = lens.iter().sum();
     if is_closed(c) {
         let edges = ((total / h).ceil() as usize).max(3);
-        return Ok(resample_edges_with(c, &lens, total, edges));
+        return Ok(resample_edges_dev(c, lens, total, edges, dev));
     }
     let edges = ((total / h).ceil() as usize).max(1);
-    let mut out = resample_edges_with(c, &lens, total, edges);
+    let mut d = Vec::new();
+    let mut out = resample_edges_dev(c, lens, total, edges, &mut d);
     let mut step = h / 2.0;
     let mut rounds = 0;
     while out.len() <= 2 {
@@ -1284,7 +1497,7 @@ pub fn resample(c: &Polyline, h: f64) -> Result<Polyline> {
         if l <= 0.0 && total > 0.0 && total.is_finite() {
             // An open curve that comes back to its start (a back-and-forth stroke):
             // its chord is a point, so resample the curve itself with two edges.
-            return Ok(resample_edges_with(c, &lens, total, edges.max(2)));
+            return Ok(resample_edges_dev(c, lens, total, edges.max(2), dev));
         }
         if l <= 0.0 || l.is_nan() || rounds > 4000 {
             return Err(Error::stage(
@@ -1297,7 +1510,169 @@ pub fn resample(c: &Polyline, h: f64) -> Result<Polyline> {
         step /= 2.0;
         rounds += 1;
     }
+    if d.len() + 1 == out.len() {
+        dev.append(&mut d);
+    } else {
+        // resampled on its own chord: every edge lies on it, within `d` of the input,
+        // and its span is the whole curve
+        let m = d.iter().map(|s| s.deviation).fold(0.0f64, f64::max);
+        let whole = Span {
+            deviation: m,
+            lo: 0,
+            hi: c.len() - 1,
+        };
+        dev.extend(std::iter::repeat_n(whole, out.len() - 1));
+    }
     Ok(out)
+}
+
+/// Step 5 with the corner rule of [`PreprocessOptions::corner_angle_deg`]: the vertices
+/// of `c` where it turns by more than `corner_deg` degrees are kept (sharpest first, each
+/// at least [`CORNER_MIN_GAP`]` * h` along the curve from every point already kept, the
+/// two ends included), and each piece between kept points gets `ceil(len / h)` equal
+/// edges. Without any kept corner (or with `corner_deg == None`) this is [`resample`].
+pub fn resample_with_corners(c: &Polyline, h: f64, corner_deg: Option<f64>) -> Result<Polyline> {
+    resample_corners_dev(c, h, corner_deg, &mut Vec::new())
+}
+
+/// [`resample_with_corners`]; the edges' deviations appended to `dev` as by
+/// [`resample_dev`].
+fn resample_corners_dev(
+    c: &Polyline,
+    h: f64,
+    corner_deg: Option<f64>,
+    dev: &mut Vec<Span>,
+) -> Result<Polyline> {
+    let Some(deg) = corner_deg else {
+        return resample_dev(c, h, dev);
+    };
+    let lens: Vec<f64> = c.windows(2).map(|w| norm(sub(w[1], w[0]))).collect();
+    let kept = kept_corners(c, &lens, h, deg);
+    if kept.is_empty() {
+        return resample_dev_with(c, &lens, h, dev);
+    }
+    // Piece boundaries (vertex indices) and each piece's edge count.
+    let mut bounds = Vec::with_capacity(kept.len() + 2);
+    bounds.push(0);
+    bounds.extend_from_slice(&kept);
+    bounds.push(c.len() - 1);
+    let totals: Vec<f64> = bounds
+        .windows(2)
+        .map(|w| lens[w[0]..w[1]].iter().sum())
+        .collect();
+    let mut edges: Vec<usize> = totals
+        .iter()
+        .map(|&t| ((t / h).ceil() as usize).max(1))
+        .collect();
+    if is_closed(c) && edges.iter().sum::<usize>() < 3 {
+        // a closed loop keeps at least 3 edges: one more on its longest piece
+        let (i, _) = totals
+            .iter()
+            .enumerate()
+            .fold(
+                (0, f64::NEG_INFINITY),
+                |b, (i, &t)| if t > b.1 { (i, t) } else { b },
+            );
+        edges[i] += 1;
+    }
+    let mut out = Vec::with_capacity(edges.iter().sum::<usize>() + 1);
+    for (k, w) in bounds.windows(2).enumerate() {
+        let first = dev.len();
+        let piece =
+            resample_edges_dev(&c[w[0]..=w[1]], &lens[w[0]..w[1]], totals[k], edges[k], dev);
+        for s in &mut dev[first..] {
+            s.lo += w[0];
+            s.hi += w[0];
+        }
+        let skip = usize::from(k > 0); // the shared corner is already there
+        out.extend_from_slice(&piece[skip..]);
+    }
+    Ok(out)
+}
+
+/// The corners [`resample_with_corners`] keeps: interior vertex indices of `c`, increasing.
+///
+/// The turn at vertex `v` is measured at the scale [`CORNER_WINDOW`]` * h`: it is the
+/// angle between the directions from the point of `c` at arc length `s(v) - w` to `v` and
+/// from `v` to the point at `s(v) + w` (clamped to the ends). For a corner made of one
+/// vertex between edges longer than `w` it is the angle between the two edges; a corner
+/// that the input rounds over a few short edges (curves flattened to polylines often do)
+/// has it too, largest at the middle vertex, while a wiggle smaller than `w` has not.
+fn kept_corners(c: &[Point], lens: &[f64], h: f64, deg: f64) -> Vec<usize> {
+    let n = c.len();
+    if n < 3 {
+        return Vec::new();
+    }
+    // arc length at every vertex
+    let mut s = Vec::with_capacity(n);
+    s.push(0.0);
+    for l in lens {
+        let last = *s.last().expect("non-empty");
+        s.push(last + l);
+    }
+    let total = s[n - 1];
+    let gap = CORNER_MIN_GAP * h;
+    if total < 2.0 * gap {
+        return Vec::new();
+    }
+    let w = CORNER_WINDOW * h;
+    let cos_max = deg.to_radians().cos();
+    let cos2 = cos_max * cos_max;
+    // The angle between `u` and `v` exceeds `deg` (no square root).
+    let turns = |u: Point, v: Point| -> bool {
+        let (d, uu, vv) = (dot(u, v), dot(u, u), dot(v, v));
+        if uu == 0.0 || vv == 0.0 {
+            return false;
+        }
+        if cos_max >= 0.0 {
+            d < 0.0 || d * d < cos2 * uu * vv
+        } else {
+            d < 0.0 && d * d > cos2 * uu * vv
+        }
+    };
+    // (turn, vertex) of the vertices turning by more than `deg` at scale `w`, away from
+    // the ends by at least `gap` (closer ones could not be kept).
+    let mut cand: Vec<(f64, usize)> = Vec::new();
+    let (mut jb, mut jf) = (0usize, 0usize);
+    for i in 1..n - 1 {
+        let si = s[i];
+        if si < gap || total - si < gap {
+            continue;
+        }
+        // the last vertex at least `w` before `v` and the first at least `w` after it
+        // (the ends when closer)
+        while jb + 1 < i && s[jb + 1] <= si - w {
+            jb += 1;
+        }
+        if jf <= i {
+            jf = i + 1;
+        }
+        while jf + 1 < n && s[jf] < si + w {
+            jf += 1;
+        }
+        let (u, v) = (sub(c[i], c[jb]), sub(c[jf], c[i]));
+        if turns(u, v) {
+            cand.push((cross(u, v).atan2(dot(u, v)).abs(), i));
+        }
+    }
+    if cand.is_empty() {
+        return Vec::new();
+    }
+    // sharpest first; equal turns in vertex order (deterministic)
+    cand.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    let mut kept: Vec<usize> = Vec::new(); // sorted by index (= by arc length)
+    for (_, i) in cand {
+        let si = s[i];
+        let pos = kept.partition_point(|&k| k < i);
+        if pos > 0 && si - s[kept[pos - 1]] < gap {
+            continue;
+        }
+        if pos < kept.len() && s[kept[pos]] - si < gap {
+            continue;
+        }
+        kept.insert(pos, i);
+    }
+    kept
 }
 
 #[cfg(test)]
@@ -1979,17 +2354,25 @@ mod tests {
                 ..Default::default()
             },
         ] {
-            let a = split_and_resample(&curves, &opts, 0.7);
-            let b = split_and_resample_par(&curves, &opts, 0.7);
+            let a = split_and_resample(&curves, &opts, 0.7, true);
+            let b = split_and_resample_par(&curves, &opts, 0.7, true);
             assert_eq!((a.pieces, a.dropped), (b.pieces, b.dropped));
-            let a: Vec<Polyline> = interleave(a.chains)
+            assert_eq!(a.input, b.input);
+            let a: Vec<Resampled> = interleave(a.chains)
                 .into_iter()
                 .map(|c| c.unwrap())
                 .collect();
-            let b: Vec<Polyline> = interleave(b.chains)
+            let b: Vec<Resampled> = interleave(b.chains)
                 .into_iter()
                 .map(|c| c.unwrap())
                 .collect();
+            assert!(a.iter().all(|r| r.curve.len() == r.spans.len() + 1));
+            assert!(a
+                .iter()
+                .zip(&b)
+                .all(|(x, y)| x.spans == y.spans && x.input == y.input));
+            let a: Vec<Polyline> = a.into_iter().map(|r| r.curve).collect();
+            let b: Vec<Polyline> = b.into_iter().map(|r| r.curve).collect();
             assert!(a.len() > curves.len());
             assert_eq!(a, b);
         }
@@ -2039,5 +2422,184 @@ mod tests {
             .filter(|p| out.curves[1].contains(p))
             .collect();
         assert_eq!(shared.len(), 1);
+    }
+
+    /// A regular polygon with `k` sides of length `side`, from `(0, 0)`, counter-clockwise,
+    /// each side cut into `per_side` input edges; closed (the first point repeated).
+    fn polygon(k: usize, side: f64, per_side: usize) -> Polyline {
+        let mut p = vec![[0.0, 0.0]];
+        let mut at = [0.0, 0.0];
+        for i in 0..k {
+            let t = 2.0 * std::f64::consts::PI * i as f64 / k as f64;
+            let d = [side * t.cos(), side * t.sin()];
+            for j in 1..=per_side {
+                let f = j as f64 / per_side as f64;
+                p.push([at[0] + f * d[0], at[1] + f * d[1]]);
+            }
+            at = [at[0] + d[0], at[1] + d[1]];
+        }
+        let n = p.len();
+        p[n - 1] = p[0];
+        p
+    }
+
+    fn has_point(c: &[Point], q: Point, tol: f64) -> bool {
+        c.iter().any(|p| dist(*p, q) < tol)
+    }
+
+    #[test]
+    fn corners_of_an_octagon_are_kept() {
+        // An octagon (turns of 45 degrees, no sharp vertex) of side 10 drawn as one open
+        // polyline with 7 input edges per side; step 4: 3 edges per side.
+        let mut oct = polygon(8, 10.0, 7);
+        let corners: Vec<Point> = (0..8).map(|i| oct[7 * i]).collect();
+        oct.pop(); // open: from corner 0 around to the last point before it
+        let c = resample_with_corners(&oct, 4.0, Some(25.0)).unwrap();
+        for q in &corners[1..] {
+            assert!(has_point(&c, *q, 1e-9), "corner {q:?} cut");
+        }
+        assert_eq!(
+            c.len(),
+            7 * 3 + 1 + ((10.0f64 * 6.0 / 7.0) / 4.0).ceil() as usize
+        );
+        for w in c.windows(2) {
+            let l = dist(w[0], w[1]);
+            assert!((2.0..=4.0 + 1e-9).contains(&l), "edge {l}");
+        }
+        // the uniform resampling cuts most of them (80 / 4 = 20 equal edges of ~3.93)
+        let u = resample(&oct, 4.0).unwrap();
+        let kept = corners[1..]
+            .iter()
+            .filter(|q| has_point(&u, **q, 1e-9))
+            .count();
+        assert!(kept < 7, "{kept}");
+        // at 50 degrees the octagon has no corner
+        assert_eq!(resample_with_corners(&oct, 4.0, Some(50.0)).unwrap(), u);
+        assert_eq!(resample_with_corners(&oct, 4.0, None).unwrap(), u);
+    }
+
+    #[test]
+    fn closed_square_keeps_its_corners_through_preprocess() {
+        // A closed square stroke (90-degree turns are not sharp) with 100 input edges per
+        // side; step 3.3: 4 edges per side (10 / 3.3 rounded up), corners exact.
+        let sq = polygon(4, 10.0, 100);
+        let stroke = Stroke {
+            points: sq[..sq.len() - 1].to_vec(),
+            closed: true,
+            cluster: -1,
+        };
+        let out = preprocess(std::slice::from_ref(&stroke), &opts(3.3)).unwrap();
+        assert_eq!(out.curves.len(), 1);
+        let c = &out.curves[0];
+        assert_eq!(c.len(), 17);
+        assert_eq!(c[0], c[16]);
+        for q in [[0., 0.], [10., 0.], [10., 10.], [0., 10.]] {
+            assert!(has_point(c, q, 1e-9), "corner {q:?} cut");
+        }
+        // off, and in the original's preprocessing: uniform (40 / 3.3 -> 13 edges)
+        let off = PreprocessOptions {
+            corner_angle_deg: None,
+            ..opts(3.3)
+        };
+        assert_eq!(preprocess(&[stroke], &off).unwrap().curves[0].len(), 14);
+        assert_eq!(PreprocessOptions::original(4.0).corner_angle_deg, None);
+    }
+
+    #[test]
+    fn corners_closer_than_half_a_step_keep_the_sharper() {
+        // Turns of 40 then 60 degrees 1 unit apart, step 4 (min gap 2): only the 60-degree
+        // corner is kept; both when they are 2.5 apart.
+        let path = |gap: f64| -> Polyline {
+            let a = 40f64.to_radians();
+            let b = 100f64.to_radians();
+            let p1 = [10.0, 0.0];
+            let p2 = [p1[0] + gap * a.cos(), p1[1] + gap * a.sin()];
+            let p3 = [p2[0] + 10.0 * b.cos(), p2[1] + 10.0 * b.sin()];
+            vec![[0.0, 0.0], p1, p2, p3]
+        };
+        let c = path(1.0);
+        let r = resample_with_corners(&c, 4.0, Some(25.0)).unwrap();
+        assert!(has_point(&r, c[2], 1e-12) && !has_point(&r, c[1], 1e-12));
+        let c = path(2.5);
+        let r = resample_with_corners(&c, 4.0, Some(25.0)).unwrap();
+        assert!(has_point(&r, c[1], 1e-12) && has_point(&r, c[2], 1e-12));
+        for w in r.windows(2) {
+            assert!(dist(w[0], w[1]) >= 2.0 - 1e-9);
+        }
+        // a corner closer than h / 2 to an end is not kept
+        let c = vec![[0.0, 0.0], [10.0, 0.0], [11.0, 1.0]];
+        let r = resample_with_corners(&c, 4.0, Some(25.0)).unwrap();
+        assert!(!has_point(&r, c[1], 1e-12));
+    }
+
+    #[test]
+    fn a_corner_rounded_over_short_edges_is_kept_at_its_middle() {
+        // A right angle whose turn is spread over three vertices 0.05 apart (30 degrees
+        // each): no vertex turns by more than 25 degrees... at its own edges, but the turn
+        // over a quarter step is 90 degrees, largest at the middle vertex.
+        let mut c: Polyline = vec![[-10.0, 0.0], [0.0, 0.0]];
+        let mut at = [0.0, 0.0];
+        for k in 1..=3 {
+            let t = (30.0 * k as f64).to_radians();
+            at = [at[0] + 0.05 * t.cos(), at[1] + 0.05 * t.sin()];
+            c.push(at);
+        }
+        c.push([at[0], at[1] + 10.0]);
+        let r = resample_with_corners(&c, 4.0, Some(25.0)).unwrap();
+        assert!(has_point(&r, c[2], 1e-12), "{r:?}");
+        assert_eq!(r.len(), 3 + 3 + 1);
+    }
+
+    #[test]
+    fn input_deviation_is_the_sagitta_of_a_circle() {
+        // A circle of radius 10 with 720 input edges, resampled at step h: the chords of
+        // length ~h deviate from the circle by the sagitta 10 (1 - cos(theta / 2)).
+        let n = 720;
+        let circle: Vec<Point> = (0..n)
+            .map(|i| {
+                let t = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
+                [10.0 * t.cos(), 10.0 * t.sin()]
+            })
+            .collect();
+        let stroke = Stroke {
+            points: circle,
+            closed: true,
+            cluster: -1,
+        };
+        let out = preprocess_keeping_input(&[stroke], &opts(7.0)).unwrap();
+        let edges = out.curves[0].len() - 1; // ceil(62.8 / 7) = 9
+        assert_eq!(edges, 9);
+        let theta = 2.0 * std::f64::consts::PI / edges as f64;
+        let sagitta = 10.0 * (1.0 - (theta / 2.0).cos());
+        // the polygon of 720 input edges is itself within 1e-4 of the circle
+        assert!(
+            (out.input_deviation - sagitta).abs() < 1e-3,
+            "{} {sagitta}",
+            out.input_deviation
+        );
+        assert_eq!(out.input.len(), 1);
+        assert_eq!(out.input[0].len(), n + 1);
+        assert_eq!(out.edge_spans.len(), 9);
+        for e in &out.edge_spans {
+            let ([a, b], d) = (&e.edge, &e.deviation);
+            // the span: the input edges from the one holding `a` to the one holding `b`
+            assert!(e.input == 0 && e.lo < e.hi && e.hi <= n);
+            assert!(
+                (d - sagitta).abs() < 1e-3
+                    && (dist(*a, *b) - 10.0 * 2.0 * (theta / 2.0).sin()).abs() < 1e-9
+            );
+        }
+        // without keeping the input: the same curves, the same deviation, no input
+        let plain = preprocess(
+            &[Stroke {
+                points: out.input[0][..n].to_vec(),
+                closed: true,
+                cluster: -1,
+            }],
+            &opts(7.0),
+        )
+        .unwrap();
+        assert_eq!(plain.curves, out.curves);
+        assert!(plain.input.is_empty());
     }
 }

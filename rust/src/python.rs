@@ -31,7 +31,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::geom::{Point, Polyline, Stroke};
-use crate::pipeline::{BallDistance, Contour, GapRule, GapTargets, ShapeOptions};
+use crate::pipeline::{BallDistance, BallGeometry, Contour, GapRule, GapTargets, ShapeOptions};
 use crate::preprocess::{PreprocessOptions, Step};
 use crate::{alpha, bem, io, pipeline, preprocess, validate, Error};
 
@@ -348,6 +348,7 @@ fn preprocess_options(
     split_sharp_angles: bool,
     split_self_intersections: bool,
     insert_intersections: bool,
+    corner_angle: Option<f64>,
     preset: &str,
 ) -> Result<PreprocessOptions, String> {
     let base = match preset {
@@ -374,6 +375,13 @@ fn preprocess_options(
         split_sharp_angles,
         split_self_intersections,
         insert_intersections,
+        corner_angle_deg: match corner_angle {
+            // "default": the preset's rule (25 degrees for "paper", off for "original")
+            None => base.corner_angle_deg,
+            // a negative angle turns the rule off
+            Some(a) if a < 0.0 => None,
+            Some(a) => Some(a),
+        },
         ..base
     })
 }
@@ -421,7 +429,7 @@ fn py_read_scap_str(py: Python<'_>, text: String, file: String) -> PyResult<Stro
 #[pyo3(signature = (
     strokes, closed = None, clusters = None, *, step_abs = None, step_frac = 0.005,
     merge_tol = 1e-10, split_sharp_angles = true, split_self_intersections = true,
-    insert_intersections = true, preprocessing = "paper",
+    insert_intersections = true, preprocessing = "paper", corner_angle = None,
 ))]
 #[allow(clippy::too_many_arguments)]
 fn py_preprocess<'py>(
@@ -436,6 +444,7 @@ fn py_preprocess<'py>(
     split_self_intersections: bool,
     insert_intersections: bool,
     preprocessing: &str,
+    corner_angle: Option<f64>,
 ) -> PyResult<(Bound<'py, PyList>, f64, Vec<String>)> {
     let strokes = strokes_from_py(py, &strokes, closed, clusters)?;
     let opts = preprocess_options(
@@ -444,6 +453,7 @@ fn py_preprocess<'py>(
         split_sharp_angles,
         split_self_intersections,
         insert_intersections,
+        corner_angle,
         preprocessing,
     )
     .map_err(|m| sketch_error(py, m))?;
@@ -472,6 +482,7 @@ fn py_automatic_alpha<'py>(
     gap_rule = "paper", ball_distance = "segments", manifold_eps = 1e-5, merge_tol = 1e-10,
     split_sharp_angles = true, split_self_intersections = true, insert_intersections = true,
     preprocess = true, gap_targets = "continuous", preprocessing = "paper",
+    corner_angle = None, ball_geometry = "input",
 ))]
 #[allow(clippy::too_many_arguments)]
 fn py_alpha_contours<'py>(
@@ -492,7 +503,19 @@ fn py_alpha_contours<'py>(
     preprocess: bool,
     gap_targets: &str,
     preprocessing: &str,
+    corner_angle: Option<f64>,
+    ball_geometry: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let ball_geometry = match ball_geometry {
+        "input" => BallGeometry::Input,
+        "samples" => BallGeometry::Samples,
+        other => {
+            return Err(sketch_error(
+                py,
+                format!("ball_geometry: expected 'input' or 'samples', got {other:?}"),
+            ))
+        }
+    };
     let gap_targets = match gap_targets {
         "continuous" => GapTargets::Continuous,
         "samples" => GapTargets::Samples,
@@ -532,12 +555,14 @@ fn py_alpha_contours<'py>(
             split_sharp_angles,
             split_self_intersections,
             insert_intersections,
+            corner_angle,
             preprocessing,
         )
         .map_err(|m| sketch_error(py, m))?,
         gap_rule,
         gap_targets,
         ball_distance,
+        ball_geometry,
         manifold_eps,
         ..ShapeOptions::default()
     };
