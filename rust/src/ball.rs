@@ -24,6 +24,11 @@
 //! inside its empty disc and hence inside its face). The test then finds the face's
 //! maximum inscribed circle to a relative accuracy of about 1e-6 wherever it matters.
 //!
+//! The arrangement's strokes are the resampled ones; with
+//! [`empty_ball_test_with_input`] the faces whose decision the resampling could change
+//! (within the local deviation between resampled and input strokes of the threshold) are
+//! then decided on the input strokes (see there).
+//!
 //! Faces of area below `pi alpha^2` cannot contain such a disc and are skipped (an exact
 //! shortcut, not an approximation). The unbounded face is exterior by definition.
 

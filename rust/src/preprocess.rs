@@ -29,9 +29,10 @@
 //!    while the result has at most 2 points, resample *that result* with half the step
 //!    (exactly as the original script does). A closed loop gets at least 3 edges. By
 //!    default ([`PreprocessOptions::corner_angle_deg`]) the vertices where the curve turns
-//!    by more than 25 degrees are kept as samples (at least `h / 2` apart along the curve)
-//!    and each piece between them gets `ceil(len / h)` equal edges: uniform resampling
-//!    would cut those corners with a chord (the original: off).
+//!    by more than 25 degrees (over `h / 4` on each side) are kept as samples (at least
+//!    `h / 2` apart along the curve) and each piece between them gets `ceil(len / h)`
+//!    equal edges: uniform resampling would cut those corners with a chord (the original:
+//!    off).
 //! 6. Optionally, [`crate::intersect::insert_intersections`].
 //!
 //! [`PreprocessOptions::original`] reproduces the original script's output exactly (it
@@ -130,7 +131,8 @@ pub struct PreprocessOptions {
     /// at a junction stay separate and share the point.
     pub merge_at_junctions: bool,
     /// Corner-preserving resampling (step 5): the vertices where the curve turns by more
-    /// than this angle (degrees, between consecutive edge directions) are kept as
+    /// than this angle (degrees; the turn measured over [`CORNER_WINDOW`]` * h` on each
+    /// side, so that a corner rounded over a few short input edges counts) are kept as
     /// samples, and each piece between kept points is resampled with `ceil(len / h)`
     /// equal edges. A corner is kept only when it is at least `h / 2` away, along the
     /// curve, from every point already kept (the curve's ends and the corners with a
