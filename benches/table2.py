@@ -162,6 +162,17 @@ def measure(path: Path, repeat: int) -> dict:
     return row
 
 
+def best_row(a: dict, b: dict) -> dict:
+    """``a`` with the faster of ``a``'s and ``b``'s default and like-for-like timings
+    (each with its own stage times)."""
+    out = dict(a)
+    for t, fields in (("ours_s", ("ours_s", "stages")), ("lfl_s", ("lfl_s", "lfl_stages"))):
+        if b.get(t) is not None and (a.get(t) is None or b[t] < a[t]):
+            for k in fields:
+                out[k] = b.get(k)
+    return out
+
+
 def ms(v) -> str:
     if v is None:
         return "–"
@@ -189,7 +200,13 @@ def render(rows: list[dict], info: dict, repeat: int, cmd: str) -> str:
         f"Machine: `{info['model']}`, nproc {info['nproc']}, Python {info['python']}; "
         f"load average (1/5/15 min) {info['load_start']} at the start, {info['load_end']} at "
         "the end (the machine is shared: the load is other processes, our runs are "
-        f"sequential and single-process). Times: best of {repeat}. The original C++ and "
+        f"sequential and single-process). Times: best of {repeat}"
+        + (
+            f" in each of {info['passes']} passes over the corpus (each sketch's best pass kept)"
+            if info.get("passes", 1) > 1
+            else ""
+        )
+        + ". The original C++ and "
         "peer times are from `reference/` (measured on this kind of machine, nothing else "
         "running).\n"
     )
@@ -328,6 +345,14 @@ def render(rows: list[dict], info: dict, repeat: int, cmd: str) -> str:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=3, help="best of N runs (default 3)")
+    ap.add_argument(
+        "--passes",
+        type=int,
+        default=1,
+        help="measure the whole corpus P times and keep each sketch's best (the repeats of "
+        "one sketch are then spread over the run, so a slow phase of a shared machine does "
+        "not cover all of them; default 1)",
+    )
     ap.add_argument("--only", default=None, help="only files whose name contains this")
     ap.add_argument("--no-supplementary", action="store_true", help="skip *_SA_cluster.scap")
     ap.add_argument("-o", "--output", default=str(ROOT / "docs" / "table2.md"))
@@ -347,16 +372,22 @@ def main() -> int:
     if args.only:
         files = [f for f in files if args.only in f.name]
     info = machine()
+    info["passes"] = args.passes
     info["load_start"] = loadavg()
-    rows = []
-    for i, f in enumerate(files, 1):
-        t0 = time.perf_counter()
-        rows.append(measure(f, args.repeat))
-        print(
-            f"[{i}/{len(files)}] {f.parent.name}/{f.name}: {time.perf_counter() - t0:.1f} s "
-            f"(load {loadavg()})",
-            file=sys.stderr,
-        )
+    rows: list[dict] = []
+    for k in range(args.passes):
+        for i, f in enumerate(files, 1):
+            t0 = time.perf_counter()
+            row = measure(f, args.repeat)
+            if k == 0:
+                rows.append(row)
+            else:
+                rows[i - 1] = best_row(rows[i - 1], row)
+            print(
+                f"[pass {k + 1}/{args.passes}, {i}/{len(files)}] {f.parent.name}/{f.name}: "
+                f"{time.perf_counter() - t0:.1f} s (load {loadavg()})",
+                file=sys.stderr,
+            )
     info["load_end"] = loadavg()
     cmd = "python benches/table2.py" + "".join(f" {a}" for a in sys.argv[1:])
     text = render(rows, info, args.repeat, cmd)
