@@ -136,6 +136,37 @@ def test_shape_on_a_corpus_file(shared: Path, tmp_path: Path) -> None:
     assert set(json.loads(out.read_text())) == CONTRACT_KEYS
 
 
+def test_shape_options_reach_the_pipeline(tmp_path: Path) -> None:
+    """--corner-angle and --ball-geometry give what the library gives with those options."""
+    sq = [[0.0, 0.0], [60.0, 0.0], [60.0, 60.0], [0.0, 60.0], [0.0, 0.0]]
+    # a square drawn as one polyline with rounded corners (the corner rule keeps them)
+    pts = []
+    for (x0, y0), (x1, y1) in zip(sq[:-1], sq[1:]):
+        pts += [[x0 + (x1 - x0) * t, y0 + (y1 - y0) * t] for t in np.linspace(0.05, 0.95, 10)]
+    sk = ac.Sketch.from_polylines([np.array(pts + pts[:1])])
+    src = tmp_path / "square.json"
+    sk.save_json(src)
+    for flags, kw in (
+        ([], {}),
+        (
+            ["--corner-angle", "off", "--ball-geometry", "samples"],
+            {"corner_angle": False, "ball_geometry": "samples"},
+        ),
+        (["--corner-angle", "40"], {"corner_angle": 40.0}),
+    ):
+        out = tmp_path / "o.json"
+        r = run("shape", src, *flags, "-o", out)
+        assert r.returncode == 0, r.stderr
+        assert json.loads(out.read_text())["area"] == pytest.approx(
+            ac.alpha_contours(sk, **kw).area, rel=1e-12
+        ), flags
+    off = json.loads(out.read_text())["area"]
+    r = run("shape", src, "--corner-angle", "off", "-o", out)
+    assert json.loads(out.read_text())["area"] != off  # the option changes the shape here
+    r = run("shape", src, "--corner-angle", "200", "-o", out)
+    assert r.returncode == 2 and "corner-angle" in r.stderr
+
+
 def test_demo(tmp_path: Path) -> None:
     r = run("demo", "-o", tmp_path / "demo")
     assert r.returncode == 0, r.stderr

@@ -108,6 +108,19 @@ def _cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _corner_angle_arg(text: str) -> float | bool:
+    """``--corner-angle``: degrees in [0, 180), or ``off``."""
+    if text.strip().lower() == "off":
+        return False
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected degrees or 'off', got {text!r}") from None
+    if not (0.0 <= v < 180.0):
+        raise argparse.ArgumentTypeError(f"expected degrees in [0, 180), got {text!r}")
+    return v
+
+
 def _cmd_shape(args: argparse.Namespace) -> int:
     out = Path(args.output)
     suffix = out.suffix.lower()
@@ -123,6 +136,8 @@ def _cmd_shape(args: argparse.Namespace) -> int:
         step=args.step,
         gap_rule=args.gap_rule,
         ball_distance=args.ball_distance,
+        corner_angle=args.corner_angle,
+        ball_geometry=args.ball_geometry,
     )
     if args.validate:
         shape.validate()
@@ -193,6 +208,21 @@ def build_parser() -> argparse.ArgumentParser:
     )
     shape.add_argument("--gap-rule", choices=("paper", "original"), default="paper")
     shape.add_argument("--ball-distance", choices=("segments", "vertices"), default="segments")
+    shape.add_argument(
+        "--corner-angle",
+        type=_corner_angle_arg,
+        default=None,
+        metavar="DEGREES|off",
+        help="resampling keeps input corners turning more than this (default 25; 'off': "
+        "uniform resampling, as the original code)",
+    )
+    shape.add_argument(
+        "--ball-geometry",
+        choices=("input", "samples"),
+        default="input",
+        help="near-threshold faces of the empty-ball test measured on the input strokes "
+        "(default) or on the resampled ones",
+    )
     shape.add_argument(
         "--validate", action="store_true", help="check the result (simple, disjoint contours)"
     )
