@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import sys
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Union
 
@@ -160,6 +161,13 @@ class SketchShape:
         d = math.hypot(x1 - x0, y1 - y0)
         return d if math.isfinite(d) and d > 0 else 1.0
 
+    def _default_tol(self) -> float:
+        """1e-9 of the diagonal, or 8 units in the last place of the coordinates when
+        those are coarser (a small sketch far from the origin), as the core's checks."""
+        x0, y0, x1, y1 = self.bbox
+        far = max((abs(v) for v in (x0, y0, x1, y1) if math.isfinite(v)), default=0.0)
+        return max(1e-9 * self._diagonal(), 8.0 * sys.float_info.epsilon * far)
+
     def __repr__(self) -> str:
         return (
             f"SketchShape(alpha={self.alpha:.6g}, exteriors={len(self.exteriors)}, "
@@ -186,7 +194,8 @@ class SketchShape:
             Query points in sketch units.
         tol : float, optional
             Boundary tolerance in sketch units; default ``1e-9`` times the diagonal of the
-            shape's bounding box.
+            shape's bounding box, or 8 units in the last place of its coordinates when
+            those are coarser.
 
         Returns
         -------
@@ -198,7 +207,7 @@ class SketchShape:
             pts = pts.reshape(1, 2)
         if pts.ndim != 2 or pts.shape[1] != 2:
             raise SketchError(f"points: expected an (N, 2) array, got shape {np.shape(points)}")
-        t = 1e-9 * self._diagonal() if tol is None else float(tol)
+        t = self._default_tol() if tol is None else float(tol)
         inside = _core.contains_points(self._contour_arrays(), np.ascontiguousarray(pts), t)
         return bool(inside[0]) if single else inside
 
@@ -243,7 +252,8 @@ class SketchShape:
         ----------
         tol : float, optional
             Boundary tolerance in sketch units; default ``1e-9`` times the bounding-box
-            diagonal.
+            diagonal, or 8 units in the last place of the coordinates when those are
+            coarser.
 
         Raises
         ------
@@ -257,7 +267,7 @@ class SketchShape:
                     "(expected 'exterior' or 'interior')",
                     stage="validate",
                 )
-        t = 1e-9 * self._diagonal() if tol is None else float(tol)
+        t = self._default_tol() if tol is None else float(tol)
         report = _core.validate_shape(
             self._contour_arrays(),
             [c.kind == "exterior" for c in self.contours],

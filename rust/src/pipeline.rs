@@ -182,10 +182,24 @@ fn back_to_input_frame(
     }
     shape.translate(origin);
     if precision_is_tight {
-        let diag = bbox_diagonal(&shape.strokes);
-        let rep = crate::validate::validate(&shape.contours, &shape.strokes, 1e-9 * diag);
+        let tol = crate::validate::default_tolerance_of(&shape.strokes);
+        let rep = crate::validate::validate(&shape.contours, &shape.strokes, tol);
         if !rep.is_valid() {
-            return in_input_frame();
+            let other = in_input_frame()?;
+            let tol = crate::validate::default_tolerance_of(&other.strokes);
+            if crate::validate::validate(&other.contours, &other.strokes, tol).is_valid() {
+                return Ok(other);
+            }
+            let diag = bbox_diagonal(&shape.strokes);
+            return Err(Error::stage(
+                "contours",
+                format!(
+                    "the sketch ({diag:e} units across) is too small for its distance from the \
+                     origin ({:e}, {:e}): its shape cannot be represented at the resolution of \
+                     its coordinates (translate it nearer the origin)",
+                    origin[0], origin[1]
+                ),
+            ));
         }
     }
     Ok(shape)

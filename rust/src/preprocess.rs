@@ -1075,12 +1075,32 @@ fn emit_pieces(
             MinPiece::Length(f) => !split || at_least_as_long(&c[s..=e], f * step),
         }
     };
-    // Length rule: a curve never vanishes entirely.
+    // Length rule: a curve never vanishes entirely, and no run of consecutive dropped
+    // pieces is as long as the minimum (the piece that would make it so is kept), so
+    // every dropped sample lies within that length of a kept piece.
     let keep_all = matches!(rule, MinPiece::Length(_)) && split && !(0..npieces).any(keep);
+    let mut kept: Vec<bool> = (0..npieces).map(|j| keep_all || keep(j)).collect();
+    if let MinPiece::Length(f) = rule {
+        let mut run = 0.0;
+        for j in 0..npieces {
+            if kept[j] {
+                run = 0.0;
+                continue;
+            }
+            run += c[idx[j]..=idx[j + 1]]
+                .windows(2)
+                .map(|w| dist(w[0], w[1]))
+                .sum::<f64>();
+            if run >= f * step {
+                kept[j] = true;
+                run = 0.0;
+            }
+        }
+    }
     let mut dropped = 0;
     for j in 0..npieces {
         let (s, e) = (idx[j], idx[j + 1]);
-        if !keep_all && !keep(j) {
+        if !kept[j] {
             dropped += 1;
             continue;
         }
@@ -1887,6 +1907,27 @@ mod tests {
         let strokes: Vec<Stroke> = two.into_iter().map(open).collect();
         let out = preprocess(&strokes, &opts(0.5)).unwrap();
         assert_eq!(out.curves.len(), 7);
+    }
+
+    #[test]
+    fn no_run_of_dropped_pieces_is_half_a_step_long() {
+        // Found by fuzzing: a long piece, then a zigzag of pieces each shorter than h/2
+        // (h = 8) drifting away from it: dropping them all lost the zigzag, its end 10
+        // units (> h/2) from the shape. Every input vertex must stay within h/2 of the
+        // kept pieces.
+        let mut pts: Polyline = vec![[-20., 0.], [0., 0.]];
+        pts.extend((1..22).map(|k| [if k % 2 == 1 { 3. } else { 1. }, 0.5 * k as f64]));
+        let h = 8.0;
+        let out = preprocess(&[open(pts.clone())], &opts(h)).unwrap();
+        for p in &pts {
+            let d = out
+                .curves
+                .iter()
+                .flat_map(|c| c.windows(2))
+                .map(|w| crate::geom::point_segment_dist2(*p, w[0], w[1]).sqrt())
+                .fold(f64::INFINITY, f64::min);
+            assert!(d <= 0.5 * h + 1e-9, "{p:?} is {d} from the kept pieces");
+        }
     }
 
     #[test]

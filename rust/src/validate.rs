@@ -101,6 +101,25 @@ pub(crate) fn locate_point(tree: &RTree<EdgeObj>, p: Point, tol: f64, xmax: f64)
     Some(inside)
 }
 
+/// The default boundary tolerance of the checks for a sketch of bounding-box diagonal
+/// `diag` whose coordinates reach `far` in absolute value: 1e-9 of the diagonal, or 8
+/// units in the last place of the coordinates when those are coarser (a small sketch far
+/// from the origin: every coordinate the pipeline outputs is rounded at that resolution).
+pub fn default_tolerance(diag: f64, far: f64) -> f64 {
+    (1e-9 * diag).max(8.0 * f64::EPSILON * far)
+}
+
+/// [`default_tolerance`] of `curves`.
+pub fn default_tolerance_of(curves: &[Polyline]) -> f64 {
+    let far = curves
+        .iter()
+        .flatten()
+        .map(|p| p[0].abs().max(p[1].abs()))
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, f64::max);
+    default_tolerance(crate::geom::bbox_diagonal(curves), far)
+}
+
 /// Check the invariants of `contours` against the stroke samples `strokes`.
 /// `tol` is the boundary tolerance in sketch units.
 pub fn validate(contours: &[Contour], strokes: &[Polyline], tol: f64) -> ValidationReport {
