@@ -416,6 +416,13 @@ fn decide_on_input<'a>(
     g: &InputGeometry<'a>,
 ) -> usize {
     let dev = g.deviation;
+    // Where the resampled strokes stray from the input by alpha or more (a step of the
+    // order of the sketch), the step-h arrangement does not resolve discs of radius alpha
+    // at all: every face would be in doubt and re-measured (a 5k-sample fuzz input took
+    // 8 s instead of 0.3 s). The pass is for the sampling error of a fine step; skip it.
+    if dev.is_nan() || dev >= alpha {
+        return 0;
+    }
     // The deviation bound near `p` (for points within `alpha + dev` of the strokes that
     // matter: the grid's cells are at least that large).
     let dev_at = |p: [f64; 2]| g.local.map_or(dev, |l| l.near(p).min(dev));

@@ -755,6 +755,9 @@ fn svg_numbers_beyond_f32_are_input_errors() {
         "M0 0 a5 5 0 1 0 13.5e38 0",
         "M0 0 L 1e39 0",
         "M0 0 L1 1 A5 5 0 1 0 340282350000000000000000000000000000001 0",
+        // found by fuzzing: an arc this large took minutes in the parser
+        "M0 0 A5 5 0 1 0 1e38 0",
+        "M0 0 a5 5 0 1 0 2e21 0",
     ] {
         let text =
             format!("<svg xmlns='http://www.w3.org/2000/svg'><path d='{d}' stroke='black'/></svg>");
@@ -768,4 +771,10 @@ fn svg_numbers_beyond_f32_are_input_errors() {
     let text = "<svg xmlns='http://www.w3.org/2000/svg'><path id='p1e99' d='M0 0 L 3e38 0' \
                 stroke='black'/></svg>";
     assert_eq!(read_svg_str(text, "a.svg").unwrap().len(), 1);
+    let circle = "<svg xmlns='http://www.w3.org/2000/svg'><circle r='1e25' stroke='black'/></svg>";
+    let e = timed(Duration::from_secs(10), "circle", || {
+        read_svg_str(circle, "a.svg")
+    })
+    .unwrap_err();
+    assert!(e.to_string().contains("elliptic arcs"), "{e}");
 }

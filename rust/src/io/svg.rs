@@ -141,13 +141,15 @@ pub fn read_svg_str(text: &str, file: &str) -> Result<Vec<Stroke>> {
         ));
     }
 
-    if let Some((attr, number)) = f32_overflow(&doc) {
+    if let Some((attr, number, bound)) = f32_overflow(&doc) {
+        let why = if bound < f32::MAX as f64 {
+            format!("|x| <= {bound:e} in attributes with elliptic arcs, which the SVG parser converts at a fixed tolerance")
+        } else {
+            "the SVG parser works in f32: |x| <= 3.4e38".to_string()
+        };
         return Err(Error::input_in(
             file,
-            format!(
-                "number {number} in attribute '{attr}' is out of range (the SVG parser works \
-                 in f32: |x| <= 3.4e38)"
-            ),
+            format!("number {number} in attribute '{attr}' is out of range ({why})"),
         ));
     }
 
@@ -236,15 +238,31 @@ const GEOMETRY_ATTRIBUTES: &[&str] = &[
     "style",
 ];
 
+/// Largest magnitude of a number in an attribute with elliptic arcs (path data with `A`
+/// commands, the radii of circles, ellipses and rounded rectangles): usvg converts arcs
+/// to cubics at a fixed tolerance in the element's units, with a count of cubics that
+/// grows as the sixth root of the radius (a radius of 1e30 takes 3.6 s, 1e38 minutes).
+pub const MAX_ARC_NUMBER: f64 = 1e20;
+
 /// The first number in a geometry attribute that overflows `f32` (usvg would make it
-/// infinite, and an elliptic arc to an infinite end point makes it loop forever), as
-/// `(attribute, number)`.
-fn f32_overflow(doc: &roxmltree::Document) -> Option<(String, String)> {
+/// infinite, and an elliptic arc to an infinite end point makes it loop forever), or
+/// exceeds [`MAX_ARC_NUMBER`] in an attribute with arcs, as `(attribute, number, bound)`.
+fn f32_overflow(doc: &roxmltree::Document) -> Option<(String, String, f64)> {
     for node in doc.descendants().filter(|n| n.is_element()) {
         for a in node.attributes() {
             if a.namespace().is_some() || !GEOMETRY_ATTRIBUTES.contains(&a.name()) {
                 continue;
             }
+            let arcs = match a.name() {
+                "d" => a.value().contains(['A', 'a']),
+                "r" | "rx" | "ry" => true,
+                _ => false,
+            };
+            let bound = if arcs {
+                MAX_ARC_NUMBER
+            } else {
+                f32::MAX as f64
+            };
             let v = a.value().as_bytes();
             let mut i = 0;
             while i < v.len() {
@@ -278,8 +296,8 @@ fn f32_overflow(doc: &roxmltree::Document) -> Option<(String, String)> {
                     }
                 }
                 let text = &a.value()[start..i];
-                if text.parse::<f64>().is_ok_and(|x| x > f32::MAX as f64) {
-                    return Some((a.name().to_string(), text.to_string()));
+                if text.parse::<f64>().is_ok_and(|x| x > bound) {
+                    return Some((a.name().to_string(), text.to_string(), bound));
                 }
             }
         }
