@@ -197,7 +197,16 @@ def assert_same_shape(a, b, f, what: str, rel: float = 1e-9, slivers: bool = Tru
         if fa.area < tiny or b.area < tiny:
             assert fa.area < 2 * tiny and b.area < 2 * tiny, what
             return
-    assert b.area == pytest.approx(fa.area, rel=rel), what
+    # Rounding the output coordinates (at the resolution of the larger ones) moves each
+    # vertex by up to a few ulps: the area by at most the perimeter times that.
+    x0, y0, x1, y1 = b.bbox
+    far = max(abs(x0), abs(y0), abs(x1), abs(y1))
+    perimeter = sum(
+        float(np.linalg.norm(np.diff(np.vstack([c.points, c.points[:1]]), axis=0), axis=1).sum())
+        for c in b.contours
+    )
+    rounding = perimeter * 8.0 * np.finfo(float).eps * far
+    assert b.area == pytest.approx(fa.area, rel=rel, abs=rounding), what
     assert iou(fa, b) > 0.999, what
 
 
