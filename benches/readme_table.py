@@ -38,6 +38,11 @@ def md_rows(text: str, header: str) -> dict[str, list[str]]:
     return out
 
 
+def ms(v: float | None) -> str:
+    """Seconds as milliseconds, 3 significant digits or so."""
+    return "–" if v is None else f"{1e3 * v:.0f}" if v >= 0.1 else f"{1e3 * v:.1f}"
+
+
 def main() -> int:
     t2 = json.loads((ROOT / "docs" / "table2.json").read_text())
     diff = (ROOT / "docs" / "original_differences.md").read_text()
@@ -54,7 +59,6 @@ def main() -> int:
         keys = [f"{r['source']}__{stem}__{ext}", f"{r['source']}__{stem}"]
         one = next((s1[k] for k in keys if k in s1), None)
         five = s5.get(f"{r['source']}/{r['file']}")
-        ms = lambda v: "–" if v is None else f"{1e3 * v:.0f}" if v >= 0.1 else f"{1e3 * v:.1f}"  # noqa: E731
         orig, lfl = r.get("orig_s"), r.get("lfl_s")
         ok = r.get("orig_status") == "ok"
         speed = f"{orig / lfl:.0f}x" if ok and orig and lfl else "– (crash)" if not ok else "–"

@@ -228,6 +228,7 @@ impl Arrangement {
         let n_frame = frame.len();
         // The Delaunay triangulation of the vertices for the empty-ball test, on a second
         // thread: it needs the same vertices and nothing else.
+        let prof = std::env::var_os("ALPHACONTOURS_PROFILE").is_some();
         let t_cdt = std::time::Instant::now();
         let (bulk, sites) = std::thread::scope(|scope| {
             let sites = with_sites.then(|| {
@@ -251,7 +252,7 @@ impl Arrangement {
             }));
             let t_bulk = t_cdt.elapsed().as_secs_f64();
             let sites = sites.and_then(|h| h.join().ok().flatten());
-            if std::env::var_os("ALPHACONTOURS_PROFILE").is_some() {
+            if prof {
                 eprintln!(
                     "  arrangement: CDT {t_bulk:.4} s, with the sites' Delaunay {:.4} s",
                     t_cdt.elapsed().as_secs_f64()
@@ -259,7 +260,6 @@ impl Arrangement {
             }
             (bulk, sites)
         });
-        let prof = std::env::var_os("ALPHACONTOURS_PROFILE").is_some();
         if prof {
             let ok = matches!(&bulk, Ok(Ok(c)) if c.num_vertices() == verts.len());
             eprintln!(

@@ -756,31 +756,13 @@ impl SegmentGrid {
             let ehi = [qa[0].max(qb[0]), qa[1].max(qb[1])];
             let lo = if k == 0 { f64::NEG_INFINITY } else { t0 };
             let hi = if k + 1 == chunks { f64::INFINITY } else { t1 };
-            let (x0, x1) = (self.col(elo[0]), self.col(ehi[0]));
-            let (y0, y1) = (self.row(elo[1]), self.row(ehi[1]));
             let mut best: Option<(f64, SegId)> = None;
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    for &e in self.cell(x, y) {
-                        let s = &self.segs[e as usize];
-                        // Reported by the first cell of the query range that holds it.
-                        if (s.cx as usize).max(x0) != x || (s.cy as usize).max(y0) != y {
-                            continue;
-                        }
-                        if s.lo[0] > ehi[0]
-                            || s.lo[1] > ehi[1]
-                            || s.hi[0] < elo[0]
-                            || s.hi[1] < elo[1]
-                        {
-                            continue;
-                        }
-                        if skip(s.id) {
-                            continue;
-                        }
-                        first_hit_update(a, b, s.a, s.b, s.id, [t_lo, t_hi, lo, hi], &mut best);
-                    }
+            self.for_each_in_box(elo, ehi, |id, sa, sb| {
+                if !skip(id) {
+                    first_hit_update(a, b, sa, sb, id, [t_lo, t_hi, lo, hi], &mut best);
                 }
-            }
+                true
+            });
             if best.is_some() {
                 return best;
             }

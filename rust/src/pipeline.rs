@@ -138,16 +138,27 @@ pub fn alpha_contours(strokes: &[Stroke], opts: &ShapeOptions) -> Result<SketchS
     let diag =
         crate::geom::bbox(strokes.iter().map(|s| &s.points)).map_or(0.0, |(lo, hi)| dist(lo, hi));
     let risky = precision_is_tight(origin, diag, opts);
-    match shape {
-        Ok(shape) => back_to_input_frame(shape, origin, risky, || shape_of_strokes(strokes, opts)),
-        Err(err) => retry_in_input_frame(err, origin, || shape_of_strokes(strokes, opts)),
+    in_input_frame(shape, origin, risky, || shape_of_strokes(strokes, opts))
+}
+
+/// `local`, the result computed relative to `origin`, in the input's frame: a shape is
+/// translated back ([`back_to_input_frame`]), a failure retried there
+/// ([`retry_in_input_frame`]); `recompute()` computes in the input's own frame.
+fn in_input_frame(
+    local: Result<SketchShape>,
+    origin: Point,
+    precision_is_tight: bool,
+    recompute: impl FnOnce() -> Result<SketchShape>,
+) -> Result<SketchShape> {
+    match local {
+        Ok(shape) => back_to_input_frame(shape, origin, precision_is_tight, recompute),
+        Err(err) => retry_in_input_frame(err, origin, recompute),
     }
 }
 
 /// After a failure relative to `origin`: if a stage failed (not an input error, nor an
 /// internal error, which is a bug to see), the shape computed in the input's own frame
-/// when that succeeds, else the first error. The
-/// frame decides where the floating-point resolution is finest: a sketch whose details
+/// when that succeeds, else the first error. The frame decides where the floating-point resolution is finest: a sketch whose details
 /// lie near the input's origin but far from its bounding-box centre (a tiny drawing at the
 /// end of a stroke 10^10 units long) can only be resolved in the input frame. (In that
 /// frame the shape is valid, but not bit-identical under translation of the input.)
@@ -282,14 +293,11 @@ fn curves_in_local_frame(
 ) -> Result<SketchShape> {
     let origin = frame_origin(curves.iter().flatten());
     let risky = precision_is_tight(origin, bbox_diagonal(&curves), opts);
-    // a copy in the input frame, for the fallbacks (see `or_in_input_frame`)
+    // a copy in the input frame, for the fallbacks (see `in_input_frame`)
     let copy = (origin != [0.0, 0.0]).then(|| curves.clone());
     shift_curves(&mut curves, origin);
-    let input = || compute(copy.unwrap_or_default());
-    match compute(curves) {
-        Ok(shape) => back_to_input_frame(shape, origin, risky, input),
-        Err(err) => retry_in_input_frame(err, origin, input),
-    }
+    let local = compute(curves);
+    in_input_frame(local, origin, risky, || compute(copy.unwrap_or_default()))
 }
 
 fn shape_of_preprocessed(curves: Vec<Polyline>, opts: &ShapeOptions) -> Result<SketchShape> {

@@ -199,6 +199,22 @@ fn python_error(py: Python<'_>, class: &str, message: String, stage: Option<&str
     build().unwrap_or_else(|e| e)
 }
 
+/// The value of option `name` named `value` among `options`, or a `SketchError`
+/// listing them (`"name: expected 'a' or 'b', got \"value\""`).
+fn choice<T: Copy>(py: Python<'_>, name: &str, value: &str, options: &[(&str, T)]) -> PyResult<T> {
+    options
+        .iter()
+        .find(|(k, _)| *k == value)
+        .map(|&(_, v)| v)
+        .ok_or_else(|| {
+            let names: Vec<String> = options.iter().map(|(k, _)| format!("'{k}'")).collect();
+            sketch_error(
+                py,
+                format!("{name}: expected {}, got {value:?}", names.join(" or ")),
+            )
+        })
+}
+
 fn sketch_error(py: Python<'_>, message: String) -> PyErr {
     python_error(py, "SketchError", message, None)
 }
@@ -506,46 +522,42 @@ fn py_alpha_contours<'py>(
     corner_angle: Option<f64>,
     ball_geometry: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let ball_geometry = match ball_geometry {
-        "input" => BallGeometry::Input,
-        "samples" => BallGeometry::Samples,
-        other => {
-            return Err(sketch_error(
-                py,
-                format!("ball_geometry: expected 'input' or 'samples', got {other:?}"),
-            ))
-        }
-    };
-    let gap_targets = match gap_targets {
-        "continuous" => GapTargets::Continuous,
-        "samples" => GapTargets::Samples,
-        other => {
-            return Err(sketch_error(
-                py,
-                format!("gap_targets: expected 'continuous' or 'samples', got {other:?}"),
-            ))
-        }
-    };
-    let gap_rule = match gap_rule {
-        "paper" => GapRule::PerComponent,
-        "original" => GapRule::TwoPerEndpoint,
-        other => {
-            return Err(sketch_error(
-                py,
-                format!("gap_rule: expected 'paper' or 'original', got {other:?}"),
-            ))
-        }
-    };
-    let ball_distance = match ball_distance {
-        "segments" => BallDistance::Segments,
-        "vertices" => BallDistance::Vertices,
-        other => {
-            return Err(sketch_error(
-                py,
-                format!("ball_distance: expected 'segments' or 'vertices', got {other:?}"),
-            ))
-        }
-    };
+    let ball_geometry = choice(
+        py,
+        "ball_geometry",
+        ball_geometry,
+        &[
+            ("input", BallGeometry::Input),
+            ("samples", BallGeometry::Samples),
+        ],
+    )?;
+    let gap_targets = choice(
+        py,
+        "gap_targets",
+        gap_targets,
+        &[
+            ("continuous", GapTargets::Continuous),
+            ("samples", GapTargets::Samples),
+        ],
+    )?;
+    let gap_rule = choice(
+        py,
+        "gap_rule",
+        gap_rule,
+        &[
+            ("paper", GapRule::PerComponent),
+            ("original", GapRule::TwoPerEndpoint),
+        ],
+    )?;
+    let ball_distance = choice(
+        py,
+        "ball_distance",
+        ball_distance,
+        &[
+            ("segments", BallDistance::Segments),
+            ("vertices", BallDistance::Vertices),
+        ],
+    )?;
     let strokes = strokes_from_py(py, &strokes, closed, clusters)?;
     let opts = ShapeOptions {
         alpha,
