@@ -1,41 +1,29 @@
 """Triangulating a sketch shape (paper Sec. 5.1).
 
-The mesh is a constrained Delaunay triangulation (CDT, Shewchuk's Triangle) whose
-constrained segments are the contour edges and whose vertices include every stroke
-sample, so that a function on the mesh restricts to the strokes by indexing.
+The mesh is a constrained Delaunay triangulation (CDT) whose constrained segments are
+the contour edges and whose vertices include every stroke sample, so that a function on
+the mesh restricts to the strokes by indexing (``SketchMesh.stroke_vertices``).
 
-Pipeline of :func:`triangulate_shape`
--------------------------------------
-1. Validation: every contour and stroke is an ``(n, 2)`` array of finite floats.
-2. A clean planar straight-line graph (PSLG) is built before Triangle sees anything:
-   exact and near duplicate points (closer than ``merge_tol`` times the bounding-box
-   diagonal) are merged (contour points win, stroke samples map to the merged
-   vertex); zero-length edges are dropped; a vertex lying on a contour edge (a stroke
-   sample on the boundary, a touching contour, a collinear overlap) splits that edge
-   there; proper crossings of contour edges are split at the crossing point; edges
-   that then occur an even number of times (overlaps traversed twice, zero-width
-   "antennas") are removed, since they do not change the region. Only contour edges
-   are segments; stroke samples are free vertices unless they split a segment. This
-   avoids Triangle's fatal "Topological inconsistency after splitting a segment".
-   Afterwards no two points are closer than the tolerance, no point lies that close to
-   the inside of a segment, no two segments cross or coincide, and the segments form
-   closed curves (:func:`_clean_graph`). The tolerance is tiny (1e-12 of the diagonal):
-   real shapes have needle spikes ~1e-10 wide (see ``merge_tol``), and Triangle's
-   exact predicates need no more than distinct points and non-crossing segments.
-3. Inside/outside: the PSLG is triangulated once with its convex hull and every
-   triangle is labelled by the even-odd rule, computed combinatorially: triangles are
-   grouped into components that are connected without crossing a segment, and the
-   parity flips across every segment, starting from 0 beyond the convex hull. Holes
-   and the outside are the parity-0 components. No geometric point-in-polygon test and
-   no guessed hole seeds are involved; when quality refinement is asked for, the
-   centroid of one triangle of each parity-0 component is the hole seed of a second
-   Triangle run (a centroid lies strictly inside its triangle, so the seed is robust).
-4. Thin slivers (Sec. 4.2 of the paper: contours that run at ~1e-5 bbox from an
+:func:`triangulate_shape` validates its input here and makes one call into the Rust core
+(``rust/src/mesh``), which does the rest with exact predicates and prints nothing:
+
+1. A clean planar straight-line graph (PSLG): contour crossings inserted as vertices,
+   points closer than ``merge_tol`` times the bounding-box diagonal merged (contour
+   points win, stroke samples map to the merged vertex), every contour edge split at
+   the vertices lying that close to it (a stroke sample on the boundary, a touching
+   contour, a collinear overlap), edges that then occur an even number of times
+   (overlaps traversed twice, zero-width "antennas") removed, since they do not change
+   the region. Only contour edges are constraints; stroke samples are free vertices
+   unless they split a segment.
+2. The CDT of that graph (spade), every triangle labelled by the even-odd rule,
+   combinatorially: triangles connected without crossing a segment share a label, the
+   parity flips across every segment, starting from 0 outside the convex hull. No
+   geometric point-in-polygon test and no guessed hole seeds are involved.
+3. Thin slivers (Sec. 4.2 of the paper: contours that run at ~1e-5 bbox from an
    isolated stroke): see :func:`triangulate_shape`, parameter ``conforming``. Each
-   round splits the boundary edges with an obtuse opposite angle at the apex's foot,
-   only the edge the foot was computed on (a foot within the tolerance of a second,
-   nearly coincident edge must not split that one too: it would duplicate an edge and
-   break the even-odd labelling).
+   round splits the boundary edges with an obtuse opposite angle at the apex's foot.
+4. Optionally (``quality``, ``max_area``) Delaunay refinement of the inside, within a
+   vertex budget, then step 3 again.
 
 Conventions: x right, y up; triangles counter-clockwise (positive signed area);
 boundary loops oriented with the shape on their left, like the contours.
@@ -50,11 +38,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from .errors import AlphaContoursError, SketchError
+from .errors import SketchError
 from .shape import Contour, SketchShape
 
 __all__ = ["SketchMesh", "shape_from_polygons", "triangulate_shape"]
@@ -329,7 +315,7 @@ def shape_from_polygons(
 
 
 # --------------------------------------------------------------------------------------
-# PSLG cleaning
+# Input validation and the PSLG
 # --------------------------------------------------------------------------------------
 
 
@@ -345,450 +331,44 @@ def _as_points(obj: Any, what: str, min_points: int = 1) -> np.ndarray:
     if not np.all(np.isfinite(arr)):
         bad = int(np.flatnonzero(~np.all(np.isfinite(arr), axis=1))[0])
         raise SketchError(f"{what}: point {bad} is NaN or infinite ({arr[bad].tolist()})")
-    return arr
-
-
-def _merge_points(points: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
-    """Merge points closer than ``tol`` (transitively).
-
-    Returns the representative index of each point (the smallest index of its group,
-    so earlier points win) and the compacted labels ``0..K-1`` in order of first
-    appearance.
-    """
-    n = len(points)
-    pairs = cKDTree(points).query_pairs(tol, output_type="ndarray")
-    if len(pairs) == 0:
-        return np.arange(n), np.arange(n)
-    g = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-    _, comp = connected_components(g, directed=False)
-    rep_of_comp = np.full(comp.max() + 1, n, dtype=np.int64)
-    np.minimum.at(rep_of_comp, comp, np.arange(n))
-    rep = rep_of_comp[comp]
-    _, labels = np.unique(rep, return_inverse=True)
-    return rep, labels
-
-
-def _split_segments_at_vertices(
-    points: np.ndarray, segs: np.ndarray, tol: float
-) -> tuple[np.ndarray, int]:
-    """Split every segment at the vertices lying on it (closer than ``tol``).
-
-    Returns the new segments and the number of split points inserted.
-    """
-    if len(segs) == 0:
-        return segs, 0
-    a = points[segs[:, 0]]
-    b = points[segs[:, 1]]
-    ab = b - a
-    length = np.hypot(ab[:, 0], ab[:, 1])
-    cands = cKDTree(points).query_ball_point(0.5 * (a + b), 0.5 * length + tol, return_sorted=False)
-    sizes = np.fromiter((len(c) for c in cands), dtype=np.int64, count=len(cands))
-    if sizes.sum() == 0:
-        return segs, 0
-    e = np.repeat(np.arange(len(segs)), sizes)
-    v = np.fromiter((i for c in cands for i in c), dtype=np.int64, count=int(sizes.sum()))
-    keep = (v != segs[e, 0]) & (v != segs[e, 1])
-    e, v = e[keep], v[keep]
-    av = points[v] - a[e]
-    t = np.einsum("ij,ij->i", av, ab[e]) / length[e] ** 2
-    dist = np.abs(av[:, 0] * ab[e, 1] - av[:, 1] * ab[e, 0]) / length[e]
-    on = (dist <= tol) & (t * length[e] > tol) & ((1.0 - t) * length[e] > tol)
-    e, v, t = e[on], v[on], t[on]
-    if len(e) == 0:
-        return segs, 0
-    order = np.lexsort((t, e))
-    e, v = e[order], v[order]
-    # chain a -> v1 -> ... -> vk -> b for every split segment
-    first = np.r_[True, e[1:] != e[:-1]]
-    last = np.r_[e[1:] != e[:-1], True]
-    prev = np.where(first, segs[e, 0], np.r_[-1, v[:-1]])
-    chain = np.stack([prev, v], axis=1)
-    tail = np.stack([v[last], segs[e[last], 1]], axis=1)
-    untouched = np.ones(len(segs), dtype=bool)
-    untouched[e] = False
-    return np.concatenate([segs[untouched], chain, tail]), len(v)
-
-
-def _segment_crossings(points: np.ndarray, segs: np.ndarray) -> np.ndarray:
-    """Proper crossing points of segments that share no endpoint, ``(K, 2)``."""
-    import shapely
-
-    if len(segs) < 2:
-        return np.zeros((0, 2))
-    lines = shapely.linestrings(points[segs])
-    tree = shapely.STRtree(lines)
-    i, j = tree.query(lines, predicate="intersects")
-    keep = i < j
-    i, j = i[keep], j[keep]
-    share = (
-        (segs[i, 0] == segs[j, 0])
-        | (segs[i, 0] == segs[j, 1])
-        | (segs[i, 1] == segs[j, 0])
-        | (segs[i, 1] == segs[j, 1])
-    )
-    i, j = i[~share], j[~share]
-    if len(i) == 0:
-        return np.zeros((0, 2))
-    p, r = points[segs[i, 0]], points[segs[i, 1]] - points[segs[i, 0]]
-    q, s = points[segs[j, 0]], points[segs[j, 1]] - points[segs[j, 0]]
-    den = r[:, 0] * s[:, 1] - r[:, 1] * s[:, 0]
-    qp = q - p
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (qp[:, 0] * s[:, 1] - qp[:, 1] * s[:, 0]) / den
-        u = (qp[:, 0] * r[:, 1] - qp[:, 1] * r[:, 0]) / den
-    ok = (den != 0) & (t > 0) & (t < 1) & (u > 0) & (u < 1)
-    return p[ok] + t[ok, None] * r[ok]
+    return np.ascontiguousarray(arr)
 
 
 @dataclass
 class _Pslg:
     points: np.ndarray  # (P, 2)
-    segments: np.ndarray  # (E, 2), every one a boundary edge (odd multiplicity)
+    segments: np.ndarray  # (E, 2), every one a boundary edge (odd multiplicity), oriented
     stroke_ids: list[np.ndarray]  # per stroke, index into points
     info: dict[str, Any]
 
 
 def _clean_pslg(contours: list[np.ndarray], strokes: list[np.ndarray], tol: float) -> _Pslg:
-    """Steps 2 of the module docstring: a PSLG Triangle can digest."""
-    pts = np.concatenate(contours + strokes) if strokes else np.concatenate(contours)
-    sizes_c = [len(c) for c in contours]
-    offs = np.concatenate([[0], np.cumsum(sizes_c)])
-    segs = np.concatenate(
-        [
-            np.stack([np.arange(o, o + n), o + (np.arange(n) + 1) % n], axis=1)
-            for o, n in zip(offs[:-1], sizes_c)
-        ]
+    """The cleaned planar straight-line graph of ``contours`` (rings) and the stroke
+    samples at tolerance ``tol`` (sketch units), built by the Rust core (step 1 of
+    :func:`triangulate_shape`): contour crossings inserted, points closer than ``tol``
+    merged (earlier points win), segments split at the vertices within ``tol`` of them,
+    segments of even multiplicity removed."""
+    from . import _core
+
+    out = _core.shape_pslg(
+        [np.ascontiguousarray(c, dtype=np.float64) for c in contours],
+        [np.ascontiguousarray(s, dtype=np.float64) for s in strokes],
+        float(tol),
     )
-    n_c = int(offs[-1])
-    stroke_sizes = [len(s) for s in strokes]
-    stroke_idx = n_c + np.arange(int(sum(stroke_sizes)), dtype=np.int64)
-    info: dict[str, Any] = {
-        "merged_points": 0,
-        "split_segments": 0,
-        "crossings": 0,
-        "dropped_segments": 0,
-    }
-    pts, segs, stroke_idx = _clean_graph(pts, segs, stroke_idx, tol, info)
-    stroke_ids = np.split(stroke_idx, np.cumsum(stroke_sizes)[:-1]) if strokes else []
-    return _Pslg(pts, segs, stroke_ids, info)
-
-
-def _clean_graph(
-    pts: np.ndarray, segs: np.ndarray, keep: np.ndarray, tol: float, info: dict[str, Any]
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Clean a planar straight-line graph until Triangle can digest it.
-
-    Merges points closer than ``tol`` (earlier points win), drops zero-length edges,
-    splits every edge at the vertices within ``tol`` of it and at proper crossings (up
-    to 6 rounds), then removes edges of even multiplicity and the points that are
-    neither edge endpoints nor in ``keep``. Returns ``(points, segments, keep)`` with
-    ``keep`` re-indexed; adds to the counters in ``info``.
-
-    Afterwards no two points are closer than ``tol``, no point lies within ``tol`` of the
-    interior of an edge, no two edges cross or coincide, and every point has an even
-    number of incident edges (the edges form closed curves).
-    """
-    for _round in range(6):
-        rep, labels = _merge_points(pts, tol)
-        n_before = len(pts)
-        pts = pts[np.unique(rep)]  # np.unique(rep) is in label order
-        info["merged_points"] += n_before - len(pts)
-        segs = labels[segs]
-        keep = labels[keep]
-        segs = segs[segs[:, 0] != segs[:, 1]]
-        segs, n_split = _split_segments_at_vertices(pts, segs, tol)
-        info["split_segments"] += n_split
-        crossings = _segment_crossings(pts, segs)
-        if len(crossings) == 0:
-            break
-        info["crossings"] += len(crossings)
-        pts = np.concatenate([pts, crossings])
-    else:
-        raise AlphaContoursError(
-            "contour edges still cross after 6 rounds of splitting; the contours are "
-            "too degenerate to triangulate",
-            stage="mesh",
-        )
-    # drop edges occurring an even number of times: they do not change the region
-    key = np.sort(segs, axis=1)
-    _, first, counts = np.unique(key, axis=0, return_index=True, return_counts=True)
-    odd = counts % 2 == 1
-    info["dropped_segments"] += int(len(segs) - odd.sum())
-    segs = segs[np.sort(first[odd])]
-    if len(segs) < 3:
-        raise SketchError("the contours enclose no area (fewer than 3 boundary edges left)")
-    # keep only segment endpoints and the points asked for
-    used = np.zeros(len(pts), dtype=bool)
-    used[segs.ravel()] = True
-    used[keep] = True
-    remap = np.cumsum(used) - 1
-    return pts[used], remap[segs], remap[keep]
-
-
-# --------------------------------------------------------------------------------------
-# Triangulation and even-odd classification
-# --------------------------------------------------------------------------------------
-
-
-def _member(values: np.ndarray, keys: np.ndarray) -> np.ndarray:
-    """``np.isin(values, keys)`` for int64 arrays, by sorting (several times faster than
-    numpy's hash-based ``isin`` on the ~1e5-element edge-key arrays used here)."""
-    if len(keys) == 0:
-        return np.zeros(len(values), dtype=bool)
-    s = np.sort(keys)
-    pos = np.minimum(np.searchsorted(s, values), len(s) - 1)
-    return s[pos] == values
-
-
-def _edge_keys(u: np.ndarray, v: np.ndarray, n: int) -> np.ndarray:
-    return np.minimum(u, v).astype(np.int64) * n + np.maximum(u, v)
-
-
-def _classify(tri: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-    """Even-odd labels of the triangles of a convex-hull triangulation.
-
-    Returns ``(inside, seeds)``: a boolean per triangle, and one interior point of each
-    outside component (hole seeds).
-    """
-    t = tri["triangles"]
-    nb = tri["neighbors"]
-    nv = len(tri["vertices"])
-    seg = tri["segments"]
-    mark = tri["segment_markers"].ravel()
-    seg = seg[mark >= 2]  # ours (markers 2..); the convex-hull ones ('c') are marker 1
-    seg_keys = _edge_keys(seg[:, 0], seg[:, 1], nv)
-    nt = len(t)
-    tid = np.repeat(np.arange(nt), 3)
-    opp_u = t[:, [1, 2, 0]].ravel()
-    opp_v = t[:, [2, 0, 1]].ravel()
-    nbr = nb.ravel()
-    is_seg = _member(_edge_keys(opp_u, opp_v, nv), seg_keys)
-    free = (nbr >= 0) & ~is_seg
-    g = sp.coo_matrix((np.ones(free.sum()), (tid[free], nbr[free])), shape=(nt, nt))
-    n_comp, comp = connected_components(g, directed=False)
-    # parity constraints: hull edges against the outside (parity 0), segments flip
-    parity = np.full(n_comp, -1, dtype=np.int64)
-    hull = nbr < 0
-    hull_comp = comp[tid[hull]]
-    hull_par = is_seg[hull].astype(np.int64)
-    adj: list[list[int]] = [[] for _ in range(n_comp)]
-    cross = is_seg & (nbr >= 0)
-    ca, cb = comp[tid[cross]], comp[nbr[cross]]
-    pair_keys = np.unique(ca.astype(np.int64) * n_comp + cb)
-    for a, b in zip((pair_keys // n_comp).tolist(), (pair_keys % n_comp).tolist()):
-        adj[a].append(b)
-    queue = []
-    for c, p in zip(hull_comp, hull_par):
-        if parity[c] == -1:
-            parity[c] = p
-            queue.append(int(c))
-        elif parity[c] != p:
-            raise AlphaContoursError(
-                "inconsistent even-odd labelling at the convex hull", stage="mesh"
-            )
-    while queue:
-        c = queue.pop()
-        for d in adj[c]:
-            if parity[d] == -1:
-                parity[d] = 1 - parity[c]
-                queue.append(d)
-            elif parity[d] == parity[c]:
-                raise AlphaContoursError(
-                    "inconsistent even-odd labelling: the boundary edges do not form closed curves",
-                    stage="mesh",
-                )
-    if np.any(parity < 0):  # cannot happen: the dual graph of a hull triangulation is connected
-        raise AlphaContoursError("unlabelled triangles in the even-odd pass", stage="mesh")
-    inside = parity[comp] == 1
-    p = tri["vertices"]
-    cen = p[t].mean(axis=1)
-    outside_comps = np.flatnonzero(parity == 0)
-    first_tri = np.full(n_comp, -1, dtype=np.int64)
-    first_tri[comp[::-1]] = np.arange(nt)[::-1]
-    seeds = cen[first_tri[outside_comps]]
-    return inside, seeds
-
-
-def _triangle(
-    pslg_points: np.ndarray, segs: np.ndarray, opts: str, holes: np.ndarray | None = None
-) -> dict:
-    import triangle
-
-    data: dict[str, np.ndarray] = {
-        "vertices": pslg_points,
-        "segments": segs.astype(np.int32),
-        "segment_markers": (np.arange(len(segs)) + 2).astype(np.int32)[:, None],
-    }
-    if holes is not None and len(holes):
-        data["holes"] = holes
-    out = triangle.triangulate(data, opts)
-    if "triangles" not in out or len(out["triangles"]) == 0:
-        raise AlphaContoursError("Triangle returned no triangles", stage="mesh")
-    return out
-
-
-def _triangulate_pslg(
-    points: np.ndarray, segs: np.ndarray, quality: float | None, max_area: float | None
-) -> tuple[np.ndarray, np.ndarray]:
-    """Triangulate the inside of a clean PSLG; returns ``(vertices, triangles)``.
-
-    Input vertices keep their indices (Triangle appends Steiner points after them).
-    """
-    first = _triangle(points, segs, "pcn")
-    inside, seeds = _classify(first)
-    if not np.any(inside):
-        raise SketchError("the contours enclose no area: no triangle is inside the shape")
-    if quality is None and max_area is None:
-        return first["vertices"], first["triangles"][inside].astype(np.int64)
-    opts = "pD"  # D: conforming Delaunay, no encroached subsegment
-    if quality is not None:
-        opts += "q" + np.format_float_positional(float(quality), trim="-")
-    if max_area is not None:
-        opts += "a" + np.format_float_positional(float(max_area), trim="-")  # no exponent
-    second = _triangle(points, segs, opts, holes=seeds)
-    return second["vertices"], second["triangles"].astype(np.int64)
-
-
-def _boundary_half_edges(tris: np.ndarray, nv: int) -> np.ndarray:
-    """Mask over ``tris``' half-edges ``(t[:, k], t[:, k+1])`` (raveled, 3 per triangle):
-    those without an opposite half-edge, i.e. on the boundary (one sort, no hashing)."""
-    u = tris.ravel()
-    v = tris[:, [1, 2, 0]].ravel()
-    key = np.minimum(u, v).astype(np.int64) * nv + np.maximum(u, v)
-    order = np.argsort(key, kind="stable")
-    sk = key[order]
-    same = sk[1:] == sk[:-1]
-    paired = np.zeros(len(key), dtype=bool)
-    paired[1:] |= same
-    paired[:-1] |= same
-    out = np.empty(len(key), dtype=bool)
-    out[order] = ~paired
-    return out
-
-
-def _obtuse_boundary_feet(
-    verts: np.ndarray, tris: np.ndarray, cos_tol: float = 1e-10
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Feet of the apexes of boundary edges whose opposite angle exceeds 90 degrees.
-
-    Returns ``(feet (K, 2), u (K,), v (K,), t (K,))``: the foot on boundary edge
-    ``(u, v)`` is ``verts[u] + t (verts[v] - verts[u])``.
-    """
-    nv = len(verts)
-    u = tris.ravel()
-    v = tris[:, [1, 2, 0]].ravel()
-    w = tris[:, [2, 0, 1]].ravel()
-    bnd = _boundary_half_edges(tris, nv)
-    u, v, w = u[bnd], v[bnd], w[bnd]
-    pu, pv, pw = verts[u], verts[v], verts[w]
-    a, b = pu - pw, pv - pw
-    cosang = np.einsum("ij,ij->i", a, b) / (np.hypot(a[:, 0], a[:, 1]) * np.hypot(b[:, 0], b[:, 1]))
-    bad = cosang < -cos_tol
-    if not np.any(bad):
-        z = np.zeros(0, dtype=np.int64)
-        return np.zeros((0, 2)), z, z, np.zeros(0)
-    u, v, pu, pv, pw = u[bad], v[bad], pu[bad], pv[bad], pw[bad]
-    d = pv - pu
-    t = np.clip(np.einsum("ij,ij->i", pw - pu, d) / np.einsum("ij,ij->i", d, d), 0.0, 1.0)
-    return pu + t[:, None] * d, u.astype(np.int64), v.astype(np.int64), t
-
-
-def _insert_feet(
-    points: np.ndarray,
-    segs: np.ndarray,
-    feet: np.ndarray,
-    u: np.ndarray,
-    v: np.ndarray,
-    t: np.ndarray,
-    tol: float,
-) -> tuple[np.ndarray, np.ndarray, int]:
-    """Split segment ``(u, v)`` at each foot (one foot per segment).
-
-    Only the segment the foot was computed on is split, so a foot cannot duplicate a
-    second, nearly coincident segment; a foot within ``tol`` of an end of its segment
-    or of any point is skipped (its boundary angle stays obtuse). The pieces are
-    collinear with their segment up to round-off, so no crossing appears.
-    """
-    n = len(points)
-    length = np.hypot(*(points[v] - points[u]).T)
-    ok = (t * length > tol) & ((1.0 - t) * length > tol)
-    if np.any(ok):
-        dist, _ = cKDTree(points).query(feet[ok], distance_upper_bound=tol)
-        ok[np.flatnonzero(ok)[np.isfinite(dist)]] = False
-    if not np.any(ok):
-        return points, segs, 0
-    feet, u, v = feet[ok], u[ok], v[ok]
-    keys = _edge_keys(segs[:, 0], segs[:, 1], n)
-    order = np.argsort(keys)
-    pos = np.searchsorted(keys[order], _edge_keys(u, v, n))
-    pos = np.minimum(pos, len(keys) - 1)
-    hit = keys[order][pos] == _edge_keys(u, v, n)
-    feet, pos = feet[hit], pos[hit]
-    seg_id = order[pos]
-    seg_id, first = np.unique(seg_id, return_index=True)  # one foot per segment
-    feet = feet[first]
-    new_ids = n + np.arange(len(seg_id))
-    tail = np.stack([new_ids, segs[seg_id, 1]], axis=1)
-    segs = segs.copy()
-    segs[seg_id, 1] = new_ids
-    return np.concatenate([points, feet]), np.concatenate([segs, tail]), len(seg_id)
-
-
-def _boundary_loops(tris: np.ndarray, nv: int) -> list[np.ndarray]:
-    """Chain the boundary half-edges into loops (mesh on the left).
-
-    At a vertex with several outgoing boundary edges (a pinch) the next edge is found by
-    walking the triangle fan from the incoming edge, so loops never cross.
-    """
-    u = tris.ravel()
-    v = tris[:, [1, 2, 0]].ravel()
-    w = tris[:, [2, 0, 1]].ravel()
-    fwd = u.astype(np.int64) * nv + v
-    bnd = _boundary_half_edges(tris, nv)
-    bu, bv = u[bnd], v[bnd]
-    if len(bu) == 0:
-        return []
-    out_count = np.bincount(bu, minlength=nv)
-    # simple case: the unique outgoing boundary edge of each vertex
-    next_of_vertex = np.full(nv, -1, dtype=np.int64)
-    next_of_vertex[bu] = np.arange(len(bu))
-    third = dict(zip(fwd.tolist(), w.tolist()))  # half-edge (a,b) -> third vertex
-    bnd_set = set(fwd[bnd].tolist())
-    edge_id = {int(k): i for i, k in enumerate(fwd[bnd].tolist())}
-
-    def next_edge(i: int) -> int:
-        a, b = int(bu[i]), int(bv[i])
-        if out_count[b] == 1:
-            return int(next_of_vertex[b])
-        # rotate around b through the fan, starting in the triangle of (a, b)
-        c = third[a * nv + b]
-        for _ in range(len(tris) + 1):
-            key = b * nv + c
-            if key in bnd_set:
-                return edge_id[key]
-            c = third[c * nv + b]  # the triangle on the other side of (b, c) is (c, b, x)
-        raise AlphaContoursError("boundary fan walk did not terminate", stage="mesh")
-
-    visited = np.zeros(len(bu), dtype=bool)
-    loops = []
-    for start in range(len(bu)):
-        if visited[start]:
-            continue
-        loop = []
-        i = start
-        while not visited[i]:
-            visited[i] = True
-            loop.append(int(bu[i]))
-            i = next_edge(i)
-        if i != start:
-            raise AlphaContoursError("boundary edges do not form closed loops", stage="mesh")
-        loops.append(np.asarray(loop, dtype=np.int64))
-    return loops
+    sizes = [len(s) for s in strokes]
+    sv = out["sample_vertex"]
+    stroke_ids = np.split(sv, np.cumsum(sizes)[:-1]) if strokes else []
+    return _Pslg(out["points"], out["segments"], stroke_ids, dict(out["info"]))
 
 
 # --------------------------------------------------------------------------------------
 # Public entry point
 # --------------------------------------------------------------------------------------
+
+#: Default vertex budget of the quality refinement, per input sample.
+_VERTICES_PER_SAMPLE = 10
+#: Default smallest face refined for its angles: (this fraction of the diagonal)^2 / 2.
+_MIN_REFINED_FEATURE = 1e-3
 
 
 def triangulate_shape(
@@ -800,8 +380,10 @@ def triangulate_shape(
     merge_tol: float = 1e-12,
     outside: str = "raise",
     max_conforming_rounds: int = 12,
+    min_area: float | None = None,
+    max_vertices: int | None = None,
 ) -> SketchMesh:
-    """Constrained Delaunay triangulation of a sketch shape.
+    """Constrained Delaunay triangulation of a sketch shape, in one call of the Rust core.
 
     Parameters
     ----------
@@ -809,10 +391,11 @@ def triangulate_shape(
         Contours (any orientation: inside is decided by the even-odd rule over all
         contours) and strokes (every sample becomes a mesh vertex).
     quality : float or bool, optional
-        Minimum angle in degrees for Triangle's quality refinement (``True``: 20);
-        ``None`` (default): no refinement, the plain CDT of the contour points and stroke
-        samples, as in the paper. Angles above ~33 may not terminate. Refinement inserts
-        Steiner vertices, also on the contour edges.
+        Minimum angle in degrees for Delaunay refinement (``True``: 20); ``None``
+        (default): no refinement, the plain CDT of the contour points and stroke samples,
+        as in the paper. Refinement inserts Steiner vertices, also on the contour edges.
+        Angles above ~30 may not be reached everywhere (the vertex budget stops it).
+        Triangles smaller than ``min_area`` and small input angles are left as they are.
     max_area : float, optional
         Maximum triangle area in sketch units squared (implies refinement).
     conforming : bool, default True
@@ -834,6 +417,17 @@ def triangulate_shape(
         :class:`SketchError` (default) or map it to the nearest mesh vertex (counted in
         ``mesh.info["outside_samples"]``).
     max_conforming_rounds : int, default 12
+    min_area : float, optional
+        Refinement only: triangles below this area (sketch units squared) are not
+        refined for their angles (``max_area`` still applies). Default
+        ``(1e-3 diagonal)^2 / 2``: features below a thousandth of the sketch, such as
+        the manifold fix's slivers (~1e-5 wide), keep their triangles instead of being
+        resolved by ~1e5 Steiner points per stroke.
+    max_vertices : int, optional
+        Refinement only: vertex budget of the mesh. Default 10 vertices per stroke sample
+        (per contour point when there are more of those), raised to what ``max_area``
+        needs (4 x area / max_area) when it is given. When the budget stops the
+        refinement, ``mesh.info["refinement_complete"]`` is False.
 
     Returns
     -------
@@ -843,28 +437,38 @@ def triangulate_shape(
     ------
     SketchError
         NaN/inf or malformed arrays; contours enclosing no area; a stroke sample outside
-        the shape (with ``outside="raise"``).
+        the shape (with ``outside="raise"``); bad options.
     AlphaContoursError
-        The contours are too degenerate for a consistent even-odd labelling.
+        With ``.stage == "triangulate"``: the contours are too degenerate for a
+        consistent even-odd labelling or the triangulation failed.
 
     Notes
     -----
+    Steps (all in the Rust core, ``alphacontours._core.triangulate_shape``, exact
+    predicates, nothing printed): the planar straight-line graph of the contours and the
+    stroke samples is cleaned (:func:`_clean_pslg`); its constrained Delaunay
+    triangulation (spade) is labelled inside/outside by the even-odd rule,
+    combinatorially (the parity flips across every contour edge, starting from 0 outside
+    the convex hull: no point-in-polygon test, no hole seeds); the conforming feet are
+    inserted; optionally the inside is refined (Ruppert/Chew), and the feet pass runs
+    again.
+
     *Thin slivers.* The manifold fix leaves contours running ~1e-5 bbox on either side
     of isolated strokes. A plain CDT there has triangles made of a contour edge (length
     ~ the sampling step h) and a stroke sample at distance w ~ 1e-5 bbox: the angle at
     the sample is close to 180 degrees and the cotangent weight of the boundary edge is
-    ~ -h / (4 w), hugely negative. Interior edges of a CDT are already Delaunay (the
-    intrinsic Delaunay triangulation of a flat domain with the same vertices and only
-    boundary constraints *is* this CDT, so intrinsic edge flips would change nothing),
-    and boundary edges cannot be flipped. Minimum-angle refinement would fix it but
-    needs elements of size ~w along the whole sliver (~ L/w = 10^5 triangles per
-    stroke). Instead ``conforming=True`` inserts, on each boundary edge with an obtuse
-    opposite angle, the orthogonal projection of the apex: the two new triangles have a
-    right angle at the foot, so every boundary angle is at most 90 degrees (maximum
-    angle condition) for the cost of about one vertex per sample per side. With all
-    cotangent weights >= 0 the Laplacian is an M-matrix; it is positive semi-definite
-    in any case, and no weight is infinite because no triangle is degenerate.
+    ~ -h / (4 w), hugely negative. Interior edges of a CDT are already Delaunay, and
+    boundary edges cannot be flipped. Minimum-angle refinement would fix it but needs
+    elements of size ~w along the whole sliver (~ L/w = 10^5 triangles per stroke).
+    Instead ``conforming=True`` inserts, on each boundary edge with an obtuse opposite
+    angle, the orthogonal projection of the apex: the two new triangles have a right
+    angle at the foot, so every boundary angle is at most 90 degrees (maximum angle
+    condition) for the cost of about one vertex per sample per side. With all cotangent
+    weights >= 0 the Laplacian is an M-matrix; it is positive semi-definite in any case,
+    and no weight is infinite because no triangle is degenerate.
     """
+    from . import _core
+
     t0 = time.perf_counter()
     if not isinstance(shape, SketchShape):
         raise SketchError(f"triangulate_shape: expected a SketchShape, got {type(shape).__name__}")
@@ -878,6 +482,18 @@ def triangulate_shape(
         raise SketchError(f"quality is a minimum angle in degrees in (0, 60), got {quality}")
     if max_area is not None and not (np.isfinite(max_area) and max_area > 0):
         raise SketchError(f"max_area must be a positive finite number, got {max_area}")
+    if min_area is not None and not (np.isfinite(min_area) and min_area >= 0):
+        raise SketchError(f"min_area must be a non-negative finite number, got {min_area}")
+    if max_vertices is not None and not (
+        isinstance(max_vertices, (int, np.integer)) and max_vertices > 0
+    ):
+        raise SketchError(f"max_vertices must be a positive integer, got {max_vertices!r}")
+    if not (np.isfinite(merge_tol) and 0 <= merge_tol < 1e-3):
+        raise SketchError(f"merge_tol must be a finite number in [0, 1e-3), got {merge_tol}")
+    if not isinstance(max_conforming_rounds, (int, np.integer)) or max_conforming_rounds < 0:
+        raise SketchError(
+            f"max_conforming_rounds must be a non-negative integer, got {max_conforming_rounds!r}"
+        )
     if not shape.contours:
         raise SketchError("the shape has no contours: nothing to triangulate")
     contours = []
@@ -892,64 +508,41 @@ def triangulate_shape(
     diag = float(np.hypot(*(hi - lo)))
     if diag == 0.0:
         raise SketchError("the contours enclose no area: all contour points coincide")
-    scale = float(np.abs(allpts).max())
-    tol = max(merge_tol * diag, 1e3 * np.finfo(np.float64).eps * scale)
-
-    pslg = _clean_pslg(contours, strokes, tol)
-    points, segs = pslg.points, pslg.segments
-    stroke_sizes = [len(ids) for ids in pslg.stroke_ids]
-    stroke_idx = np.concatenate(pslg.stroke_ids) if strokes else np.zeros(0, dtype=np.int64)
-    info = dict(pslg.info)
-    info["conforming_points"] = 0
-    info["conforming_rounds"] = 0
-    for rnd in range(max_conforming_rounds + 1):
-        verts, tris = _triangulate_pslg(points, segs, quality, max_area)
-        if conforming:
-            feet, fu, fv, ft = _obtuse_boundary_feet(verts, tris)
+    refine = quality is not None or max_area is not None
+    budget = None
+    if refine:
+        if min_area is None:
+            min_area = 0.5 * (_MIN_REFINED_FEATURE * diag) ** 2
+        if max_vertices is None:
+            n_samples = max(sum(len(s) for s in strokes), len(allpts))
+            budget = _VERTICES_PER_SAMPLE * n_samples
+            if max_area is not None:
+                area = abs(sum(_ring_area(c) for c in contours))
+                budget = max(budget, len(allpts) + int(np.ceil(4.0 * area / max_area)))
         else:
-            feet = np.zeros((0, 2))
-        info["obtuse_boundary_edges"] = len(feet)
-        if len(feet) == 0 or rnd == max_conforming_rounds:
-            break
-        if len(verts) == len(points):
-            # plain CDT: the boundary edges are our segments; split each at its foot
-            points, segs, added = _insert_feet(points, segs, feet, fu, fv, ft, tol)
-        else:
-            # refinement added Steiner points on the segments: clean the whole graph
-            n0 = len(points)
-            cleaned = _clean_graph(np.concatenate([points, feet]), segs, stroke_idx, tol, info)
-            added = len(cleaned[0]) - n0
-            if added > 0:
-                points, segs, stroke_idx = cleaned
-        if added <= 0:  # nothing inserted: this mesh (of these points) is final
-            break
-        info["conforming_points"] += added
-        info["conforming_rounds"] = rnd + 1
-    stroke_ids = np.split(stroke_idx, np.cumsum(stroke_sizes)[:-1]) if strokes else []
-
-    # orientation, orphan vertices, stroke mapping
-    p = verts
-    e1 = p[tris[:, 1]] - p[tris[:, 0]]
-    e2 = p[tris[:, 2]] - p[tris[:, 0]]
-    cross = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-    tris = np.where((cross < 0)[:, None], tris[:, [0, 2, 1]], tris)
-    if np.any(cross == 0):
-        raise AlphaContoursError(
-            f"{int(np.sum(cross == 0))} degenerate (zero-area) triangles in the mesh",
-            stage="mesh",
-        )
-    used = np.zeros(len(p), dtype=bool)
-    used[tris.ravel()] = True
-    remap = np.cumsum(used) - 1
-    new_verts = p[used]
-    new_tris = remap[tris]
+            budget = int(max_vertices)
+    out = _core.triangulate_shape(
+        contours,
+        strokes,
+        merge_tol=float(merge_tol),
+        conforming=bool(conforming),
+        max_conforming_rounds=int(max_conforming_rounds),
+        min_angle=None if quality is None else float(quality),
+        max_area=None if max_area is None else float(max_area),
+        min_area=None if not refine else float(min_area),
+        max_vertices=budget,
+    )
+    verts = out["vertices"]
+    tris = out["triangles"]
+    info = dict(out["info"])
+    sample_vertex = out["sample_vertex"]
+    sizes = [len(s) for s in strokes]
     stroke_vertices = []
-    n_out = 0
     tree = None
-    for i, ids in enumerate(stroke_ids):
-        ok = used[ids]
-        if not ok.all():
-            bad = np.flatnonzero(~ok)
+    n_out = 0
+    for i, ids in enumerate(np.split(sample_vertex, np.cumsum(sizes)[:-1]) if strokes else []):
+        bad = np.flatnonzero(ids < 0)
+        if len(bad):
             if outside == "raise":
                 j = int(bad[0])
                 raise SketchError(
@@ -958,20 +551,26 @@ def triangulate_shape(
                     "contain its strokes (use outside='nearest' to snap them)"
                 )
             if tree is None:
-                tree = cKDTree(new_verts)
-            mapped = remap[ids]
-            mapped[bad] = tree.query(strokes[i][bad])[1]
+                tree = cKDTree(verts)
+            ids = ids.copy()
+            ids[bad] = tree.query(strokes[i][bad])[1]
             n_out += len(bad)
-            stroke_vertices.append(mapped.astype(np.int64))
-        else:
-            stroke_vertices.append(remap[ids].astype(np.int64))
+        stroke_vertices.append(ids.astype(np.int64))
     info["outside_samples"] = n_out
-    loops = _boundary_loops(new_tris, len(new_verts))
+    off = out["loop_offsets"]
+    flat = out["loops"]
+    loops = [flat[off[k] : off[k + 1]] for k in range(len(off) - 1)]
     info["seconds"] = time.perf_counter() - t0
     return SketchMesh(
-        vertices=np.ascontiguousarray(new_verts, dtype=np.float64),
-        triangles=np.ascontiguousarray(new_tris, dtype=np.int64),
+        vertices=verts,
+        triangles=tris,
         stroke_vertices=stroke_vertices,
         boundary_loops=loops,
         info=info,
     )
+
+
+def _ring_area(p: np.ndarray) -> float:
+    """Signed area of a ring (shoelace, relative to its first point)."""
+    q = p - p[0]
+    return 0.5 * float(np.sum(q[:-1, 0] * q[1:, 1] - q[1:, 0] * q[:-1, 1]))

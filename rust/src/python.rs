@@ -33,7 +33,7 @@ use pyo3::types::{PyDict, PyList};
 use crate::geom::{Point, Polyline, Stroke};
 use crate::pipeline::{BallDistance, BallGeometry, Contour, GapRule, GapTargets, ShapeOptions};
 use crate::preprocess::{PreprocessOptions, Step};
-use crate::{alpha, bem, io, pipeline, preprocess, validate, Error};
+use crate::{alpha, bem, io, mesh, pipeline, preprocess, validate, Error};
 
 // ---------------------------------------------------------------------------------------
 // Errors and panics
@@ -696,6 +696,114 @@ fn py_layer_potentials<'py>(
     ))
 }
 
+/// The mesh of a shape (`mesh::triangulate_shape`): a dict with `vertices` (V, 2)
+/// float64, `triangles` (F, 3) int64 (counter-clockwise), `sample_vertex` (int64, the
+/// mesh vertex of every stroke sample of the concatenated strokes, -1 outside the
+/// shape), `loops` and `loop_offsets` (int64, the boundary loops concatenated), `info`.
+#[pyfunction]
+#[pyo3(name = "triangulate_shape")]
+#[pyo3(signature = (contours, strokes, merge_tol = 1e-12, conforming = true,
+    max_conforming_rounds = 12, min_angle = None, max_area = None, min_area = None,
+    max_vertices = None))]
+#[allow(clippy::too_many_arguments)]
+fn py_triangulate_shape<'py>(
+    py: Python<'py>,
+    contours: Vec<PyReadonlyArray2<'py, f64>>,
+    strokes: Vec<PyReadonlyArray2<'py, f64>>,
+    merge_tol: f64,
+    conforming: bool,
+    max_conforming_rounds: usize,
+    min_angle: Option<f64>,
+    max_area: Option<f64>,
+    min_area: Option<f64>,
+    max_vertices: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let contours = polylines_from_arrays(py, &contours)?;
+    let strokes = polylines_from_arrays(py, &strokes)?;
+    let opts = mesh::MeshOptions {
+        merge_tol,
+        conforming,
+        max_conforming_rounds,
+        min_angle,
+        max_area,
+        min_area,
+        max_vertices: max_vertices.unwrap_or(usize::MAX),
+    };
+    let m = run(py, "triangulate", move || {
+        mesh::triangulate_shape(&contours, &strokes, &opts)
+    })?;
+    let out = PyDict::new(py);
+    out.set_item("vertices", points_to_array(py, m.vertices)?)?;
+    let nt = m.triangles.len();
+    let tris: Vec<i64> = m.triangles.iter().flatten().map(|&i| i as i64).collect();
+    out.set_item("triangles", PyArray1::from_vec(py, tris).reshape([nt, 3])?)?;
+    let sv: Vec<i64> = m
+        .sample_vertex
+        .iter()
+        .map(|&v| if v == u32::MAX { -1 } else { v as i64 })
+        .collect();
+    out.set_item("sample_vertex", PyArray1::from_vec(py, sv))?;
+    let mut offsets = vec![0i64];
+    let mut flat = Vec::new();
+    for lp in &m.boundary_loops {
+        flat.extend(lp.iter().map(|&i| i as i64));
+        offsets.push(flat.len() as i64);
+    }
+    out.set_item("loops", PyArray1::from_vec(py, flat))?;
+    out.set_item("loop_offsets", PyArray1::from_vec(py, offsets))?;
+    let i = &m.info;
+    let info = PyDict::new(py);
+    info.set_item("merged_points", i.merged_points)?;
+    info.set_item("split_segments", i.split_segments)?;
+    info.set_item("crossings", i.crossings)?;
+    info.set_item("dropped_segments", i.dropped_segments)?;
+    info.set_item("conforming_points", i.conforming_points)?;
+    info.set_item("conforming_rounds", i.conforming_rounds)?;
+    info.set_item("obtuse_boundary_edges", i.obtuse_boundary_edges)?;
+    info.set_item("steiner_points", i.steiner_points)?;
+    info.set_item("refinement_complete", i.refinement_complete)?;
+    info.set_item("outside_samples", i.outside_samples)?;
+    out.set_item("info", info)?;
+    Ok(out)
+}
+
+/// The cleaned planar straight-line graph of a shape (`mesh::pslg::build_pslg`) at
+/// tolerance `tol` (sketch units): a dict with `points` (P, 2), `segments` (E, 2) int64
+/// (oriented as the contours were), `sample_vertex` (int64) and `info`.
+#[pyfunction]
+#[pyo3(name = "shape_pslg")]
+fn py_shape_pslg<'py>(
+    py: Python<'py>,
+    contours: Vec<PyReadonlyArray2<'py, f64>>,
+    strokes: Vec<PyReadonlyArray2<'py, f64>>,
+    tol: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let contours = polylines_from_arrays(py, &contours)?;
+    let samples: Vec<Point> = polylines_from_arrays(py, &strokes)?
+        .into_iter()
+        .flatten()
+        .collect();
+    let (pslg, info) = run(py, "triangulate", move || {
+        let mut info = mesh::MeshInfo::default();
+        let pslg = mesh::pslg::build_pslg(&contours, &samples, tol, &mut info)?;
+        Ok((pslg, info))
+    })?;
+    let out = PyDict::new(py);
+    out.set_item("points", points_to_array(py, pslg.points)?)?;
+    let ne = pslg.segments.len();
+    let segs: Vec<i64> = pslg.segments.iter().flatten().map(|&i| i as i64).collect();
+    out.set_item("segments", PyArray1::from_vec(py, segs).reshape([ne, 2])?)?;
+    let sv: Vec<i64> = pslg.sample_vertex.iter().map(|&i| i as i64).collect();
+    out.set_item("sample_vertex", PyArray1::from_vec(py, sv))?;
+    let d = PyDict::new(py);
+    d.set_item("merged_points", info.merged_points)?;
+    d.set_item("split_segments", info.split_segments)?;
+    d.set_item("crossings", info.crossings)?;
+    d.set_item("dropped_segments", info.dropped_segments)?;
+    out.set_item("info", d)?;
+    Ok(out)
+}
+
 /// Panic inside a guarded call (tests check that a panic becomes `AlphaContoursError`);
 /// `helper=True`: on a helper thread of the call (`std::thread::scope`), as the stages'
 /// two-thread paths would.
@@ -753,6 +861,8 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(py_contains_points, m)?)?;
     m.add_function(wrap_pyfunction!(py_validate_shape, m)?)?;
     m.add_function(wrap_pyfunction!(py_layer_potentials, m)?)?;
+    m.add_function(wrap_pyfunction!(py_triangulate_shape, m)?)?;
+    m.add_function(wrap_pyfunction!(py_shape_pslg, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     Ok(())
 }

@@ -1,0 +1,441 @@
+//! The constrained Delaunay triangulation (spade) of a [`Pslg`], its even-odd labelling,
+//! the conforming feet on the boundary, optional quality refinement, and the output
+//! arrays.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use spade::handles::{FixedDirectedEdgeHandle, FixedVertexHandle};
+use spade::{
+    AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation,
+};
+
+use crate::geom::{dist2, dot, orient2d, sub, Point};
+use crate::{Error, Result};
+
+use super::pslg::Pslg;
+use super::{MeshInfo, MeshOptions};
+
+pub(crate) type Cdt = ConstrainedDelaunayTriangulation<Point2<f64>>;
+
+const STAGE: &str = "triangulate";
+
+fn to_spade(p: Point) -> Point2<f64> {
+    Point2::new(p[0], p[1])
+}
+
+fn pos(cdt: &Cdt, v: FixedVertexHandle) -> Point {
+    let p = cdt.vertex(v).position();
+    [p.x, p.y]
+}
+
+/// Bulk-load the CDT of `pslg`; vertex `i` of the triangulation is `pslg.points[i]`.
+pub(crate) fn build_cdt(pslg: &Pslg) -> Result<Cdt> {
+    let verts: Vec<Point2<f64>> = pslg.points.iter().map(|&p| to_spade(p)).collect();
+    for v in &verts {
+        spade::validate_vertex(v).map_err(|e| {
+            Error::input(format!(
+                "coordinate ({}, {}) rejected by the triangulation: {e:?}",
+                v.x, v.y
+            ))
+        })?;
+    }
+    let edges: Vec<[usize; 2]> = pslg
+        .segments
+        .iter()
+        .map(|s| [s[0] as usize, s[1] as usize])
+        .collect();
+    let mut conflicts = Vec::new();
+    let bulk = catch_unwind(AssertUnwindSafe(|| {
+        Cdt::try_bulk_load_cdt(verts.clone(), edges.clone(), |e| conflicts.push(e))
+    }));
+    let mut cdt = match bulk {
+        Ok(Ok(cdt)) if cdt.num_vertices() == verts.len() => cdt,
+        _ => {
+            // incremental fallback: every vertex, then every segment
+            conflicts.clear();
+            let mut cdt = Cdt::new();
+            for v in &verts {
+                cdt.insert(*v)
+                    .map_err(|e| Error::stage(STAGE, format!("vertex insertion failed: {e:?}")))?;
+            }
+            if cdt.num_vertices() != verts.len() {
+                return Err(Error::stage(
+                    STAGE,
+                    "duplicate vertices reached the triangulation",
+                ));
+            }
+            conflicts.extend(edges.iter().copied());
+            cdt
+        }
+    };
+    for [a, b] in conflicts {
+        let (a, b) = (
+            FixedVertexHandle::from_index(a),
+            FixedVertexHandle::from_index(b),
+        );
+        if cdt.can_add_constraint(a, b) {
+            cdt.add_constraint(a, b);
+            continue;
+        }
+        catch_unwind(AssertUnwindSafe(|| {
+            cdt.add_constraint_and_split(a, b, |p| p);
+        }))
+        .map_err(|_| {
+            Error::stage(
+                STAGE,
+                "the triangulation could not split a crossing contour edge (near-degenerate contours)",
+            )
+        })?;
+    }
+    if cdt.num_inner_faces() == 0 {
+        return Err(Error::input(
+            "the contours enclose no area: all their points are collinear",
+        ));
+    }
+    Ok(cdt)
+}
+
+/// Even-odd label of every face (indexed by `FixedFaceHandle::index()`, the outer face
+/// 0 included): `true` inside the shape. Faces are grouped into components connected
+/// across non-constraint edges; the parity flips across every constraint edge, starting
+/// from 0 at the outer face. Combinatorial, no geometric test.
+pub(crate) fn label_inside(cdt: &Cdt) -> Result<Vec<bool>> {
+    let n = cdt.num_all_faces();
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    fn find(parent: &mut [u32], mut x: u32) -> u32 {
+        while parent[x as usize] != x {
+            let p = parent[parent[x as usize] as usize];
+            parent[x as usize] = p;
+            x = p;
+        }
+        x
+    }
+    let mut crossings: Vec<(u32, u32)> = Vec::new();
+    for e in cdt.undirected_edges() {
+        let d = e.as_directed();
+        let (f1, f2) = (
+            d.face().fix().index() as u32,
+            d.rev().face().fix().index() as u32,
+        );
+        if e.is_constraint_edge() {
+            crossings.push((f1, f2));
+            continue;
+        }
+        let (r1, r2) = (find(&mut parent, f1), find(&mut parent, f2));
+        if r1 != r2 {
+            let (a, b) = if r1 < r2 { (r1, r2) } else { (r2, r1) };
+            parent[b as usize] = a;
+        }
+    }
+    // component graph across constraint edges
+    let mut adj: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for (f1, f2) in crossings {
+        let (r1, r2) = (find(&mut parent, f1), find(&mut parent, f2));
+        if r1 == r2 {
+            return Err(Error::stage(
+                STAGE,
+                "inconsistent even-odd labelling: a contour edge has the same region on both sides",
+            ));
+        }
+        adj[r1 as usize].push(r2);
+        adj[r2 as usize].push(r1);
+    }
+    let mut parity = vec![u8::MAX; n];
+    let root = find(&mut parent, 0);
+    parity[root as usize] = 0;
+    let mut stack = vec![root];
+    while let Some(c) = stack.pop() {
+        let pc = parity[c as usize];
+        for &d in &adj[c as usize] {
+            let pd = &mut parity[d as usize];
+            if *pd == u8::MAX {
+                *pd = 1 - pc;
+                stack.push(d);
+            } else if *pd == pc {
+                return Err(Error::stage(
+                    STAGE,
+                    "inconsistent even-odd labelling: the contour edges do not form closed curves",
+                ));
+            }
+        }
+    }
+    let mut inside = vec![false; n];
+    for f in 0..n {
+        let r = find(&mut parent, f as u32) as usize;
+        if parity[r] == u8::MAX {
+            return Err(Error::stage(
+                STAGE,
+                "unlabelled triangles in the even-odd pass",
+            ));
+        }
+        inside[f] = parity[r] == 1;
+    }
+    Ok(inside)
+}
+
+/// The boundary edges with an obtuse opposite angle in their inside triangle, and the
+/// foot of that apex on each: `(edge from -> to with the inside on its left, foot)`.
+fn obtuse_boundary_feet(
+    cdt: &Cdt,
+    inside: &[bool],
+    tol: f64,
+) -> (Vec<(FixedVertexHandle, FixedVertexHandle, Point)>, usize) {
+    let mut out = Vec::new();
+    let mut n_obtuse = 0;
+    for e in cdt.undirected_edges() {
+        if !e.is_constraint_edge() {
+            continue;
+        }
+        let d = e.as_directed();
+        let d = if inside[d.face().fix().index()] {
+            d
+        } else {
+            d.rev()
+        };
+        if !inside[d.face().fix().index()] {
+            continue;
+        }
+        let Some(w) = d.opposite_vertex() else {
+            continue;
+        };
+        let (u, v) = (d.from().fix(), d.to().fix());
+        let (pu, pv, pw) = (pos(cdt, u), pos(cdt, v), pos(cdt, w.fix()));
+        let (a, b) = (sub(pu, pw), sub(pv, pw));
+        let cosang = dot(a, b) / (dot(a, a) * dot(b, b)).sqrt();
+        if !(cosang < -1e-10) {
+            continue;
+        }
+        n_obtuse += 1;
+        let dvec = sub(pv, pu);
+        let len2 = dot(dvec, dvec);
+        let t = (dot(sub(pw, pu), dvec) / len2).clamp(0.0, 1.0);
+        let len = len2.sqrt();
+        if t * len <= tol || (1.0 - t) * len <= tol {
+            continue;
+        }
+        let foot = [pu[0] + t * dvec[0], pu[1] + t * dvec[1]];
+        if dist2(foot, pw) <= tol * tol {
+            continue;
+        }
+        out.push((u, v, foot));
+    }
+    (out, n_obtuse)
+}
+
+/// Split the boundary edge `u -> v` at `foot`: the constraint is replaced by
+/// `u -> foot -> v`. Returns whether a vertex was added.
+fn split_constraint(
+    cdt: &mut Cdt,
+    u: FixedVertexHandle,
+    v: FixedVertexHandle,
+    foot: Point,
+) -> bool {
+    let Some(e) = cdt
+        .get_edge_from_neighbors(u, v)
+        .map(|e| e.as_undirected().fix())
+    else {
+        return false;
+    };
+    if !cdt.is_constraint_edge(e) {
+        return false;
+    }
+    let n0 = cdt.num_vertices();
+    cdt.remove_constraint_edge(e);
+    let f = match cdt.insert(to_spade(foot)) {
+        Ok(f) if f.index() >= n0 => f,
+        _ => {
+            cdt.add_constraint(u, v);
+            return false;
+        }
+    };
+    if cdt.can_add_constraint(u, f) && cdt.can_add_constraint(f, v) {
+        cdt.add_constraint(u, f);
+        cdt.add_constraint(f, v);
+    } else {
+        // cannot happen for a foot within rounding of the edge; keep the region intact
+        let _ = catch_unwind(AssertUnwindSafe(|| {
+            cdt.add_constraint_and_split(u, v, |p| p);
+        }));
+    }
+    true
+}
+
+/// Conforming rounds: split every boundary edge with an obtuse opposite angle at the
+/// apex's foot, until none is left or `max_rounds` rounds ran. Returns the final labels.
+pub(crate) fn conform(
+    cdt: &mut Cdt,
+    mut inside: Vec<bool>,
+    tol: f64,
+    max_rounds: usize,
+    info: &mut MeshInfo,
+) -> Result<Vec<bool>> {
+    for round in 0..=max_rounds {
+        let (feet, n_obtuse) = obtuse_boundary_feet(cdt, &inside, tol);
+        info.obtuse_boundary_edges = n_obtuse;
+        if feet.is_empty() || round == max_rounds {
+            break;
+        }
+        let mut added = 0;
+        for (u, v, foot) in feet {
+            added += split_constraint(cdt, u, v, foot) as usize;
+        }
+        if added == 0 {
+            break;
+        }
+        info.conforming_points += added;
+        info.conforming_rounds = round + 1;
+        inside = label_inside(cdt)?;
+    }
+    Ok(inside)
+}
+
+/// Delaunay refinement (Ruppert/Chew, spade's implementation) of the inside faces.
+pub(crate) fn refine(cdt: &mut Cdt, opts: &MeshOptions, info: &mut MeshInfo) -> Result<()> {
+    let mut params = RefinementParameters::<f64>::new()
+        .exclude_outer_faces(true)
+        .with_angle_limit(AngleLimit::from_deg(opts.min_angle.unwrap_or(0.0)));
+    if let Some(a) = opts.max_area {
+        params = params.with_max_allowed_area(a);
+    }
+    if let Some(a) = opts.min_area {
+        params = params.with_min_required_area(a);
+    }
+    let budget = opts.max_vertices.saturating_sub(cdt.num_vertices());
+    params = params.with_max_additional_vertices(budget);
+    let n0 = cdt.num_vertices();
+    let result = catch_unwind(AssertUnwindSafe(|| cdt.refine(params))).map_err(|_| {
+        Error::stage(
+            STAGE,
+            "quality refinement failed (precision exhausted near a tiny feature)",
+        )
+    })?;
+    info.steiner_points += cdt.num_vertices() - n0;
+    info.refinement_complete = result.refinement_complete;
+    Ok(())
+}
+
+/// The output arrays: vertices used by inside triangles (in triangulation order),
+/// triangles (counter-clockwise), boundary loops (inside on the left), and the compacted
+/// index of every triangulation vertex (`u32::MAX`: not in the mesh).
+pub(crate) struct Extracted {
+    pub vertices: Vec<Point>,
+    pub triangles: Vec<[u32; 3]>,
+    pub loops: Vec<Vec<u32>>,
+    pub new_index: Vec<u32>,
+}
+
+pub(crate) fn extract(cdt: &Cdt, inside: &[bool]) -> Result<Extracted> {
+    let nv = cdt.num_vertices();
+    let mut new_index = vec![u32::MAX; nv];
+    let mut tris_raw: Vec<[usize; 3]> = Vec::new();
+    for f in cdt.inner_faces() {
+        if !inside[f.fix().index()] {
+            continue;
+        }
+        let vs = f.vertices();
+        let t = [
+            vs[0].fix().index(),
+            vs[1].fix().index(),
+            vs[2].fix().index(),
+        ];
+        tris_raw.push(t);
+        for &i in &t {
+            new_index[i] = 0;
+        }
+    }
+    if tris_raw.is_empty() {
+        return Err(Error::input(
+            "the contours enclose no area: no triangle is inside the shape",
+        ));
+    }
+    let mut vertices = Vec::new();
+    for (i, slot) in new_index.iter_mut().enumerate() {
+        if *slot == 0 {
+            *slot = vertices.len() as u32;
+            vertices.push(pos(cdt, FixedVertexHandle::from_index(i)));
+        }
+    }
+    let mut triangles = Vec::with_capacity(tris_raw.len());
+    let mut degenerate = 0usize;
+    for t in tris_raw {
+        let [a, b, c] = t.map(|i| new_index[i]);
+        let o = orient2d(
+            vertices[a as usize],
+            vertices[b as usize],
+            vertices[c as usize],
+        );
+        if o > 0.0 {
+            triangles.push([a, b, c]);
+        } else if o < 0.0 {
+            triangles.push([a, c, b]);
+        } else {
+            degenerate += 1;
+        }
+    }
+    if degenerate > 0 {
+        return Err(Error::stage(
+            STAGE,
+            format!("{degenerate} degenerate (zero-area) triangles in the mesh"),
+        ));
+    }
+    let loops = boundary_loops(cdt, inside, &new_index)?;
+    Ok(Extracted {
+        vertices,
+        triangles,
+        loops,
+        new_index,
+    })
+}
+
+/// Chain the boundary edges (inside on the left) into closed loops. At a pinch vertex
+/// the next edge is found by walking the fan of inside triangles from the incoming
+/// edge, so loops never cross.
+fn boundary_loops(cdt: &Cdt, inside: &[bool], new_index: &[u32]) -> Result<Vec<Vec<u32>>> {
+    let is_in = |e: FixedDirectedEdgeHandle| inside[cdt.directed_edge(e).face().fix().index()];
+    let mut starts: Vec<FixedDirectedEdgeHandle> = Vec::new();
+    for e in cdt.directed_edges() {
+        if inside[e.face().fix().index()] && !inside[e.rev().face().fix().index()] {
+            starts.push(e.fix());
+        }
+    }
+    let mut visited = vec![false; cdt.num_directed_edges()];
+    let mut loops = Vec::new();
+    for &s in &starts {
+        if visited[s.index()] {
+            continue;
+        }
+        let mut lp = Vec::new();
+        let mut e = s;
+        let limit = starts.len() + 1;
+        while !visited[e.index()] {
+            visited[e.index()] = true;
+            let d = cdt.directed_edge(e);
+            lp.push(new_index[d.from().fix().index()]);
+            // rotate around d.to() through inside faces to the next boundary edge
+            let mut c = d.next().fix();
+            let mut steps = 0;
+            while is_in(cdt.directed_edge(c).rev().fix()) {
+                c = cdt.directed_edge(c).rev().next().fix();
+                steps += 1;
+                if steps > cdt.num_directed_edges() {
+                    return Err(Error::stage(STAGE, "boundary fan walk did not terminate"));
+                }
+            }
+            e = c;
+            if lp.len() > limit {
+                return Err(Error::stage(
+                    STAGE,
+                    "boundary edges do not form closed loops",
+                ));
+            }
+        }
+        if e != s {
+            return Err(Error::stage(
+                STAGE,
+                "boundary edges do not form closed loops",
+            ));
+        }
+        loops.push(lp);
+    }
+    Ok(loops)
+}
