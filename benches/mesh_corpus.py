@@ -77,7 +77,7 @@ def measure(shape, n_ref: int, q: float | None, **kw) -> dict:
         try:
             mesh = shape.triangulate(**kw)
             err = None
-        except Exception as e:  # noqa: BLE001 - reported, that is the point
+        except Exception as e:
             mesh, err = None, f"{type(e).__name__}: {e}"
         dt = time.perf_counter() - t
     out: dict = {"seconds": dt, "printed": cap.text.strip()[:200] or None, "error": err}
@@ -125,7 +125,7 @@ def main() -> int:
         name = f"{p.parent.name}/{p.name}"
         try:
             shape = ac.alpha_contours(ac.load(p))
-        except Exception as e:  # noqa: BLE001
+        except Exception as e:
             print(f"| {name} | shape failed: {e} |")
             continue
         n_s = int(sum(len(s) for s in shape.strokes))
@@ -148,10 +148,12 @@ def main() -> int:
             parts = []
             for k in keys:
                 x = m[k]
-                parts.append(
-                    f"{x:.2f}" if isinstance(x, float) and k != "under5" else
-                    (f"{100 * x:.1f}%" if k in ("under5", "under_q_refined") else str(x))
-                )
+                if k in ("under5", "under_q_refined"):
+                    parts.append(f"{100 * x:.2f}%")
+                elif isinstance(x, float):
+                    parts.append(f"{x:.2f}")
+                else:
+                    parts.append(str(x))
             return ", ".join(parts)
 
         print(

@@ -102,9 +102,10 @@ def run_case(case: str, repeat: int, k: int) -> dict:
 def big_child(n: int, k: int) -> None:
     import resource
 
+    from scaling import SPACING, generate
+
     import alphacontours as ac
     from alphacontours import operators as ops
-    from scaling import SPACING, generate
 
     out: dict = {"n": n, "k": k}
     curves = generate(n)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,8 +11,9 @@ import shapely
 from alphacontours.errors import AlphaContoursError, SketchError
 from alphacontours.mesh import SketchMesh, shape_from_polygons, triangulate_shape
 from alphacontours.shape import Contour, SketchShape
+from conftest import SHARED
 
-REFERENCE = Path(__file__).resolve().parents[1] / ".." / "shared" / "reference" / "original_cpp"
+REFERENCE = SHARED / "reference" / "original_cpp"
 
 
 def circle(n: int, r: float = 1.0, c: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:

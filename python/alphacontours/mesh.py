@@ -319,19 +319,32 @@ def shape_from_polygons(
 # --------------------------------------------------------------------------------------
 
 
-def _as_points(obj: Any, what: str, min_points: int = 1) -> np.ndarray:
-    try:
-        arr = np.asarray(obj, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise SketchError(f"{what}: expected an (n, 2) array of floats ({exc})") from exc
-    if arr.ndim != 2 or arr.shape[1] != 2:
-        raise SketchError(f"{what}: expected an (n, 2) array, got shape {arr.shape}")
-    if len(arr) < min_points:
-        raise SketchError(f"{what}: expected at least {min_points} points, got {len(arr)}")
-    if not np.all(np.isfinite(arr)):
+def _as_points(obj: Any, what: str, min_points: int = 1, check_finite: bool = True) -> np.ndarray:
+    """``obj`` as a C-contiguous ``(n, 2)`` float64 array (no copy when it is one)."""
+    if not (
+        isinstance(obj, np.ndarray)
+        and obj.dtype == np.float64
+        and obj.ndim == 2
+        and obj.shape[1] == 2
+        and obj.flags.c_contiguous
+    ):
+        try:
+            obj = np.ascontiguousarray(obj, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise SketchError(f"{what}: expected an (n, 2) array of floats ({exc})") from exc
+        if obj.ndim != 2 or obj.shape[1] != 2:
+            raise SketchError(f"{what}: expected an (n, 2) array, got shape {obj.shape}")
+    if len(obj) < min_points:
+        raise SketchError(f"{what}: expected at least {min_points} points, got {len(obj)}")
+    if check_finite:
+        _check_finite(obj, what)
+    return obj
+
+
+def _check_finite(arr: np.ndarray, what: str) -> None:
+    if not np.isfinite(arr).all():
         bad = int(np.flatnonzero(~np.all(np.isfinite(arr), axis=1))[0])
         raise SketchError(f"{what}: point {bad} is NaN or infinite ({arr[bad].tolist()})")
-    return np.ascontiguousarray(arr)
 
 
 @dataclass
@@ -502,7 +515,14 @@ def triangulate_shape(
         if len(p) >= 2 and np.array_equal(p[0], p[-1]):
             p = p[:-1]
         contours.append(p)
-    strokes = [_as_points(s, f"stroke {i}") for i, s in enumerate(shape.strokes)]
+    strokes = [
+        _as_points(s, f"stroke {i}", check_finite=False) for i, s in enumerate(shape.strokes)
+    ]
+    sizes = np.array([len(s) for s in strokes], dtype=np.int64)
+    starts = np.concatenate([[0], np.cumsum(sizes)])
+    if strokes and not np.isfinite(np.concatenate(strokes)).all():
+        for i, st in enumerate(strokes):
+            _check_finite(st, f"stroke {i}")
     allpts = np.concatenate(contours)
     lo, hi = allpts.min(axis=0), allpts.max(axis=0)
     diag = float(np.hypot(*(hi - lo)))
@@ -536,26 +556,24 @@ def triangulate_shape(
     tris = out["triangles"]
     info = dict(out["info"])
     sample_vertex = out["sample_vertex"]
-    sizes = [len(s) for s in strokes]
-    stroke_vertices = []
-    tree = None
     n_out = 0
-    for i, ids in enumerate(np.split(sample_vertex, np.cumsum(sizes)[:-1]) if strokes else []):
-        bad = np.flatnonzero(ids < 0)
-        if len(bad):
-            if outside == "raise":
-                j = int(bad[0])
-                raise SketchError(
-                    f"stroke {i} sample {j} at {strokes[i][j].tolist()} lies outside the "
-                    f"shape ({len(bad)} sample(s) of this stroke do); a sketch shape must "
-                    "contain its strokes (use outside='nearest' to snap them)"
-                )
-            if tree is None:
-                tree = cKDTree(verts)
-            ids = ids.copy()
-            ids[bad] = tree.query(strokes[i][bad])[1]
-            n_out += len(bad)
-        stroke_vertices.append(ids.astype(np.int64))
+    bad_all = np.flatnonzero(sample_vertex < 0)
+    if len(bad_all):
+        owner = np.searchsorted(starts, bad_all, side="right") - 1
+        if outside == "raise":
+            i = int(owner[0])
+            j = int(bad_all[0] - starts[i])
+            n_bad = int(np.sum(owner == i))
+            raise SketchError(
+                f"stroke {i} sample {j} at {strokes[i][j].tolist()} lies outside the "
+                f"shape ({n_bad} sample(s) of this stroke do); a sketch shape must "
+                "contain its strokes (use outside='nearest' to snap them)"
+            )
+        samples = np.concatenate(strokes)
+        sample_vertex = sample_vertex.copy()
+        sample_vertex[bad_all] = cKDTree(verts).query(samples[bad_all])[1]
+        n_out = len(bad_all)
+    stroke_vertices = [sample_vertex[a:b] for a, b in zip(starts[:-1], starts[1:])]
     info["outside_samples"] = n_out
     off = out["loop_offsets"]
     flat = out["loops"]

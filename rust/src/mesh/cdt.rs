@@ -241,7 +241,7 @@ fn split_constraint(
     }
     let n0 = cdt.num_vertices();
     cdt.remove_constraint_edge(e);
-    let f = match cdt.insert(to_spade(foot)) {
+    let f = match cdt.insert_with_hint(to_spade(foot), u) {
         Ok(f) if f.index() >= n0 => f,
         _ => {
             cdt.add_constraint(u, v);
@@ -312,6 +312,33 @@ pub(crate) fn refine(cdt: &mut Cdt, opts: &MeshOptions, info: &mut MeshInfo) -> 
     info.steiner_points += cdt.num_vertices() - n0;
     info.refinement_complete = result.refinement_complete;
     Ok(())
+}
+
+/// Insert the centroid of every inside triangle larger than `max_area` (spade's
+/// refinement skips a triangle whose circumcenter lies outside the shape). Returns the
+/// number of vertices added.
+pub(crate) fn split_large(cdt: &mut Cdt, inside: &[bool], max_area: f64, budget: usize) -> usize {
+    let mut centroids = Vec::new();
+    for f in cdt.inner_faces() {
+        if inside[f.fix().index()] && f.area() > max_area {
+            let [a, b, c] = f.positions();
+            centroids.push((
+                Point2::new((a.x + b.x + c.x) / 3.0, (a.y + b.y + c.y) / 3.0),
+                f.vertices()[0].fix(),
+            ));
+        }
+    }
+    let mut added = 0;
+    for (p, hint) in centroids {
+        if cdt.num_vertices() >= budget {
+            break;
+        }
+        let n0 = cdt.num_vertices();
+        if matches!(cdt.insert_with_hint(p, hint), Ok(v) if v.index() >= n0) {
+            added += 1;
+        }
+    }
+    added
 }
 
 /// The output arrays: vertices used by inside triangles (in triangulation order),
@@ -438,4 +465,27 @@ fn boundary_loops(cdt: &Cdt, inside: &[bool], new_index: &[u32]) -> Result<Vec<V
         loops.push(lp);
     }
     Ok(loops)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_dangling_contour_edge_is_a_typed_error() {
+        // a square plus one segment that does not close: the same region on both sides
+        let pslg = Pslg {
+            points: vec![[0., 0.], [4., 0.], [4., 4.], [0., 4.], [1., 1.], [2., 2.]],
+            segments: vec![[0, 1], [1, 2], [2, 3], [3, 0], [4, 5]],
+            sample_vertex: vec![],
+        };
+        let cdt = build_cdt(&pslg).unwrap();
+        match label_inside(&cdt) {
+            Err(Error::Stage { stage, message }) => {
+                assert_eq!(stage, "triangulate");
+                assert!(message.contains("same region on both sides"), "{message}");
+            }
+            other => panic!("expected a stage error, got {other:?}"),
+        }
+    }
 }

@@ -27,8 +27,13 @@
 pub mod cdt;
 pub mod pslg;
 
+use spade::Triangulation;
+
 use crate::geom::{Point, Polyline};
 use crate::{Error, Result};
+
+/// Alternations of refinement and conforming feet at most.
+const REFINE_PASSES: usize = 8;
 
 /// Options of [`triangulate_shape`].
 #[derive(Debug, Clone, PartialEq)]
@@ -137,21 +142,62 @@ pub fn triangulate_shape(
         refinement_complete: true,
         ..MeshInfo::default()
     };
+    let prof = std::env::var_os("ALPHACONTOURS_PROFILE").is_some();
+    let mut clock = std::time::Instant::now();
+    let mut lap = |what: &str| {
+        if prof {
+            eprintln!("  mesh: {what} {:.4} s", clock.elapsed().as_secs_f64());
+            clock = std::time::Instant::now();
+        }
+    };
     let samples: Vec<Point> = strokes.iter().flatten().copied().collect();
     let pslg = pslg::build_pslg(contours, &samples, tol, &mut info)?;
+    lap("pslg");
     let mut tri = cdt::build_cdt(&pslg)?;
+    lap("cdt");
     let mut inside = cdt::label_inside(&tri)?;
+    lap("labels");
     if opts.conforming {
         inside = cdt::conform(&mut tri, inside, tol, opts.max_conforming_rounds, &mut info)?;
+        lap("conforming");
     }
     if opts.min_angle.is_some() || opts.max_area.is_some() {
-        cdt::refine(&mut tri, opts, &mut info)?;
-        inside = cdt::label_inside(&tri)?;
-        if opts.conforming {
-            inside = cdt::conform(&mut tri, inside, tol, opts.max_conforming_rounds, &mut info)?;
+        // a foot inserted after the refinement can flip edges into a triangle that the
+        // refinement would split again, and spade's refinement skips a triangle whose
+        // circumcenter lies outside the shape (its centroid is inserted then):
+        // alternate until neither adds a vertex
+        for _ in 0..REFINE_PASSES {
+            cdt::refine(&mut tri, opts, &mut info)?;
+            lap("refine");
+            inside = cdt::label_inside(&tri)?;
+            let before = info.conforming_points + info.steiner_points;
+            if opts.conforming {
+                inside =
+                    cdt::conform(&mut tri, inside, tol, opts.max_conforming_rounds, &mut info)?;
+                lap("conforming");
+            }
+            if let Some(a) = opts.max_area {
+                let added = cdt::split_large(&mut tri, &inside, a, opts.max_vertices);
+                if added > 0 {
+                    info.steiner_points += added;
+                    inside = cdt::label_inside(&tri)?;
+                }
+            }
+            if info.conforming_points + info.steiner_points == before || !info.refinement_complete {
+                break;
+            }
+        }
+    }
+    if let Some(a) = opts.max_area {
+        if tri
+            .inner_faces()
+            .any(|f| inside[f.fix().index()] && f.area() > a)
+        {
+            info.refinement_complete = false;
         }
     }
     let out = cdt::extract(&tri, &inside)?;
+    lap("extract");
     let sample_vertex: Vec<u32> = pslg
         .sample_vertex
         .iter()
