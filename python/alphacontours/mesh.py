@@ -69,9 +69,11 @@ class SketchMesh:
         on the left (exterior loops counter-clockwise, hole loops clockwise).
     info : dict
         Diagnostics of the meshing run: ``"merged_points"``, ``"split_segments"``,
-        ``"crossings"``, ``"dropped_segments"``, ``"conforming_points"``,
-        ``"conforming_rounds"``, ``"obtuse_boundary_edges"``,
-        ``"outside_samples"``, ``"seconds"``.
+        ``"crossings"``, ``"dropped_segments"`` (PSLG clean-up), ``"conforming_points"``,
+        ``"conforming_rounds"``, ``"obtuse_boundary_edges"`` (left at the end: needle
+        tips where the foot would fall on a vertex), ``"steiner_points"`` and
+        ``"refinement_complete"`` (False when the vertex budget stopped the quality
+        refinement), ``"outside_samples"``, ``"seconds"``.
     """
 
     vertices: np.ndarray

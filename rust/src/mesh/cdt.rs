@@ -2,6 +2,7 @@
 //! the conforming feet on the boundary, optional quality refinement, and the output
 //! arrays.
 
+use std::collections::HashSet;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use spade::handles::{FixedDirectedEdgeHandle, FixedVertexHandle};
@@ -173,15 +174,9 @@ pub(crate) fn label_inside(cdt: &Cdt) -> Result<Vec<bool>> {
     Ok(inside)
 }
 
-/// The boundary edges with an obtuse opposite angle in their inside triangle, and the
-/// foot of that apex on each: `(edge from -> to with the inside on its left, foot)`.
-fn obtuse_boundary_feet(
-    cdt: &Cdt,
-    inside: &[bool],
-    tol: f64,
-) -> (Vec<(FixedVertexHandle, FixedVertexHandle, Point)>, usize) {
-    let mut out = Vec::new();
-    let mut n_obtuse = 0;
+/// The directed boundary edges `(from, to)`, inside on their left.
+fn boundary_edges(cdt: &Cdt, inside: &[bool]) -> HashSet<(u32, u32)> {
+    let mut out = HashSet::new();
     for e in cdt.undirected_edges() {
         if !e.is_constraint_edge() {
             continue;
@@ -192,52 +187,67 @@ fn obtuse_boundary_feet(
         } else {
             d.rev()
         };
-        if !inside[d.face().fix().index()] {
-            continue;
+        if inside[d.face().fix().index()] {
+            out.insert((d.from().fix().index() as u32, d.to().fix().index() as u32));
         }
-        let Some(w) = d.opposite_vertex() else {
-            continue;
-        };
-        let (u, v) = (d.from().fix(), d.to().fix());
-        let (pu, pv, pw) = (pos(cdt, u), pos(cdt, v), pos(cdt, w.fix()));
-        let (a, b) = (sub(pu, pw), sub(pv, pw));
-        let cosang = dot(a, b) / (dot(a, a) * dot(b, b)).sqrt();
-        if !(cosang < -1e-10) {
-            continue;
-        }
-        n_obtuse += 1;
-        let dvec = sub(pv, pu);
-        let len2 = dot(dvec, dvec);
-        let t = (dot(sub(pw, pu), dvec) / len2).clamp(0.0, 1.0);
-        let len = len2.sqrt();
-        if t * len <= tol || (1.0 - t) * len <= tol {
-            continue;
-        }
-        let foot = [pu[0] + t * dvec[0], pu[1] + t * dvec[1]];
-        if dist2(foot, pw) <= tol * tol {
-            continue;
-        }
-        out.push((u, v, foot));
     }
-    (out, n_obtuse)
+    out
+}
+
+/// Whether the angle opposite the boundary edge `u -> v` (in its inside triangle, on the
+/// left) is obtuse, and then the foot of the apex on the edge when it can be inserted
+/// (`None` when it would fall within `tol` of an end or of the apex: a needle tip).
+fn obtuse_foot(cdt: &Cdt, u: u32, v: u32, tol: f64) -> Option<Option<Point>> {
+    let (hu, hv) = (
+        FixedVertexHandle::from_index(u as usize),
+        FixedVertexHandle::from_index(v as usize),
+    );
+    let d = cdt.get_edge_from_neighbors(hu, hv)?;
+    let w = d.opposite_vertex()?;
+    let (pu, pv, pw) = (pos(cdt, hu), pos(cdt, hv), pos(cdt, w.fix()));
+    let (a, b) = (sub(pu, pw), sub(pv, pw));
+    let cosang = dot(a, b) / (dot(a, a) * dot(b, b)).sqrt();
+    if !(cosang < -1e-10) {
+        return None;
+    }
+    let dvec = sub(pv, pu);
+    let len2 = dot(dvec, dvec);
+    let t = (dot(sub(pw, pu), dvec) / len2).clamp(0.0, 1.0);
+    let len = len2.sqrt();
+    let foot = [pu[0] + t * dvec[0], pu[1] + t * dvec[1]];
+    if t * len <= tol || (1.0 - t) * len <= tol || dist2(foot, pw) <= tol * tol {
+        return Some(None);
+    }
+    Some(Some(foot))
+}
+
+/// What [`split_constraint`] did.
+enum Split {
+    /// The constraint is now `u -> f -> v`.
+    Added(FixedVertexHandle),
+    /// Nothing changed.
+    Skipped,
+    /// The foot could not be joined to both ends; the region is kept intact by
+    /// re-adding `u -> v` with spade's splitting, and the boundary must be recomputed.
+    Fallback,
 }
 
 /// Split the boundary edge `u -> v` at `foot`: the constraint is replaced by
-/// `u -> foot -> v`. Returns whether a vertex was added.
+/// `u -> foot -> v`.
 fn split_constraint(
     cdt: &mut Cdt,
     u: FixedVertexHandle,
     v: FixedVertexHandle,
     foot: Point,
-) -> bool {
+) -> Split {
     let Some(e) = cdt
         .get_edge_from_neighbors(u, v)
         .map(|e| e.as_undirected().fix())
     else {
-        return false;
+        return Split::Skipped;
     };
     if !cdt.is_constraint_edge(e) {
-        return false;
+        return Split::Skipped;
     }
     let n0 = cdt.num_vertices();
     cdt.remove_constraint_edge(e);
@@ -245,48 +255,102 @@ fn split_constraint(
         Ok(f) if f.index() >= n0 => f,
         _ => {
             cdt.add_constraint(u, v);
-            return false;
+            return Split::Skipped;
         }
     };
     if cdt.can_add_constraint(u, f) && cdt.can_add_constraint(f, v) {
         cdt.add_constraint(u, f);
         cdt.add_constraint(f, v);
+        Split::Added(f)
     } else {
         // cannot happen for a foot within rounding of the edge; keep the region intact
         let _ = catch_unwind(AssertUnwindSafe(|| {
             cdt.add_constraint_and_split(u, v, |p| p);
         }));
+        Split::Fallback
     }
-    true
 }
 
 /// Conforming rounds: split every boundary edge with an obtuse opposite angle at the
-/// apex's foot, until none is left or `max_rounds` rounds ran. Returns the final labels.
+/// apex's foot, until none is left or `max_rounds` rounds ran. The first round checks
+/// every boundary edge; the next ones only the edges whose inside triangle changed
+/// (those of the triangles around the new feet: an insertion only changes the
+/// triangles of the new vertex's star). Returns the final labels.
 pub(crate) fn conform(
     cdt: &mut Cdt,
-    mut inside: Vec<bool>,
+    inside: Vec<bool>,
     tol: f64,
     max_rounds: usize,
     info: &mut MeshInfo,
 ) -> Result<Vec<bool>> {
-    for round in 0..=max_rounds {
-        let (feet, n_obtuse) = obtuse_boundary_feet(cdt, &inside, tol);
-        info.obtuse_boundary_edges = n_obtuse;
-        if feet.is_empty() || round == max_rounds {
+    let mut boundary = boundary_edges(cdt, &inside);
+    let mut candidates: Vec<(u32, u32)> = boundary.iter().copied().collect();
+    let mut changed = false;
+    for round in 0..max_rounds {
+        candidates.sort_unstable();
+        candidates.dedup();
+        let feet: Vec<(u32, u32, Point)> = candidates
+            .iter()
+            .filter_map(|&(u, v)| match obtuse_foot(cdt, u, v, tol) {
+                Some(Some(f)) => Some((u, v, f)),
+                _ => None,
+            })
+            .collect();
+        if feet.is_empty() {
             break;
         }
+        candidates.clear();
         let mut added = 0;
+        let mut fallback = false;
         for (u, v, foot) in feet {
-            added += split_constraint(cdt, u, v, foot) as usize;
+            let (hu, hv) = (
+                FixedVertexHandle::from_index(u as usize),
+                FixedVertexHandle::from_index(v as usize),
+            );
+            match split_constraint(cdt, hu, hv, foot) {
+                Split::Added(f) => {
+                    added += 1;
+                    let fi = f.index() as u32;
+                    boundary.remove(&(u, v));
+                    boundary.insert((u, fi));
+                    boundary.insert((fi, v));
+                    candidates.extend([(u, fi), (fi, v)]);
+                    for e in cdt.vertex(f).out_edges() {
+                        let opp = e.next();
+                        let key = (
+                            opp.from().fix().index() as u32,
+                            opp.to().fix().index() as u32,
+                        );
+                        if boundary.contains(&key) {
+                            candidates.push(key);
+                        }
+                    }
+                }
+                Split::Skipped => {}
+                Split::Fallback => fallback = true,
+            }
+        }
+        info.conforming_points += added;
+        info.conforming_rounds = round + 1;
+        changed |= added > 0;
+        if fallback {
+            let labels = label_inside(cdt)?;
+            boundary = boundary_edges(cdt, &labels);
+            candidates = boundary.iter().copied().collect();
         }
         if added == 0 {
             break;
         }
-        info.conforming_points += added;
-        info.conforming_rounds = round + 1;
-        inside = label_inside(cdt)?;
     }
-    Ok(inside)
+    info.obtuse_boundary_edges = boundary
+        .iter()
+        .filter(|&&(u, v)| obtuse_foot(cdt, u, v, tol).is_some())
+        .count();
+    if changed {
+        label_inside(cdt)
+    } else {
+        Ok(inside)
+    }
 }
 
 /// Delaunay refinement (Ruppert/Chew, spade's implementation) of the inside faces.
