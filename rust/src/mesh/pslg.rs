@@ -31,6 +31,34 @@ use super::MeshInfo;
 /// Rounds of crossing insertion and splitting before giving up.
 const MAX_ROUNDS: usize = 6;
 
+/// Items per thread below which a query loop runs on the calling thread alone.
+const MIN_WORK_PER_THREAD: usize = 20_000;
+
+/// `f` over `0..n` split into contiguous ranges, one per available core (when there is
+/// enough work), the results concatenated in order: the output does not depend on the
+/// number of threads.
+fn parallel_ranges<T: Send>(
+    n: usize,
+    f: impl Fn(std::ops::Range<usize>) -> Vec<T> + Sync,
+) -> Vec<T> {
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let k = cores.min(n / MIN_WORK_PER_THREAD).max(1);
+    if k == 1 {
+        return f(0..n);
+    }
+    let chunk = n.div_ceil(k);
+    std::thread::scope(|scope| {
+        let f = &f;
+        let handles: Vec<_> = (0..k)
+            .map(|i| scope.spawn(move || f(i * chunk..((i + 1) * chunk).min(n))))
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    })
+}
+
 /// A PSLG ready for the constrained triangulation.
 #[derive(Debug, Clone)]
 pub struct Pslg {
@@ -122,15 +150,24 @@ fn merge_close(
             .collect(),
         cell,
     );
+    let pts: &[Point] = points;
+    let pairs: Vec<(u32, u32)> = parallel_ranges(pts.len(), |range| {
+        let mut out = Vec::new();
+        for i in range {
+            let p = pts[i];
+            let (lo, hi) = ([p[0] - tol, p[1] - tol], [p[0] + tol, p[1] + tol]);
+            index.for_each_in_box(lo, hi, |j, q| {
+                if j as usize > i && dist2(p, q) < tol2 {
+                    out.push((i as u32, j));
+                }
+            });
+        }
+        out
+    });
     let mut dsu = Dsu((0..points.len() as u32).collect());
     let mut any = false;
-    for (i, p) in points.iter().enumerate() {
-        let (lo, hi) = ([p[0] - tol, p[1] - tol], [p[0] + tol, p[1] + tol]);
-        index.for_each_in_box(lo, hi, |j, q| {
-            if j as usize > i && dist2(*p, q) < tol2 {
-                any |= dsu.union(i as u32, j);
-            }
-        });
+    for (i, j) in pairs {
+        any |= dsu.union(i, j);
     }
     if !any {
         return 0;
@@ -174,29 +211,34 @@ fn split_at_vertices(points: &[Point], segments: &mut Vec<[u32; 2]>, tol: f64) -
         cell,
     );
     // (segment, parameter, vertex)
-    let mut splits: Vec<(u32, f64, u32)> = Vec::new();
-    for (si, s) in segments.iter().enumerate() {
-        let (a, b) = (points[s[0] as usize], points[s[1] as usize]);
-        let ab = sub(b, a);
-        let ab2 = dot(ab, ab);
-        let len = ab2.sqrt();
-        let lo = [a[0].min(b[0]) - tol, a[1].min(b[1]) - tol];
-        let hi = [a[0].max(b[0]) + tol, a[1].max(b[1]) + tol];
-        index.for_each_in_box(lo, hi, |j, p| {
-            if j == s[0] || j == s[1] {
-                return;
-            }
-            let ap = sub(p, a);
-            let c = cross(ab, ap);
-            if c * c >= tol2 * ab2 {
-                return; // farther than tol from the line
-            }
-            let t = dot(ap, ab) / ab2;
-            if t * len > tol && (1.0 - t) * len > tol {
-                splits.push((si as u32, t, j));
-            }
-        });
-    }
+    let segs: &[[u32; 2]] = segments;
+    let mut splits: Vec<(u32, f64, u32)> = parallel_ranges(segs.len(), |range| {
+        let mut splits = Vec::new();
+        for si in range {
+            let s = segs[si];
+            let (a, b) = (points[s[0] as usize], points[s[1] as usize]);
+            let ab = sub(b, a);
+            let ab2 = dot(ab, ab);
+            let len = ab2.sqrt();
+            let lo = [a[0].min(b[0]) - tol, a[1].min(b[1]) - tol];
+            let hi = [a[0].max(b[0]) + tol, a[1].max(b[1]) + tol];
+            index.for_each_in_box(lo, hi, |j, p| {
+                if j == s[0] || j == s[1] {
+                    return;
+                }
+                let ap = sub(p, a);
+                let c = cross(ab, ap);
+                if c * c >= tol2 * ab2 {
+                    return; // farther than tol from the line
+                }
+                let t = dot(ap, ab) / ab2;
+                if t * len > tol && (1.0 - t) * len > tol {
+                    splits.push((si as u32, t, j));
+                }
+            });
+        }
+        splits
+    });
     if splits.is_empty() {
         return 0;
     }
