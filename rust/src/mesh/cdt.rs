@@ -160,18 +160,15 @@ pub(crate) fn label_inside(cdt: &Cdt) -> Result<Vec<bool>> {
             }
         }
     }
-    let mut inside = vec![false; n];
-    for f in 0..n {
-        let r = find(&mut parent, f as u32) as usize;
-        if parity[r] == u8::MAX {
-            return Err(Error::stage(
+    (0..n as u32)
+        .map(|f| match parity[find(&mut parent, f) as usize] {
+            u8::MAX => Err(Error::stage(
                 STAGE,
                 "unlabelled triangles in the even-odd pass",
-            ));
-        }
-        inside[f] = parity[r] == 1;
-    }
-    Ok(inside)
+            )),
+            p => Ok(p == 1),
+        })
+        .collect()
 }
 
 /// The directed boundary edges `(from, to)`, inside on their left.
@@ -207,7 +204,7 @@ fn obtuse_foot(cdt: &Cdt, u: u32, v: u32, tol: f64) -> Option<Option<Point>> {
     let (pu, pv, pw) = (pos(cdt, hu), pos(cdt, hv), pos(cdt, w.fix()));
     let (a, b) = (sub(pu, pw), sub(pv, pw));
     let cosang = dot(a, b) / (dot(a, a) * dot(b, b)).sqrt();
-    if !(cosang < -1e-10) {
+    if cosang.is_nan() || cosang >= -1e-10 {
         return None;
     }
     let dvec = sub(pv, pu);

@@ -133,7 +133,7 @@ pub fn triangulate_shape(
         ));
     }
     let tol = mesh_tolerance(contours, opts.merge_tol);
-    if !(tol > 0.0) {
+    if tol.is_nan() || tol <= 0.0 {
         return Err(Error::input(
             "the contours enclose no area: all contour points coincide",
         ));

@@ -100,7 +100,7 @@ fn mean_length(points: &[Point], segments: &[[u32; 2]]) -> f64 {
     for s in segments {
         sum += dist2(points[s[0] as usize], points[s[1] as usize]).sqrt();
     }
-    if segments.is_empty() || !(sum > 0.0) || !sum.is_finite() {
+    if segments.is_empty() || sum.is_nan() || sum <= 0.0 || !sum.is_finite() {
         1.0
     } else {
         sum / segments.len() as f64
