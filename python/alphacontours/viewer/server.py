@@ -7,9 +7,10 @@ Routes (all ``GET`` except ``/api/arap``; answers are JSON unless said otherwise
     /sketch/I            the sketch file I as named on the command line (raw bytes)
     /api/info            the sketches: names, boxes, default steps, strokes
     /api/strokes         ?sketch=I&step=S          strokes and automatic alpha at a step
-    /api/shape           ?sketch=I&alpha=A[&step=S][&seq=N]
+    /api/shape           ?sketch=I&alpha=A[&step=S][&seq=N][&warm_t=T]
     /api/heat            ?sketch=I&alpha=A&x=X&y=Y&t=T[&laplacian=shape|point-cloud]
-    /api/arap   (POST)   {"sketch", "alpha", "step", "handles": [[x, y, x', y'], ...], "seq"}
+    /api/arap   (POST)   {"sketch", "alpha", "step", "handles": [[x, y, x', y'], ...],
+                          "seq", "final"}
     /api/fmap            ?alpha_a=&alpha_b=[&step_a=&step_b=]   (two sketches)
     /api/download        ?sketch=I&alpha=A[&step=S]&format=svg|json|geojson|obj|ply
 
@@ -269,6 +270,9 @@ class ViewerHandler(BaseHTTPRequestHandler):
         if not s.is_current("shape", seq):
             raise RequestError("superseded by a newer alpha", status=409)
         doc["seq"] = seq
+        if q.get("warm_t"):  # the page settled on this alpha: mesh it for the next click
+            warm_t = _positive(q, "warm_t")
+            threading.Thread(target=s.warm, args=(step, alpha, warm_t), daemon=True).start()
         self._json(200, doc)
 
     def _api_heat(self, q: dict[str, list[str]]) -> None:
@@ -310,7 +314,7 @@ class ViewerHandler(BaseHTTPRequestHandler):
         seq = int(seq) if isinstance(seq, (int, float)) and math.isfinite(seq) else None
         if not s.note_seq("arap", seq):
             raise RequestError("superseded by a newer drag step", status=409)
-        doc = s.arap_doc(step, alpha, handles, seq)
+        doc = s.arap_doc(step, alpha, handles, seq, final=bool(body.get("final")))
         doc["seq"] = seq
         self._json(200, doc)
 

@@ -36,8 +36,10 @@ from ..sketch import alpha_contours
 
 #: Implicit Euler steps of a heat request (``dt = t / HEAT_STEPS``).
 HEAT_STEPS = 20
-#: Local-global iterations per ARAP request (warm-started from the previous pose).
-ARAP_ITERATIONS = 8
+#: Local-global iterations per ARAP drag step (warm-started from the previous pose).
+ARAP_ITERATIONS = 4
+#: Iterations when the handle is released (``final``): the pose converges.
+ARAP_FINAL_ITERATIONS = 20
 #: ARAP iterations of the first request of a handle set (from the harmonic guess).
 ARAP_FIRST_ITERATIONS = 20
 #: Allowed resampling steps, as fractions of the bounding-box diagonal.
@@ -351,7 +353,12 @@ class SketchSession:
         return doc
 
     def arap_doc(
-        self, step: float, alpha: float, handles: np.ndarray, seq: int | None = None
+        self,
+        step: float,
+        alpha: float,
+        handles: np.ndarray,
+        seq: int | None = None,
+        final: bool = False,
     ) -> dict[str, Any]:
         """ARAP deformation of the strokes with handle regions dragged.
 
@@ -359,7 +366,8 @@ class SketchSession:
         handle. Every mesh vertex within three resampling steps of a handle's rest point
         moves with it (a region, so thin strips around lone strokes do not spike). The
         factorisation is cached per handle set and each request starts from the previous
-        pose of that set (a few iterations per drag step).
+        pose of that set: a few iterations per drag step, more with ``final`` (the
+        handle released).
         """
         t0 = time.perf_counter()
         h = np.asarray(handles, dtype=np.float64).reshape(-1, 4)
@@ -405,7 +413,10 @@ class SketchSession:
             shift = (h[:, 2:] - h[:, :2])[state["which"]]
             targets = data.rest[data.constrained] + shift
             initial = "harmonic" if state["x"] is None else state["x"]
-            iters = ARAP_FIRST_ITERATIONS if state["x"] is None else ARAP_ITERATIONS
+            if state["x"] is None:
+                iters = ARAP_FIRST_ITERATIONS
+            else:
+                iters = ARAP_FINAL_ITERATIONS if final else ARAP_ITERATIONS
             x, energies = arap_solve(
                 data, targets, iters, initial=initial, return_energies=True
             )
@@ -427,6 +438,17 @@ class SketchSession:
             "constrained": len(state["which"]),
             "seconds": time.perf_counter() - t0,
         }
+
+    def warm(self, step: float, alpha: float, t: float | None) -> None:
+        """Build the mesh, its Laplacian and the heat factorisation for time ``t`` ahead of
+        a click (run in a background thread after the page settles on an alpha)."""
+        try:
+            domain = self.domain(step, alpha, "shape")
+            if t is not None and math.isfinite(t) and t > 0:
+                dt = t / HEAT_STEPS
+                self._solvers.get(("shape", step, alpha, dt), lambda: HeatSolver(domain, dt))
+        except Exception:  # a failure here shows up again, with its message, on a click
+            pass
 
     def download(self, step: float, alpha: float, fmt: str) -> tuple[bytes, str, str]:
         """``(body, content type, file name)`` of the shape (``svg``, ``json``,

@@ -17,6 +17,7 @@
     meshes: {},            // mesh_id -> {vertices, triangles}
     fmap: null,            // {strokes: [[...], [...]], colors: [[...], [...]]}
     drawCount: 0,
+    syncDraw: false,       // true: drawing waits for the pixels (for timing)
     errors: 0,
   };
   window.acViewer = S;     // for the tests and the curious
@@ -92,7 +93,7 @@
   }
   const PIECE_COLORS = ["#b9d3f0", "#f6c9a8", "#bfe3c0", "#e7c3e8", "#f4e3a1", "#b8e2e3",
                         "#f2b9bf", "#d5cdf3", "#d9e6a9", "#f0cfe0"];
-  const SHAPE_FILL = "#cfe0f5", SHAPE_LINE = "#2f5f9e", GAP_COLOR = "#e8590c";
+  const SHAPE_FILL = "#cfe0f5", SHAPE_LINE = "#2f5f9e", GAP_COLOR = "rgba(232,89,12,0.75)";
 
   // ------------------------------------------------------------------ sketches
   function initSketch(info) {
@@ -118,11 +119,12 @@
     stepIn.id = "step-" + sk.index;
     stepIn.value = fmt(sk.step, 4);
     sk.slider.addEventListener("input", () => {
+      sk.dragging = true;
       sk.alpha = sliderAlpha(sk);
       showAlpha(sk);
       if (sk.live) requestShape(sk);
     });
-    sk.slider.addEventListener("change", () => { sk.alpha = sliderAlpha(sk); showAlpha(sk); requestShape(sk, true); });
+    sk.slider.addEventListener("change", () => { sk.dragging = false; sk.alpha = sliderAlpha(sk); showAlpha(sk); requestShape(sk, true); });
     $(".btn-auto", el).addEventListener("click", () => { sk.alpha = sk.auto; setSlider(sk); requestShape(sk, true); });
     const applyStep = (v) => { setStep(sk, v); };
     stepIn.addEventListener("change", () => applyStep(parseFloat(stepIn.value)));
@@ -180,7 +182,8 @@
     sk.pending = false;
     const alpha = sk.alpha, seq = ++sk.seq, t0 = performance.now();
     panelsOf(sk).forEach((p) => p.el.classList.add("busy"));
-    const url = `/api/shape?sketch=${sk.index}&alpha=${alpha}&step=${sk.step}&seq=${seq}`;
+    const warm = final ? `&warm_t=${heatTime(sk)}` : "";
+    const url = `/api/shape?sketch=${sk.index}&alpha=${alpha}&step=${sk.step}&seq=${seq}${warm}`;
     api(url).then((doc) => {
       clearError();
       if (doc.strokes) sk.strokes = doc.strokes.map(toPoints);
@@ -202,7 +205,7 @@
     }).finally(() => {
       sk.inflight = false;
       panelsOf(sk).forEach((p) => p.el.classList.remove("busy"));
-      if (sk.pending || Math.abs(sk.alpha - alpha) > 1e-12 * alpha) requestShape(sk, true);
+      if (sk.pending || Math.abs(sk.alpha - alpha) > 1e-12 * alpha) requestShape(sk, !sk.dragging);
     });
   }
 
@@ -256,13 +259,15 @@
   }
 
   // ------------------------------------------------------------------ ARAP
-  function requestArap(sk) {
+  function requestArap(sk, final) {
     if (!sk.handles.length) return;
+    if (final) sk.arapFinal = true;
     if (sk.arapInflight) { sk.arapPending = true; return; }
-    sk.arapInflight = true; sk.arapPending = false;
+    final = !!sk.arapFinal && !sk.arapPending;
+    sk.arapInflight = true; sk.arapPending = false; sk.arapFinal = final ? false : sk.arapFinal;
     const seq = ++sk.arapSeq, t0 = performance.now();
     const body = JSON.stringify({
-      sketch: sk.index, alpha: sk.alpha, step: sk.step, seq,
+      sketch: sk.index, alpha: sk.alpha, step: sk.step, seq, final,
       handles: sk.handles.map((h) => [h.x, h.y, h.tx, h.ty]),
     });
     quiet(api("/api/arap", { method: "POST", body, headers: { "Content-Type": "application/json" } })
@@ -277,7 +282,7 @@
                `${doc.constrained} constrained vertices${doc.first ? ", factorised" : ""}), draw ${(t2 - t1).toFixed(0)} ms`);
       })).finally(() => {
         sk.arapInflight = false;
-        if (sk.arapPending) requestArap(sk);
+        if (sk.arapPending || sk.arapFinal) requestArap(sk);
       });
   }
 
@@ -353,6 +358,7 @@
     const n = S.panels.length;
     const cols = n <= 1 ? 1 : n <= 2 ? 2 : n <= 4 ? 2 : 3;
     main.style.gridTemplateColumns = `repeat(${cols}, minmax(0, 1fr))`;
+    S.sketches.forEach((sk) => { sk.view = null; });
     resizeAll();
   }
 
@@ -415,7 +421,7 @@
     if (p.kind === "shape") {
       const mesh = heat && S.meshes[heat.mesh_id];
       if (heat && mesh && !deformed) {
-        stats.heatTriangles = drawHeatTriangles(ctx, mesh, heat.u, px);
+        stats.heatTriangles = drawHeatTriangles(ctx, p, mesh, heat.u);
         if (S.opts.holes) {  // holes filled: show the holes' area in the plain fill
           ctx.beginPath();
           contours.filter((c) => c.kind === "interior").forEach((c) => pathPolyline(ctx, c.pts, true));
@@ -449,8 +455,7 @@
       const g = shape.gap_segments;
       ctx.beginPath();
       for (let i = 0; i + 3 < g.length; i += 4) { ctx.moveTo(g[i], g[i + 1]); ctx.lineTo(g[i + 2], g[i + 3]); }
-      ctx.strokeStyle = GAP_COLOR; ctx.lineWidth = 1.4 * px; ctx.setLineDash([3 * px, 2 * px]); ctx.stroke();
-      ctx.setLineDash([]);
+      ctx.strokeStyle = GAP_COLOR; ctx.lineWidth = 0.9 * px; ctx.stroke();
       stats.gaps = g.length / 4;
     }
 
@@ -496,30 +501,73 @@
       });
     }
     p.legend.hidden = !heat;
+    if (S.syncDraw) ctx.getImageData(0, 0, 1, 1);  // benchmarks: wait for the raster
     p.stats = stats;
     S.drawCount += 1;
   }
 
-  function drawHeatTriangles(ctx, mesh, u, px) {
-    const V = mesh.vertices, T = mesh.triangles;
-    const paths = new Array(HEAT_BINS + 1).fill(null).map(() => new Path2D());
-    const used = new Uint8Array(HEAT_BINS + 1);
+  // Heat on the mesh: a small software rasteriser in device pixels, interpolating the
+  // (log-scaled) value linearly over each triangle (Gouraud shading). Path filling of
+  // ten thousand triangles is slow in the browser's canvas; this costs about one pass
+  // over the covered pixels. Returns the number of triangles drawn.
+  const HEAT_LUT32 = (() => {
+    const lut = new Uint32Array(257);
+    const le = new Uint8Array(new Uint32Array([1]).buffer)[0] === 1;
+    const pack = (r, g, b) => (le ? ((255 << 24) | (b << 16) | (g << 8) | r) >>> 0 : ((r << 24) | (g << 16) | (b << 8) | 255) >>> 0);
+    for (let i = 0; i < 256; i++) {
+      const m = /rgb\((\d+),(\d+),(\d+)\)/.exec(HEAT_LUT[Math.round(i / 255 * (HEAT_BINS - 1))]);
+      lut[i + 1] = pack(+m[1], +m[2], +m[3]);
+    }
+    lut[0] = pack(226, 228, 232);
+    return lut;
+  })();
+  function heatLevel(u) { return u > 0 ? Math.max(0, Math.min(1, 1 + Math.log10(u) / 4)) : -1; }
+
+  function drawHeatTriangles(ctx, p, mesh, u) {
+    const sk = p.sketch, v = sk.view, k = dpr();
+    const W = p.canvas.width, H = p.canvas.height;
+    const V = mesh.vertices, T = mesh.triangles, n = V.length / 2;
+    const X = new Float32Array(n), Y = new Float32Array(n), L = new Float32Array(n);
+    for (let i = 0; i < n; i++) {
+      X[i] = k * (V[2 * i] * v.scale + v.tx); Y[i] = k * (V[2 * i + 1] * v.scale + v.ty);
+      L[i] = heatLevel(u[i]);
+    }
+    const img = ctx.createImageData(W, H);
+    const buf = new Uint32Array(img.data.buffer);
+    let drawn = 0;
     for (let f = 0; f < T.length; f += 3) {
       const a = T[f], b = T[f + 1], c = T[f + 2];
-      const bin = heatBin((u[a] + u[b] + u[c]) / 3) + 1;  // 0: no heat
-      const path = paths[bin];
-      path.moveTo(V[2 * a], V[2 * a + 1]); path.lineTo(V[2 * b], V[2 * b + 1]);
-      path.lineTo(V[2 * c], V[2 * c + 1]); path.closePath();
-      used[bin] = 1;
+      const ax = X[a], ay = Y[a], bx = X[b], by = Y[b], cx = X[c], cy = Y[c];
+      let x0 = Math.max(0, Math.floor(Math.min(ax, bx, cx))), x1 = Math.min(W - 1, Math.ceil(Math.max(ax, bx, cx)));
+      let y0 = Math.max(0, Math.floor(Math.min(ay, by, cy))), y1 = Math.min(H - 1, Math.ceil(Math.max(ay, by, cy)));
+      if (x0 > x1 || y0 > y1) continue;
+      const area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
+      if (!(Math.abs(area) > 1e-9)) continue;
+      drawn++;
+      const la = L[a], lb = L[b], lc = L[c];
+      const cold = la < 0 && lb < 0 && lc < 0;
+      const inv = 1 / area;
+      for (let y = y0; y <= y1; y++) {
+        const py = y + 0.5;
+        for (let x = x0; x <= x1; x++) {
+          const px = x + 0.5;
+          const w0 = ((bx - px) * (cy - py) - (by - py) * (cx - px)) * inv;
+          const w1 = ((cx - px) * (ay - py) - (cy - py) * (ax - px)) * inv;
+          const w2 = 1 - w0 - w1;
+          if (w0 < -1e-6 || w1 < -1e-6 || w2 < -1e-6) continue;
+          if (cold) { buf[y * W + x] = HEAT_LUT32[0]; continue; }
+          const l = w0 * Math.max(la, 0) + w1 * Math.max(lb, 0) + w2 * Math.max(lc, 0);
+          buf[y * W + x] = HEAT_LUT32[1 + Math.round(255 * l)];
+        }
+      }
     }
-    ctx.lineWidth = 0.6 * px;
-    for (let bin = 0; bin <= HEAT_BINS; bin++) {
-      if (!used[bin]) continue;
-      const col = bin === 0 ? NO_HEAT : HEAT_LUT[bin - 1];
-      ctx.fillStyle = col; ctx.strokeStyle = col;
-      ctx.fill(paths[bin]); ctx.stroke(paths[bin]);  // the stroke hides seams
-    }
-    return T.length / 3;
+    // composite over what is drawn: through an offscreen canvas (putImageData would
+    // overwrite the transparent pixels too)
+    const off = p.offscreen || (p.offscreen = document.createElement("canvas"));
+    if (off.width !== W || off.height !== H) { off.width = W; off.height = H; }
+    off.getContext("2d").putImageData(img, 0, 0);
+    ctx.save(); ctx.setTransform(1, 0, 0, 1, 0, 0); ctx.drawImage(off, 0, 0); ctx.restore();
+    return drawn;
   }
 
   function drawHeatNodes(ctx, verts, u, r) {
@@ -597,7 +645,7 @@
       const sx = e.clientX - r.left, sy = e.clientY - r.top;
       if (d.handle) {
         if (!d.moved && e.shiftKey) { sk.handles = sk.handles.filter((h) => h !== d.handle); if (sk.handles.length) requestArap(sk); else { sk.deformed = null; } }
-        else if (d.moved) requestArap(sk);
+        else if (d.moved) requestArap(sk, true);
         drawSketch(sk);
         return;
       }
