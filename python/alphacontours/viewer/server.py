@@ -7,18 +7,18 @@ Routes (all ``GET`` except ``/api/arap``; answers are JSON unless said otherwise
     /sketch/I            the sketch file I as named on the command line (raw bytes)
     /api/info            the sketches: names, boxes, default steps, strokes
     /api/strokes         ?sketch=I&step=S          strokes and automatic alpha at a step
-    /api/shape           ?sketch=I&alpha=A[&step=S][&seq=N][&warm_t=T]
+    /api/shape           ?sketch=I&alpha=A[&step=S][&seq=N&client=C][&warm_t=T]
     /api/heat            ?sketch=I&alpha=A&x=X&y=Y&t=T[&laplacian=shape|point-cloud]
     /api/arap   (POST)   {"sketch", "alpha", "step", "handles": [[x, y, x', y'], ...],
-                          "seq", "final"}
+                          "seq", "client", "final"}
     /api/fmap            ?alpha_a=&alpha_b=[&step_a=&step_b=]   (two sketches)
     /api/download        ?sketch=I&alpha=A[&step=S]&format=svg|json|geojson|obj|ply
 
 Bad requests answer 4xx with ``{"error": message}`` (400 bad value, 404 unknown path or
 sketch, 405 wrong method, 409 superseded by a newer request of the same kind, 413 body
 too large); a failure inside the library answers 500 with its message. No request can
-stop the server. ``seq`` numbers requests of one kind per sketch: a request older than
-the newest seen is answered 409 without computing (the page sends the alpha it is being
+stop the server. ``seq`` numbers the requests of one kind per sketch and page (``client``, a random
+id of the page): a request older than the newest seen from its page is answered 409 without computing (the page sends the alpha it is being
 dragged to, newest first; an older computation still running is not waited for).
 """
 
@@ -264,10 +264,11 @@ class ViewerHandler(BaseHTTPRequestHandler):
         step = self._step(s, q)
         alpha = _positive(q, "alpha")
         seq = self._seq(q)
-        if not s.note_seq("shape", seq):
+        client = (q.get("client") or [""])[-1][:64]
+        if not s.note_seq("shape", seq, client):
             raise RequestError("superseded by a newer alpha", status=409)
         doc = s.shape_doc(step, alpha)
-        if not s.is_current("shape", seq):
+        if not s.is_current("shape", seq, client):
             raise RequestError("superseded by a newer alpha", status=409)
         doc["seq"] = seq
         if q.get("warm_t"):  # the page settled on this alpha: mesh it for the next click
@@ -312,9 +313,10 @@ class ViewerHandler(BaseHTTPRequestHandler):
             )
         seq = body.get("seq")
         seq = int(seq) if isinstance(seq, (int, float)) and math.isfinite(seq) else None
-        if not s.note_seq("arap", seq):
+        client = str(body.get("client", ""))[:64]
+        if not s.note_seq("arap", seq, client):
             raise RequestError("superseded by a newer drag step", status=409)
-        doc = s.arap_doc(step, alpha, handles, seq, final=bool(body.get("final")))
+        doc = s.arap_doc(step, alpha, handles, seq, final=bool(body.get("final")), client=client)
         doc["seq"] = seq
         self._json(200, doc)
 

@@ -135,27 +135,32 @@ class SketchSession:
         self._solvers = LRU(8)
         self._arap = LRU(4)
         self._seq_lock = threading.Lock()
-        self._latest: dict[str, int] = {}
+        self._latest: dict[tuple[str, str], int] = {}
 
     # -- request bookkeeping ------------------------------------------------------------
 
-    def note_seq(self, kind: str, seq: int | None) -> bool:
-        """Record request number ``seq`` of ``kind``; False when a newer one was seen."""
+    def note_seq(self, kind: str, seq: int | None, client: str = "") -> bool:
+        """Record request number ``seq`` of ``kind`` from page ``client``; False when a
+        newer one of that page was seen (each page numbers its own requests)."""
         if seq is None:
             return True
+        key = (kind, client)
         with self._seq_lock:
-            latest = self._latest.get(kind, -1)
+            latest = self._latest.get(key, -1)
             if seq < latest:
                 return False
-            self._latest[kind] = seq
+            self._latest[key] = seq
+            if len(self._latest) > 256:  # forget the oldest pages
+                for k in list(self._latest)[:128]:
+                    del self._latest[k]
             return True
 
-    def is_current(self, kind: str, seq: int | None) -> bool:
-        """Whether request ``seq`` of ``kind`` is still the newest one."""
+    def is_current(self, kind: str, seq: int | None, client: str = "") -> bool:
+        """Whether request ``seq`` of ``kind`` is still the newest one of its page."""
         if seq is None:
             return True
         with self._seq_lock:
-            return seq >= self._latest.get(kind, -1)
+            return seq >= self._latest.get((kind, client), -1)
 
     # -- parameters ---------------------------------------------------------------------
 
@@ -359,6 +364,7 @@ class SketchSession:
         handles: np.ndarray,
         seq: int | None = None,
         final: bool = False,
+        client: str = "",
     ) -> dict[str, Any]:
         """ARAP deformation of the strokes with handle regions dragged.
 
@@ -407,7 +413,7 @@ class SketchSession:
         state = self._arap.get(key, make)
         first = state["x"] is None
         with state["lock"]:
-            if not self.is_current("arap", seq):
+            if not self.is_current("arap", seq, client):
                 raise RequestError("superseded by a newer drag step", status=409)
             data = state["data"]
             shift = (h[:, 2:] - h[:, :2])[state["which"]]

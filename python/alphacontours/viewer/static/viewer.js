@@ -16,6 +16,7 @@
     heatFrac: 0.1,         // spread sqrt(4 t) as a fraction of the diagonal
     meshes: {},            // mesh_id -> {vertices, triangles}
     fmap: null,            // {strokes: [[...], [...]], colors: [[...], [...]]}
+    client: Math.random().toString(36).slice(2, 12),  // numbers our requests apart
     drawCount: 0,
     syncDraw: false,       // true: drawing waits for the pixels (for timing)
     errors: 0,
@@ -183,7 +184,7 @@
     const alpha = sk.alpha, seq = ++sk.seq, t0 = performance.now();
     panelsOf(sk).forEach((p) => p.el.classList.add("busy"));
     const warm = final ? `&warm_t=${heatTime(sk)}` : "";
-    const url = `/api/shape?sketch=${sk.index}&alpha=${alpha}&step=${sk.step}&seq=${seq}${warm}`;
+    const url = `/api/shape?sketch=${sk.index}&alpha=${alpha}&step=${sk.step}&seq=${seq}&client=${S.client}${warm}`;
     api(url).then((doc) => {
       clearError();
       if (doc.strokes) sk.strokes = doc.strokes.map(toPoints);
@@ -267,7 +268,7 @@
     sk.arapInflight = true; sk.arapPending = false; sk.arapFinal = final ? false : sk.arapFinal;
     const seq = ++sk.arapSeq, t0 = performance.now();
     const body = JSON.stringify({
-      sketch: sk.index, alpha: sk.alpha, step: sk.step, seq, final,
+      sketch: sk.index, alpha: sk.alpha, step: sk.step, seq, final, client: S.client,
       handles: sk.handles.map((h) => [h.x, h.y, h.tx, h.ty]),
     });
     quiet(api("/api/arap", { method: "POST", body, headers: { "Content-Type": "application/json" } })
