@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from viewer_helpers import DEMO, RunningServer, write_ring_sketch
+from viewer_helpers import DEMO, RunningServer, unpack, unpack_ragged, write_ring_sketch
 
 import alphacontours as ac
 
@@ -46,7 +46,10 @@ def test_info_describes_the_sketch(srv, demo):
     assert info["automatic_alpha"] == pytest.approx(auto)
     shape = ac.alpha_contours(sk)
     assert info["n_samples"] == sum(len(s) for s in shape.strokes)
-    assert len(info["strokes"]) == len(shape.strokes)
+    strokes = unpack_ragged(info["strokes"])
+    assert len(strokes) == len(shape.strokes)
+    for a, b in zip(strokes, shape.strokes):
+        np.testing.assert_array_equal(a, b)
 
 
 @pytest.mark.parametrize("factor", [0.5, 1.7])
@@ -62,10 +65,10 @@ def test_shape_matches_alpha_contours(srv, demo, factor):
     assert doc["holes"] == len(shape.interiors)
     assert [c["kind"] for c in doc["contours"]] == [c.kind for c in shape.contours]
     for c, ref in zip(doc["contours"], shape.contours):
-        np.testing.assert_allclose(np.reshape(c["points"], (-1, 2)), ref.points)
+        np.testing.assert_array_equal(unpack(c["points"]).reshape(-1, 2), ref.points)
     # every contour belongs to a piece, and the pieces are the exteriors
     assert {c["piece"] for c in doc["contours"]} == set(range(len(shape.exteriors)))
-    assert len(doc["gap_segments"]) == 4 * len(shape.gap_segments)
+    np.testing.assert_array_equal(unpack(doc["gap_segments"]).reshape(-1, 2, 2), shape.gap_segments)
 
 
 def test_an_older_alpha_is_superseded(srv, demo):
@@ -104,12 +107,13 @@ def test_a_slow_request_does_not_block_the_others(demo, tmp_path):
         assert answered >= 1  # at least one shape came back while the map was running
         status, doc = out["fmap"]
         assert status == 200
-        na = sum(len(x) // 2 for x in doc["strokes"][0])
-        nb = sum(len(x) // 2 for x in doc["strokes"][1])
-        assert len(doc["colors"][0]) == 3 * na and len(doc["colors"][1]) == 3 * nb
+        na = sum(map(len, unpack_ragged(doc["strokes"][0])))
+        nb = sum(map(len, unpack_ragged(doc["strokes"][1])))
+        col_a = unpack(doc["colors"][0]).reshape(-1, 3)
+        col_b = unpack(doc["colors"][1]).reshape(-1, 3)
+        assert len(col_a) == na and len(col_b) == nb
         # sketch B's colours are sketch A's, carried over by the correspondence
-        ca = {tuple(doc["colors"][0][i : i + 3]) for i in range(0, 3 * na, 3)}
-        cb = {tuple(doc["colors"][1][i : i + 3]) for i in range(0, 3 * nb, 3)}
+        ca, cb = set(map(tuple, col_a)), set(map(tuple, col_b))
         assert cb <= ca and len(cb) > 10
     finally:
         s.close()
@@ -123,12 +127,14 @@ def test_heat_at_a_click(srv, demo):
     status, doc = srv.get("/api/heat", **q)
     assert status == 200
     mesh = shape.triangulate()
-    assert len(doc["u"]) == mesh.n_vertices == len(doc["vertices"]) // 2
-    assert len(doc["triangles"]) == 3 * mesh.n_triangles
+    np.testing.assert_array_equal(unpack(doc["vertices"]).reshape(-1, 2), mesh.vertices)
+    np.testing.assert_array_equal(unpack(doc["triangles"]).reshape(-1, 3), mesh.triangles)
     ref = ac.heat(mesh, (x, y), t=500.0, steps=20)
-    u = np.asarray(doc["u"]) * doc["umax"]
-    np.testing.assert_allclose(u, np.maximum(ref.u, 0), atol=1e-4 * doc["umax"])
-    assert max(doc["u"]) == 1.0 and doc["source"] == pytest.approx(mesh.vertices[ref.source_vertex])
+    u = unpack(doc["u"]) * doc["umax"]
+    np.testing.assert_allclose(u, np.maximum(ref.u, 0), rtol=1e-6, atol=1e-7 * doc["umax"])
+    su = unpack(doc["strokes_u"]) * doc["umax"]
+    np.testing.assert_allclose(su, np.concatenate(ref.strokes), rtol=1e-6, atol=1e-7 * doc["umax"])
+    assert unpack(doc["u"]).max() == 1.0 and doc["source"] == pytest.approx(mesh.vertices[ref.source_vertex])
     # the page has the mesh now: not sent again
     status, doc2 = srv.get("/api/heat", **q, mesh_id=doc["mesh_id"])
     assert status == 200 and "vertices" not in doc2 and "triangles" not in doc2
@@ -141,8 +147,8 @@ def test_heat_point_cloud_baseline(srv, demo):
         "/api/heat", alpha=auto, step=step, x=100, y=200, t=500, laplacian="point-cloud"
     )
     assert status == 200 and doc["laplacian"] == "point-cloud"
-    assert len(doc["strokes_u"]) == sum(len(s) for s in ac.alpha_contours(sk).strokes)
-    assert max(doc["u"]) == 1.0
+    assert len(unpack(doc["strokes_u"])) == sum(len(s) for s in ac.alpha_contours(sk).strokes)
+    assert unpack(doc["u"]).max() == 1.0
 
 
 def test_arap_moves_the_strokes_with_the_handle(srv, demo):
@@ -154,18 +160,18 @@ def test_arap_moves_the_strokes_with_the_handle(srv, demo):
     handles = [[*grab, *(grab + shift)], [*pin, *pin]]
     status, doc = srv.post("/api/arap", {"sketch": 0, "alpha": auto, "step": step, "handles": handles})
     assert status == 200 and doc["first"]
-    moved = np.asarray(doc["strokes"][20]).reshape(-1, 2)
+    moved = unpack_ragged(doc["strokes"])[20]
     assert np.linalg.norm(moved[5] - (grab + shift)) < 1e-6 * np.linalg.norm(shift) + 1e-9
-    kept = np.asarray(doc["strokes"][300]).reshape(-1, 2)
+    kept = unpack_ragged(doc["strokes"])[300]
     assert np.linalg.norm(kept[3] - pin) < 1e-9
-    assert [len(s) for s in doc["strokes"]] == [2 * len(s) for s in shape.strokes]
+    assert [len(s) for s in unpack_ragged(doc["strokes"])] == [len(s) for s in shape.strokes]
     # a drag step: same handle set, new target; warm start, fewer iterations
     handles[0][2:] = list(grab + 2 * shift)
     status, doc2 = srv.post(
         "/api/arap", {"sketch": 0, "alpha": auto, "step": step, "handles": handles}
     )
     assert status == 200 and not doc2["first"] and doc2["iterations"] < doc["iterations"]
-    moved2 = np.asarray(doc2["strokes"][20]).reshape(-1, 2)
+    moved2 = unpack_ragged(doc2["strokes"])[20]
     assert np.linalg.norm(moved2[5] - (grab + 2 * shift)) < 1e-6 * np.linalg.norm(shift) + 1e-9
 
 

@@ -3,6 +3,7 @@ and small synthetic sketches."""
 
 from __future__ import annotations
 
+import base64
 import http.client
 import json
 import threading
@@ -57,6 +58,21 @@ class RunningServer:
     def post(self, path: str, doc: Any) -> tuple[int, Any]:
         status, _, body = self.request("POST", path, body=doc)
         return status, json.loads(body)
+
+
+_DTYPES = {"f64": "<f8", "f32": "<f4", "i32": "<i4", "u8": "u1"}
+
+
+def unpack(x: dict) -> np.ndarray:
+    """A packed array of the server's answers (``{"dtype", "b64"}``), flat."""
+    return np.frombuffer(base64.b64decode(x["b64"]), dtype=_DTYPES[x["dtype"]])
+
+
+def unpack_ragged(x: dict) -> list[np.ndarray]:
+    """A packed list of point arrays (``offsets`` in points) as ``(n_i, 2)`` arrays."""
+    pts = unpack(x).reshape(-1, 2)
+    o = x["offsets"]
+    return [pts[a:b] for a, b in zip(o[:-1], o[1:])]
 
 
 def write_ring_sketch(path: Path, *, scale: float = 1.0, angle: float = 0.0) -> Path:

@@ -28,6 +28,7 @@ import json
 import math
 import sys
 import threading
+import time
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
 from typing import Any
@@ -46,6 +47,8 @@ STATIC_FILES = {
     "viewer.css": "text/css; charset=utf-8",
 }
 MAX_BODY = 1 << 20
+#: Seconds the page must stay on an alpha before its mesh is built ahead of a click.
+WARM_DELAY = 0.3
 
 
 def load_static() -> dict[str, bytes]:
@@ -273,7 +276,13 @@ class ViewerHandler(BaseHTTPRequestHandler):
         doc["seq"] = seq
         if q.get("warm_t"):  # the page settled on this alpha: mesh it for the next click
             warm_t = _positive(q, "warm_t")
-            threading.Thread(target=s.warm, args=(step, alpha, warm_t), daemon=True).start()
+
+            def warm() -> None:
+                time.sleep(WARM_DELAY)  # not while the slider is still moving
+                if s.is_current("shape", seq, client):
+                    s.warm(step, alpha, warm_t)
+
+            threading.Thread(target=warm, daemon=True).start()
         self._json(200, doc)
 
     def _api_heat(self, q: dict[str, list[str]]) -> None:

@@ -11,12 +11,13 @@ factorisations (one per time step ``dt``) and ARAP factorisations (one per handl
 so that moving the alpha slider back, clicking again for heat or dragging a handle only
 pays for what changed.
 
-Everything returned is JSON-ready (plain lists and numbers). Coordinates are the
+Everything returned is JSON-ready; arrays go as base64 (:func:`packed`). Coordinates are the
 sketch's own (SVG: y down); ``t`` is in sketch units squared.
 """
 
 from __future__ import annotations
 
+import base64
 import math
 import threading
 import time
@@ -37,7 +38,7 @@ from ..sketch import alpha_contours
 #: Implicit Euler steps of a heat request (``dt = t / HEAT_STEPS``).
 HEAT_STEPS = 20
 #: Local-global iterations per ARAP drag step (warm-started from the previous pose).
-ARAP_ITERATIONS = 4
+ARAP_ITERATIONS = 3
 #: Iterations when the handle is released (``final``): the pose converges.
 ARAP_FINAL_ITERATIONS = 20
 #: ARAP iterations of the first request of a handle set (from the harmonic guess).
@@ -54,12 +55,30 @@ class RequestError(ValueError):
         self.status = status
 
 
-def flat(a: Any, digits: int | None = None) -> list[float]:
-    """A flat list of the array's numbers (rounded to ``digits`` decimals if given)."""
-    arr = np.asarray(a, dtype=np.float64).ravel()
-    if digits is not None:
-        arr = np.round(arr, digits)
-    return arr.tolist()
+_DTYPES = {"f64": "<f8", "f32": "<f4", "i32": "<i4", "u8": "u1"}
+
+
+def flat(a: Any) -> list[float]:
+    """A flat list of the array's numbers."""
+    return np.asarray(a, dtype=np.float64).ravel().tolist()
+
+
+def packed(a: Any, dtype: str = "f64") -> dict[str, Any]:
+    """An array for the page: ``{"dtype", "b64"}``, its numbers flattened (row by row),
+    little-endian, base64-encoded (``dtype`` one of ``f64``, ``f32``, ``i32``, ``u8``).
+    Twenty times faster than a JSON list of floats, and exact for ``f64``."""
+    arr = np.ascontiguousarray(np.asarray(a).ravel(), dtype=_DTYPES[dtype])
+    return {"dtype": dtype, "b64": base64.b64encode(arr.tobytes()).decode("ascii")}
+
+
+def packed_ragged(arrays: list[np.ndarray]) -> dict[str, Any]:
+    """A list of ``(n_i, 2)`` point arrays as one :func:`packed` array plus ``offsets``
+    (``n + 1`` point indices: array ``i`` is points ``offsets[i]:offsets[i + 1]``)."""
+    sizes = [len(a) for a in arrays]
+    allp = np.concatenate([np.asarray(a, dtype=np.float64).reshape(-1, 2) for a in arrays]) if arrays else np.zeros((0, 2))
+    doc = packed(allp)
+    doc["offsets"] = np.concatenate([[0], np.cumsum(sizes)]).astype(int).tolist()
+    return doc
 
 
 class LRU:
@@ -254,7 +273,7 @@ class SketchSession:
             {
                 "kind": c.kind,
                 "piece": piece_of.get(id(c.points), -1),
-                "points": flat(c.points),
+                "points": packed(c.points),
             }
             for c in shape.contours
         ]
@@ -266,7 +285,7 @@ class SketchSession:
             "pieces": len(shape.exteriors),
             "holes": len(shape.interiors),
             "contours": contours,
-            "gap_segments": flat(shape.gap_segments),
+            "gap_segments": packed(shape.gap_segments),
             "shape_seconds": t_shape,
             "core_seconds": shape.timings.get("total", float("nan")),
             "warnings": list(shape.warnings)[:5],
@@ -276,7 +295,7 @@ class SketchSession:
             a.shape == b.shape and np.array_equal(a, b) for a, b in zip(base, shape.strokes)
         )
         if not same:
-            doc["strokes"] = [flat(s) for s in shape.strokes]
+            doc["strokes"] = packed_ragged(shape.strokes)
         return doc
 
     def strokes_doc(self, step: float) -> dict[str, Any]:
@@ -286,7 +305,7 @@ class SketchSession:
             "step": step,
             "automatic_alpha": self.automatic_alpha(step),
             "n_samples": int(sum(len(s) for s in strokes)),
-            "strokes": [flat(s) for s in strokes],
+            "strokes": packed_ragged(strokes),
         }
 
     def info_doc(self) -> dict[str, Any]:
@@ -318,8 +337,8 @@ class SketchSession:
         """Heat at time ``t`` from a unit point source at the node nearest ``(x, y)``.
 
         Values are sent normalised by their maximum (``umax``, 1 / sketch units
-        squared), per node (``u``) and per stroke sample (``strokes_u``, flattened in
-        stroke order). For ``laplacian="shape"`` the mesh (vertices, triangles) is
+        squared; float32), per node (``u``) and per stroke sample (``strokes_u``,
+        flattened in stroke order). For ``laplacian="shape"`` the mesh (vertices, triangles) is
         included unless the page already has it (``have_mesh`` equals ``mesh_id``).
         """
         t0 = time.perf_counter()
@@ -343,17 +362,17 @@ class SketchSession:
             "t": t,
             "source": flat(domain.vertices[source]),
             "umax": umax,
-            "u": flat(u / umax, 5),
-            "strokes_u": flat(su_flat / umax, 5),
+            "u": packed(u / umax, "f32"),
+            "strokes_u": packed(su_flat / umax, "f32"),
         }
         if laplacian == "shape":
             mid = self.mesh_id(step, alpha)
             doc["mesh_id"] = mid
             if have_mesh != mid:
-                doc["vertices"] = flat(domain.vertices)
-                doc["triangles"] = np.asarray(domain.triangles).ravel().tolist()
+                doc["vertices"] = packed(domain.vertices)
+                doc["triangles"] = packed(domain.triangles, "i32")
         else:
-            doc["vertices"] = flat(domain.vertices)
+            doc["vertices"] = packed(domain.vertices)
         doc["seconds"] = time.perf_counter() - t0
         return doc
 
@@ -433,10 +452,10 @@ class SketchSession:
             p = mesh.vertices[lp]
             q = p - p[0]
             sa = 0.5 * float(np.sum(q[:-1, 0] * q[1:, 1] - q[1:, 0] * q[:-1, 1]))
-            contours.append({"kind": "exterior" if sa > 0 else "interior", "points": flat(x[lp])})
+            contours.append({"kind": "exterior" if sa > 0 else "interior", "points": packed(x[lp])})
         return {
             "sketch": self.index,
-            "strokes": [flat(s) for s in strokes],
+            "strokes": packed_ragged(strokes),
             "contours": contours,
             "energy": float(energies[-1]),
             "iterations": len(energies) - 1,
@@ -499,12 +518,9 @@ def fmap_doc(
         "alpha": [float(r.alpha[0]), float(r.alpha[1])],
         "energy": float(np.nanmin(r.energy)),
         "strokes": [
-            [flat(r.points1[o0:o1]) for o0, o1 in zip(r.stroke_offsets1[:-1], r.stroke_offsets1[1:])],
-            [flat(r.points2[o0:o1]) for o0, o1 in zip(r.stroke_offsets2[:-1], r.stroke_offsets2[1:])],
+            packed_ragged(np.split(r.points1, r.stroke_offsets1[1:-1])),
+            packed_ragged(np.split(r.points2, r.stroke_offsets2[1:-1])),
         ],
-        "colors": [
-            np.round(c1 * 255).astype(int).ravel().tolist(),
-            np.round(c2 * 255).astype(int).ravel().tolist(),
-        ],
+        "colors": [packed(np.round(c * 255), "u8") for c in (c1, c2)],
         "seconds": time.perf_counter() - t0,
     }

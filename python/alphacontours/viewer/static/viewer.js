@@ -67,7 +67,20 @@
   }
   function quiet(p) { return p.catch((e) => { if (!(e instanceof Superseded)) console.warn(e); }); }
 
-  function toPoints(flatList) { return Float64Array.from(flatList); }
+  // Arrays come base64-encoded ({dtype, b64}, little-endian), point lists as one such
+  // array plus offsets (see session.packed / packed_ragged).
+  const DTYPES = { f64: Float64Array, f32: Float32Array, i32: Int32Array, u8: Uint8Array };
+  function unpack(x) {
+    if (Array.isArray(x)) return Float64Array.from(x);
+    const bin = atob(x.b64), u8 = new Uint8Array(bin.length);
+    for (let i = 0; i < bin.length; i++) u8[i] = bin.charCodeAt(i);
+    return new DTYPES[x.dtype](u8.buffer);
+  }
+  function unpackRagged(x) {
+    const a = unpack(x), o = x.offsets, out = [];
+    for (let i = 0; i + 1 < o.length; i++) out.push(a.subarray(2 * o[i], 2 * o[i + 1]));
+    return out;
+  }
 
   // ------------------------------------------------------------------ colours
   // Heat: log scale over four decades of u / max u, pale to dark red; no heat (a piece the
@@ -101,7 +114,7 @@
     const sk = {
       info, index: info.index, name: info.name, step: info.default_step,
       auto: info.automatic_alpha, alpha: info.automatic_alpha,
-      strokes: info.strokes.map(toPoints), nSamples: info.n_samples,
+      strokes: unpackRagged(info.strokes), nSamples: info.n_samples,
       shape: null, seq: 0, inflight: false, pending: false, lastRoundTrip: null,
       heat: {}, heatSource: null, handles: [], deformed: null, arapSeq: 0,
       arapInflight: false, arapPending: false, view: null, live: true,
@@ -159,7 +172,7 @@
       const doc = await api(`/api/strokes?sketch=${sk.index}&step=${step}`);
       clearError();
       sk.step = doc.step; sk.auto = doc.automatic_alpha; sk.alpha = factor * sk.auto;
-      sk.strokes = doc.strokes.map(toPoints); sk.nSamples = doc.n_samples;
+      sk.strokes = unpackRagged(doc.strokes); sk.nSamples = doc.n_samples;
       $(".stat-samples", sk.el).textContent = sk.nSamples;
       resetDerived(sk);
       setSlider(sk);
@@ -187,7 +200,9 @@
     const url = `/api/shape?sketch=${sk.index}&alpha=${alpha}&step=${sk.step}&seq=${seq}&client=${S.client}${warm}`;
     api(url).then((doc) => {
       clearError();
-      if (doc.strokes) sk.strokes = doc.strokes.map(toPoints);
+      if (doc.strokes) sk.strokes = unpackRagged(doc.strokes);
+      doc.gaps = unpack(doc.gap_segments);
+      doc.contours.forEach((c) => { c.pts = unpack(c.points); });
       sk.shape = doc;
       if (sk.deformed || sk.handles.length) { sk.deformed = null; sk.handles = []; }
       sk.heat = {};
@@ -244,10 +259,11 @@
       quiet(api(url).then((doc) => {
         clearError();
         if (doc.vertices && doc.triangles) {
-          S.meshes[doc.mesh_id] = { vertices: toPoints(doc.vertices), triangles: Int32Array.from(doc.triangles) };
+          S.meshes[doc.mesh_id] = { vertices: unpack(doc.vertices), triangles: unpack(doc.triangles) };
         }
         if (kind === "shape") sk.shapeMeshId = doc.mesh_id;
-        doc.verts = doc.vertices ? toPoints(doc.vertices) : null;
+        doc.verts = doc.vertices ? unpack(doc.vertices) : null;
+        doc.u = unpack(doc.u); doc.strokes_u = unpack(doc.strokes_u);
         sk.heat[kind] = doc;
         const t1 = performance.now();
         drawSketch(sk);
@@ -274,7 +290,7 @@
     quiet(api("/api/arap", { method: "POST", body, headers: { "Content-Type": "application/json" } })
       .then((doc) => {
         clearError();
-        sk.deformed = { strokes: doc.strokes.map(toPoints), contours: doc.contours.map((c) => ({ kind: c.kind, pts: toPoints(c.points) })) };
+        sk.deformed = { strokes: unpackRagged(doc.strokes), contours: doc.contours.map((c) => ({ kind: c.kind, pts: unpack(c.points) })) };
         const t1 = performance.now();
         drawSketch(sk);
         const t2 = performance.now();
@@ -295,7 +311,7 @@
     try {
       const doc = await api(`/api/fmap?alpha_a=${a.alpha}&alpha_b=${b.alpha}&step_a=${a.step}&step_b=${b.step}`);
       clearError();
-      S.fmap = { strokes: doc.strokes.map((ss) => ss.map(toPoints)), colors: doc.colors };
+      S.fmap = { strokes: doc.strokes.map(unpackRagged), colors: doc.colors.map(unpack) };
       S.opts.corr = true; $("#opt-corr").checked = true;
       drawAll();
       status(`functional map at α = ${fmt(doc.alpha[0])}, ${fmt(doc.alpha[1])}: ` +
@@ -417,7 +433,7 @@
     const shape = sk.shape;
     let contours = [];
     if (deformed) contours = deformed.contours;
-    else if (shape) contours = shape.contours.map((c) => ({ kind: c.kind, piece: c.piece, pts: c._pts || (c._pts = toPoints(c.points)) }));
+    else if (shape) contours = shape.contours;
     const shown = S.opts.holes ? contours.filter((c) => c.kind === "exterior") : contours;
     if (p.kind === "shape") {
       const mesh = heat && S.meshes[heat.mesh_id];
@@ -453,7 +469,7 @@
 
     // --- gap segments
     if (S.opts.gaps && shape && !deformed && p.kind === "shape") {
-      const g = shape.gap_segments;
+      const g = shape.gaps;
       ctx.beginPath();
       for (let i = 0; i + 3 < g.length; i += 4) { ctx.moveTo(g[i], g[i + 1]); ctx.lineTo(g[i + 2], g[i + 3]); }
       ctx.strokeStyle = GAP_COLOR; ctx.lineWidth = 0.9 * px; ctx.stroke();
