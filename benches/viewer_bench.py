@@ -89,8 +89,10 @@ def http_bench(srv_port: int, session: SketchSession, repeats: int) -> None:
     pts = np.concatenate(strokes)
     rng = np.random.default_rng(1)
     factors = np.exp(rng.uniform(np.log(0.25), np.log(4.0), repeats))
-    print(f"\nHTTP (server only): {session.name}, {len(pts)} samples, step {step:.4g}, "
-          f"automatic alpha {auto:.4g}")
+    print(
+        f"\nHTTP (server only): {session.name}, {len(pts)} samples, step {step:.4g}, "
+        f"automatic alpha {auto:.4g}"
+    )
     print("what | median ms | max ms | n | target ms | median/target | median/reference")
     print("---|---|---|---|---|---|---")
     # reference: the library call at the same alphas (fresh, not through the server)
@@ -102,8 +104,14 @@ def http_bench(srv_port: int, session: SketchSession, repeats: int) -> None:
     summary("reference: alpha_contours()", ref, None)
     times = []
     for k, f in enumerate(factors):
-        dt, status, _ = c.get("/api/shape", sketch=0, alpha=repr(float(f * auto)), step=repr(step),
-                              seq=k, client="bench")
+        dt, status, _ = c.get(
+            "/api/shape",
+            sketch=0,
+            alpha=repr(float(f * auto)),
+            step=repr(step),
+            seq=k,
+            client="bench",
+        )
         assert status == 200
         times.append(dt)
     summary("alpha change: /api/shape (new alpha)", times, TARGETS["alpha"], ref)
@@ -114,8 +122,9 @@ def http_bench(srv_port: int, session: SketchSession, repeats: int) -> None:
         alpha = float(auto * (1.02 + 0.01 * k))
         x, y = pts[rng.integers(len(pts))]
         c.get("/api/shape", sketch=0, alpha=repr(alpha), step=repr(step))
-        dt, status, _ = c.get("/api/heat", sketch=0, alpha=repr(alpha), step=repr(step), x=x, y=y,
-                              t=t_heat)
+        dt, status, _ = c.get(
+            "/api/heat", sketch=0, alpha=repr(alpha), step=repr(step), x=x, y=y, t=t_heat
+        )
         assert status == 200
         cold.append(dt)
     alpha = float(auto * 0.97)
@@ -124,8 +133,16 @@ def http_bench(srv_port: int, session: SketchSession, repeats: int) -> None:
     mesh_id = None
     for _ in range(repeats):
         x, y = pts[rng.integers(len(pts))]
-        dt, status, doc = c.get("/api/heat", sketch=0, alpha=repr(alpha), step=repr(step), x=x, y=y,
-                                t=t_heat, mesh_id=mesh_id or "")
+        dt, status, doc = c.get(
+            "/api/heat",
+            sketch=0,
+            alpha=repr(alpha),
+            step=repr(step),
+            x=x,
+            y=y,
+            t=t_heat,
+            mesh_id=mesh_id or "",
+        )
         assert status == 200
         mesh_id = doc["mesh_id"]
         warm.append(dt)
@@ -139,8 +156,9 @@ def http_bench(srv_port: int, session: SketchSession, repeats: int) -> None:
         handles = [[*g, *g], [*pin, *pin]]
         for j in range(repeats + 1):
             handles[0][2] = g[0] + 0.004 * j * session.diagonal
-            dt, status, doc = c.call("POST", "/api/arap", {"sketch": 0, "alpha": alpha,
-                                                          "step": step, "handles": handles})
+            dt, status, doc = c.call(
+                "POST", "/api/arap", {"sketch": 0, "alpha": alpha, "step": step, "handles": handles}
+            )
             assert status == 200, doc
             (first if j == 0 else steps).append(dt)
     summary("ARAP first request (factorisation)", first, None)
@@ -159,16 +177,23 @@ def browser_bench(url: str, repeats: int) -> None:
 
     o = Options()
     o.binary_location = browser
-    for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1400,900",
-              "--force-device-scale-factor=1"):
+    for a in (
+        "--headless=new",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--window-size=1400,900",
+        "--force-device-scale-factor=1",
+    ):
         o.add_argument(a)
     d = webdriver.Chrome(service=Service(driver_path), options=o)
     d.set_script_timeout(120)
     try:
         d.get(url)
         t0 = time.time()
-        while not d.execute_script("return window.acViewer && window.acViewer.sketches[0] && "
-                                   "window.acViewer.sketches[0].shape"):
+        while not d.execute_script(
+            "return window.acViewer && window.acViewer.sketches[0] && "
+            "window.acViewer.sketches[0].shape"
+        ):
             if time.time() - t0 > 60:
                 raise RuntimeError("the page did not load")
             time.sleep(0.05)
@@ -176,7 +201,8 @@ def browser_bench(url: str, repeats: int) -> None:
         run = """
           const [kind, arg, done] = [arguments[0], arguments[1], arguments[arguments.length - 1]];
           const S = window.acViewer, sk = S.sketches[0];
-          const poll = (test, out) => { const f = () => test() ? done(out()) : setTimeout(f, 2); f(); };
+          const poll = (test, out) => {
+            const f = () => test() ? done(out()) : setTimeout(f, 2); f(); };
           if (kind === 'alpha') {
             const s = document.getElementById('alpha-0'); s.value = arg;
             s.dispatchEvent(new Event('change'));
@@ -185,8 +211,8 @@ def browser_bench(url: str, repeats: int) -> None:
           } else if (kind === 'heat') {
             const before = sk.lastHeat;
             const p = S.panels[0], v = sk.view, c = p.canvas.getBoundingClientRect();
-            const opts = {clientX: c.left + arg[0] * v.scale + v.tx, clientY: c.top + arg[1] * v.scale + v.ty,
-                          bubbles: true, pointerId: 1};
+            const opts = {clientX: c.left + arg[0] * v.scale + v.tx,
+                          clientY: c.top + arg[1] * v.scale + v.ty, bubbles: true, pointerId: 1};
             p.canvas.dispatchEvent(new PointerEvent('pointerdown', opts));
             p.canvas.dispatchEvent(new PointerEvent('pointerup', opts));
             poll(() => sk.lastHeat && sk.lastHeat !== before, () => sk.lastHeat);
@@ -200,8 +226,10 @@ def browser_bench(url: str, repeats: int) -> None:
             alpha_rt.append(r["total"])
             alpha_draw.append(r["draw"])
         time.sleep(2)  # the page settled: its mesh was built in the background (warm_t)
-        strokes = d.execute_script("return window.acViewer.sketches[0].strokes.map(s => [s[0], s[1]])")
-        for k in range(repeats):
+        strokes = d.execute_script(
+            "return window.acViewer.sketches[0].strokes.map(s => [s[0], s[1]])"
+        )
+        for _ in range(repeats):
             p = strokes[rng.integers(len(strokes))]
             r = d.execute_async_script(run, "heat", p)
             heat_rt.append(r["total"])
@@ -224,8 +252,10 @@ def main() -> None:
     ap.add_argument("--no-browser", action="store_true")
     args = ap.parse_args()
     path = Path(args.sketch) if args.sketch else (PENGUIN if PENGUIN.is_file() else DEMO)
-    print(f"viewer bench: {path.name}; {platform.processor() or platform.machine()}, "
-          f"{os.cpu_count()} cpus, load average {os.getloadavg()[0]:.1f}")
+    print(
+        f"viewer bench: {path.name}; {platform.processor() or platform.machine()}, "
+        f"{os.cpu_count()} cpus, load average {os.getloadavg()[0]:.1f}"
+    )
     session = SketchSession(path, 0)
     server = ViewerServer([session], 0)
     threading.Thread(target=server.serve_forever, daemon=True).start()

@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from viewer_helpers import DEMO, RunningServer, unpack, unpack_ragged, write_ring_sketch
 
 import alphacontours as ac
+from viewer_helpers import DEMO, RunningServer, unpack, unpack_ragged, write_ring_sketch
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -134,7 +134,9 @@ def test_heat_at_a_click(srv, demo):
     np.testing.assert_allclose(u, np.maximum(ref.u, 0), rtol=1e-6, atol=1e-7 * doc["umax"])
     su = unpack(doc["strokes_u"]) * doc["umax"]
     np.testing.assert_allclose(su, np.concatenate(ref.strokes), rtol=1e-6, atol=1e-7 * doc["umax"])
-    assert unpack(doc["u"]).max() == 1.0 and doc["source"] == pytest.approx(mesh.vertices[ref.source_vertex])
+    assert unpack(doc["u"]).max() == 1.0 and doc["source"] == pytest.approx(
+        mesh.vertices[ref.source_vertex]
+    )
     # the page has the mesh now: not sent again
     status, doc2 = srv.get("/api/heat", **q, mesh_id=doc["mesh_id"])
     assert status == 200 and "vertices" not in doc2 and "triangles" not in doc2
@@ -158,7 +160,9 @@ def test_arap_moves_the_strokes_with_the_handle(srv, demo):
     pin = shape.strokes[300][3]
     shift = np.array([25.0, -10.0])
     handles = [[*grab, *(grab + shift)], [*pin, *pin]]
-    status, doc = srv.post("/api/arap", {"sketch": 0, "alpha": auto, "step": step, "handles": handles})
+    status, doc = srv.post(
+        "/api/arap", {"sketch": 0, "alpha": auto, "step": step, "handles": handles}
+    )
     assert status == 200 and doc["first"]
     moved = unpack_ragged(doc["strokes"])[20]
     assert np.linalg.norm(moved[5] - (grab + shift)) < 1e-6 * np.linalg.norm(shift) + 1e-9
@@ -284,8 +288,11 @@ def test_only_shipped_files_and_named_sketches_are_served(srv, path):
 
 def test_the_shipped_files_and_the_sketch_are_served(srv):
     static = Path(ac.__file__).parent / "viewer" / "static"
-    for name, ctype in [("index.html", "text/html"), ("viewer.js", "text/javascript"),
-                        ("viewer.css", "text/css")]:
+    for name, ctype in [
+        ("index.html", "text/html"),
+        ("viewer.js", "text/javascript"),
+        ("viewer.css", "text/css"),
+    ]:
         path = "/" if name == "index.html" else f"/static/{name}"
         status, headers, body = srv.request("GET", path)
         assert status == 200 and headers["content-type"].startswith(ctype)
@@ -309,8 +316,16 @@ def _env() -> dict[str, str]:
 
 def test_sigint_stops_the_server_with_one_line():
     p = subprocess.Popen(
-        [sys.executable, "-m", "alphacontours.cli", "view", str(DEMO), "--port", "0",
-         "--no-browser"],
+        [
+            sys.executable,
+            "-m",
+            "alphacontours.cli",
+            "view",
+            str(DEMO),
+            "--port",
+            "0",
+            "--no-browser",
+        ],
         stderr=subprocess.PIPE,
         stdout=subprocess.PIPE,
         text=True,
@@ -340,15 +355,27 @@ def test_sigint_stops_the_server_with_one_line():
 
 def test_cli_bad_sketch_is_one_line_exit_2(tmp_path):
     r = subprocess.run(
-        [sys.executable, "-m", "alphacontours.cli", "view", str(tmp_path / "missing.svg"),
-         "--no-browser"],
-        capture_output=True, text=True, env=_env(), timeout=60,
+        [
+            sys.executable,
+            "-m",
+            "alphacontours.cli",
+            "view",
+            str(tmp_path / "missing.svg"),
+            "--no-browser",
+        ],
+        capture_output=True,
+        text=True,
+        env=_env(),
+        timeout=60,
     )
     assert r.returncode == 2
     assert len(r.stderr.strip().splitlines()) == 1 and "missing.svg" in r.stderr
     r = subprocess.run(
         [sys.executable, "-m", "alphacontours.cli", "view", str(DEMO), "--port", "99999"],
-        capture_output=True, text=True, env=_env(), timeout=60,
+        capture_output=True,
+        text=True,
+        env=_env(),
+        timeout=60,
     )
     assert r.returncode == 2 and "port" in r.stderr
 
@@ -357,9 +384,20 @@ def test_port_in_use_is_an_error():
     s = RunningServer([DEMO])
     try:
         r = subprocess.run(
-            [sys.executable, "-m", "alphacontours.cli", "view", str(DEMO), "--port",
-             str(s.port), "--no-browser"],
-            capture_output=True, text=True, env=_env(), timeout=60,
+            [
+                sys.executable,
+                "-m",
+                "alphacontours.cli",
+                "view",
+                str(DEMO),
+                "--port",
+                str(s.port),
+                "--no-browser",
+            ],
+            capture_output=True,
+            text=True,
+            env=_env(),
+            timeout=60,
         )
         assert r.returncode == 2 and f"port {s.port}" in r.stderr
         assert len(r.stderr.strip().splitlines()) == 1

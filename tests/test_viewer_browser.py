@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from viewer_helpers import DEMO, RunningServer, write_ring_sketch
 
 import alphacontours as ac
+from viewer_helpers import DEMO, RunningServer, write_ring_sketch
 
 BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
 DRIVERS = ("chromedriver", "/usr/lib/chromium/chromedriver")
@@ -33,8 +33,7 @@ def _find(names: tuple[str, ...]) -> str | None:
 BROWSER, DRIVER = _find(BROWSERS), _find(DRIVERS)
 pytestmark = pytest.mark.skipif(
     BROWSER is None or DRIVER is None,
-    reason="Chromium and chromedriver are not installed "
-    "(apt-get install chromium chromium-driver)",
+    reason="Chromium and chromedriver are not installed (apt-get install chromium chromium-driver)",
 )
 
 
@@ -46,8 +45,14 @@ def driver():
 
     opts = Options()
     opts.binary_location = BROWSER
-    for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
-              "--window-size=1300,850", "--force-device-scale-factor=1"):
+    for a in (
+        "--headless=new",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-dev-shm-usage",
+        "--window-size=1300,850",
+        "--force-device-scale-factor=1",
+    ):
         opts.add_argument(a)
     d = webdriver.Chrome(service=Service(DRIVER), options=opts)
     d.set_script_timeout(60)
@@ -77,8 +82,11 @@ def wait_for(driver, script: str, timeout: float = 60.0):
 
 def open_page(driver, srv):
     driver.get(srv.url)
-    wait_for(driver, "window.acViewer && window.acViewer.ready && window.acViewer.sketches[0].shape"
-                     " && window.acViewer.panels[0].stats.contours > 0")
+    wait_for(
+        driver,
+        "window.acViewer && window.acViewer.ready && window.acViewer.sketches[0].shape"
+        " && window.acViewer.panels[0].stats.contours > 0",
+    )
 
 
 def stats(driver, k: int = 0) -> dict:
@@ -201,9 +209,12 @@ def test_click_shows_heat_colours(driver, srv, tmp_path):
             f"const s = document.getElementById('heat-time'); s.value = {value};"
             "s.dispatchEvent(new Event('input')); s.dispatchEvent(new Event('change'));"
         )
-        wait_for(driver, "(() => { const S = window.acViewer, sk = S.sketches[0], "
-                         "d = S.heatFrac * sk.info.diagonal, h = sk.heat.shape; "
-                         "return h && Math.abs(h.t - d * d / 4) < 1e-9 * h.t; })()")
+        wait_for(
+            driver,
+            "(() => { const S = window.acViewer, sk = S.sketches[0], "
+            "d = S.heatFrac * sk.info.diagonal, h = sk.heat.shape; "
+            "return h && Math.abs(h.t - d * d / 4) < 1e-9 * h.t; })()",
+        )
         counts.append(hot_pixels(canvas_pixels(driver)))
     assert 0 < counts[0] < hot < counts[1]
 
@@ -244,17 +255,26 @@ def test_dragging_a_handle_moves_the_strokes(driver, srv, tmp_path):
     for _ in range(6):
         chain = chain.move_by_offset(8, -5).pause(0.05)
     chain.release().perform()
-    wait_for(driver, "(() => { const sk = window.acViewer.sketches[0]; return sk.deformed && "
-                     "!sk.arapInflight && !sk.arapPending && !sk.arapFinal; })()")
+    wait_for(
+        driver,
+        "(() => { const sk = window.acViewer.sketches[0]; return sk.deformed && "
+        "!sk.arapInflight && !sk.arapPending && !sk.arapFinal; })()",
+    )
     s = stats(driver)
-    rest, target = np.asarray(driver.execute_script(
-        "const h = window.acViewer.sketches[0].handles[0]; return [[h.x, h.y], [h.tx, h.ty]];"
-    ))
+    rest, target = np.asarray(
+        driver.execute_script(
+            "const h = window.acViewer.sketches[0].handles[0]; return [[h.x, h.y], [h.tx, h.ty]];"
+        )
+    )
     scale = driver.execute_script("return window.acViewer.sketches[0].view.scale")
-    moved = np.asarray(driver.execute_script(
-        "return Array.from(window.acViewer.sketches[0].deformed.strokes[20])")).reshape(-1, 2)
-    kept = np.asarray(driver.execute_script(
-        "return Array.from(window.acViewer.sketches[0].deformed.strokes[300])")).reshape(-1, 2)
+    moved = np.asarray(
+        driver.execute_script("return Array.from(window.acViewer.sketches[0].deformed.strokes[20])")
+    ).reshape(-1, 2)
+    kept = np.asarray(
+        driver.execute_script(
+            "return Array.from(window.acViewer.sketches[0].deformed.strokes[300])"
+        )
+    ).reshape(-1, 2)
     # the grabbed sample follows the mouse (48 px right, 30 px up: the handle's region
     # is translated with it), the pinned one stays
     np.testing.assert_allclose(moved[5] - grab, target - rest, atol=1e-6)
@@ -298,18 +318,23 @@ def test_two_sketches_show_the_correspondence(driver, tmp_path):
     s = RunningServer([a, b])
     try:
         driver.get(s.url)
-        wait_for(driver, "window.acViewer && window.acViewer.ready && "
-                         "window.acViewer.sketches.every(sk => sk.shape)")
+        wait_for(
+            driver,
+            "window.acViewer && window.acViewer.ready && "
+            "window.acViewer.sketches.every(sk => sk.shape)",
+        )
         assert len(driver.find_elements(By.CSS_SELECTOR, ".panel")) == 2
         before = canvas_pixels(driver, 1)
         driver.find_element(By.ID, "btn-fmap").click()
         wait_for(driver, "window.acViewer.fmap", timeout=120)
         after = canvas_pixels(driver, 1)
+
         # many distinct saturated colours on sketch B where it was black and blue before
         def colours(px):
             rgb = px[..., :3].reshape(-1, 3).astype(int)
             sat = rgb.max(1) - rgb.min(1) > 80
             return len({tuple(c // 16) for c in rgb[sat]})
+
         assert colours(after) > colours(before) + 10
         driver.save_screenshot(str(tmp_path / "viewer_fmap.png"))
     finally:

@@ -38,8 +38,10 @@ class RunningServer:
     ) -> tuple[int, dict[str, str], bytes]:
         """``(status, headers, body)``; the path is sent exactly as given."""
         conn = http.client.HTTPConnection("127.0.0.1", self.port, timeout=120)
-        data = raw_body if raw_body is not None else (
-            None if body is None else json.dumps(body).encode()
+        data = (
+            raw_body
+            if raw_body is not None
+            else (None if body is None else json.dumps(body).encode())
         )
         conn.request(method, path, body=data, headers={"Content-Type": "application/json"})
         r = conn.getresponse()

@@ -17,9 +17,14 @@ Routes (all ``GET`` except ``/api/arap``; answers are JSON unless said otherwise
 Bad requests answer 4xx with ``{"error": message}`` (400 bad value, 404 unknown path or
 sketch, 405 wrong method, 409 superseded by a newer request of the same kind, 413 body
 too large); a failure inside the library answers 500 with its message. No request can
-stop the server. ``seq`` numbers the requests of one kind per sketch and page (``client``, a random
-id of the page): a request older than the newest seen from its page is answered 409 without computing (the page sends the alpha it is being
-dragged to, newest first; an older computation still running is not waited for).
+stop the server.
+
+``seq`` numbers the requests of one kind per sketch and page (``client``, a random id of
+the page): a request older than the newest seen from its page is answered 409 without
+computing, and one that was overtaken while it computed is answered 409 too (its result
+stays cached). The page keeps one shape request in flight and sends only the newest
+alpha when it returns; each request has its own thread and the core releases the GIL,
+so an older computation still running never delays a newer one.
 """
 
 from __future__ import annotations
@@ -116,7 +121,7 @@ class ViewerHandler(BaseHTTPRequestHandler):
     protocol_version = "HTTP/1.1"
     server_version = f"alphacontours-viewer/{__version__}"
 
-    def log_message(self, format: str, *args: Any) -> None:  # noqa: A002
+    def log_message(self, format: str, *args: Any) -> None:
         pass
 
     # -- answers --------------------------------------------------------------------
@@ -188,9 +193,10 @@ class ViewerHandler(BaseHTTPRequestHandler):
         except ValueError:
             raise RequestError(f"{name}: unknown sketch {text!r}", status=404) from None
         if not 0 <= i < len(self.server.sessions):
+            n = len(self.server.sessions)
             raise RequestError(
-                f"{name}: unknown sketch {text!r} (this viewer has "
-                f"{len(self.server.sessions)} sketch{'es' if len(self.server.sessions) > 1 else ''})",
+                f"{name}: unknown sketch {text!r} (this viewer has {n} "
+                f"sketch{'es' if n > 1 else ''})",
                 status=404,
             )
         return self.server.sessions[i]
@@ -217,14 +223,14 @@ class ViewerHandler(BaseHTTPRequestHandler):
             return
         if path.startswith("/static/"):
             self._only(method, "GET")
-            name = path[len("/static/"):]
+            name = path[len("/static/") :]
             if name not in static:  # a fixed list: no path is ever joined to a folder
                 raise RequestError(f"no such file: {path}", status=404)
             self._send(200, static[name], STATIC_FILES[name])
             return
         if path.startswith("/sketch/"):
             self._only(method, "GET")
-            s = self._session({"sketch": [path[len("/sketch/"):]]})
+            s = self._session({"sketch": [path[len("/sketch/") :]]})
             self._send(
                 200,
                 s.raw,
@@ -306,8 +312,10 @@ class ViewerHandler(BaseHTTPRequestHandler):
         if not isinstance(body, dict):
             raise RequestError("expected a JSON object")
         s = self._session({"sketch": [str(body.get("sketch", 0))]})
-        step = s.default_step if body.get("step") is None else s.check_step(
-            _positive_value(body.get("step"), "step")
+        step = (
+            s.default_step
+            if body.get("step") is None
+            else s.check_step(_positive_value(body.get("step"), "step"))
         )
         alpha = _positive_value(body.get("alpha"), "alpha")
         try:
@@ -370,7 +378,9 @@ def serve(
         server = ViewerServer(sessions, 8770 if port is None else port)
     except OSError as e:
         if port is not None:
-            raise SketchError(f"port {port}: cannot listen on 127.0.0.1: {e.strerror or e}") from None
+            raise SketchError(
+                f"port {port}: cannot listen on 127.0.0.1: {e.strerror or e}"
+            ) from None
         server = ViewerServer(sessions, 0)
     print(f"alphacontours view: {server.url} (Ctrl-C to stop)", file=sys.stderr, flush=True)
     if open_browser:
@@ -386,4 +396,3 @@ def serve(
     finally:
         server.server_close()
     return 0
-

@@ -75,7 +75,11 @@ def packed_ragged(arrays: list[np.ndarray]) -> dict[str, Any]:
     """A list of ``(n_i, 2)`` point arrays as one :func:`packed` array plus ``offsets``
     (``n + 1`` point indices: array ``i`` is points ``offsets[i]:offsets[i + 1]``)."""
     sizes = [len(a) for a in arrays]
-    allp = np.concatenate([np.asarray(a, dtype=np.float64).reshape(-1, 2) for a in arrays]) if arrays else np.zeros((0, 2))
+    allp = (
+        np.concatenate([np.asarray(a, dtype=np.float64).reshape(-1, 2) for a in arrays])
+        if arrays
+        else np.zeros((0, 2))
+    )
     doc = packed(allp)
     doc["offsets"] = np.concatenate([[0], np.cumsum(sizes)]).astype(int).tolist()
     return doc
@@ -220,9 +224,7 @@ class SketchSession:
     def strokes(self, step: float) -> list[np.ndarray]:
         """The preprocessed strokes at ``step`` (those of the shape at the automatic
         alpha; they do not depend on alpha)."""
-        return self._strokes.get(
-            step, lambda: self.shape(step, self.automatic_alpha(step)).strokes
-        )
+        return self._strokes.get(step, lambda: self.shape(step, self.automatic_alpha(step)).strokes)
 
     def mesh(self, step: float, alpha: float) -> Any:
         """The triangulated shape (cached). A stroke sample the mesher finds outside the
@@ -254,9 +256,7 @@ class SketchSession:
                     raise RequestError(str(e), status=501) from None
 
             return self._domains.get(("point-cloud", step), make)
-        raise RequestError(
-            f"laplacian: expected 'shape' or 'point-cloud', got {laplacian!r}"
-        )
+        raise RequestError(f"laplacian: expected 'shape' or 'point-cloud', got {laplacian!r}")
 
     def shape_doc(self, step: float, alpha: float) -> dict[str, Any]:
         """The shape at ``alpha`` for the page: contours (flat ``x, y`` lists), the piece
@@ -442,9 +442,7 @@ class SketchSession:
                 iters = ARAP_FIRST_ITERATIONS
             else:
                 iters = ARAP_FINAL_ITERATIONS if final else ARAP_ITERATIONS
-            x, energies = arap_solve(
-                data, targets, iters, initial=initial, return_energies=True
-            )
+            x, energies = arap_solve(data, targets, iters, initial=initial, return_energies=True)
             state["x"] = x
         strokes = [x[np.asarray(ids)] for ids in mesh.stroke_vertices]
         contours = []
@@ -494,13 +492,15 @@ class SketchSession:
                 out = Path(d) / f"mesh.{fmt}"
                 mesh.save(out)
                 return out.read_bytes(), "text/plain", f"{stem}_mesh.{fmt}"
-        raise RequestError(
-            f"format: expected one of svg, json, geojson, obj, ply, got {fmt!r}"
-        )
+        raise RequestError(f"format: expected one of svg, json, geojson, obj, ply, got {fmt!r}")
 
 
 def fmap_doc(
-    a: SketchSession, b: SketchSession, step_a: float, alpha_a: float, step_b: float,
+    a: SketchSession,
+    b: SketchSession,
+    step_a: float,
+    alpha_a: float,
+    step_b: float,
     alpha_b: float,
 ) -> dict[str, Any]:
     """The functional-map correspondence between two sketches at the given alphas

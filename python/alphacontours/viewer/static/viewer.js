@@ -99,7 +99,6 @@
     const f = (t - t0) / (t1 - t0);
     HEAT_LUT.push("rgb(" + c0.map((c, i) => Math.round(c + f * (c1[i] - c))).join(",") + ")");
   }
-  const NO_HEAT = "rgb(226,228,232)";
   function heatBin(u) {
     if (!(u > 0)) return -1;
     const v = 1 + Math.log10(u) / 4;
@@ -107,7 +106,7 @@
   }
   const PIECE_COLORS = ["#b9d3f0", "#f6c9a8", "#bfe3c0", "#e7c3e8", "#f4e3a1", "#b8e2e3",
                         "#f2b9bf", "#d5cdf3", "#d9e6a9", "#f0cfe0"];
-  const SHAPE_FILL = "#cfe0f5", SHAPE_LINE = "#2f5f9e", GAP_COLOR = "rgba(232,89,12,0.75)";
+  const SHAPE_FILL = "#cfe0f5", SHAPE_LINE = "#2f5f9e", GAP_COLOR = "rgba(232,89,12,0.55)";
 
   // ------------------------------------------------------------------ sketches
   function initSketch(info) {
@@ -487,7 +486,7 @@
       drawColoredStrokes(ctx, S.fmap.strokes[sk.index], S.fmap.colors[sk.index], 2.6 * px);
     } else if (p.kind === "point-cloud" && heat) {
       ctx.beginPath(); strokes.forEach((s) => pathPolyline(ctx, s, false));
-      ctx.strokeStyle = "#d4d8de"; ctx.lineWidth = 1 * px; ctx.stroke();
+      ctx.strokeStyle = "#b9c0ca"; ctx.lineWidth = 1 * px; ctx.stroke();
       stats.heatNodes = drawHeatNodes(ctx, heat.verts, heat.u, 2.2 * px);
     } else if (S.opts.strokes) {
       ctx.beginPath(); strokes.forEach((s) => pathPolyline(ctx, s, false));
@@ -594,8 +593,9 @@
       const x = verts[2 * i], y = verts[2 * i + 1];
       paths[bin].moveTo(x + r, y); paths[bin].arc(x, y, r, 0, 2 * Math.PI);
     }
-    for (let bin = 0; bin <= HEAT_BINS; bin++) {
-      ctx.fillStyle = bin === 0 ? NO_HEAT : HEAT_LUT[bin - 1];
+    // the coldest nodes are left out: the grey strokes underneath show there
+    for (let bin = 2; bin <= HEAT_BINS; bin++) {
+      ctx.fillStyle = HEAT_LUT[bin - 1];
       ctx.fill(paths[bin]);
     }
     return u.length;
