@@ -403,3 +403,30 @@ def test_port_in_use_is_an_error():
         assert len(r.stderr.strip().splitlines()) == 1
     finally:
         s.close()
+
+
+@pytest.mark.parametrize(
+    "raw",
+    [
+        b"GARBAGE\r\n\r\n",
+        b"GET /\xff\xfe HTTP/1.1\r\nHost: x\r\n\r\n",
+        b"GET /api/shape?alpha=%ff%fe HTTP/1.1\r\nHost: x\r\n\r\n",
+        b"POST /api/arap HTTP/1.1\r\nHost: x\r\nContent-Length: 99999999\r\n\r\n{}",
+        b"GET / HTTP/1.1\r\n" + b"X: " + b"a" * 70000 + b"\r\n\r\n",
+    ],
+    ids=["no-method", "bad-bytes", "bad-percent", "huge-body", "huge-header"],
+)
+def test_malformed_requests_do_not_stop_the_server(srv, raw):
+    import socket
+
+    with socket.create_connection(("127.0.0.1", srv.port), timeout=30) as sock:
+        sock.sendall(raw)
+        sock.shutdown(socket.SHUT_WR)
+        reply = b""
+        while chunk := sock.recv(65536):
+            reply += chunk
+    if reply.startswith(b"HTTP/1."):
+        assert int(reply.split()[1]) >= 400
+    else:  # a request line without a version gets an HTTP/0.9 answer: the body only
+        assert b"Error code: 400" in reply
+    assert srv.get("/api/info")[0] == 200
