@@ -5,6 +5,12 @@ Run (from the repository root; needs chromium and chromedriver, and the corpus):
 
     PYTHONPATH=python python benches/viewer_screenshot.py [-o docs/viewer.png]
         [--sketch PATH] [--factor 2.5] [--point 40,300] [--size 1500x860] [--no-baseline]
+        [--fmap SKETCH_B [--search]]
+
+With ``--fmap SKETCH_B``: the two sketches side by side, coloured by their functional-map
+correspondence at the automatic alphas, or with ``--search`` at the alphas of the paper's
+line search (docs/viewer_fmap.png: Fox_07.svg and Fox_072.svg, ``--search --size
+1500x620``).
 """
 
 from __future__ import annotations
@@ -43,12 +49,15 @@ def main() -> None:
     ap.add_argument("--point", default="40,300", help="heat source x,y (sketch units)")
     ap.add_argument("--size", default="1500x860")
     ap.add_argument("--no-baseline", action="store_true")
+    ap.add_argument("--fmap", metavar="SKETCH_B", default=None)
+    ap.add_argument("--search", action="store_true", help="with --fmap: the alpha line search")
     args = ap.parse_args()
     from selenium import webdriver
     from selenium.webdriver.chrome.options import Options
     from selenium.webdriver.chrome.service import Service
 
-    server = ViewerServer([SketchSession(args.sketch, 0)], 0)
+    paths = [args.sketch] + ([args.fmap] if args.fmap else [])
+    server = ViewerServer([SketchSession(p, i) for i, p in enumerate(paths)], 0)
     threading.Thread(target=server.serve_forever, daemon=True).start()
     o = Options()
     o.binary_location = shutil.which("chromium") or shutil.which("google-chrome")
@@ -63,8 +72,23 @@ def main() -> None:
     try:
         d.get(server.url)
         wait(
-            d, "window.acViewer && window.acViewer.sketches[0] && window.acViewer.sketches[0].shape"
+            d,
+            "window.acViewer && window.acViewer.ready && "
+            "window.acViewer.sketches.every(sk => sk.shape)",
         )
+        if args.fmap:
+            button = "btn-fmap-search" if args.search else "btn-fmap"
+            d.execute_script(f"document.getElementById('{button}').click()")
+            wait(d, "window.acViewer.fmap", timeout=600)
+            wait(
+                d,
+                "window.acViewer.sketches.every(sk => !sk.inflight && "
+                "Math.abs(sk.shape.alpha - sk.alpha) < 1e-9 * sk.alpha)",
+            )
+            time.sleep(0.5)
+            d.save_screenshot(args.output)
+            print(f"wrote {args.output}")
+            return
         v = round(500 + 500 * math.log(args.factor) / math.log(4))
         d.execute_script(
             f"const s = document.getElementById('alpha-0'); s.value = {v};"

@@ -11,7 +11,7 @@ Routes (all ``GET`` except ``/api/arap``; answers are JSON unless said otherwise
     /api/heat            ?sketch=I&alpha=A&x=X&y=Y&t=T[&laplacian=shape|point-cloud]
     /api/arap   (POST)   {"sketch", "alpha", "step", "handles": [[x, y, x', y'], ...],
                           "seq", "client", "final"}
-    /api/fmap            ?alpha_a=&alpha_b=[&step_a=&step_b=]   (two sketches)
+    /api/fmap            ?alpha_a=&alpha_b=[&step_a=&step_b=][&search=1]   (two sketches)
     /api/download        ?sketch=I&alpha=A[&step=S]&format=svg|json|geojson|obj|ply
 
 Bad requests answer 4xx with ``{"error": message}`` (400 bad value, 404 unknown path or
@@ -343,7 +343,8 @@ class ViewerHandler(BaseHTTPRequestHandler):
         a, b = self.server.sessions[:2]
         step_a, step_b = self._step(a, q, "step_a"), self._step(b, q, "step_b")
         alpha_a, alpha_b = _positive(q, "alpha_a"), _positive(q, "alpha_b")
-        self._json(200, fmap_doc(a, b, step_a, alpha_a, step_b, alpha_b))
+        search = (q.get("search") or ["0"])[-1] in ("1", "true")
+        self._json(200, fmap_doc(a, b, step_a, alpha_a, step_b, alpha_b, search))
 
     def _api_download(self, q: dict[str, list[str]]) -> None:
         s = self._session(q)

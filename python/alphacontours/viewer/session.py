@@ -502,16 +502,22 @@ def fmap_doc(
     alpha_a: float,
     step_b: float,
     alpha_b: float,
+    search: bool = False,
 ) -> dict[str, Any]:
-    """The functional-map correspondence between two sketches at the given alphas
-    (:func:`fmap_sketches` with that one alpha pair), as colours per stroke sample: the
-    samples of sketch A coloured by position (hue from x, value from y, as the paper's
-    Fig. 19), those of sketch B with the colour of their corresponding sample of A."""
+    """The functional-map correspondence between two sketches, as colours per stroke
+    sample: the samples of sketch A coloured by position (hue from x, value from y, as the
+    paper's Fig. 19), those of sketch B with the colour of their corresponding sample of A.
+
+    At the given alphas (:func:`fmap_sketches` with that one alpha pair), or, with
+    ``search``, at the pair chosen by the paper's line search (factors 1 to 2 of each
+    sketch's automatic alpha, least commutativity energy); ``alpha`` in the answer is the
+    pair used."""
     from ..fmaps import correspondence_colors, fmap_sketches
 
     t0 = time.perf_counter()
     steps = (step_a, step_b)
-    r = fmap_sketches(a.sketch, b.sketch, alphas=[(alpha_a, alpha_b)], sketch_step=steps)
+    alphas = None if search else [(alpha_a, alpha_b)]
+    r = fmap_sketches(a.sketch, b.sketch, alphas=alphas, sketch_step=steps)
     c1 = correspondence_colors(r.points1)
     c2 = c1[r.correspondence21]
     return {

@@ -303,13 +303,17 @@
   }
 
   // ------------------------------------------------------------------ fmap
-  async function requestFmap() {
+  async function requestFmap(search) {
     const [a, b] = S.sketches;
-    status("functional map: computing…");
+    status("functional map: computing" + (search ? " (alpha line search)…" : "…"));
     const t0 = performance.now();
     try {
-      const doc = await api(`/api/fmap?alpha_a=${a.alpha}&alpha_b=${b.alpha}&step_a=${a.step}&step_b=${b.step}`);
+      const doc = await api(`/api/fmap?alpha_a=${a.alpha}&alpha_b=${b.alpha}&step_a=${a.step}` +
+                            `&step_b=${b.step}&search=${search ? 1 : 0}`);
       clearError();
+      if (search) {  // show the shapes at the chosen alphas
+        [a, b].forEach((sk, i) => { sk.alpha = doc.alpha[i]; setSlider(sk); requestShape(sk, true); });
+      }
       S.fmap = { strokes: doc.strokes.map(unpackRagged), colors: doc.colors.map(unpack) };
       S.opts.corr = true; $("#opt-corr").checked = true;
       drawAll();
@@ -732,7 +736,8 @@
     $("#btn-fit").addEventListener("click", () => { S.sketches.forEach(fitView); drawAll(); });
     $("#btn-clear-heat").addEventListener("click", () => { S.sketches.forEach((sk) => { sk.heat = {}; sk.heatSource = null; }); drawAll(); });
     $("#btn-reset-deform").addEventListener("click", () => { S.sketches.forEach((sk) => { sk.handles = []; sk.deformed = null; }); drawAll(); });
-    $("#btn-fmap").addEventListener("click", requestFmap);
+    $("#btn-fmap").addEventListener("click", () => requestFmap(false));
+    $("#btn-fmap-search").addEventListener("click", () => requestFmap(true));
     document.querySelectorAll("input[name=mode]").forEach((r) => r.addEventListener("change", () => {
       S.opts.mode = document.querySelector("input[name=mode]:checked").value;
       document.body.classList.toggle("mode-deform", S.opts.mode === "deform");
