@@ -314,7 +314,8 @@ def _env() -> dict[str, str]:
     return env
 
 
-def test_sigint_stops_the_server_with_one_line():
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_sigint_stops_the_server_with_one_line(sig):
     p = subprocess.Popen(
         [
             sys.executable,
@@ -343,7 +344,7 @@ def test_sigint_stops_the_server_with_one_line():
         assert r.status == 400
         r.read()
         conn.close()
-        p.send_signal(signal.SIGINT)
+        p.send_signal(sig)
         out, err = p.communicate(timeout=30)
     finally:
         if p.poll() is None:
@@ -353,54 +354,27 @@ def test_sigint_stops_the_server_with_one_line():
     assert out == ""
 
 
-def test_cli_bad_sketch_is_one_line_exit_2(tmp_path):
-    r = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "alphacontours.cli",
-            "view",
-            str(tmp_path / "missing.svg"),
-            "--no-browser",
-        ],
-        capture_output=True,
-        text=True,
-        env=_env(),
-        timeout=60,
-    )
-    assert r.returncode == 2
-    assert len(r.stderr.strip().splitlines()) == 1 and "missing.svg" in r.stderr
-    r = subprocess.run(
-        [sys.executable, "-m", "alphacontours.cli", "view", str(DEMO), "--port", "99999"],
-        capture_output=True,
-        text=True,
-        env=_env(),
-        timeout=60,
-    )
-    assert r.returncode == 2 and "port" in r.stderr
+def _cli(argv: list[str], capsys) -> tuple[int, str]:
+    from alphacontours.cli import main
+
+    with pytest.raises(SystemExit) as e:
+        main(argv)
+    return e.value.code, capsys.readouterr().err
 
 
-def test_port_in_use_is_an_error():
+def test_cli_bad_input_is_one_line_exit_2(tmp_path, capsys):
+    code, err = _cli(["view", str(tmp_path / "missing.svg"), "--no-browser"], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "missing.svg" in err
+    code, err = _cli(["view", str(DEMO), "--port", "99999"], capsys)
+    assert code == 2 and "port" in err and len(err.strip().splitlines()) == 1
+
+
+def test_port_in_use_is_an_error(capsys):
     s = RunningServer([DEMO])
     try:
-        r = subprocess.run(
-            [
-                sys.executable,
-                "-m",
-                "alphacontours.cli",
-                "view",
-                str(DEMO),
-                "--port",
-                str(s.port),
-                "--no-browser",
-            ],
-            capture_output=True,
-            text=True,
-            env=_env(),
-            timeout=60,
-        )
-        assert r.returncode == 2 and f"port {s.port}" in r.stderr
-        assert len(r.stderr.strip().splitlines()) == 1
+        code, err = _cli(["view", str(DEMO), "--port", str(s.port), "--no-browser"], capsys)
+        assert code == 2 and f"port {s.port}" in err
+        assert len(err.strip().splitlines()) == 1
     finally:
         s.close()
 

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import json
 import math
+import signal
 import sys
 import threading
 import time
@@ -362,7 +363,8 @@ def serve(
     *,
     ready: threading.Event | None = None,
 ) -> int:
-    """Serve the viewer on 127.0.0.1 until SIGINT; returns the exit status (0).
+    """Serve the viewer on 127.0.0.1 until SIGINT (Ctrl-C) or SIGTERM, which print one
+    line; returns the exit status (0).
 
     Parameters
     ----------
@@ -390,10 +392,18 @@ def serve(
         threading.Thread(target=webbrowser.open, args=(server.url,), daemon=True).start()
     if ready is not None:
         ready.set()
+
+    def stop(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    main = threading.current_thread() is threading.main_thread()
+    old_term = signal.signal(signal.SIGTERM, stop) if main else None
     try:
         server.serve_forever(poll_interval=0.2)
     except KeyboardInterrupt:
         print("alphacontours view: stopped", file=sys.stderr, flush=True)
     finally:
         server.server_close()
+        if main:
+            signal.signal(signal.SIGTERM, old_term)
     return 0
