@@ -201,8 +201,9 @@ def browser_bench(url: str, repeats: int) -> None:
         run = """
           const [kind, arg, done] = [arguments[0], arguments[1], arguments[arguments.length - 1]];
           const S = window.acViewer, sk = S.sketches[0];
-          const poll = (test, out) => {
-            const f = () => test() ? done(out()) : setTimeout(f, 2); f(); };
+          const waitUntil = (test, then) => {
+            const f = () => test() ? then() : setTimeout(f, 2); f(); };
+          const poll = (test, out) => waitUntil(test, () => done(out()));
           if (kind === 'alpha') {
             const s = document.getElementById('alpha-0'); s.value = arg;
             s.dispatchEvent(new Event('change'));
@@ -216,6 +217,33 @@ def browser_bench(url: str, repeats: int) -> None:
             p.canvas.dispatchEvent(new PointerEvent('pointerdown', opts));
             p.canvas.dispatchEvent(new PointerEvent('pointerup', opts));
             poll(() => sk.lastHeat && sk.lastHeat !== before, () => sk.lastHeat);
+          } else if (kind === 'arap') {
+            // two handles (arg: [grab, pin] in sketch units), then drag the first by steps
+            document.getElementById('mode-deform').click();
+            const p = S.panels[0], v = sk.view, c = p.canvas.getBoundingClientRect();
+            const at = (x, y) => ({clientX: c.left + x * v.scale + v.tx,
+                                   clientY: c.top + y * v.scale + v.ty, bubbles: true,
+                                   pointerId: 1});
+            const [g, q] = arg, times = [];
+            for (const h of [g, q]) {
+              p.canvas.dispatchEvent(new PointerEvent('pointerdown', at(h[0], h[1])));
+              p.canvas.dispatchEvent(new PointerEvent('pointerup', at(h[0], h[1])));
+            }
+            p.canvas.dispatchEvent(new PointerEvent('pointerdown', at(g[0], g[1])));
+            let k = 0;
+            const stepOnce = () => {
+              if (k === arg[2]) {
+                p.canvas.dispatchEvent(new PointerEvent('pointerup', at(g[0], g[1])));
+                done(times); return;
+              }
+              k += 1;
+              const before = sk.lastArap;
+              const x = g[0] + k * 3 / v.scale, y = g[1] - k * 2 / v.scale;
+              p.canvas.dispatchEvent(new PointerEvent('pointermove', at(x, y)));
+              waitUntil(() => sk.lastArap !== before && !sk.arapInflight, () => {
+                times.push(sk.lastArap); stepOnce(); });
+            };
+            stepOnce();
           }
         """
         alpha_rt, alpha_draw, heat_rt, heat_draw = [], [], [], []
@@ -234,6 +262,10 @@ def browser_bench(url: str, repeats: int) -> None:
             r = d.execute_async_script(run, "heat", p)
             heat_rt.append(r["total"])
             heat_draw.append(r["draw"])
+        pts = [p for p in strokes if p is not None]
+        grab, pin = pts[len(pts) // 3], pts[2 * len(pts) // 3]
+        arap = d.execute_async_script(run, "arap", [grab, pin, repeats + 1])
+        arap_first, arap_rest = arap[0], arap[1:]
         print("\nIn the page (headless Chromium, software rendering; request to end of redraw)")
         print("what | median ms | max ms | n | target ms | median/target | median/reference")
         print("---|---|---|---|---|---|---")
@@ -241,6 +273,9 @@ def browser_bench(url: str, repeats: int) -> None:
         summary("  of which redraw", alpha_draw, None)
         summary("heat click to redrawn", heat_rt, TARGETS["heat"])
         summary("  of which redraw", heat_draw, None)
+        summary("ARAP first drag step (factorisation)", [arap_first["total"]], None)
+        summary("ARAP drag step to redrawn", [a["total"] for a in arap_rest], TARGETS["arap"])
+        summary("  of which redraw", [a["draw"] for a in arap_rest], None)
     finally:
         d.quit()
 

@@ -632,7 +632,7 @@
     const c = p.canvas, sk = p.sketch;
     let down = null;
     c.addEventListener("pointerdown", (e) => {
-      c.setPointerCapture(e.pointerId);
+      try { c.setPointerCapture(e.pointerId); } catch (err) { /* synthetic events */ }
       const r = c.getBoundingClientRect();
       const sx = e.clientX - r.left, sy = e.clientY - r.top;
       down = { sx, sy, moved: false, view: Object.assign({}, sk.view), handle: null };
