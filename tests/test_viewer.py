@@ -404,3 +404,35 @@ def test_malformed_requests_do_not_stop_the_server(srv, raw):
     else:  # a request line without a version gets an HTTP/0.9 answer: the body only
         assert b"Error code: 400" in reply
     assert srv.get("/api/info")[0] == 200
+
+
+def test_cache_computes_once_evicts_and_retries_after_a_failure():
+    from alphacontours.viewer.session import LRU
+
+    lru = LRU(2)
+    calls = []
+
+    def slow():
+        calls.append(1)
+        time.sleep(0.2)
+        return "value"
+
+    threads = [threading.Thread(target=lru.get, args=("k", slow)) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(calls) == 1 and lru.peek("k") == "value"
+
+    def fail():
+        calls.append(2)
+        raise ValueError("no")
+
+    with pytest.raises(ValueError):
+        lru.get("bad", fail)
+    with pytest.raises(ValueError):
+        lru.get("bad", fail)
+    assert calls.count(2) == 2  # a failure is not cached
+    lru.get("a", lambda: 1)
+    lru.get("b", lambda: 2)
+    assert lru.peek("k") is None and lru.peek("a") == 1 and len(lru) == 2

@@ -106,13 +106,12 @@ class LRU:
             with self._lock:
                 if key in self._d:
                     return self._d[key]
-            value = make()
-            with self._lock:
-                self._d[key] = value
-                self._d.move_to_end(key)
-                while len(self._d) > self.size:
-                    self._d.popitem(last=False)
-                self._key_locks.pop(key, None)
+            try:
+                value = make()
+                self.put(key, value)
+            finally:  # also when make() failed: the next request tries again
+                with self._lock:
+                    self._key_locks.pop(key, None)
             return value
 
     def peek(self, key: Any) -> Any:

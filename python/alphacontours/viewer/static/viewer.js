@@ -259,6 +259,8 @@
         clearError();
         if (doc.vertices && doc.triangles) {
           S.meshes[doc.mesh_id] = { vertices: unpack(doc.vertices), triangles: unpack(doc.triangles) };
+          const ids = Object.keys(S.meshes);  // keep the four newest meshes
+          ids.slice(0, Math.max(0, ids.length - 4)).forEach((id) => { delete S.meshes[id]; });
         }
         if (kind === "shape") sk.shapeMeshId = doc.mesh_id;
         doc.verts = doc.vertices ? unpack(doc.vertices) : null;
