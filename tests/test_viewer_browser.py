@@ -339,3 +339,30 @@ def test_two_sketches_show_the_correspondence(driver, tmp_path):
         driver.save_screenshot(str(tmp_path / "viewer_fmap.png"))
     finally:
         s.close()
+
+
+def test_download_buttons_save_the_shape_and_the_mesh(driver, srv, tmp_path):
+    from selenium.webdriver.common.by import By
+
+    open_page(driver, srv)
+    driver.execute_cdp_cmd(
+        "Browser.setDownloadBehavior", {"behavior": "allow", "downloadPath": str(tmp_path)}
+    )
+    sk = ac.load(DEMO)
+    alpha = page_shape(driver)["alpha"]
+    shape = ac.alpha_contours(sk, alpha=alpha)
+    for fmt in ("geojson", "obj"):
+        driver.find_element(By.CSS_SELECTOR, f"#sketch-0 button[data-format={fmt}]").click()
+    t0 = time.monotonic()
+    while len([p for p in tmp_path.iterdir() if p.suffix in (".geojson", ".obj")]) < 2:
+        assert time.monotonic() - t0 < 60, list(tmp_path.iterdir())
+        time.sleep(0.1)
+    time.sleep(0.3)
+    (geo,) = tmp_path.glob("*.geojson")
+    (obj,) = tmp_path.glob("*.obj")
+    import json
+
+    doc = json.loads(geo.read_text())
+    assert doc["features"][0]["properties"]["area"] == pytest.approx(shape.area)
+    faces = sum(line.startswith("f ") for line in obj.read_text().splitlines())
+    assert faces == shape.triangulate().n_triangles
