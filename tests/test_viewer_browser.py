@@ -366,3 +366,27 @@ def test_download_buttons_save_the_shape_and_the_mesh(driver, srv, tmp_path):
     assert doc["features"][0]["properties"]["area"] == pytest.approx(shape.area)
     faces = sum(line.startswith("f ") for line in obj.read_text().splitlines())
     assert faces == shape.triangulate().n_triangles
+
+
+def test_wheel_zooms_and_drag_pans(driver, srv):
+    from selenium.webdriver.common.action_chains import ActionChains, ScrollOrigin
+    from selenium.webdriver.common.by import By
+
+    open_page(driver, srv)
+    canvas = driver.find_element(By.ID, "canvas-0-shape")
+    view = lambda: driver.execute_script(  # noqa: E731
+        "return Object.assign({}, window.acViewer.sketches[0].view)"
+    )
+    v0 = view()
+    ActionChains(driver).scroll_from_origin(ScrollOrigin.from_element(canvas), 0, -300).perform()
+    wait_for(driver, f"window.acViewer.sketches[0].view.scale > {v0['scale'] * 1.2}")
+    v1 = view()
+    ActionChains(driver).move_to_element(canvas).click_and_hold().move_by_offset(
+        60, 0
+    ).move_by_offset(60, 30).release().perform()
+    v2 = view()
+    assert v2["scale"] == v1["scale"]
+    assert v2["tx"] - v1["tx"] == pytest.approx(120, abs=2)
+    assert v2["ty"] - v1["ty"] == pytest.approx(30, abs=2)
+    # a drag is not a click: no heat source was placed
+    assert driver.execute_script("return window.acViewer.sketches[0].heatSource") is None
