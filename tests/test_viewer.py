@@ -436,3 +436,26 @@ def test_cache_computes_once_evicts_and_retries_after_a_failure():
     lru.get("a", lambda: 1)
     lru.get("b", lambda: 2)
     assert lru.peek("k") is None and lru.peek("a") == 1 and len(lru) == 2
+
+
+def test_point_cloud_baseline_without_its_package_is_a_clear_501(demo, monkeypatch):
+    import builtins
+
+    real = builtins.__import__
+
+    def fake(name, *a, **k):
+        if name == "robust_laplacian":
+            raise ImportError("no robust_laplacian")
+        return real(name, *a, **k)
+
+    monkeypatch.setattr(builtins, "__import__", fake)
+    s = RunningServer([DEMO])  # a fresh server: nothing cached
+    try:
+        _, step, auto = demo
+        status, doc = s.get(
+            "/api/heat", alpha=auto, step=step, x=100, y=200, t=500, laplacian="point-cloud"
+        )
+        assert status == 501 and "pip install" in doc["error"]
+        assert s.get("/api/heat", alpha=auto, step=step, x=100, y=200, t=500)[0] == 200
+    finally:
+        s.close()
