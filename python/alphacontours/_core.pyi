@@ -7,7 +7,7 @@ new float64 arrays owned by numpy. Errors: ``SketchError`` for bad input, ``Alph
 """
 
 from os import PathLike
-from typing import Literal, TypedDict
+from typing import Any, Literal, TypedDict
 
 import numpy as np
 import numpy.typing as npt
@@ -107,6 +107,25 @@ def layer_potentials(
     elements ``nodes[j] -> nodes[end[j]]`` at ``targets``: ``(V, K)``, each a flat array of
     ``m * n`` entries in column-major order (``.reshape(m, n, order="F")``).
     ``self_targets``: targets are the element midpoints, ``K[i, i] = 0``."""
+
+def triangulate_shape(
+    contours: list[_Points],
+    strokes: list[_Points],
+    merge_tol: float = 1e-12,
+    conforming: bool = True,
+    max_conforming_rounds: int = 12,
+    min_angle: float | None = None,
+    max_area: float | None = None,
+    min_area: float | None = None,
+    max_vertices: int | None = None,
+) -> dict[str, Any]:
+    """The mesh of a shape (``rust/src/mesh``): ``vertices`` (V, 2), ``triangles`` (F, 3)
+    int64 counter-clockwise, ``sample_vertex`` (int64, -1 outside the shape), ``loops`` and
+    ``loop_offsets`` (the boundary loops concatenated), ``info``."""
+
+def shape_pslg(contours: list[_Points], strokes: list[_Points], tol: float) -> dict[str, Any]:
+    """The cleaned planar straight-line graph at ``tol`` (sketch units): ``points``,
+    ``segments`` (E, 2) int64, ``sample_vertex``, ``info``."""
 
 def _panic_for_tests(message: str, helper: bool = False, in_stage: str | None = None) -> None:
     """Panic inside a guarded call (raises AlphaContoursError)."""
