@@ -108,7 +108,7 @@ fn run_with(c: &mut Criterion, name: &str, strokes: &[Stroke], opts: PreprocessO
 }
 
 fn crate_insert(c: &[alphacontours::geom::Polyline]) -> usize {
-    alphacontours::intersect::insert_intersections(c).len()
+    alphacontours::intersections::insert_intersections(c).len()
 }
 
 fn bench(c: &mut Criterion) {

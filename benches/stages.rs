@@ -12,13 +12,15 @@ use std::time::Duration;
 use alphacontours::alpha::automatic_alpha;
 use alphacontours::arrangement::Arrangement;
 use alphacontours::ball::empty_ball_test;
-use alphacontours::contours::extract_contours;
+use alphacontours::contours::boundary_cycles;
 use alphacontours::gaps::gap_segments;
 use alphacontours::geom::{bbox_diagonal, Polyline, Stroke};
-use alphacontours::intersect::insert_intersections;
-use alphacontours::pipeline::{alpha_contours, BallDistance, GapRule, GapTargets, ShapeOptions};
+use alphacontours::intersections::insert_intersections;
+use alphacontours::manifold::manifold_fix;
+use alphacontours::options::{BallDistance, GapRule, GapTargets};
 use alphacontours::preprocess::{preprocess, PreprocessOptions};
 use alphacontours::snap::snap_curves;
+use alphacontours::{alpha_contours, ShapeOptions};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 
 /// A deterministic generated sketch: `n_strokes` wiggly open strokes and a block of
@@ -162,7 +164,11 @@ fn stages(c: &mut Criterion) {
         let t = empty_ball_test(&arr, p.alpha, BallDistance::Segments).unwrap();
         let eps = 1e-5 * bbox_diagonal(&p.noded);
         g.bench_function(id("contours"), |b| {
-            b.iter(|| extract_contours(&arr, &t.exterior, &p.noded, eps).unwrap())
+            b.iter(|| boundary_cycles(&arr, &t.exterior, &p.noded).unwrap())
+        });
+        let cycles = boundary_cycles(&arr, &t.exterior, &p.noded).unwrap();
+        g.bench_function(id("manifold"), |b| {
+            b.iter(|| manifold_fix(&arr, &cycles, eps).unwrap())
         });
         g.bench_function(id("pipeline"), |b| {
             b.iter(|| alpha_contours(&p.strokes, &opts).unwrap())

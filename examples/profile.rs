@@ -3,7 +3,7 @@
 //! empty-ball test). A `*_curves.m` file is taken as already preprocessed curves (as
 //! `preprocess=False` in Python: only the intersections are inserted), at `ALPHA` when
 //! given (the automatic alpha otherwise).
-use alphacontours::pipeline::{alpha_contours, alpha_contours_from_curves, ShapeOptions};
+use alphacontours::{alpha_contours, alpha_contours_from_curves, ShapeOptions};
 
 fn main() {
     let mut args = std::env::args().skip(1);

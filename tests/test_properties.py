@@ -260,7 +260,7 @@ def _translate(sk, alpha, step, dx, dy, rel, slivers=True) -> None:
 def test_translation_by_integers(sk, alpha, step, dx, dy) -> None:
     """Exactly translated input (coordinates multiples of 1/8): areas to 1e-9. Holds
     because the pipeline computes relative to a rounded frame origin that translates
-    with the input (pipeline.rs, ``frame_origin``), and exact copies are dropped."""
+    with the input (frame.rs, ``frame_origin``), and exact copies are dropped."""
     _translate(sk, alpha, step, dx, dy, rel=1e-9)
 
 

@@ -1,7 +1,7 @@
 // Shared checks of the fuzz targets (included with `include!`).
 
 use alphacontours::geom::{bbox_diagonal, Stroke};
-use alphacontours::pipeline::{alpha_contours, ShapeOptions};
+use alphacontours::{alpha_contours, ShapeOptions};
 use alphacontours::validate::validate;
 
 /// What a reader must return: finite strokes, or an input error naming the file.

@@ -13,6 +13,8 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+#: The pipeline stages in the order they run (the keys of ``timings`` and ``.stage`` of errors).
+STAGES: tuple[str, ...]
 
 _Points = npt.NDArray[np.float64]  # shape (n, 2)
 _StrokeLists = tuple[list[_Points], list[bool], list[int]]

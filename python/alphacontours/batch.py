@@ -80,6 +80,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Callable
 
+from . import _core
 from .errors import AlphaContoursError, SketchError
 from .sketch import PathLike, _check_positive
 
@@ -120,7 +121,7 @@ BASE_COLUMNS = (
 #: ``t_load`` is the file reading, ``t_total`` the pipeline total, ``t_mesh`` /
 #: ``t_eigenpairs`` the operators, ``t_write`` the JSON writing and ``wall_time``
 #: everything for that sketch.
-STAGES = ("preprocess", "alpha", "intersections", "snap", "gaps", "arrangement", "ball", "contours")
+STAGES: tuple[str, ...] = _core.STAGES
 
 _MAX_MESSAGE = 500
 

@@ -16,7 +16,7 @@
 //! insertion.
 
 use crate::geom::{bbox_diagonal, dist2, norm, sub, Point, Polyline};
-use crate::intersect::{worker_threads, SegmentGrid, SegmentIndex};
+use crate::intersections::{worker_threads, SegmentGrid, SegmentIndex};
 
 /// Fraction of the bounding-box diagonal: the length of the normal rays.
 pub const RAY_LENGTH_FRACTION: f64 = 0.03;

@@ -3,7 +3,7 @@
 //! The arrangement is stored as a constrained Delaunay triangulation (spade) whose
 //! constraint edges are the stroke segments and gap segments. Before spade sees them, the
 //! segments are *noded* here: every crossing (found with the R-tree and exact predicates
-//! of [`crate::intersect`]) becomes a shared vertex, and the result is snapped
+//! of [`crate::intersections`]) becomes a shared vertex, and the result is snapped
 //! ([`crate::snap`]) so that no vertex is closer than the snapping tolerance to another
 //! vertex or segment; this repeats until no unnoded crossing is left (one or two rounds).
 //! spade then only receives non-crossing constraints (a constraint through a vertex is
@@ -26,7 +26,7 @@ use spade::{
 };
 
 use crate::geom::{Point, Polyline};
-use crate::intersect::{
+use crate::intersections::{
     insert_intersections, param_along, segment_intersection, SegmentIntersection,
 };
 use crate::snap::snap_curves_from;

@@ -39,7 +39,7 @@ use spade::Triangulation;
 
 use crate::arrangement::{site_triangulation, Arrangement, Site, SiteDt, UNBOUNDED};
 use crate::geom::{Point, Polyline};
-use crate::pipeline::BallDistance;
+use crate::options::BallDistance;
 use crate::preprocess::EdgeSpan;
 use crate::Result;
 

@@ -35,8 +35,8 @@ use crate::geom::{
     cross, dot, line_intersection_param, orient_sign, point_segment_dist2, segments_cross_properly,
     segments_intersect, sub, Point, Polyline,
 };
-use crate::intersect::SegmentGrid;
-use crate::pipeline::{GapRule, GapTargets};
+use crate::intersections::SegmentGrid;
+use crate::options::{GapRule, GapTargets};
 use crate::spatial::{point_key, point_map, PointMap};
 
 /// The sketch as a graph: distinct points (bit-exact) and stroke edges between them.

@@ -1,227 +1,31 @@
-//! The whole Alpha Contours pipeline, stage by stage, timed.
+//! The whole Alpha Contours pipeline, stage by stage, timed: orchestration only. The
+//! stages are the modules named by [`Stage`]; the options are in [`crate::options`], the
+//! result types in [`crate::shape`], the frame logic in [`crate::frame`].
 
-use std::cell::Cell;
 use std::time::Instant;
 
 use crate::alpha::automatic_alpha;
 use crate::arrangement::Arrangement;
 use crate::ball::{empty_ball_test, empty_ball_test_with_input, DeviationGrid, InputGeometry};
-use crate::contours::extract_contours;
+use crate::contours::boundary_cycles;
+use crate::frame::{curves_in_local_frame, strokes_in_local_frame};
 use crate::gaps::gap_segments;
-use crate::geom::{add, bbox_diagonal, dist, signed_area, sub, Point, Polyline, Stroke};
-use crate::intersect::insert_intersections;
-use crate::preprocess::{preprocess, preprocess_keeping_input, EdgeSpan, PreprocessOptions};
-use crate::snap::snap_curves;
+use crate::geom::{bbox_diagonal, dist, signed_area, Polyline, Stroke};
+use crate::intersections::insert_intersections;
+use crate::manifold::manifold_fix;
+use crate::options::{BallDistance, BallGeometry, ShapeOptions};
+use crate::preprocess::{preprocess, preprocess_keeping_input, EdgeSpan};
+use crate::shape::{canonical_order, SketchShape};
+use crate::snap::snap_except_tiny;
+use crate::stage::{Clock, Stage};
 use crate::{Error, Result};
-
-/// Which gap segments to keep for each stroke endpoint.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum GapRule {
-    /// The paper: the segments of minimal and maximal angle for each alpha-connected
-    /// component of candidates.
-    #[default]
-    PerComponent,
-    /// The original code: only the minimal- and maximal-angle segments per endpoint.
-    TwoPerEndpoint,
-}
-
-/// Which points a gap segment may end at.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum GapTargets {
-    /// Sketch samples, and the points where strokes leave the alpha-ball (the continuous
-    /// version of the rule: insensitive to the sampling step).
-    #[default]
-    Continuous,
-    /// Sketch samples only (the paper's definition and the original code).
-    Samples,
-}
-
-/// How the empty-ball test measures the distance from a Voronoi vertex to the sketch.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum BallDistance {
-    /// Exact distance to the sketch segments.
-    #[default]
-    Segments,
-    /// Distance to the sketch vertices (the original code; overestimates).
-    Vertices,
-}
-
-/// What the empty-ball test measures the clearance to, for the faces whose decision the
-/// resampling could change (see [`crate::ball::empty_ball_test_with_input`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum BallGeometry {
-    /// The input strokes (the curves before resampling) and the gap segments, for the
-    /// faces whose clearance to the resampled strokes is within their deviation from the
-    /// input of alpha. Only with [`BallDistance::Segments`] and when the pipeline
-    /// resamples (not on curves given as preprocessed).
-    #[default]
-    Input,
-    /// The resampled strokes and the gap segments only (the paper, the original code).
-    Samples,
-}
-
-/// Options of [`alpha_contours`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct ShapeOptions {
-    /// `None`: the automatic alpha.
-    pub alpha: Option<f64>,
-    pub preprocess: PreprocessOptions,
-    pub gap_rule: GapRule,
-    pub gap_targets: GapTargets,
-    pub ball_distance: BallDistance,
-    pub ball_geometry: BallGeometry,
-    /// Manifold-fix offset as a fraction of the bounding-box diagonal (paper: 1e-5).
-    pub manifold_eps: f64,
-    /// Snapping tolerance as a fraction of the bounding-box diagonal (1e-9): vertices
-    /// closer than this are merged, vertices closer to a segment are inserted into it.
-    pub snap_tol: f64,
-}
-
-impl Default for ShapeOptions {
-    fn default() -> Self {
-        ShapeOptions {
-            alpha: None,
-            preprocess: PreprocessOptions::default(),
-            gap_rule: GapRule::default(),
-            gap_targets: GapTargets::default(),
-            ball_distance: BallDistance::default(),
-            ball_geometry: BallGeometry::default(),
-            manifold_eps: 1e-5,
-            snap_tol: 1e-9,
-        }
-    }
-}
-
-/// One closed boundary curve of the sketch shape.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Contour {
-    /// `true`: outer boundary of a component; `false`: boundary of a hole.
-    pub exterior: bool,
-    /// Vertices, first not repeated, the shape on the left (counter-clockwise for
-    /// exterior contours in the x-right, y-up frame).
-    pub points: Vec<Point>,
-}
-
-/// The sketch shape and everything computed on the way.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct SketchShape {
-    pub alpha: f64,
-    /// Absolute resampling step used.
-    pub step: f64,
-    /// The preprocessed strokes (with intersection samples) the shape was built on.
-    pub strokes: Vec<Polyline>,
-    pub contours: Vec<Contour>,
-    pub gap_segments: Vec<[Point; 2]>,
-    /// Exterior areas minus hole areas.
-    pub area: f64,
-    /// Seconds per stage, in order; the last entry is `("total", ...)`.
-    pub timings: Vec<(&'static str, f64)>,
-    /// Notes from preprocessing (dropped strokes, ...).
-    pub warnings: Vec<String>,
-}
 
 /// Raw strokes to sketch shape: preprocessing, automatic alpha (unless given),
 /// intersection insertion, then [`alpha_contours_curves`].
 pub fn alpha_contours(strokes: &[Stroke], opts: &ShapeOptions) -> Result<SketchShape> {
-    // Everything is computed relative to the bounding-box corner (see [`frame_origin`]).
-    let origin = frame_origin(strokes.iter().flat_map(|s| s.points.iter()));
-    let local: Vec<Stroke> = strokes
-        .iter()
-        .map(|s| Stroke {
-            points: s.points.iter().map(|&p| sub(p, origin)).collect(),
-            closed: s.closed,
-            cluster: s.cluster,
-        })
-        .collect();
-    let shape = shape_of_strokes(&local, opts);
-    drop(local);
-    let diag =
-        crate::geom::bbox(strokes.iter().map(|s| &s.points)).map_or(0.0, |(lo, hi)| dist(lo, hi));
-    let risky = precision_is_tight(origin, diag, opts);
-    in_input_frame(shape, origin, risky, || shape_of_strokes(strokes, opts))
-}
-
-/// `local`, the result computed relative to `origin`, in the input's frame: a shape is
-/// translated back ([`back_to_input_frame`]), a failure retried there
-/// ([`retry_in_input_frame`]); `recompute()` computes in the input's own frame.
-fn in_input_frame(
-    local: Result<SketchShape>,
-    origin: Point,
-    precision_is_tight: bool,
-    recompute: impl FnOnce() -> Result<SketchShape>,
-) -> Result<SketchShape> {
-    match local {
-        Ok(shape) => back_to_input_frame(shape, origin, precision_is_tight, recompute),
-        Err(err) => retry_in_input_frame(err, origin, recompute),
-    }
-}
-
-/// After a failure relative to `origin`: if a stage failed (not an input error, nor an
-/// internal error, which is a bug to see), the shape computed in the input's own frame
-/// when that succeeds, else the first error. The frame decides where the floating-point resolution is finest: a sketch whose details
-/// lie near the input's origin but far from its bounding-box centre (a tiny drawing at the
-/// end of a stroke 10^10 units long) can only be resolved in the input frame. (In that
-/// frame the shape is valid, but not bit-identical under translation of the input.)
-fn retry_in_input_frame(
-    err: Error,
-    origin: Point,
-    in_input_frame: impl FnOnce() -> Result<SketchShape>,
-) -> Result<SketchShape> {
-    match err {
-        Error::Stage { ref message, .. }
-            if origin != [0.0, 0.0] && !message.starts_with("internal error") =>
-        {
-            in_input_frame().map_err(|_| err)
-        }
-        other => Err(other),
-    }
-}
-
-/// A shape computed relative to `origin`, translated back. When the sketch is so small
-/// for its distance from the origin that the manifold fix's offsets come within 1e4 units
-/// in the last place of the coordinates, the translated shape is validated, and if the
-/// translation broke it, `in_input_frame()` (the shape computed in the input's own frame)
-/// is returned instead.
-fn back_to_input_frame(
-    mut shape: SketchShape,
-    origin: Point,
-    precision_is_tight: bool,
-    in_input_frame: impl FnOnce() -> Result<SketchShape>,
-) -> Result<SketchShape> {
-    if origin == [0.0, 0.0] {
-        return Ok(shape);
-    }
-    shape.translate(origin);
-    if precision_is_tight {
-        let tol = crate::validate::default_tolerance_of(&shape.strokes);
-        let rep = crate::validate::validate(&shape.contours, &shape.strokes, tol);
-        if !rep.is_valid() {
-            let other = in_input_frame()?;
-            let tol = crate::validate::default_tolerance_of(&other.strokes);
-            if crate::validate::validate(&other.contours, &other.strokes, tol).is_valid() {
-                return Ok(other);
-            }
-            let diag = bbox_diagonal(&shape.strokes);
-            return Err(Error::stage(
-                "contours",
-                format!(
-                    "the sketch ({diag:e} units across) is too small for its distance from the \
-                     origin ({:e}, {:e}): its shape cannot be represented at the resolution of \
-                     its coordinates (translate it nearer the origin)",
-                    origin[0], origin[1]
-                ),
-            ));
-        }
-    }
-    Ok(shape)
-}
-
-/// The manifold fix's offsets (`opts.manifold_eps * diag`) are within 1e4 units in the
-/// last place of coordinates at `origin` (then [`back_to_input_frame`] validates, and the
-/// callers keep a copy of their input for it).
-fn precision_is_tight(origin: Point, diag: f64, opts: &ShapeOptions) -> bool {
-    let far = origin[0].abs().max(origin[1].abs()) + diag;
-    origin != [0.0, 0.0] && far * f64::EPSILON * 1e4 > opts.manifold_eps * diag
+    // Everything is computed relative to the bounding-box corner (see
+    // [`crate::frame::frame_origin`]).
+    strokes_in_local_frame(strokes, opts.manifold.eps, |s| shape_of_strokes(s, opts))
 }
 
 fn shape_of_strokes(strokes: &[Stroke], opts: &ShapeOptions) -> Result<SketchShape> {
@@ -232,30 +36,30 @@ fn shape_of_strokes(strokes: &[Stroke], opts: &ShapeOptions) -> Result<SketchSha
     let mut popts = opts.preprocess.clone();
     let insert = popts.insert_intersections;
     popts.insert_intersections = false;
-    enter_stage("preprocess");
+    Stage::Preprocess.enter();
     let on_input =
-        opts.ball_geometry == BallGeometry::Input && opts.ball_distance == BallDistance::Segments;
+        opts.ball.geometry == BallGeometry::Input && opts.ball.distance == BallDistance::Segments;
     let mut pre = if on_input {
         preprocess_keeping_input(strokes, &popts)?
     } else {
         preprocess(strokes, &popts)?
     };
     let input = std::mem::take(&mut pre.input);
-    clock.lap("preprocess");
-    enter_stage("alpha");
+    clock.lap(Stage::Preprocess);
+    Stage::Alpha.enter();
     let alpha = match opts.alpha {
         Some(a) => a,
         None => automatic_alpha(&pre.curves),
     };
-    clock.lap("alpha");
-    enter_stage("intersections");
+    clock.lap(Stage::Alpha);
+    Stage::Intersections.enter();
     let curves = std::mem::take(&mut pre.curves);
     let curves = if insert {
         snapped_with_intersections(curves, opts)
     } else {
         curves
     };
-    clock.lap("intersections");
+    clock.lap(Stage::Intersections);
     let input = on_input.then_some(InputPolylines {
         curves: input.as_slice(),
         deviation: pre.input_deviation,
@@ -281,23 +85,9 @@ pub fn alpha_contours_from_curves(
     curves: Vec<Polyline>,
     opts: &ShapeOptions,
 ) -> Result<SketchShape> {
-    curves_in_local_frame(curves, opts, |c| shape_of_preprocessed(c, opts))
-}
-
-/// `compute(curves)` in the local frame of [`frame_origin`], translated back by
-/// [`back_to_input_frame`] (which may call `compute` again on the input as given).
-fn curves_in_local_frame(
-    mut curves: Vec<Polyline>,
-    opts: &ShapeOptions,
-    compute: impl Fn(Vec<Polyline>) -> Result<SketchShape>,
-) -> Result<SketchShape> {
-    let origin = frame_origin(curves.iter().flatten());
-    let risky = precision_is_tight(origin, bbox_diagonal(&curves), opts);
-    // a copy in the input frame, for the fallbacks (see `in_input_frame`)
-    let copy = (origin != [0.0, 0.0]).then(|| curves.clone());
-    shift_curves(&mut curves, origin);
-    let local = compute(curves);
-    in_input_frame(local, origin, risky, || compute(copy.unwrap_or_default()))
+    curves_in_local_frame(curves, opts.manifold.eps, |c| {
+        shape_of_preprocessed(c, opts)
+    })
 }
 
 fn shape_of_preprocessed(curves: Vec<Polyline>, opts: &ShapeOptions) -> Result<SketchShape> {
@@ -308,19 +98,19 @@ fn shape_of_preprocessed(curves: Vec<Polyline>, opts: &ShapeOptions) -> Result<S
     if curves.is_empty() {
         return Err(Error::input("no stroke with two or more samples"));
     }
-    enter_stage("alpha");
+    Stage::Alpha.enter();
     let alpha = match opts.alpha {
         Some(a) => a,
         None => automatic_alpha(&curves),
     };
-    clock.lap("alpha");
-    enter_stage("intersections");
+    clock.lap(Stage::Alpha);
+    Stage::Intersections.enter();
     let curves = if opts.preprocess.insert_intersections {
         snapped_with_intersections(curves, opts)
     } else {
         curves
     };
-    clock.lap("intersections");
+    clock.lap(Stage::Intersections);
     let mut shape = shape_of_curves(curves, alpha, opts, None)?;
     let mut timings = clock.laps;
     timings.extend(shape.timings.into_iter().filter(|(k, _)| *k != "total"));
@@ -336,7 +126,9 @@ pub fn alpha_contours_curves(
     alpha: f64,
     opts: &ShapeOptions,
 ) -> Result<SketchShape> {
-    curves_in_local_frame(curves, opts, |c| shape_of_curves(c, alpha, opts, None))
+    curves_in_local_frame(curves, opts.manifold.eps, |c| {
+        shape_of_curves(c, alpha, opts, None)
+    })
 }
 
 /// An input error naming the first stroke and sample with a NaN or infinite coordinate.
@@ -354,37 +146,6 @@ fn check_finite(curves: &[Polyline]) -> Result<()> {
     Ok(())
 }
 
-/// [`snap_curves`], except for the curves that snapping would collapse to a point (all
-/// their samples within `2 tol` of each other: a stroke below 1e-9 of the diagonal, such
-/// as a tiny closed loop far from the rest): those are kept as they are, after the others,
-/// so that the shape still contains them.
-fn snap_except_tiny(curves: &mut Vec<Polyline>, tol: f64) {
-    let tiny: Vec<bool> = curves
-        .iter()
-        .map(|c| {
-            crate::geom::bbox(std::iter::once(c)).is_some_and(|(lo, hi)| {
-                let d = dist(lo, hi);
-                d > 0.0 && d < 2.0 * tol
-            })
-        })
-        .collect();
-    if !tiny.contains(&true) {
-        snap_curves(curves, tol);
-        return;
-    }
-    let (mut rest, mut small) = (Vec::new(), Vec::new());
-    for (c, t) in std::mem::take(curves).into_iter().zip(tiny) {
-        if t {
-            small.push(c);
-        } else {
-            rest.push(c);
-        }
-    }
-    snap_curves(&mut rest, tol);
-    rest.append(&mut small);
-    *curves = rest;
-}
-
 /// `curves` snapped (as in [`shape_of_curves`]), then with every stroke-stroke
 /// intersection inserted. Snapping first makes near-coincident copies of a stroke (a
 /// retraced or copied stroke resampled from its other end: vertices 1e-16 off each
@@ -394,64 +155,6 @@ fn snapped_with_intersections(mut curves: Vec<Polyline>, opts: &ShapeOptions) ->
     let diag = bbox_diagonal(&curves);
     snap_except_tiny(&mut curves, opts.snap_tol * diag);
     insert_intersections(&curves)
-}
-
-/// The origin of the frame the pipeline computes in: the centre of the finite points'
-/// bounding box, rounded to a multiple of `q`, the largest power of two not above
-/// 1/1024 of the box's diagonal (`[0, 0]` for an empty or degenerate box).
-///
-/// Far from the origin (a drawing at x ~ 1e6) the constructed points (crossings, circle
-/// crossings, offsets) then keep their relative precision. The rounding makes the choice
-/// commute with the exact transformations: a sketch translated by a multiple of `q`
-/// (integers, for a sketch larger than 1024 units), rotated by a multiple of 90 degrees
-/// about the origin or scaled by a power of two has its origin transformed the same way,
-/// so on grid coordinates (where the subtraction is exact) the pipeline sees exactly the
-/// same local input and the shapes agree to rounding.
-fn frame_origin<'a>(points: impl Iterator<Item = &'a Point>) -> Point {
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in points {
-        if p[0].is_finite() && p[1].is_finite() {
-            lo = [lo[0].min(p[0]), lo[1].min(p[1])];
-            hi = [hi[0].max(p[0]), hi[1].max(p[1])];
-        }
-    }
-    let diag = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
-    if !(diag.is_finite() && diag > 0.0) {
-        return [0.0, 0.0];
-    }
-    let q = (diag / 1024.0).log2().floor().exp2();
-    if !(q.is_finite() && q > 0.0) {
-        return [0.0, 0.0];
-    }
-    // `round` is symmetric under negation (halves away from zero), as the 90-degree
-    // rotations need.
-    let centre = |k: usize| ((0.5 * lo[k] + 0.5 * hi[k]) / q).round() * q;
-    [centre(0), centre(1)]
-}
-
-/// Translate `curves` by `-origin`.
-fn shift_curves(curves: &mut [Polyline], origin: Point) {
-    if origin != [0.0, 0.0] {
-        for p in curves.iter_mut().flatten() {
-            *p = sub(*p, origin);
-        }
-    }
-}
-
-impl SketchShape {
-    /// Translate every point of the shape (strokes, contours, gap segments) by `v`.
-    pub fn translate(&mut self, v: Point) {
-        if v == [0.0, 0.0] {
-            return;
-        }
-        let mv = |p: &mut Point| *p = add(*p, v);
-        self.strokes.iter_mut().flatten().for_each(mv);
-        self.contours
-            .iter_mut()
-            .flat_map(|c| c.points.iter_mut())
-            .for_each(mv);
-        self.gap_segments.iter_mut().flatten().for_each(mv);
-    }
 }
 
 /// The input geometry for [`BallGeometry::Input`]: the curves before resampling, the
@@ -484,9 +187,9 @@ fn shape_of_curves(
     check_finite(&curves)?;
     let mut warnings = Vec::new();
     let diag = bbox_diagonal(&curves);
-    enter_stage("snap");
+    Stage::Snap.enter();
     snap_except_tiny(&mut curves, opts.snap_tol * diag);
-    clock.lap("snap");
+    clock.lap(Stage::Snap);
     let max_spacing = curves
         .iter()
         .flat_map(|c| c.windows(2).map(|w| dist(w[0], w[1])))
@@ -497,13 +200,13 @@ fn shape_of_curves(
              not alpha-connected, so gaps are closed less than the method intends (the shape is still valid)"
         ));
     }
-    enter_stage("gaps");
-    let gaps = gap_segments(&curves, alpha, opts.gap_rule, opts.gap_targets);
-    clock.lap("gaps");
-    enter_stage("arrangement");
+    Stage::Gaps.enter();
+    let gaps = gap_segments(&curves, alpha, opts.gaps.rule, opts.gaps.targets);
+    clock.lap(Stage::Gaps);
+    Stage::Arrangement.enter();
     let arr = Arrangement::build_noded(&curves, &gaps, opts.snap_tol * diag)?;
-    clock.lap("arrangement");
-    enter_stage("ball");
+    clock.lap(Stage::Arrangement);
+    Stage::Ball.enter();
     let test = match input {
         Some(inp) if inp.deviation > 0.0 => {
             // snapping moves vertices by up to the tolerance (twice, for the slack)
@@ -512,7 +215,7 @@ fn shape_of_curves(
             empty_ball_test_with_input(
                 &arr,
                 alpha,
-                opts.ball_distance,
+                opts.ball.distance,
                 Some(&InputGeometry {
                     curves: inp.curves,
                     spans: inp.edges,
@@ -522,17 +225,21 @@ fn shape_of_curves(
                 }),
             )?
         }
-        _ => empty_ball_test(&arr, alpha, opts.ball_distance)?,
+        _ => empty_ball_test(&arr, alpha, opts.ball.distance)?,
     };
-    clock.lap("ball");
-    let eps = opts.manifold_eps * diag.max(f64::MIN_POSITIVE);
-    enter_stage("contours");
-    let (mut contours, _stats) = extract_contours(&arr, &test.exterior, &curves, eps)?;
+    clock.lap(Stage::Ball);
+    let eps = opts.manifold.eps * diag.max(f64::MIN_POSITIVE);
+    Stage::Contours.enter();
+    let cycles = boundary_cycles(&arr, &test.exterior, &curves)?;
+    clock.lap(Stage::Contours);
+    Stage::Manifold.enter();
+    let mut contours = manifold_fix(&arr, &cycles, eps)?;
+    drop(cycles);
     canonical_order(&mut contours);
     let bad = crate::validate::degenerate_contours(&contours);
     if let Some(&first) = bad.first() {
         return Err(Error::stage(
-            "contours",
+            Stage::Manifold.as_str(),
             format!(
                 "internal error: {} contour(s) are degenerate or wrongly oriented (first: contour {first} of {}, {} points); please report this sketch",
                 bad.len(),
@@ -541,7 +248,7 @@ fn shape_of_curves(
             ),
         ));
     }
-    clock.lap("contours");
+    clock.lap(Stage::Manifold);
     let area = contours.iter().map(|c| signed_area(&c.points)).sum();
     let mut timings = clock.laps;
     timings.push(("total", t0.elapsed().as_secs_f64()));
@@ -557,79 +264,11 @@ fn shape_of_curves(
     })
 }
 
-thread_local! {
-    static CURRENT_STAGE: Cell<Option<&'static str>> = const { Cell::new(None) };
-}
-
-/// The pipeline's stages, in order (the names of `SketchShape::timings` and of errors).
-pub const STAGES: &[&str] = &[
-    "preprocess",
-    "alpha",
-    "intersections",
-    "snap",
-    "gaps",
-    "arrangement",
-    "ball",
-    "contours",
-];
-
-/// Record that the calling thread enters pipeline stage `name` (read back by
-/// [`current_stage`], e.g. to name the stage of a panic).
-pub fn enter_stage(name: &'static str) {
-    CURRENT_STAGE.with(|s| s.set(Some(name)));
-}
-
-/// The pipeline stage the calling thread entered last (`None` before any), for error
-/// reports: after a panic inside [`alpha_contours`] it names the stage that panicked.
-pub fn current_stage() -> Option<&'static str> {
-    CURRENT_STAGE.with(|s| s.get())
-}
-
-/// Forget the stage recorded by the calling thread (before a new call).
-pub fn reset_stage() {
-    CURRENT_STAGE.with(|s| s.set(None));
-}
-
-/// Put `contours` in a canonical order, independent of the internal numbering of the
-/// triangulation: each starts at its lexicographically smallest `(x, y)` vertex (the
-/// orientation is kept) and the contours are sorted by that vertex. An exterior contour
-/// then comes before the holes it contains (a hole's leftmost vertex has the exterior's
-/// boundary to its left).
-pub fn canonical_order(contours: &mut [Contour]) {
-    let lex = |a: &Point, b: &Point| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1]));
-    for c in contours.iter_mut() {
-        if let Some((k, _)) = c.points.iter().enumerate().min_by(|a, b| lex(a.1, b.1)) {
-            c.points.rotate_left(k);
-        }
-    }
-    contours.sort_by(|a, b| match (a.points.first(), b.points.first()) {
-        (Some(p), Some(q)) => lex(p, q),
-        _ => a.points.len().cmp(&b.points.len()),
-    });
-}
-
-struct Clock {
-    last: Instant,
-    laps: Vec<(&'static str, f64)>,
-}
-
-impl Clock {
-    fn new() -> Self {
-        Clock {
-            last: Instant::now(),
-            laps: Vec::new(),
-        }
-    }
-    fn lap(&mut self, name: &'static str) {
-        let now = Instant::now();
-        self.laps.push((name, (now - self.last).as_secs_f64()));
-        self.last = now;
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geom::{add, Point};
+    use crate::options::PreprocessOptions;
 
     #[test]
     fn exact_translations_give_the_same_shape() {

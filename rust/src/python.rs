@@ -31,8 +31,12 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::geom::{Point, Polyline, Stroke};
-use crate::pipeline::{BallDistance, BallGeometry, Contour, GapRule, GapTargets, ShapeOptions};
-use crate::preprocess::{PreprocessOptions, Step};
+use crate::options::{
+    BallDistance, BallGeometry, BallOptions, GapOptions, GapRule, GapTargets, ManifoldOptions,
+    PreprocessOptions, ShapeOptions, Step,
+};
+use crate::shape::Contour;
+use crate::stage::{self, Stage};
 use crate::{alpha, bem, io, pipeline, preprocess, validate, Error};
 
 // ---------------------------------------------------------------------------------------
@@ -109,7 +113,7 @@ fn panic_message(payload: &(dyn Any + Send)) -> String {
 /// Run `f` (a core call of stage `stage`), turning a panic into a [`Failure::Panic`].
 fn guarded<T>(stage: &'static str, f: impl FnOnce() -> crate::Result<T>) -> Result<T, Failure> {
     GUARDED.with(|g| g.set(true));
-    crate::pipeline::reset_stage();
+    stage::reset_stage();
     ACTIVE.fetch_add(1, Ordering::SeqCst);
     let result = catch_unwind(AssertUnwindSafe(f));
     ACTIVE.fetch_sub(1, Ordering::SeqCst);
@@ -132,7 +136,7 @@ fn guarded<T>(stage: &'static str, f: impl FnOnce() -> crate::Result<T>) -> Resu
                 }
             }
             // the pipeline records the stage it is in: name that one, not the entry point
-            let stage = crate::pipeline::current_stage().unwrap_or(stage);
+            let stage = stage::current_stage().map_or(stage, Stage::as_str);
             Err(Failure::Panic { stage, message })
         }
     }
@@ -479,7 +483,7 @@ fn py_preprocess<'py>(
     Ok((polylines_to_list(py, out.curves)?, out.step, out.warnings))
 }
 
-/// The automatic alpha of preprocessed curves (NaN while the core does not compute it).
+/// The automatic alpha of preprocessed curves (sketch units).
 #[pyfunction]
 #[pyo3(name = "automatic_alpha")]
 fn py_automatic_alpha<'py>(
@@ -571,11 +575,15 @@ fn py_alpha_contours<'py>(
             preprocessing,
         )
         .map_err(|m| sketch_error(py, m))?,
-        gap_rule,
-        gap_targets,
-        ball_distance,
-        ball_geometry,
-        manifold_eps,
+        gaps: GapOptions {
+            rule: gap_rule,
+            targets: gap_targets,
+        },
+        ball: BallOptions {
+            distance: ball_distance,
+            geometry: ball_geometry,
+        },
+        manifold: ManifoldOptions { eps: manifold_eps },
         ..ShapeOptions::default()
     };
     let shape = run(py, "pipeline", move || {
@@ -711,22 +719,16 @@ fn _panic_for_tests(
 ) -> PyResult<()> {
     let stage = match in_stage.as_deref() {
         None => None,
-        Some(name) => Some(
-            crate::pipeline::STAGES
-                .iter()
-                .copied()
-                .find(|s| *s == name)
-                .ok_or_else(|| {
-                    pyo3::exceptions::PyValueError::new_err(format!(
-                        "in_stage: expected one of {:?}, got {name:?}",
-                        crate::pipeline::STAGES
-                    ))
-                })?,
-        ),
+        Some(name) => Some(Stage::from_name(name).ok_or_else(|| {
+            pyo3::exceptions::PyValueError::new_err(format!(
+                "in_stage: expected one of {:?}, got {name:?}",
+                stage::STAGES
+            ))
+        })?),
     };
     run(py, "test", move || -> crate::Result<()> {
-        if let Some(name) = stage {
-            crate::pipeline::enter_stage(name);
+        if let Some(stage) = stage {
+            stage.enter();
         }
         if helper {
             std::thread::scope(|sc| {
@@ -744,6 +746,7 @@ fn _panic_for_tests(
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     install_panic_hook();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("STAGES", pyo3::types::PyTuple::new(m.py(), stage::STAGES)?)?;
     m.add_function(wrap_pyfunction!(py_read_sketch, m)?)?;
     m.add_function(wrap_pyfunction!(py_read_svg_str, m)?)?;
     m.add_function(wrap_pyfunction!(py_read_scap_str, m)?)?;

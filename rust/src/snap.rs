@@ -268,6 +268,37 @@ pub fn snap_curves_from(curves: &mut Vec<Polyline>, n_old: usize, tol: f64) -> S
     stats
 }
 
+/// [`snap_curves`], except for the curves that snapping would collapse to a point (all
+/// their samples within `2 tol` of each other: a stroke below 1e-9 of the diagonal, such
+/// as a tiny closed loop far from the rest): those are kept as they are, after the others,
+/// so that the shape still contains them.
+pub fn snap_except_tiny(curves: &mut Vec<Polyline>, tol: f64) {
+    let tiny: Vec<bool> = curves
+        .iter()
+        .map(|c| {
+            crate::geom::bbox(std::iter::once(c)).is_some_and(|(lo, hi)| {
+                let d = crate::geom::dist(lo, hi);
+                d > 0.0 && d < 2.0 * tol
+            })
+        })
+        .collect();
+    if !tiny.contains(&true) {
+        snap_curves(curves, tol);
+        return;
+    }
+    let (mut rest, mut small) = (Vec::new(), Vec::new());
+    for (c, t) in std::mem::take(curves).into_iter().zip(tiny) {
+        if t {
+            small.push(c);
+        } else {
+            rest.push(c);
+        }
+    }
+    snap_curves(&mut rest, tol);
+    rest.append(&mut small);
+    *curves = rest;
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -12,7 +12,7 @@ use rstar::primitives::{GeomWithData, Line};
 use rstar::{PointDistance, RTree, RTreeObject, AABB};
 
 use crate::geom::{orient2d, segments_intersect, signed_area, Point, Polyline};
-use crate::pipeline::Contour;
+use crate::shape::Contour;
 
 /// What [`validate`] found; `is_valid()` when every list is empty.
 #[derive(Debug, Clone, Default, PartialEq)]

@@ -5,10 +5,10 @@
 use std::path::{Path, PathBuf};
 
 use alphacontours::geom::{bbox_diagonal, Polyline};
-use alphacontours::intersect::insert_intersections;
+use alphacontours::intersections::insert_intersections;
 use alphacontours::io::matlab::read_curves_m;
-use alphacontours::pipeline::{alpha_contours_curves, ShapeOptions};
 use alphacontours::validate::validate;
+use alphacontours::{alpha_contours_curves, ShapeOptions};
 
 fn shared() -> Option<PathBuf> {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared");
@@ -102,7 +102,7 @@ fn check_corpus(step: alphacontours::preprocess::Step) {
         let mut opts = ShapeOptions::default();
         opts.preprocess.step = step;
         let t = std::time::Instant::now();
-        match alphacontours::pipeline::alpha_contours(&strokes, &opts) {
+        match alphacontours::alpha_contours(&strokes, &opts) {
             Ok(s) => {
                 let dt = t.elapsed().as_secs_f64();
                 let tol = 1e-9 * bbox_diagonal(&s.strokes);

@@ -10,10 +10,10 @@ use std::f64::consts::{PI, TAU};
 use std::time::{Duration, Instant};
 
 use alphacontours::geom::{bbox_diagonal, Point, Polyline, Stroke};
-use alphacontours::pipeline::{alpha_contours, alpha_contours_curves, ShapeOptions, SketchShape};
 use alphacontours::preprocess::Step;
 use alphacontours::validate::validate;
 use alphacontours::Error;
+use alphacontours::{alpha_contours, alpha_contours_curves, ShapeOptions, SketchShape};
 
 // ---------------------------------------------------------------------------------------
 // Helpers
@@ -327,7 +327,7 @@ fn overlapping_collinear_segments() {
         line([0., 0.], [0., 10.], 10),
     ];
     let s = alpha_contours_curves(
-        alphacontours::intersect::insert_intersections(&c),
+        alphacontours::intersections::insert_intersections(&c),
         2.0,
         &ShapeOptions::default(),
     )
@@ -627,7 +627,7 @@ fn raw_curves_with_degeneracies() {
         ),
     ];
     for (what, c) in cases {
-        let c = alphacontours::intersect::insert_intersections(&c);
+        let c = alphacontours::intersections::insert_intersections(&c);
         match alpha_contours_curves(c, 1.5, &o) {
             Ok(s) => check(&s, what),
             Err(e) => assert!(!e.to_string().is_empty(), "{what}"),
@@ -645,7 +645,7 @@ fn raw_curves_with_degeneracies() {
 /// pipeline panics (a NaN crossing point of two gap segments, see below, reaches the
 /// R-tree bulk load of `snap`).
 #[test]
-#[ignore = "known bug (preprocess merge/split of a closed chain of strokes; intersect::crossing_point NaN): run with --ignored"]
+#[ignore = "known bug (preprocess merge/split of a closed chain of strokes; intersections::crossing_point NaN): run with --ignored"]
 fn triangle_of_three_strokes_keeps_every_side() {
     let tri = |s: f64| {
         open(vec![
@@ -678,9 +678,9 @@ fn triangle_of_three_strokes_keeps_every_side() {
 /// as properly crossing: `crossing_point` divides by a denominator that rounds to 0 and
 /// returns NaN (gap segments of the triangle above).
 #[test]
-#[ignore = "known bug (intersect::crossing_point): run with --ignored"]
+#[ignore = "known bug (intersections::crossing_point): run with --ignored"]
 fn nearly_parallel_crossing_is_finite() {
-    use alphacontours::intersect::{segment_intersection, SegmentIntersection};
+    use alphacontours::intersections::{segment_intersection, SegmentIntersection};
     let cases = [
         (
             [1.7386956521739136, 8.261304347826087],
