@@ -6,7 +6,7 @@
 //! stroke sample, the boundary loops.
 //!
 //! 1. [`pslg`]: the planar straight-line graph: contour crossings inserted (exact
-//!    predicates of [`crate::intersect`]), vertices closer than the tolerance merged,
+//!    predicates of [`crate::intersections`]), vertices closer than the tolerance merged,
 //!    segments split at the vertices that close to them, segments of even multiplicity
 //!    dropped;
 //! 2. [`cdt`]: the constrained Delaunay triangulation of that graph (spade, exact

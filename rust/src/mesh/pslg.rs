@@ -6,7 +6,7 @@
 //! the constraint segments, and the vertex of every stroke sample. Steps:
 //!
 //! 1. crossings between contour edges are inserted as shared vertices, with the exact
-//!    predicates of [`crate::intersect::insert_intersections`];
+//!    predicates of [`crate::intersections::insert_intersections`];
 //! 2. vertices closer than `tol` are merged (transitively; the earliest point of a
 //!    cluster keeps its coordinates, so contour points win over stroke samples);
 //! 3. every segment is split at the vertices within `tol` of its interior (a stroke
@@ -22,7 +22,7 @@
 //! the triangulation needs.
 
 use crate::geom::{cross, dist2, dot, sub, Point, Polyline};
-use crate::intersect::insert_intersections;
+use crate::intersections::insert_intersections;
 use crate::spatial::{point_key, point_map, PointIndex, PointMap};
 use crate::{Error, Result};
 
