@@ -334,3 +334,20 @@ def test_needle_spike_narrower_than_1e9_keeps_its_stroke_samples():
     # the old tolerance (1e-9 of the diagonal) cancels the spike
     with pytest.raises(SketchError, match="lies outside the shape"):
         triangulate_shape(shape, merge_tol=1e-9)
+
+
+def test_holes_kept_or_filled():
+    """A sample in a hole is outside the holed mesh and a vertex of the filled one (the
+    exteriors alone, as ``deform_sketch(fill_holes=True)`` meshes them)."""
+    stroke = np.array([[0.0, 0.0], [1.5, 0.0], [-1.5, 1.5]])
+    shape = shape_from_polygons([square(10, -2, 2)], holes=[circle(40, 0.7)], strokes=[stroke])
+    holed = triangulate_shape(shape, outside="nearest")
+    assert holed.info["outside_samples"] == 1
+    assert holed.area == pytest.approx(16.0 + shape.interiors[0].signed_area, rel=1e-12)  # cw < 0
+    filled_shape = shape_from_polygons([c.points for c in shape.exteriors], strokes=shape.strokes)
+    filled = triangulate_shape(filled_shape)
+    check_invariants(filled, filled_shape)
+    assert filled.area == pytest.approx(16.0, rel=1e-12)
+    assert filled.info["outside_samples"] == 0
+    assert np.array_equal(filled.vertices[filled.stroke_vertices[0]], stroke)
+    assert len(filled.boundary_loops) == 1 and len(holed.boundary_loops) == 2
