@@ -284,14 +284,16 @@ def test_worker_crash_is_an_error_row(corpus: Path, tmp_path: Path) -> None:
         assert status[f] == ("error", "worker process died (crash or out of memory)")
 
 
-def test_text_progress_without_tqdm(
+def test_progress_bar_only_on_a_terminal(
     corpus: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys
 ) -> None:
-    monkeypatch.setitem(sys.modules, "tqdm", None)
-    monkeypatch.setitem(sys.modules, "tqdm.auto", None)
+    """No hand-written fallback: tqdm on a terminal, nothing when stderr is a file."""
     ac.batch(corpus, tmp_path / "out", jobs=1, progress=True)
+    assert "alphacontours batch" not in capsys.readouterr().err  # captured: not a tty
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True, raising=False)
+    ac.batch(corpus, tmp_path / "out2", jobs=1, progress=True)
     err = capsys.readouterr().err
-    assert "alphacontours batch: 5/5 (100%)" in err and "1 errors" in err
+    assert "alphacontours batch" in err and "5/5" in err and "errors=1" in err
 
 
 def test_bad_arguments(corpus: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -325,13 +327,15 @@ def _cli(*args) -> subprocess.CompletedProcess:
 def test_cli_batch(corpus: Path, tmp_path: Path) -> None:
     out = tmp_path / "out"
     r = _cli(corpus, "-o", out, "--jobs", "2", "--no-progress")
-    assert r.returncode == 0, r.stderr  # the batch ran: 0, the error is in the summary
+    assert r.returncode == 3, r.stderr  # a sketch failed: 3, with the summary written
     assert "5 sketches: 4 ok (0 cached), 1 errors" in r.stdout
     assert "b/broken.json" in r.stderr and "Traceback" not in r.stderr
     rows = {row["file"]: row for row in _read_csv(out / SUMMARY_CSV)}
     assert rows[BROKEN]["status"] == "error" and "invalid JSON" in rows[BROKEN]["error"]
     r = _cli(corpus, "-o", out, "--no-progress", "--summary-format", "csv")
-    assert r.returncode == 0 and "4 ok (4 cached)" in r.stdout
+    assert r.returncode == 3 and "4 ok (4 cached)" in r.stdout
+    r = _cli(corpus, "-o", tmp_path / "good", "--no-progress", "--pattern", "a/*.json")
+    assert r.returncode == 0, r.stderr  # every sketch ok: 0
     assert not (out / SUMMARY_PARQUET).exists()
 
 

@@ -211,10 +211,15 @@ def test_unknown_output_suffix(sketch_json: Path, tmp_path: Path) -> None:
 
 
 def test_unwritable_output(sketch_json: Path, tmp_path: Path) -> None:
+    # missing output folders are created (every command does so)
     out = tmp_path / "no/such/dir/x.json"
     r = run("shape", sketch_json, "--alpha", "8", "-o", out)
-    skip_if_not_implemented(r)
-    assert_one_line_error(r, 2, str(out))
+    assert r.returncode == 0, r.stderr
+    assert out.is_file()
+    # a folder that cannot be made (a file is in the way) is refused
+    (tmp_path / "file").write_text("x")
+    r = run("shape", sketch_json, "--alpha", "8", "-o", tmp_path / "file/x.json")
+    assert_one_line_error(r, 2, "file")
 
 
 @pytest.mark.parametrize("alpha", ["-3", "zero", "nan", "inf", "0"])

@@ -135,6 +135,7 @@ class _Options:
     gap_rule: str = "paper"
     ball_distance: str = "segments"
     operators: int = 0
+    preprocess: str = "paper"
 
 
 @dataclass(frozen=True)
@@ -249,12 +250,18 @@ def _compute(path: str, task: _Task, opts: _Options) -> tuple[dict[str, Any], st
     t0 = time.perf_counter()
     sketch = load(path)
     t_load = time.perf_counter() - t0
+    pre: dict[str, Any] = (
+        {"preprocess": False}
+        if opts.preprocess == "none"
+        else {"preprocessing": opts.preprocess}
+    )
     shape = alpha_contours(
         sketch,
         alpha=opts.alpha,
         step=opts.step,
         gap_rule=opts.gap_rule,
         ball_distance=opts.ball_distance,
+        **pre,
     )
     row: dict[str, Any] = {
         "file": task.rel,
@@ -516,76 +523,40 @@ def _row_from_json(task: _Task, opts: _Options) -> dict[str, Any] | None:
 
 
 class _Progress:
-    """tqdm when installed, else one plain text line on stderr (rewritten in place on a
-    terminal, a new line every few seconds otherwise)."""
+    """The batch's tqdm bar on stderr (sketches done, errors as a postfix); drawn only
+    when asked for and :func:`alphacontours._progress.bars_enabled` (not ``-q``, stderr
+    a terminal)."""
 
     def __init__(self, total: int, initial: int, enabled: bool) -> None:
-        self.total, self.done, self.errors = total, initial, 0
-        self.initial = initial
-        self.enabled = enabled
+        from ._progress import bars_enabled
+
+        self.errors = 0
         self.bar = None
-        self.t0 = time.perf_counter()
-        self._last = 0.0
-        self._tty = enabled and hasattr(sys.stderr, "isatty") and sys.stderr.isatty()
-        if not enabled:
+        if not (enabled and bars_enabled()):
             return
-        try:
-            from tqdm.auto import tqdm
-        except ImportError:
-            self._line(force=True)
-            return
+        from tqdm.auto import tqdm
+
         self.bar = tqdm(
             total=total, initial=initial, unit="sketch", desc="alphacontours batch",
             file=sys.stderr, dynamic_ncols=True, smoothing=0.05,
         )  # fmt: skip
 
     def update(self, row: dict[str, Any]) -> None:
-        self.done += 1
         self.errors += row.get("status") == "error"
         if self.bar is not None:
             if self.errors:
                 self.bar.set_postfix(errors=self.errors, refresh=False)
             self.bar.update(1)
-        elif self.enabled:
-            self._line()
-
-    def _line(self, force: bool = False) -> None:
-        now = time.perf_counter()
-        interval = 0.2 if self._tty else 5.0
-        if not force and now - self._last < interval and self.done < self.total:
-            return
-        self._last = now
-        el = now - self.t0
-        n_new = self.done - self.initial
-        rate = n_new / el if el > 0 else 0.0
-        left = self.total - self.done
-        eta = f", ETA {left / rate:.0f} s" if rate > 0 and left else ""
-        pct = 100.0 * self.done / self.total if self.total else 100.0
-        err = f", {self.errors} errors" if self.errors else ""
-        text = (
-            f"alphacontours batch: {self.done}/{self.total} ({pct:.0f}%), "
-            f"{rate:.2f} sketches/s{eta}{err}"
-        )
-        if self._tty:
-            print("\r" + text, end="", file=sys.stderr, flush=True)
-        else:
-            print(text, file=sys.stderr, flush=True)
 
     def write(self, message: str) -> None:
         if self.bar is not None:
             self.bar.write(message, file=sys.stderr)
         else:
-            if self._tty:
-                print(file=sys.stderr)
             print(message, file=sys.stderr, flush=True)
 
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
-        elif self.enabled:
-            self._line(force=True)
-            if self._tty:
-                print(file=sys.stderr, flush=True)
 
 
 # -- runners -------------------------------------------------------------------------------
@@ -910,6 +881,7 @@ def batch(
     summary_format: str = "auto",
     force: bool = False,
     progress: bool = False,
+    preprocess: str = "paper",
 ) -> BatchResult:
     """The sketch shape of every sketch under ``input_dir``, written to ``out_dir``.
 
@@ -945,7 +917,12 @@ def batch(
     force : bool
         Recompute every sketch, even those with an up-to-date JSON.
     progress : bool
-        Show a progress bar on stderr (tqdm if installed, else a text line).
+        Show a tqdm progress bar on stderr (only when stderr is a terminal and the
+        verbosity is not quiet, see :mod:`alphacontours._progress`).
+    preprocess : {"paper", "original", "none"}
+        The stroke preprocessing: ``preprocessing="paper"`` / ``"original"`` of
+        :func:`alphacontours.alpha_contours`, or ``"none"`` (``preprocess=False``: the
+        strokes are already preprocessed curves).
 
     Returns
     -------
@@ -976,7 +953,12 @@ def batch(
         gap_rule=str(gap_rule),
         ball_distance=str(ball_distance),
         operators=_check_count("operators", operators, minimum=0),
+        preprocess=str(preprocess),
     )
+    if opts.preprocess not in ("paper", "original", "none"):
+        raise SketchError(
+            f"preprocess: expected 'paper', 'original' or 'none', got {preprocess!r}"
+        )
     if opts.gap_rule not in ("paper", "original"):
         raise SketchError(f"gap_rule: expected 'paper' or 'original', got {gap_rule!r}")
     if opts.ball_distance not in ("segments", "vertices"):

@@ -2,17 +2,33 @@
 
 ::
 
-    alphacontours --version
-    alphacontours info SKETCH [--step FLOAT] [--json]
-    alphacontours shape SKETCH [--alpha auto|FLOAT] [--step FLOAT] -o OUT
-    alphacontours demo [-o DIR]
+    alphacontours [-q | -v] --version
+    alphacontours [-q | -v] info SKETCH [--step FLOAT] [--json]
+    alphacontours [-q | -v] shape SKETCH [--alpha auto|FLOAT] [--step FLOAT]
+                  [--preprocess paper|original|none] -o OUT
+    alphacontours [-q | -v] demo [-o DIR]
+    alphacontours [-q | -v] COMMAND ...   (mesh, eigs, steklov, heat, harmonic, deform,
+                                           fmap, gallery, batch: alphacontours.commands)
 
 ``shape`` picks the output format from the suffix of OUT: ``.json`` (the contract
 document), ``.svg`` (strokes over the filled shape), ``.png``, ``.geojson``.
 
+Global options: ``-q/--quiet`` (no progress bars, warnings or information lines; the
+result lines on stdout stay), ``-v/--verbose`` (also information lines, e.g. the
+sharp-angle split's count of dropped hooks, and every warning). Progress bars are drawn
+on stderr only when it is a terminal.
+
+Outputs are checked before any work: a bad suffix, an output that is a folder or the
+input sketch is refused at once (status 2); missing output folders are created.
+
 Exit status: 0 on success; 2 on bad input (unreadable or malformed sketch, bad option
 value, unwritable output) with one line ``alphacontours: error: <file>: <problem>`` on
-stderr; 1 on an internal error, with one line ``alphacontours: internal error: ...``.
+stderr; 1 on an internal error, with one line ``alphacontours: internal error: ...``;
+``batch``: 3 when any sketch failed (the summary is still written); 130 after Ctrl-C.
+
+Start-up: the subcommand modules (and through them scipy, matplotlib and the
+applications) are imported only for the subcommand that runs; ``--version`` and
+``--help`` import none of them.
 """
 
 from __future__ import annotations
@@ -23,17 +39,42 @@ import math
 import sys
 import time
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
-from . import __version__
-from .commands._args import alpha_value, positive_float
+from . import _progress
+from ._core import __version__
+from .commands._args import (
+    add_gap_arguments,
+    add_preprocess_argument,
+    alpha_value,
+    output_path,
+    positive_float,
+    preprocess_options,
+    report_warnings,
+)
 from .errors import AlphaContoursError, SketchError
-from .io import SUFFIXES, load
-from .sketch import alpha_contours
 
 #: Output formats of ``shape -o OUT``, by suffix.
 OUTPUT_FORMATS = (".json", ".svg", ".png", ".geojson")
-_MAX_WARNINGS = 5
+
+#: Sketch file suffixes (as :data:`alphacontours.io.SUFFIXES`; kept here so that the
+#: parser is built without importing the readers).
+SKETCH_FORMATS = (".svg", ".scap", ".m", ".json", ".npz")
+
+#: The subcommands in :mod:`alphacontours.commands`, with their one-line help: the
+#: top-level parser lists them without importing the modules (``tests/test_cli_ux.py``
+#: checks that each module's own help is the same).
+COMMANDS: dict[str, str] = {
+    "batch": "compute the shape of every sketch in a folder (JSON per sketch + summary table)",
+    "deform": "As-Rigid-As-Possible deformation of the sketch by handles",
+    "eigs": "Laplacian eigenfunctions of the sketch shape, drawn on the strokes",
+    "fmap": "functional map and stroke correspondence between two sketches (Fig. 19)",
+    "gallery": "render the paper's figure types (12-14, 18-22) into a folder",
+    "harmonic": "harmonic interpolation of values prescribed at points",
+    "heat": "heat flow from a point source on the sketch (implicit Euler)",
+    "mesh": "triangulate the sketch shape and write a mesh file (.obj .ply .vtk .vtu .msh ...)",
+    "steklov": "Steklov eigenfunctions of the sketch shape, extended to the strokes",
+}
 
 
 def _one_line(message: object) -> str:
@@ -53,21 +94,13 @@ class _Parser(argparse.ArgumentParser):
         _fail(2, f"{message} (see '{self.prog} --help')")
 
 
-def _warn(warnings: list[str]) -> None:
-    for w in warnings[:_MAX_WARNINGS]:
-        print(f"alphacontours: warning: {_one_line(w)}", file=sys.stderr)
-    if len(warnings) > _MAX_WARNINGS:
-        print(
-            f"alphacontours: warning: ... and {len(warnings) - _MAX_WARNINGS} more",
-            file=sys.stderr,
-        )
-
-
 def _num(v: float) -> float | None:
     return v if math.isfinite(v) else None
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
+    from .io import load
+
     t0 = time.perf_counter()
     sketch = load(args.sketch)
     pre = sketch.preprocess(args.step)
@@ -104,7 +137,7 @@ def _cmd_info(args: argparse.Namespace) -> int:
     )
     print(f"automatic alpha:  {alpha:.6g}")
     print(f"time:             {info['time']:.3f} s")
-    _warn(pre.warnings)
+    report_warnings(pre.warnings)
     return 0
 
 
@@ -122,13 +155,12 @@ def _corner_angle_arg(text: str) -> float | bool:
 
 
 def _cmd_shape(args: argparse.Namespace) -> int:
-    out = Path(args.output)
+    from .interop import atomic_path
+    from .io import load
+    from .sketch import alpha_contours
+
+    out = output_path(args.output, OUTPUT_FORMATS, inputs=[args.sketch])
     suffix = out.suffix.lower()
-    if suffix not in OUTPUT_FORMATS:
-        raise SketchError(
-            f"{args.output}: unknown output format {out.suffix or '(no suffix)'!r} "
-            f"(expected {', '.join(OUTPUT_FORMATS)})"
-        )
     sketch = load(args.sketch)
     shape = alpha_contours(
         sketch,
@@ -138,21 +170,23 @@ def _cmd_shape(args: argparse.Namespace) -> int:
         ball_distance=args.ball_distance,
         corner_angle=args.corner_angle,
         ball_geometry=args.ball_geometry,
+        **preprocess_options(args),
     )
     if args.validate:
         shape.validate()
     try:
-        if suffix == ".json":
-            shape.to_json(out)
-        elif suffix == ".svg":
-            shape.to_svg(out)
-        elif suffix == ".geojson":
-            shape.to_geojson(out)
-        else:
-            shape.save_png(out, title=f"{Path(args.sketch).name}: alpha = {shape.alpha:.4g}")
+        with atomic_path(out) as tmp:
+            if suffix == ".json":
+                shape.to_json(tmp)
+            elif suffix == ".svg":
+                shape.to_svg(tmp)
+            elif suffix == ".geojson":
+                shape.to_geojson(tmp)
+            else:
+                shape.save_png(tmp, title=f"{Path(args.sketch).name}: alpha = {shape.alpha:.4g}")
     except OSError as e:
         raise SketchError(f"{args.output}: cannot write: {e.strerror or e}") from None
-    _warn(shape.warnings)
+    report_warnings(shape.warnings)
     print(
         f"{args.output}: {len(shape.exteriors)} exterior and {len(shape.interiors)} interior "
         f"contours, area {shape.area:.6g}, alpha {shape.alpha:.6g}, "
@@ -169,87 +203,152 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of the ``alphacontours`` command."""
-    formats = ", ".join(SUFFIXES)
+def _add_builtin(sub: Any, name: str) -> None:
+    """The parsers of ``info``, ``shape`` and ``demo`` (defined in this module)."""
+    formats = ", ".join(SKETCH_FORMATS)
+    if name == "info":
+        info = sub.add_parser("info", help="statistics of a sketch and its automatic alpha")
+        info.add_argument("sketch", metavar="SKETCH", help=f"sketch file ({formats})")
+        info.add_argument(
+            "--step",
+            type=positive_float,
+            default=None,
+            metavar="FLOAT",
+            help="absolute resampling step (sketch units)",
+        )
+        info.add_argument("--json", action="store_true", help="print one JSON object")
+        info.set_defaults(func=_cmd_info)
+    elif name == "shape":
+        shape = sub.add_parser("shape", help="compute the sketch shape and write it to OUT")
+        shape.add_argument("sketch", metavar="SKETCH", help=f"sketch file ({formats})")
+        shape.add_argument(
+            "--alpha",
+            type=alpha_value,
+            default=None,
+            metavar="auto|FLOAT",
+            help="alpha radius in sketch units (default: auto)",
+        )
+        shape.add_argument(
+            "--step",
+            type=positive_float,
+            default=None,
+            metavar="FLOAT",
+            help="absolute resampling step in sketch units (default: 0.5%% of the bbox "
+            "diagonal; 4.0 is the original code's)",
+        )
+        add_preprocess_argument(shape)
+        add_gap_arguments(shape)
+        shape.add_argument(
+            "--corner-angle",
+            type=_corner_angle_arg,
+            default=None,
+            metavar="DEGREES|off",
+            help="resampling keeps input corners turning more than this (default 25; 'off': "
+            "uniform resampling, as the original code)",
+        )
+        shape.add_argument(
+            "--ball-geometry",
+            choices=("input", "samples"),
+            default="input",
+            help="near-threshold faces of the empty-ball test measured on the input strokes "
+            "(default) or on the resampled ones",
+        )
+        shape.add_argument(
+            "--validate", action="store_true", help="check the result (simple, disjoint contours)"
+        )
+        shape.add_argument(
+            "-o",
+            "--output",
+            required=True,
+            metavar="OUT",
+            help="output file: .json, .svg, .png or .geojson",
+        )
+        shape.set_defaults(func=_cmd_shape)
+    else:
+        demo = sub.add_parser("demo", help="run on the bundled demo sketch and draw the result")
+        demo.add_argument(
+            "-o", "--output", default="out", metavar="DIR", help="output folder (default: ./out)"
+        )
+        demo.set_defaults(func=_cmd_demo)
+
+
+_BUILTIN = ("info", "shape", "demo")
+
+
+def _command_in(argv: list[str]) -> str | None:
+    """The subcommand named in ``argv``: the first argument not starting with ``-``
+    (the global options take no value)."""
+    for a in argv:
+        if a == "--":
+            return None
+        if not a.startswith("-"):
+            return a
+    return None
+
+
+def build_parser(argv: list[str] | None = None, *, full: bool = False) -> argparse.ArgumentParser:
+    """The argument parser of the ``alphacontours`` command.
+
+    Only the subcommand named in ``argv`` is imported and gets its full parser; the
+    others are listed with their help line (``full=True``: all of them in full, for
+    documentation and tests).
+    """
+    formats = ", ".join(SKETCH_FORMATS)
     p = _Parser(
         prog="alphacontours",
         description="Alpha Contours: the 2D shape of a rough vector sketch.",
-        epilog=f"Sketch formats: {formats}. Exit status 2 on bad input, 1 on internal errors.",
+        epilog=f"Sketch formats: {formats}. Exit status 2 on bad input, 1 on internal errors "
+        "(batch: 3 when any sketch failed). Progress bars on stderr when it is a terminal.",
     )
     p.add_argument("--version", action="version", version=f"alphacontours {__version__}")
+    loud = p.add_mutually_exclusive_group()
+    loud.add_argument(
+        "-q",
+        "--quiet",
+        action="store_true",
+        help="no progress bars, warnings or information lines (results and errors only)",
+    )
+    loud.add_argument(
+        "-v",
+        "--verbose",
+        action="store_true",
+        help="also information lines (e.g. the sharp-angle split) and every warning",
+    )
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
+    wanted = None if full else _command_in(sys.argv[1:] if argv is None else argv)
+    names = sorted([*_BUILTIN, *COMMANDS], key=lambda n: (n not in _BUILTIN, n))
+    for name in names:
+        if not full and name != wanted:
+            sub.add_parser(name, help=COMMANDS.get(name) or _BUILTIN_HELP[name], add_help=False)
+        elif name in _BUILTIN:
+            _add_builtin(sub, name)
+        else:
+            import importlib
 
-    info = sub.add_parser("info", help="statistics of a sketch and its automatic alpha")
-    info.add_argument("sketch", metavar="SKETCH", help=f"sketch file ({formats})")
-    info.add_argument(
-        "--step", type=positive_float, default=None, help="absolute resampling step (sketch units)"
-    )
-    info.add_argument("--json", action="store_true", help="print one JSON object")
-    info.set_defaults(func=_cmd_info)
-
-    shape = sub.add_parser("shape", help="compute the sketch shape and write it to OUT")
-    shape.add_argument("sketch", metavar="SKETCH", help=f"sketch file ({formats})")
-    shape.add_argument(
-        "--alpha",
-        type=alpha_value,
-        default=None,
-        metavar="auto|FLOAT",
-        help="alpha radius in sketch units (default: auto)",
-    )
-    shape.add_argument(
-        "--step",
-        type=positive_float,
-        default=None,
-        metavar="FLOAT",
-        help="absolute resampling step in sketch units (default: 0.5%% of the bbox diagonal; "
-        "4.0 is the original code's)",
-    )
-    shape.add_argument("--gap-rule", choices=("paper", "original"), default="paper")
-    shape.add_argument("--ball-distance", choices=("segments", "vertices"), default="segments")
-    shape.add_argument(
-        "--corner-angle",
-        type=_corner_angle_arg,
-        default=None,
-        metavar="DEGREES|off",
-        help="resampling keeps input corners turning more than this (default 25; 'off': "
-        "uniform resampling, as the original code)",
-    )
-    shape.add_argument(
-        "--ball-geometry",
-        choices=("input", "samples"),
-        default="input",
-        help="near-threshold faces of the empty-ball test measured on the input strokes "
-        "(default) or on the resampled ones",
-    )
-    shape.add_argument(
-        "--validate", action="store_true", help="check the result (simple, disjoint contours)"
-    )
-    shape.add_argument(
-        "-o",
-        "--output",
-        required=True,
-        metavar="OUT",
-        help="output file: .json, .svg, .png or .geojson",
-    )
-    shape.set_defaults(func=_cmd_shape)
-
-    demo = sub.add_parser("demo", help="run on the bundled demo sketch and draw the result")
-    demo.add_argument(
-        "-o", "--output", default="out", metavar="DIR", help="output folder (default: ./out)"
-    )
-    demo.set_defaults(func=_cmd_demo)
-
-    from .commands import register_all
-
-    register_all(sub)
+            importlib.import_module(f"{__package__}.commands.{name}").register(sub)
     return p
+
+
+_BUILTIN_HELP = {
+    "info": "statistics of a sketch and its automatic alpha",
+    "shape": "compute the sketch shape and write it to OUT",
+    "demo": "run on the bundled demo sketch and draw the result",
+}
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
-    args = build_parser().parse_args(argv)
+    args = build_parser(argv).parse_args(argv)
+    before = _progress.verbosity()
+    _progress.set_verbosity(0 if args.quiet else 2 if args.verbose else 1)
+    try:
+        return _run(args)
+    finally:
+        _progress.set_verbosity(before)
+
+
+def _run(args: argparse.Namespace) -> int:
     try:
         return int(args.func(args))
     except SketchError as e:

@@ -44,7 +44,7 @@ boundary loops oriented with the shape on their left, like the contours.
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -72,7 +72,8 @@ class SketchMesh:
     Attributes
     ----------
     vertices : (V, 2) float64 array
-        Vertex positions, in sketch units, x right / y up.
+        Vertex positions in the sketch's coordinates and units (SVG sketches: y down).
+        ``V, F = mesh`` unpacks ``(vertices, triangles)``.
     triangles : (F, 3) int64 array
         Vertex indices, counter-clockwise (every triangle has positive signed area).
     stroke_vertices : list of (n_i,) int64 arrays
@@ -133,71 +134,59 @@ class SketchMesh:
             return np.zeros(0, dtype=np.int64)
         return np.unique(np.concatenate(self.boundary_loops))
 
+    # ---------------------------------------------------------------- conveniences
+
+    def __iter__(self) -> Iterator[np.ndarray]:
+        """``V, F = mesh``: the vertices and the triangles (libigl style)."""
+        return iter((self.vertices, self.triangles))
+
+    @property
+    def VF(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(vertices, triangles)``, the arrays of libigl and robust_laplacian."""
+        return self.vertices, self.triangles
+
+    def __repr__(self) -> str:
+        n_loops = len(self.boundary_loops)
+        return (
+            f"SketchMesh(n_vertices={self.n_vertices}, n_triangles={self.n_triangles}, "
+            f"strokes={len(self.stroke_vertices)}, boundary_loops={n_loops}, "
+            f"area={self.area:.6g})"
+        )
+
+    def _repr_svg_(self) -> str:
+        from .render import mesh_svg
+
+        return mesh_svg(self, width=480)
+
+    def to_meshio(self, *, sketch_frame: bool = False) -> Any:
+        """A :class:`meshio.Mesh`, upright (y up) unless ``sketch_frame``; see
+        :func:`alphacontours.interop.to_meshio`."""
+        from .interop import to_meshio
+
+        return to_meshio(self, sketch_frame=sketch_frame)
+
+    def to_trimesh(self, *, sketch_frame: bool = False) -> Any:
+        """A :class:`trimesh.Trimesh`, upright (y up) unless ``sketch_frame``; see
+        :func:`alphacontours.interop.to_trimesh`."""
+        from .interop import to_trimesh
+
+        return to_trimesh(self, sketch_frame=sketch_frame)
+
     # ---------------------------------------------------------------- export / import
 
-    def save(self, path: str | Path) -> None:
-        """Write the mesh; the suffix picks the format.
+    def save(self, path: str | Path, *, sketch_frame: bool = False) -> None:
+        """Write the mesh; the suffix picks the format: ``.obj``, ``.ply``, ``.vtk``,
+        ``.vtu``, ``.msh``, ``.off``, ``.stl`` or ``.npz`` (everything, lossless, sketch
+        coordinates; read back with :meth:`load`).
 
-        ``.obj`` (Wavefront: ``v x y 0``, ``f`` records 1-based, strokes as ``l``
-        polylines), ``.ply`` (ASCII, faces only) or ``.npz`` (everything, lossless; read
-        back with :meth:`load`).
+        Mesh files are upright (``(x, -y, 0)``: the sketch's y-down flipped, so the
+        drawing opens the right way up in mesh viewers; faces counter-clockwise seen from
+        ``+z``) unless ``sketch_frame=True``; the frame is stated in the header of
+        ``.obj``, ``.ply`` and ``.off`` files. See :mod:`alphacontours.interop`.
         """
-        path = Path(path)
-        suffix = path.suffix.lower()
-        if suffix == ".obj":
-            self._write_obj(path)
-        elif suffix == ".ply":
-            self._write_ply(path)
-        elif suffix == ".npz":
-            self._write_npz(path)
-        else:
-            raise SketchError(
-                f"{path}: unknown mesh format {suffix!r}; expected .obj, .ply or .npz"
-            )
+        from .interop import write_mesh
 
-    def _write_obj(self, path: Path) -> None:
-        lines = ["# alphacontours SketchMesh: x right, y up, z = 0"]
-        lines += [f"v {x:.17g} {y:.17g} 0" for x, y in self.vertices]
-        lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in self.triangles]
-        for sv in self.stroke_vertices:
-            if len(sv) >= 2:
-                lines.append("l " + " ".join(str(int(i) + 1) for i in sv))
-        path.write_text("\n".join(lines) + "\n")
-
-    def _write_ply(self, path: Path) -> None:
-        head = [
-            "ply",
-            "format ascii 1.0",
-            "comment alphacontours SketchMesh",
-            f"element vertex {self.n_vertices}",
-            "property double x",
-            "property double y",
-            "property double z",
-            f"element face {self.n_triangles}",
-            "property list uchar int vertex_indices",
-            "end_header",
-        ]
-        body = [f"{x:.17g} {y:.17g} 0" for x, y in self.vertices]
-        body += [f"3 {a} {b} {c}" for a, b, c in self.triangles]
-        path.write_text("\n".join(head + body) + "\n")
-
-    def _write_npz(self, path: Path) -> None:
-        def ragged(arrs: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-            sizes = [len(a) for a in arrs]
-            flat = np.concatenate(arrs) if arrs else np.zeros(0, dtype=np.int64)
-            return flat.astype(np.int64), np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-
-        sv, sv_off = ragged(self.stroke_vertices)
-        bl, bl_off = ragged(self.boundary_loops)
-        np.savez_compressed(
-            path,
-            vertices=self.vertices,
-            triangles=self.triangles,
-            stroke_vertices=sv,
-            stroke_offsets=sv_off,
-            boundary_loops=bl,
-            boundary_offsets=bl_off,
-        )
+        write_mesh(self, path, sketch_frame=sketch_frame)
 
     @classmethod
     def load(cls, path: str | Path) -> SketchMesh:

@@ -173,6 +173,53 @@ def strokes_svg(
     )
 
 
+def mesh_svg(
+    mesh: Any,
+    *,
+    width: int = 800,
+    fill: str = FILL,
+    edge: str = OUTLINE,
+    stroke: str = STROKE,
+    background: str | None = "white",
+) -> str:
+    """SVG text of a :class:`~alphacontours.SketchMesh`: the triangles (filled, thin
+    edges) and the stroke vertex polylines on top, in the sketch's frame (y down)."""
+    v = np.asarray(mesh.vertices, dtype=np.float64)
+    t = np.asarray(mesh.triangles, dtype=np.int64)
+    strokes = [v[np.asarray(ids, dtype=np.int64)] for ids in mesh.stroke_vertices]
+    x0, y0, x1, y1 = _bbox([v])
+    diag = math.hypot(x1 - x0, y1 - y0) or 1.0
+    m = 0.03 * diag
+    vx, vy, vw, vh = x0 - m, y0 - m, (x1 - x0) + 2 * m, (y1 - y0) + 2 * m
+    sw = 0.0015 * diag
+    height = max(1, round(width * vh / vw)) if vw > 0 else width
+    out = [
+        '<svg xmlns="http://www.w3.org/2000/svg" '
+        f'width="{width}" height="{height}" '
+        f'viewBox="{_fmt(vx)} {_fmt(vy)} {_fmt(vw)} {_fmt(vh)}">'
+    ]
+    if background:
+        out.append(
+            f'<rect x="{_fmt(vx)}" y="{_fmt(vy)}" width="{_fmt(vw)}" height="{_fmt(vh)}" '
+            f'fill="{background}"/>'
+        )
+    if len(t):
+        d = " ".join(_path_d(v[tri], True) for tri in t)
+        out.append(
+            f'<path id="triangles" d="{d}" fill="{fill}" stroke="{edge}" '
+            f'stroke-width="{_fmt(0.4 * sw)}" stroke-linejoin="round"/>'
+        )
+    if strokes:
+        out.append(
+            f'<g id="strokes" fill="none" stroke="{stroke}" stroke-width="{_fmt(sw)}" '
+            'stroke-linecap="round" stroke-linejoin="round">'
+        )
+        out.extend(f'<path d="{_path_d(s, False)}"/>' for s in strokes if len(s) >= 2)
+        out.append("</g>")
+    out.append("</svg>")
+    return "\n".join(out) + "\n"
+
+
 def draw(
     ax: Any,
     shape: SketchShape | None = None,

@@ -299,6 +299,11 @@ class Sketch:
         src = f", source={self.source!r}" if self.source else ""
         return f"Sketch(n_strokes={self.n_strokes}, n_samples={self.n_samples}{src})"
 
+    def _repr_svg_(self) -> str:
+        from .render import strokes_svg
+
+        return strokes_svg(self.strokes, self.closed, width=480)
+
     # -- computations -------------------------------------------------------------------
 
     def preprocess(

@@ -1,10 +1,20 @@
-"""argparse value types and the sketch options shared by the subcommands."""
+"""argparse value types, the sketch options and the output checks shared by the
+subcommands."""
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
+
+from ..errors import SketchError
+
+#: ``--preprocess`` choices: the paper's preprocessing (default), the original code's, or
+#: none (the strokes are already preprocessed curves, like ``preprocess=False``).
+PREPROCESS_CHOICES = ("paper", "original", "none")
 
 
 def positive_float(text: str) -> float:
@@ -64,17 +74,61 @@ def add_sketch_arguments(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="use the outer contours only, holes filled (as in the paper's Fig. 12)",
     )
+    add_preprocess_argument(p)
+
+
+def add_preprocess_argument(p: argparse.ArgumentParser) -> None:
+    """``--preprocess paper|original|none`` (see :data:`PREPROCESS_CHOICES`)."""
+    p.add_argument(
+        "--preprocess",
+        choices=PREPROCESS_CHOICES,
+        default="paper",
+        help="stroke preprocessing: the paper's (default), the original code's, or none "
+        "(take the strokes as already preprocessed curves, e.g. the original code's "
+        "X_curves.m files)",
+    )
+
+
+def add_gap_arguments(p: argparse.ArgumentParser) -> None:
+    """``--gap-rule`` and ``--ball-distance`` (``shape`` and ``batch``)."""
+    p.add_argument(
+        "--gap-rule",
+        choices=("paper", "original"),
+        default="paper",
+        help="gap segments per stroke endpoint: 'paper' (default) the minimal- and "
+        "maximal-angle ones of each alpha-connected component, 'original' only the "
+        "minimal and maximal ones overall (the original code)",
+    )
+    p.add_argument(
+        "--ball-distance",
+        choices=("segments", "vertices"),
+        default="segments",
+        help="distance of the empty-ball test: to the stroke segments (default, exact) "
+        "or to the stroke vertices only (the original code)",
+    )
+
+
+def preprocess_options(args: argparse.Namespace) -> dict[str, Any]:
+    """Keyword arguments of :func:`alphacontours.alpha_contours` for ``--preprocess``."""
+    choice = getattr(args, "preprocess", "paper") or "paper"
+    if choice == "none":
+        return {"preprocess": False}
+    return {"preprocessing": choice}
 
 
 def load_shape(args: argparse.Namespace) -> Any:
-    """The sketch shape of ``args.sketch`` with ``args.alpha`` and ``args.step``; with
-    ``args.fill_holes`` every hole is filled (:func:`filled_exteriors`), the resampling
-    step kept."""
+    """The sketch shape of ``args.sketch`` with ``args.alpha``, ``args.step`` and
+    ``args.preprocess``; with ``args.fill_holes`` every hole is filled
+    (:func:`filled_exteriors`), the resampling step kept. The shape's warnings are
+    reported (:func:`report_warnings`)."""
     from ..io import load
     from ..mesh import shape_from_polygons
     from ..sketch import alpha_contours
 
-    shape = alpha_contours(load(args.sketch), alpha=args.alpha, step=args.step)
+    shape = alpha_contours(
+        load(args.sketch), alpha=args.alpha, step=args.step, **preprocess_options(args)
+    )
+    report_warnings(shape.warnings)
     if getattr(args, "fill_holes", False) and shape.interiors:
         step = shape.step
         shape = shape_from_polygons(
@@ -99,3 +153,116 @@ def filled_exteriors(shape: Any) -> list[Any]:
             return filled
         geom = shapely.union_all(filled)
     return filled
+
+
+# -- messages ---------------------------------------------------------------------------
+
+#: Warnings of the core that are information about an ordinary sketch (shown at ``-v``).
+INFO_PREFIXES = ("sharp-angle split:",)
+_MAX_WARNINGS = 5
+
+
+def _one_line(message: object) -> str:
+    return " ".join(str(message).split())
+
+
+def is_information(message: str) -> bool:
+    """True for core messages that describe normal processing rather than a problem
+    (the sharp-angle split's count of dropped hooks): shown only at ``-v``."""
+    text = _one_line(message)
+    return any(text.startswith(p) for p in INFO_PREFIXES) or (
+        "dropped after the sharp-angle split" in text and "exact repeats" in text
+    )
+
+
+def report_warnings(messages: Sequence[str], *, limit: int = _MAX_WARNINGS) -> None:
+    """Print ``messages`` on stderr: information lines (:func:`is_information`) only at
+    ``-v`` (as ``alphacontours: info: ...``), the others as ``alphacontours: warning:
+    ...`` unless ``-q`` (at most ``limit``, then a count; all of them at ``-v``)."""
+    from .._progress import info, verbosity
+
+    level = verbosity()
+    warnings_ = []
+    for m in messages:
+        if is_information(m):
+            info(f"alphacontours: info: {_one_line(m)}")
+        else:
+            warnings_.append(_one_line(m))
+    if level <= 0:
+        return
+    shown = warnings_ if level >= 2 else warnings_[:limit]
+    import sys
+
+    for w in shown:
+        print(f"alphacontours: warning: {w}", file=sys.stderr)
+    if len(warnings_) > len(shown):
+        print(
+            f"alphacontours: warning: ... and {len(warnings_) - len(shown)} more (-v: all)",
+            file=sys.stderr,
+        )
+
+
+def say(message: str) -> None:
+    """Print a result line on stdout (every verbosity: it is the command's output)."""
+    print(message)
+
+
+# -- outputs ----------------------------------------------------------------------------
+
+
+def output_path(
+    text: str,
+    suffixes: Sequence[str],
+    *,
+    option: str = "-o",
+    inputs: Sequence[str] = (),
+    what: str = "output format",
+) -> Path:
+    """Check an output file name before any work and return it as a Path.
+
+    The suffix must be one of ``suffixes``; missing parent folders are created; the
+    folder must be writable; the file must not be a folder or one of ``inputs``.
+
+    Raises
+    ------
+    SketchError
+        With the file name and the problem (the CLI exits with status 2 at once).
+    """
+    out = Path(text)
+    if out.suffix.lower() not in suffixes:
+        raise SketchError(
+            f"{text}: unknown {what} {out.suffix or '(no suffix)'!r} for {option} "
+            f"(expected {', '.join(suffixes)})"
+        )
+    if out.is_dir():
+        raise SketchError(f"{text}: is a folder, expected a file name for {option}")
+    for src in inputs:
+        try:
+            if Path(src).resolve() == out.resolve():
+                raise SketchError(f"{text}: {option} would overwrite the input sketch")
+        except OSError:
+            pass
+    output_folder(out.parent, option=option)
+    return out
+
+
+def output_folder(folder: str | os.PathLike[str], *, option: str = "-o") -> Path:
+    """Create ``folder`` (and its parents) if missing and check it is writable.
+
+    Raises
+    ------
+    SketchError
+        It exists as a file, cannot be created, or is not writable.
+    """
+    d = Path(folder) if str(folder) else Path(".")
+    if d.exists() and not d.is_dir():
+        raise SketchError(f"{d}: cannot write {option}: exists and is not a folder")
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise SketchError(
+            f"{d}: cannot create the folder for {option}: {e.strerror or e}"
+        ) from None
+    if not os.access(d, os.W_OK | os.X_OK):
+        raise SketchError(f"{d}: cannot write {option}: the folder is not writable")
+    return d

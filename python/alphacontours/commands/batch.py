@@ -7,11 +7,12 @@
         [--summary-format auto|csv|parquet] [--force] [--no-progress]
 
 One contract JSON per sketch (mirroring the folders of INPUT_DIR) and ``summary.csv``
-(+ ``summary.parquet``) in OUT_DIR; see :mod:`alphacontours.batch`. Exit status 0 when the
-batch ran, even if some sketches failed (they are ``status = error`` rows of the summary,
-and counted on stderr); 2 on bad arguments (missing folder, no sketch files, Dask or
-pyarrow missing when asked for, unreachable scheduler); 130 after Ctrl-C, with the partial
-summary written (running the same command again resumes).
+(+ ``summary.parquet``) in OUT_DIR; see :mod:`alphacontours.batch`. Exit status: 0 when
+every sketch succeeded; 3 (:data:`EXIT_SKETCHES_FAILED`) when any sketch failed, with the
+summary still written (the failures are ``status = error`` rows, and listed on stderr);
+2 on bad arguments (missing folder, no sketch files, Dask or pyarrow missing when asked
+for, unreachable scheduler); 130 after Ctrl-C, with the partial summary written
+(running the same command again resumes).
 """
 
 from __future__ import annotations
@@ -19,6 +20,11 @@ from __future__ import annotations
 import argparse
 import sys
 from typing import Any
+
+from ._args import add_gap_arguments, add_preprocess_argument
+
+#: Exit status of ``batch`` when at least one sketch failed (the summary is written).
+EXIT_SKETCHES_FAILED = 3
 
 
 def _count(minimum: int):
@@ -44,7 +50,9 @@ def register(subparsers: Any) -> None:
         description="Compute the sketch shape of every sketch file under INPUT_DIR: one JSON "
         "(the 'shape -o X.json' document) per sketch in OUT_DIR, mirroring the folders, and "
         "OUT_DIR/summary.csv (+ summary.parquet with pyarrow). Sketches whose JSON is newer "
-        "than the sketch are skipped (resume); failures are rows with status 'error'.",
+        "than the sketch are skipped (resume); failures are rows with status 'error'. "
+        f"Exit status {EXIT_SKETCHES_FAILED} when any sketch failed (the summary is "
+        "written), 2 on bad arguments, 130 after Ctrl-C.",
     )
     p.add_argument("input_dir", metavar="INPUT_DIR", help="folder searched recursively")
     p.add_argument("-o", "--output", required=True, metavar="OUT_DIR", help="output folder")
@@ -70,8 +78,8 @@ def register(subparsers: Any) -> None:
         metavar="FLOAT",
         help="absolute resampling step (default: 0.5%% of each sketch's bbox diagonal)",
     )
-    p.add_argument("--gap-rule", choices=("paper", "original"), default="paper")
-    p.add_argument("--ball-distance", choices=("segments", "vertices"), default="segments")
+    add_preprocess_argument(p)
+    add_gap_arguments(p)
     p.add_argument(
         "--operators",
         type=_count(1),
@@ -102,7 +110,7 @@ def register(subparsers: Any) -> None:
         "pyarrow is installed, parquet requires it",
     )
     p.add_argument("--force", action="store_true", help="recompute every sketch (no resume)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (as -q)")
     p.set_defaults(func=run)
 
 
@@ -120,6 +128,7 @@ def run(args: argparse.Namespace) -> int:
         pattern=args.pattern,
         gap_rule=args.gap_rule,
         ball_distance=args.ball_distance,
+        preprocess=args.preprocess,
         summary_format=args.summary_format,
         force=args.force,
         progress=not args.no_progress,
@@ -134,9 +143,12 @@ def run(args: argparse.Namespace) -> int:
     )
     for r in result.errors[:5]:
         where = "" if r["file"] in r["error"] else f"{r['file']}: "
-        print(f"alphacontours: warning: {where}{r['error']}", file=sys.stderr)
+        print(f"alphacontours: error: {where}{r['error']}", file=sys.stderr)
     if result.n_error > 5:
-        print(f"alphacontours: warning: ... and {result.n_error - 5} more errors", file=sys.stderr)
+        print(
+            f"alphacontours: error: ... and {result.n_error - 5} more (see the summary)",
+            file=sys.stderr,
+        )
     if result.interrupted:
         print(
             f"alphacontours: interrupted: {result.n_pending} sketches not processed; "
@@ -144,4 +156,4 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 130
-    return 0
+    return EXIT_SKETCHES_FAILED if result.n_error else 0
