@@ -9,7 +9,8 @@ Example::
     shape = ac.alpha_contours(sk)       # automatic alpha, default resampling
     inside = shape.contains([[10.0, 20.0]])
     mesh = shape.triangulate()
-    L, M = ac.cotan_laplacian(mesh), ac.mass_matrix(mesh)
+    V, F = mesh                         # vertices (V, 2) and triangles (F, 3)
+    L, M = ac.laplacian(mesh)           # stiffness (PSD, L = -igl.cotmatrix) and mass
 
 Coordinates are the sketch's own (SVG: y down). Errors: :class:`SketchError` (bad
 input, also a ``ValueError``) and :class:`AlphaContoursError` (everything else).
@@ -29,10 +30,12 @@ from .baselines import (
 from .batch import batch
 from .clusters import clustered_shape
 from .errors import AlphaContoursError, SketchError
+from .fields_plot import plot_field
 from .fmaps import FmapResult, fmap_sketches, functional_map, pointwise_map, zoomout
 from .gallery import run_gallery
 from .harmonic import harmonic_interpolation
 from .heat import heat
+from .interop import laplacian, to_meshio, to_trimesh, write_mesh
 from .io import load
 from .mesh import SketchMesh, shape_from_polygons, triangulate_shape
 from .operators import (
@@ -81,8 +84,10 @@ __all__ = [
     "harmonic_extension",
     "harmonic_interpolation",
     "heat",
+    "laplacian",
     "load",
     "mass_matrix",
+    "plot_field",
     "point_cloud_laplacian",
     "pointwise_map",
     "raster_laplacian",
@@ -93,6 +98,9 @@ __all__ = [
     "sketch_steklov",
     "steklov",
     "steklov_eigenpairs",
+    "to_meshio",
+    "to_trimesh",
     "triangulate_shape",
+    "write_mesh",
     "zoomout",
 ]

@@ -29,6 +29,7 @@ __all__ = [
     "draw_stroke_function",
     "eigenfunction_figure",
     "function_grid_figure",
+    "plot_field",
 ]
 
 #: Diverging colour map of the eigenfunction pictures (sign matters, 0 in the middle).
@@ -203,6 +204,106 @@ def draw_mesh_function(
         ax.add_collection(LineCollection(loops, colors="k", linewidths=0.6))
     _finish(ax, invert_y)
     return art
+
+
+def plot_field(
+    where: Any,
+    values: Any,
+    ax: Any = None,
+    *,
+    on: str | None = None,
+    cmap: str = DEFAULT_CMAP,
+    symmetric: bool | None = None,
+    vmin: float | None = None,
+    vmax: float | None = None,
+    invert_y: bool = True,
+    colorbar: bool = True,
+    title: str | None = None,
+    linewidth: float = 2.0,
+) -> Any:
+    """Draw a scalar field on a mesh or on the strokes; returns the matplotlib Axes.
+
+    Parameters
+    ----------
+    where : SketchMesh, SketchShape, Sketch or sequence of (n_i, 2) arrays
+        A mesh (``values`` per vertex) or strokes (``values`` per stroke sample).
+    values : (V,) array for a mesh; for strokes, one (n_i,) array per stroke or one
+        flat array of all samples in stroke order
+    ax : matplotlib Axes, optional
+        Where to draw; default a new :class:`~matplotlib.figure.Figure` (no pyplot; in a
+        notebook, show it with ``ax.figure``, save it with ``ax.figure.savefig``).
+    on : {"mesh", "strokes"}, optional
+        For a mesh: colour the triangles (default) or only the stroke samples
+        (``mesh.stroke_vertices``).
+    cmap, vmin, vmax
+        Colour map and range (default: the range of the values).
+    symmetric : bool, optional
+        Centre the colours at 0; default: when the values change sign.
+    invert_y : bool, default True
+        y down, as the sketches are drawn (SVG coordinates); False for y-up data.
+    colorbar : bool, default True
+    title : str, optional
+    linewidth : float, points (strokes)
+
+    Examples
+    --------
+    >>> mesh = ac.alpha_contours(ac.load("sketch.svg")).triangulate()
+    >>> evals, evecs = ac.eigenpairs(mesh, 6)
+    >>> ax = ac.plot_field(mesh, evecs[:, 1], on="strokes", title="Fiedler vector")
+    >>> ax.figure.savefig("fiedler.png")
+    """
+    from .mesh import SketchMesh
+
+    if on not in (None, "mesh", "strokes"):
+        raise SketchError(f"on must be 'mesh' or 'strokes', got {on!r}")
+    if ax is None:
+        fig = Figure(figsize=(6.0, 5.0))
+        ax = fig.add_subplot(1, 1, 1)
+    if isinstance(where, SketchMesh):
+        f = np.asarray(values, dtype=np.float64).reshape(-1)
+        if f.shape != (where.n_vertices,):
+            raise SketchError(
+                f"expected one value per mesh vertex ({where.n_vertices}), got {f.shape}"
+            )
+        sym = bool(np.nanmin(f) < 0 < np.nanmax(f)) if symmetric is None else symmetric
+        if on == "strokes":
+            strokes = [where.vertices[np.asarray(i)] for i in where.stroke_vertices]
+            vals = [f[np.asarray(i)] for i in where.stroke_vertices]
+            art = draw_stroke_function(
+                strokes, vals, ax, cmap=cmap, vmin=vmin, vmax=vmax, symmetric=sym,
+                linewidth=linewidth, invert_y=invert_y,
+            )  # fmt: skip
+        else:
+            art = draw_mesh_function(
+                where, f, ax, cmap=cmap, vmin=vmin, vmax=vmax, symmetric=sym, invert_y=invert_y
+            )
+    else:
+        if on == "mesh":
+            raise SketchError("on='mesh' needs a SketchMesh")
+        strokes = [np.asarray(s, dtype=np.float64) for s in getattr(where, "strokes", where)]
+        if isinstance(values, np.ndarray) and values.ndim == 1:
+            sizes = np.cumsum([len(s) for s in strokes])[:-1]
+            if len(values) != sum(len(s) for s in strokes):
+                raise SketchError(
+                    f"expected {sum(len(s) for s in strokes)} values (one per stroke sample), "
+                    f"got {len(values)}"
+                )
+            vals = np.split(values.astype(np.float64), sizes)
+        else:
+            vals = [np.asarray(v, dtype=np.float64) for v in values]
+        flat = np.concatenate(vals) if vals else np.zeros(0)
+        sym = bool(flat.min() < 0 < flat.max()) if symmetric is None and len(flat) else bool(
+            symmetric
+        )
+        art = draw_stroke_function(
+            strokes, vals, ax, cmap=cmap, vmin=vmin, vmax=vmax, symmetric=sym,
+            linewidth=linewidth, invert_y=invert_y,
+        )  # fmt: skip
+    if colorbar:
+        ax.figure.colorbar(art, ax=ax, shrink=0.8)
+    if title:
+        ax.set_title(title)
+    return ax
 
 
 def _grid_shape(k: int, ncols: int | None) -> tuple[int, int]:

@@ -28,6 +28,7 @@ import html
 import importlib
 import math
 import os
+import sys
 import time
 import warnings
 from collections.abc import Callable, Sequence
@@ -573,16 +574,28 @@ def run_gallery(
 
         items = [_Item("demo", demo_sketch())]
     result = GalleryResult(out_dir=out)
+    per_item = {"12": 2, "13": 1, "14": 1, "18": 1, "20": 1, "21": 1, "22": 1}
+    planned = sum(per_item.get(f, 0) for f in wanted) * len(items)
+    planned += len(items) // 2 if "19" in wanted else 0
+    bar = _bar(planned)
+
+    def say(text: str) -> None:
+        if bar is not None:
+            bar.write(text, file=sys.stdout)
+        else:
+            print(text)
 
     def note(text: str) -> None:
         result.notes.append(text)
         if verbose:
-            print(f"note: {text}")
+            say(f"note: {text}")
 
     def emit(
         fig_id: str, stem: str, make: Callable[[], tuple[Any, str] | None], missing: str = ""
     ) -> None:
         t0 = time.perf_counter()
+        if bar is not None:
+            bar.set_postfix_str(stem, refresh=True)
         try:
             made = make()
         except (
@@ -594,9 +607,11 @@ def run_gallery(
             np.linalg.LinAlgError,
         ) as e:
             note(f"Fig. {fig_id} ({stem}) skipped: {type(e).__name__}: {' '.join(str(e).split())}")
+            _advance(bar)
             return
         if made is None:
             note(f"Fig. {fig_id} ({stem}) skipped: {missing} is not available")
+            _advance(bar)
             return
         fig, caption = made
         path = out / f"{stem}.png"
@@ -604,7 +619,8 @@ def run_gallery(
         dt = time.perf_counter() - t0
         result.entries.append(GalleryEntry(fig_id, path, caption, dt))
         if verbose:
-            print(f"wrote {path} ({dt:.1f} s)")
+            say(f"wrote {path} ({dt:.1f} s)")
+        _advance(bar)
 
     for it in items:
         n = it.name
@@ -648,8 +664,27 @@ def run_gallery(
             )
         if len(items) >= 2 and len(items) % 2:
             note(f"Fig. 19: {items[-1].name} has no partner (sketches are paired in order)")
+    if bar is not None:
+        bar.close()
     _write_index(result, [it.name for it in items])
     return result
+
+
+def _bar(total: int) -> Any:
+    """A tqdm bar over the pictures on stderr, or None when bars are off
+    (:func:`alphacontours._progress.bars_enabled`)."""
+    from ._progress import bars_enabled
+
+    if total <= 0 or not bars_enabled():
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc="gallery", unit="picture", file=sys.stderr, leave=False)
+
+
+def _advance(bar: Any) -> None:
+    if bar is not None:
+        bar.update(1)
 
 
 def _write_index(result: GalleryResult, names: list[str]) -> None:

@@ -22,7 +22,6 @@ shares.
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 import warnings
 from pathlib import Path
@@ -30,8 +29,15 @@ from typing import Any
 
 import numpy as np
 
+from .._progress import stage
 from ..errors import SketchError
-from ._args import add_sketch_arguments, load_shape, positive_int
+from ._args import (
+    add_sketch_arguments,
+    load_shape,
+    output_path,
+    positive_int,
+    report_warnings,
+)
 
 #: Picture formats of ``-o`` (matplotlib).
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
@@ -76,24 +82,16 @@ def add_shape_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def check_outputs(args: argparse.Namespace) -> tuple[Path | None, Path | None]:
-    """Validate ``-o`` / ``--npz`` before any work; SketchError on a bad name."""
+    """Validate ``-o`` / ``--npz`` before any work (missing folders are created);
+    SketchError on a bad name."""
     if args.output is None and args.npz is None:
         raise SketchError("nothing to write: give -o OUT.png and/or --npz OUT.npz")
+    inputs = [args.sketch]
     out = npz = None
     if args.output is not None:
-        out = Path(args.output)
-        if out.suffix.lower() not in FIGURE_SUFFIXES:
-            raise SketchError(
-                f"{args.output}: unknown picture format {out.suffix or '(no suffix)'!r} "
-                f"(expected {', '.join(FIGURE_SUFFIXES)})"
-            )
+        out = output_path(args.output, FIGURE_SUFFIXES, inputs=inputs, what="picture format")
     if args.npz is not None:
-        npz = Path(args.npz)
-        if npz.suffix.lower() != ".npz":
-            raise SketchError(f"{args.npz}: --npz expects a file name ending in .npz")
-    for p in (out, npz):
-        if p is not None and p.parent != Path("") and not p.parent.is_dir():
-            raise SketchError(f"{p}: cannot write: no such directory {str(p.parent)!r}")
+        npz = output_path(args.npz, (".npz",), option="--npz", inputs=inputs)
     return out, npz
 
 
@@ -115,12 +113,11 @@ def save_npz(path: Path, strokes: list[np.ndarray], **arrays: Any) -> None:
 
 
 def print_warnings(caught: list[warnings.WarningMessage]) -> None:
-    seen = set()
+    """Report caught Python warnings once each (:func:`._args.report_warnings`)."""
+    seen: dict[str, None] = {}
     for w in caught:
-        text = " ".join(str(w.message).split())
-        if text not in seen:
-            seen.add(text)
-            print(f"alphacontours: warning: {text}", file=sys.stderr)
+        seen.setdefault(" ".join(str(w.message).split()), None)
+    report_warnings(list(seen))
 
 
 def print_summary(
@@ -206,13 +203,14 @@ def run(args: argparse.Namespace) -> int:
 
     t0 = time.perf_counter()
     out, npz = check_outputs(args)
+    if args.skip < 0:
+        raise SketchError(f"--skip: expected a number >= 0, got {args.skip}")
     shape = load_shape(args)
-    mesh = shape.triangulate()
+    with stage("eigs: mesh"):
+        mesh = shape.triangulate()
     neumann = args.boundary == "neumann"
     n_zero = mesh_components(mesh) if neumann else 0
     skip = neumann and (args.fiedler or not args.with_constant)
-    if args.skip < 0:
-        raise SketchError(f"--skip: expected a number >= 0, got {args.skip}")
     want = 1 if args.fiedler else args.k
     k_solve = want + args.skip + (n_zero if skip else 0)
     n_unknowns = mesh.n_vertices - (len(mesh.boundary_vertices) if not neumann else 0)
@@ -221,7 +219,8 @@ def run(args: argparse.Namespace) -> int:
             f"-k {args.k}: the mesh has only {n_unknowns} unknowns"
             + (f" ({n_zero} of them constant modes)" if skip else "")
         )
-    evals, evecs = eigenpairs(mesh, k_solve, boundary=args.boundary, mass=args.mass)
+    with stage(f"eigs: {k_solve} eigenpairs on {mesh.n_vertices} vertices"):
+        evals, evecs = eigenpairs(mesh, k_solve, boundary=args.boundary, mass=args.mass)
     chosen = np.arange(len(evals))
     if skip:
         chosen = chosen[evals > 0.0]  # the constants come out as exact zeros
@@ -239,19 +238,20 @@ def run(args: argparse.Namespace) -> int:
         f"$\\lambda$ in 1/units$^2$"
     )
     if out is not None:
-        fig = eigenfunction_figure(
-            mesh,
-            evecs[:, chosen],
-            evals[chosen],
-            strokes=shape.strokes,
-            on=args.on,
-            ncols=None,
-            panel_size=6.0 if args.fiedler else 3.2,
-            invert_y=True,
-            indices=chosen,
-            suptitle=suptitle,
-        )
-        save_figure(fig, out, args.dpi)
+        with stage("eigs: drawing"):
+            fig = eigenfunction_figure(
+                mesh,
+                evecs[:, chosen],
+                evals[chosen],
+                strokes=shape.strokes,
+                on=args.on,
+                ncols=None,
+                panel_size=6.0 if args.fiedler else 3.2,
+                invert_y=True,
+                indices=chosen,
+                suptitle=suptitle,
+            )
+            save_figure(fig, out, args.dpi)
     if npz is not None:
         stroke_values = (
             np.concatenate([evecs[np.asarray(ids)][:, chosen] for ids in mesh.stroke_vertices])

@@ -4,7 +4,8 @@
 ::
 
     alphacontours fmap A B [-o MAP.png] [--out-correspondence CORR.json|CORR.npz]
-                       [--k K] [--n-alphas N | --alphas A1,A2,...] [--unidirectional]
+                       [-k K] [--n-alphas N | --alphas A1,A2,... | --alpha auto|FLOAT]
+                       [--step FLOAT] [--unidirectional]
 
 The alpha line search samples ``[alpha', 2 alpha']`` (``alpha'``: each sketch's automatic
 alpha) and keeps the alpha with the smallest Laplacian-commutativity energy; see
@@ -17,11 +18,13 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
 from typing import Any
 
 from ..errors import SketchError
+from ._args import alpha_value as _alpha_value
+from ._args import output_path, report_warnings
+from ._args import positive_float as _positive_float
 from ._args import positive_int as _positive_int
 
 
@@ -49,7 +52,18 @@ def register(subparsers: Any) -> None:
         metavar="CORR",
         help="write the correspondence: .json or .npz",
     )
-    p.add_argument("--k", type=_positive_int, default=None, help="size of the map (default 20)")
+    p.add_argument(
+        "-k", "--k", dest="k", type=_positive_int, default=None, metavar="K",
+        help="size of the map (default 20)",
+    )  # fmt: skip
+    p.add_argument(
+        "--step",
+        type=_positive_float,
+        default=None,
+        metavar="FLOAT",
+        help="absolute resampling step of both sketches in sketch units (default: 0.5%% of "
+        "each bbox diagonal)",
+    )
     g = p.add_mutually_exclusive_group()
     g.add_argument(
         "--n-alphas",
@@ -64,44 +78,65 @@ def register(subparsers: Any) -> None:
         metavar="A1,A2,...",
         help="absolute alphas to try (both sketches), instead of the line search",
     )
+    g.add_argument(
+        "--alpha",
+        type=_alpha_value,
+        default=False,
+        metavar="auto|FLOAT",
+        help="one alpha, no line search: FLOAT (both sketches, sketch units) or auto (each "
+        "sketch's automatic alpha)",
+    )
     p.add_argument(
         "--unidirectional",
         action="store_true",
         help="plain one-directional ZoomOut (default: bidirectional with bijectivity)",
     )
-    p.add_argument("--quiet", action="store_true", help="no per-alpha lines")
+    p.add_argument(
+        "--quiet",
+        action="store_true",
+        help="no per-alpha lines (they are shown at -v; kept for compatibility)",
+    )
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from .._progress import stage, verbosity
     from ..fmaps import correspondence_figure, fmap_sketches, save_correspondence
     from ..io import load
 
-    outs = []
-    if args.output:
-        if Path(args.output).suffix.lower() not in (".png", ".svg", ".pdf"):
-            raise SketchError(
-                f"{args.output}: unknown picture format (expected .png, .svg or .pdf)"
-            )
-        outs.append(args.output)
-    if args.out_correspondence:
-        if Path(args.out_correspondence).suffix.lower() not in (".json", ".npz"):
-            raise SketchError(
-                f"{args.out_correspondence}: unknown correspondence format (expected .json or .npz)"
-            )
     if not args.output and not args.out_correspondence:
         raise SketchError("nothing to write: give -o MAP.png and/or --out-correspondence FILE")
+    inputs = (args.sketch1, args.sketch2)
+    outs = []
+    if args.output:
+        output_path(args.output, (".png", ".svg", ".pdf"), inputs=inputs, what="picture format")
+        outs.append(args.output)
+    if args.out_correspondence:
+        output_path(
+            args.out_correspondence, (".json", ".npz"), option="--out-correspondence",
+            inputs=inputs, what="correspondence format",
+        )  # fmt: skip
     sk1, sk2 = load(args.sketch1), load(args.sketch2)
-    kw: dict[str, Any] = {"verbose": not args.quiet, "bijective": not args.unidirectional}
+    kw: dict[str, Any] = {
+        "verbose": not args.quiet and verbosity() >= 2,  # per-alpha lines at -v
+        "bijective": not args.unidirectional,
+    }
     if args.k is not None:
         kw["k"] = args.k
-    if args.alphas is not None:
+    if args.step is not None:
+        kw["sketch_step"] = args.step
+    if args.alpha is not False:  # --alpha given: one alpha (pair), no line search
+        if args.alpha is None:
+            kw["alphas"] = [(sk1.automatic_alpha(args.step), sk2.automatic_alpha(args.step))]
+        else:
+            kw["alphas"] = [args.alpha]
+    elif args.alphas is not None:
         kw["alphas"] = args.alphas
     elif args.n_alphas is not None:
         kw["n_alphas"] = args.n_alphas
-    res = fmap_sketches(sk1, sk2, **kw)
-    for w in res.warnings[:5]:
-        print(f"alphacontours: warning: {' '.join(w.split())}", file=sys.stderr)
+    with stage("fmap: alpha line search and ZoomOut"):
+        res = fmap_sketches(sk1, sk2, **kw)
+    report_warnings(res.warnings)
     try:
         if args.output:
             fig = correspondence_figure(

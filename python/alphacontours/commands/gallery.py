@@ -2,7 +2,7 @@
 
 ::
 
-    alphacontours gallery OUTDIR [SKETCH ...] [--figures 12,13,...] [--k K]
+    alphacontours gallery OUTDIR [SKETCH ...] [--figures 12,13,...] [-k K]
                           [--steklov fem|bem] [--fmap-k K] [--n-alphas N]
 
 Without sketches, the bundled demo sketch. Fig. 19 (functional maps) pairs the sketches
@@ -35,21 +35,38 @@ def register(subparsers: Any) -> None:
         metavar="LIST",
         help=f"comma-separated figure numbers (default: {','.join(FIGURES)})",
     )
-    p.add_argument("--k", type=_positive_int, default=8, help="eigenfunctions drawn (default 8)")
-    p.add_argument("--steklov", choices=("fem", "bem"), default="fem")
-    p.add_argument("--fmap-k", type=_positive_int, default=None, help="size of the maps (20)")
     p.add_argument(
-        "--n-alphas", type=_positive_int, default=None, help="alphas of the fmap search (5)"
+        "-k", "--k", dest="k", type=_positive_int, default=8, metavar="K",
+        help="eigenfunctions drawn (default 8)",
+    )  # fmt: skip
+    p.add_argument(
+        "--steklov",
+        choices=("fem", "bem"),
+        default="fem",
+        help="Steklov eigenfunctions by finite elements on the mesh (default, fast) or by "
+        "boundary elements (the steklov command's method)",
+    )
+    p.add_argument(
+        "--fmap-k", type=_positive_int, default=None, metavar="K", help="size of the maps (20)"
+    )
+    p.add_argument(
+        "--n-alphas",
+        type=_positive_int,
+        default=None,
+        metavar="N",
+        help="alphas of the fmap search (5)",
     )
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from ..gallery import run_gallery
+    from ._args import output_folder
 
     figures = [f.strip() for f in args.figures.split(",") if f.strip()]
     if not figures:
         raise SketchError("--figures: empty list")
+    output_folder(args.out_dir, option="OUTDIR")
     res = run_gallery(
         args.out_dir,
         args.sketches,

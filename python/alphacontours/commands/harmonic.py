@@ -58,7 +58,7 @@ def register(subparsers: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..harmonic import harmonic_figure, harmonic_interpolation
 
-    out = check_output(args.output, (".png", ".npz", ".json"))
+    out = check_output(args.output, (".png", ".npz", ".json"), inputs=(args.sketch,))
     vals = np.asarray(args.value, dtype=np.float64)
     shape = load_shape(args)
     domain = build_domain(shape, args.laplacian)

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import SketchError
-from ._args import add_sketch_arguments, load_shape
+from ._args import add_sketch_arguments, load_shape, output_path
 from ._args import positive_float as positive
 
 LAPLACIANS = ("shape", "alpha-shape", "point-cloud", "raster")
@@ -46,14 +46,12 @@ def numbers(count: int, what: str):
     return parse
 
 
-def check_output(path: str, suffixes: tuple[str, ...]) -> Path:
-    out = Path(path)
-    if out.suffix.lower() not in suffixes:
-        raise SketchError(
-            f"{path}: unknown output format {out.suffix or '(no suffix)'!r} "
-            f"(expected {', '.join(suffixes)})"
-        )
-    return out
+def check_output(
+    path: str, suffixes: tuple[str, ...], *, option: str = "-o", inputs: tuple[str, ...] = ()
+) -> Path:
+    """:func:`._args.output_path`: the suffix checked, missing folders created, before
+    any work."""
+    return output_path(path, suffixes, option=option, inputs=inputs)
 
 
 def save_figure(fig: Any, out: Path, dpi: int = 110) -> None:
@@ -144,7 +142,7 @@ def register(subparsers: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..heat import heat, heat_figure
 
-    out = check_output(args.output, (".png", ".npz", ".json"))
+    out = check_output(args.output, (".png", ".npz", ".json"), inputs=(args.sketch,))
     if args.steps < 1:
         raise SketchError(f"--steps: expected a positive integer, got {args.steps}")
     shape = load_shape(args)

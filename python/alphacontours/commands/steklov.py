@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from .._progress import stage
 from ..errors import SketchError
 from ._args import load_shape, positive_int
 from .eigs import (
@@ -103,7 +104,10 @@ def run(args: argparse.Namespace) -> int:
     shape = load_shape(args)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        built = sketch_steklov(shape, regularize=args.regularize, max_elements=args.max_elements)
+        with stage("steklov: boundary-element operator"):
+            built = sketch_steklov(
+                shape, regularize=args.regularize, max_elements=args.max_elements
+            )
         op, domain, coarse = built.operator, built.domain, built.boundary
         radius, tol = built.radius, built.tolerance
         n_zero = op.kernel.shape[1]
@@ -113,7 +117,8 @@ def run(args: argparse.Namespace) -> int:
                 f"-k {args.k}: the boundary has only {op.n} elements ({n_zero} constant modes)"
             )
         while True:
-            evals, evecs = steklov_eigenpairs(op, k_solve)
+            with stage(f"steklov: {k_solve} eigenpairs of {op.n} elements"):
+                evals, evecs = steklov_eigenpairs(op, k_solve)
             # skip the constants (0) and, should the operator be indefinite (warned
             # about), the spurious negative modes
             positive = np.flatnonzero(evals > 1e-9 * np.abs(evals).max())
@@ -130,7 +135,10 @@ def run(args: argparse.Namespace) -> int:
     mesh = None
     if args.on == "mesh":
         mesh = shape.triangulate()
-        values = harmonic_extension(op, u, mesh.vertices, boundary_tol=btol, outside="nearest")
+        with stage(f"steklov: harmonic extension to {mesh.n_vertices} vertices"):
+            values = harmonic_extension(
+                op, u, mesh.vertices, boundary_tol=btol, outside="nearest"
+            )
         panels: list[Any] = [values[:, j] for j in range(len(chosen))]
         stroke_values = (
             np.concatenate([values[np.asarray(ids)] for ids in mesh.stroke_vertices])
@@ -139,7 +147,8 @@ def run(args: argparse.Namespace) -> int:
         )
     else:
         pts = np.concatenate(shape.strokes) if shape.strokes else np.zeros((0, 2))
-        stroke_values = harmonic_extension(op, u, pts, boundary_tol=btol, outside="nearest")
+        with stage(f"steklov: harmonic extension to {len(pts)} samples"):
+            stroke_values = harmonic_extension(op, u, pts, boundary_tol=btol, outside="nearest")
         offs = np.cumsum([0] + [len(s) for s in shape.strokes])
         panels = [
             [stroke_values[offs[i] : offs[i + 1], j] for i in range(len(shape.strokes))]
@@ -160,7 +169,7 @@ def run(args: argparse.Namespace) -> int:
     titles = [rf"$\lambda_{{{int(i)}}}$ = {float(evals[i]):.4g}" for i in chosen]
     if out is not None:
         outline = [c.points for c in coarse.contours] if mesh is None else None
-        fig = function_grid_figure(
+        fig = function_grid_figure(  # drawing takes ~1 s
             panels,
             strokes=shape.strokes,
             mesh=mesh,
