@@ -99,7 +99,7 @@ def to_meshio(mesh: SketchMesh, *, sketch_frame: bool = False) -> Any:
         import meshio
     except ImportError:
         raise ImportError(
-            "to_meshio needs meshio: pip install meshio (or alphacontours[mesh])"
+            "to_meshio needs meshio: pip install meshio"
         ) from None
     pts, tri = exported_arrays(mesh, sketch_frame=sketch_frame)
     n = len(pts)
@@ -127,7 +127,9 @@ def to_trimesh(mesh: SketchMesh, *, sketch_frame: bool = False) -> Any:
     try:
         import trimesh
     except ImportError:
-        raise ImportError("to_trimesh needs trimesh: pip install trimesh") from None
+        raise ImportError(
+            "to_trimesh needs trimesh: pip install trimesh (or alphacontours[mesh])"
+        ) from None
     pts, tri = exported_arrays(mesh, sketch_frame=sketch_frame)
     return trimesh.Trimesh(vertices=pts, faces=tri, process=False)
 
