@@ -381,7 +381,7 @@ def test_dask_local_cluster_same_outputs(corpus: Path, tmp_path: Path, processes
         assert ac.batch(corpus, tmp_path / "dask", scheduler=address).n_cached == 4
         if not processes:  # the CLI, on the same cluster
             r = _cli(corpus, "-o", tmp_path / "cli", "--scheduler", address, "--no-progress")
-            assert r.returncode == 0, r.stderr
+            assert r.returncode == 3, r.stderr  # broken.json failed
             assert "4 ok (0 cached), 1 errors" in r.stdout
 
 

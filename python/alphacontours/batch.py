@@ -58,9 +58,7 @@ Scripts that call :func:`batch` with ``jobs > 1`` must guard their entry point w
 
 from __future__ import annotations
 
-import csv
 import fnmatch
-import io
 import json
 import math
 import multiprocessing
@@ -80,49 +78,36 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Callable
 
+from .batch_summary import BASE_COLUMNS, STAGES, SUMMARY_CSV, SUMMARY_PARQUET
+from .batch_summary import columns as _summary_columns
+from .batch_summary import have_pyarrow as _have_pyarrow
+from .batch_summary import write_atomic as _write_atomic
+from .batch_summary import write_summary as _write_summary
 from .errors import AlphaContoursError, SketchError
 from .sketch import PathLike, _check_positive
 
-__all__ = ["BASE_COLUMNS", "DEFAULT_PATTERNS", "BatchResult", "batch"]
+__all__ = [
+    "BASE_COLUMNS",
+    "DEFAULT_PATTERNS",
+    "STAGES",
+    "SUMMARY_CSV",
+    "SUMMARY_PARQUET",
+    "BatchResult",
+    "batch",
+]
+
+_MAX_MESSAGE = 500
 
 #: Default ``pattern``: every format :func:`alphacontours.load` reads.
 DEFAULT_PATTERNS = ("*.svg", "*.scap", "*.m", "*.json", "*.npz")
 #: Files the default patterns leave out: outputs of the original code, not sketches.
 EXCLUDED_SUFFIXES = ("_contours.m", "_segments.m")
-#: Summary file names (in ``out_dir``) and the resume journal.
-SUMMARY_CSV = "summary.csv"
-SUMMARY_PARQUET = "summary.parquet"
+#: The resume journal (in ``out_dir``); the summary files: :mod:`.batch_summary`.
 JOURNAL = ".alphacontours-batch.jsonl"
 SUMMARY_FORMATS = ("auto", "csv", "parquet")
 #: How long to wait for the Dask scheduler to answer.
 DASK_CONNECT_TIMEOUT = "20s"
 
-#: Summary columns before the timings: ``file`` and ``output`` are paths relative to
-#: ``input_dir`` / ``out_dir``; ``strokes`` / ``raw_samples`` count the file's strokes and
-#: samples, ``samples`` the preprocessed samples the shape was built on.
-BASE_COLUMNS = (
-    "file",
-    "output",
-    "status",
-    "error",
-    "strokes",
-    "raw_samples",
-    "samples",
-    "alpha",
-    "step",
-    "area",
-    "n_contours",
-    "n_exterior",
-    "n_interior",
-    "n_gap_segments",
-)
-#: Pipeline stages in their order (``shape.timings``); columns ``t_<stage>``, seconds.
-#: ``t_load`` is the file reading, ``t_total`` the pipeline total, ``t_mesh`` /
-#: ``t_eigenpairs`` the operators, ``t_write`` the JSON writing and ``wall_time``
-#: everything for that sketch.
-STAGES = ("preprocess", "alpha", "intersections", "snap", "gaps", "arrangement", "ball", "contours")
-
-_MAX_MESSAGE = 500
 
 
 # -- options and tasks ----------------------------------------------------------------------
@@ -341,22 +326,6 @@ def _num(v: Any) -> float | None:
         return None
     v = float(v)
     return v if math.isfinite(v) else None
-
-
-def _write_atomic(path: str, text: str, encoding: str = "utf-8") -> None:
-    d = os.path.dirname(path)
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=".part")
-    try:
-        with os.fdopen(fd, "w", encoding=encoding, newline="") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
 
 
 def _run_file(task: _Task, opts: _Options) -> dict[str, Any]:
@@ -777,85 +746,6 @@ def _run_dask(
 # -- summary -------------------------------------------------------------------------------
 
 
-def _columns(rows: Sequence[dict[str, Any]], opts: _Options) -> list[str]:
-    seen_stages: list[str] = []
-    for r in rows:
-        for k in r:
-            if k.startswith("t_") and k not in ("t_load", "t_total", "t_write", "t_mesh",
-                                                "t_eigenpairs"):  # fmt: skip
-                s = k[2:]
-                if s not in seen_stages:
-                    seen_stages.append(s)
-    stages = [s for s in STAGES if s in seen_stages] + [s for s in seen_stages if s not in STAGES]
-    if not stages:
-        stages = list(STAGES)
-    cols = list(BASE_COLUMNS)
-    if opts.operators:
-        cols += ["mesh_vertices", "mesh_triangles"]
-        cols += [f"eig_{i}" for i in range(opts.operators)]
-    cols += ["t_load", *(f"t_{s}" for s in stages), "t_total"]
-    if opts.operators:
-        cols += ["t_mesh", "t_eigenpairs"]
-    cols += ["t_write", "wall_time", "cached"]
-    return cols
-
-
-def _csv_value(v: Any) -> Any:
-    if v is None:
-        return ""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return repr(v)
-    return v
-
-
-def _write_summary(
-    out_dir: Path, rows: Sequence[dict[str, Any]], columns: list[str], parquet: bool
-) -> list[Path]:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(columns)
-    for r in rows:
-        w.writerow([_csv_value(r.get(c)) for c in columns])
-    paths = [out_dir / SUMMARY_CSV]
-    _write_atomic(str(paths[0]), buf.getvalue())
-    if parquet:
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-
-        table = pa.table({c: [r.get(c) for r in rows] for c in columns})
-        p = out_dir / SUMMARY_PARQUET
-        d = str(out_dir)
-        fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=".part")
-        os.close(fd)
-        try:
-            pq.write_table(table, tmp)
-            os.replace(tmp, p)
-        except BaseException:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
-            raise
-        paths.append(p)
-    else:  # a summary.parquet of an earlier run would no longer match summary.csv
-        try:
-            (out_dir / SUMMARY_PARQUET).unlink()
-        except OSError:
-            pass
-    return paths
-
-
-def _have_pyarrow() -> bool:
-    try:
-        import pyarrow
-        import pyarrow.parquet  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
 def _default_jobs() -> int:
     try:
         return max(1, len(os.sched_getaffinity(0)))
@@ -1061,7 +951,7 @@ def batch(
         bar.close()
 
     ordered = [rows[i] for i in sorted(rows)]
-    columns = _columns(ordered, opts)
+    columns = _summary_columns(ordered, opts.operators)
     paths = _write_summary(out, ordered, columns, parquet)
     if not interrupted:  # compact the journal: the current ok rows only
         lines = [
