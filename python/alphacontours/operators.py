@@ -2,7 +2,8 @@
 
 Sign convention: :func:`cotan_laplacian` returns the *stiffness* matrix ``L``, positive
 semi-definite, ``L @ 1 = 0``, ``f @ L @ f = integral of |grad f|^2`` for piecewise-linear
-``f``. The Laplace operator is ``Delta ~ -M^{-1} L``; eigenpairs solve the generalised
+``f``: ``L = -igl.cotmatrix(V, F)``, the sign of ``robust_laplacian.mesh_laplacian``
+(:func:`alphacontours.laplacian` returns ``(L, M)`` as that does). The Laplace operator is ``Delta ~ -M^{-1} L``; eigenpairs solve the generalised
 problem ``L phi = lambda M phi`` with ``lambda >= 0`` (Neumann boundary by default).
 Units: ``L`` is dimensionless, ``M`` is in sketch units squared, ``lambda`` in 1 / sketch
 units squared.
