@@ -244,13 +244,18 @@ def test_export_roundtrip(tmp_path):
     assert sum(ln.startswith("v ") for ln in lines) == mesh.n_vertices
     assert sum(ln.startswith("f ") for ln in lines) == mesh.n_triangles
     faces = np.array([ln.split()[1:] for ln in lines if ln.startswith("f ")], dtype=int) - 1
+    # mesh files are upright (y flipped), so each triangle's vertex order is reversed
+    np.testing.assert_array_equal(faces, mesh.triangles[:, ::-1])
+    mesh.save(tmp_path / "m.obj", sketch_frame=True)
+    lines = (tmp_path / "m.obj").read_text().splitlines()
+    faces = np.array([ln.split()[1:] for ln in lines if ln.startswith("f ")], dtype=int) - 1
     np.testing.assert_array_equal(faces, mesh.triangles)
     mesh.save(tmp_path / "m.ply")
     text = (tmp_path / "m.ply").read_text()
     assert f"element vertex {mesh.n_vertices}" in text
     assert f"element face {mesh.n_triangles}" in text
     with pytest.raises(SketchError, match="unknown mesh format"):
-        mesh.save(tmp_path / "m.stl")
+        mesh.save(tmp_path / "m.gltf")
 
 
 def sliver_shape() -> SketchShape:
