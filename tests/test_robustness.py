@@ -841,8 +841,10 @@ def test_cli_reports_a_panic_as_an_internal_error(tmp_path: Path) -> None:
         """
         import sys
         import alphacontours.cli as cli
+        import alphacontours.io
         from alphacontours import _core
-        cli.load = lambda path: _core._panic_for_tests("boom")
+        # the CLI imports its readers when the command runs
+        alphacontours.io.load = lambda path: _core._panic_for_tests("boom")
         sys.exit(cli.main(["info", "x.svg"]))
         """
     )
