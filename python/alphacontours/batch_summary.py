@@ -11,6 +11,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from . import _core
+
 #: Summary file names (in ``out_dir``).
 SUMMARY_CSV = "summary.csv"
 SUMMARY_PARQUET = "summary.parquet"
@@ -38,7 +40,7 @@ BASE_COLUMNS = (
 #: ``t_load`` is the file reading, ``t_total`` the pipeline total, ``t_mesh`` /
 #: ``t_eigenpairs`` the operators, ``t_write`` the JSON writing and ``wall_time``
 #: everything for that sketch.
-STAGES = ("preprocess", "alpha", "intersections", "snap", "gaps", "arrangement", "ball", "contours")
+STAGES: tuple[str, ...] = _core.STAGES
 
 
 

@@ -8,7 +8,8 @@
                   [--preprocess paper|original|none] -o OUT
     alphacontours [-q | -v] demo [-o DIR]
     alphacontours [-q | -v] COMMAND ...   (mesh, eigs, steklov, heat, harmonic, deform,
-                                           fmap, gallery, batch: alphacontours.commands)
+                                           fmap, gallery, batch, view:
+                                           alphacontours.commands)
 
 ``shape`` picks the output format from the suffix of OUT: ``.json`` (the contract
 document), ``.svg`` (strokes over the filled shape), ``.png``, ``.geojson``.
@@ -74,6 +75,7 @@ COMMANDS: dict[str, str] = {
     "heat": "heat flow from a point source on the sketch (implicit Euler)",
     "mesh": "triangulate the sketch shape and write a mesh file (.obj .ply .vtk .vtu .msh ...)",
     "steklov": "Steklov eigenfunctions of the sketch shape, extended to the strokes",
+    "view": "interactive viewer in the browser (alpha slider, heat, ARAP, fmap)",
 }
 
 
