@@ -58,9 +58,7 @@ Scripts that call :func:`batch` with ``jobs > 1`` must guard their entry point w
 
 from __future__ import annotations
 
-import csv
 import fnmatch
-import io
 import json
 import math
 import multiprocessing
@@ -80,50 +78,36 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from . import _core
+from .batch_summary import BASE_COLUMNS, STAGES, SUMMARY_CSV, SUMMARY_PARQUET
+from .batch_summary import columns as _summary_columns
+from .batch_summary import have_pyarrow as _have_pyarrow
+from .batch_summary import write_atomic as _write_atomic
+from .batch_summary import write_summary as _write_summary
 from .errors import AlphaContoursError, SketchError
 from .sketch import PathLike, _check_positive
 
-__all__ = ["BASE_COLUMNS", "DEFAULT_PATTERNS", "BatchResult", "batch"]
+__all__ = [
+    "BASE_COLUMNS",
+    "DEFAULT_PATTERNS",
+    "STAGES",
+    "SUMMARY_CSV",
+    "SUMMARY_PARQUET",
+    "BatchResult",
+    "batch",
+]
+
+_MAX_MESSAGE = 500
 
 #: Default ``pattern``: every format :func:`alphacontours.load` reads.
 DEFAULT_PATTERNS = ("*.svg", "*.scap", "*.m", "*.json", "*.npz")
 #: Files the default patterns leave out: outputs of the original code, not sketches.
 EXCLUDED_SUFFIXES = ("_contours.m", "_segments.m")
-#: Summary file names (in ``out_dir``) and the resume journal.
-SUMMARY_CSV = "summary.csv"
-SUMMARY_PARQUET = "summary.parquet"
+#: The resume journal (in ``out_dir``); the summary files: :mod:`.batch_summary`.
 JOURNAL = ".alphacontours-batch.jsonl"
 SUMMARY_FORMATS = ("auto", "csv", "parquet")
 #: How long to wait for the Dask scheduler to answer.
 DASK_CONNECT_TIMEOUT = "20s"
 
-#: Summary columns before the timings: ``file`` and ``output`` are paths relative to
-#: ``input_dir`` / ``out_dir``; ``strokes`` / ``raw_samples`` count the file's strokes and
-#: samples, ``samples`` the preprocessed samples the shape was built on.
-BASE_COLUMNS = (
-    "file",
-    "output",
-    "status",
-    "error",
-    "strokes",
-    "raw_samples",
-    "samples",
-    "alpha",
-    "step",
-    "area",
-    "n_contours",
-    "n_exterior",
-    "n_interior",
-    "n_gap_segments",
-)
-#: Pipeline stages in their order (``shape.timings``); columns ``t_<stage>``, seconds.
-#: ``t_load`` is the file reading, ``t_total`` the pipeline total, ``t_mesh`` /
-#: ``t_eigenpairs`` the operators, ``t_write`` the JSON writing and ``wall_time``
-#: everything for that sketch.
-STAGES: tuple[str, ...] = _core.STAGES
-
-_MAX_MESSAGE = 500
 
 
 # -- options and tasks ----------------------------------------------------------------------
@@ -136,6 +120,7 @@ class _Options:
     gap_rule: str = "paper"
     ball_distance: str = "segments"
     operators: int = 0
+    preprocess: str = "paper"
 
 
 @dataclass(frozen=True)
@@ -250,12 +235,18 @@ def _compute(path: str, task: _Task, opts: _Options) -> tuple[dict[str, Any], st
     t0 = time.perf_counter()
     sketch = load(path)
     t_load = time.perf_counter() - t0
+    pre: dict[str, Any] = (
+        {"preprocess": False}
+        if opts.preprocess == "none"
+        else {"preprocessing": opts.preprocess}
+    )
     shape = alpha_contours(
         sketch,
         alpha=opts.alpha,
         step=opts.step,
         gap_rule=opts.gap_rule,
         ball_distance=opts.ball_distance,
+        **pre,
     )
     row: dict[str, Any] = {
         "file": task.rel,
@@ -335,22 +326,6 @@ def _num(v: Any) -> float | None:
         return None
     v = float(v)
     return v if math.isfinite(v) else None
-
-
-def _write_atomic(path: str, text: str, encoding: str = "utf-8") -> None:
-    d = os.path.dirname(path)
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=".part")
-    try:
-        with os.fdopen(fd, "w", encoding=encoding, newline="") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
 
 
 def _run_file(task: _Task, opts: _Options) -> dict[str, Any]:
@@ -517,76 +492,40 @@ def _row_from_json(task: _Task, opts: _Options) -> dict[str, Any] | None:
 
 
 class _Progress:
-    """tqdm when installed, else one plain text line on stderr (rewritten in place on a
-    terminal, a new line every few seconds otherwise)."""
+    """The batch's tqdm bar on stderr (sketches done, errors as a postfix); drawn only
+    when asked for and :func:`alphacontours._progress.bars_enabled` (not ``-q``, stderr
+    a terminal)."""
 
     def __init__(self, total: int, initial: int, enabled: bool) -> None:
-        self.total, self.done, self.errors = total, initial, 0
-        self.initial = initial
-        self.enabled = enabled
+        from ._progress import bars_enabled
+
+        self.errors = 0
         self.bar = None
-        self.t0 = time.perf_counter()
-        self._last = 0.0
-        self._tty = enabled and hasattr(sys.stderr, "isatty") and sys.stderr.isatty()
-        if not enabled:
+        if not (enabled and bars_enabled()):
             return
-        try:
-            from tqdm.auto import tqdm
-        except ImportError:
-            self._line(force=True)
-            return
+        from tqdm.auto import tqdm
+
         self.bar = tqdm(
             total=total, initial=initial, unit="sketch", desc="alphacontours batch",
             file=sys.stderr, dynamic_ncols=True, smoothing=0.05,
         )  # fmt: skip
 
     def update(self, row: dict[str, Any]) -> None:
-        self.done += 1
         self.errors += row.get("status") == "error"
         if self.bar is not None:
             if self.errors:
                 self.bar.set_postfix(errors=self.errors, refresh=False)
             self.bar.update(1)
-        elif self.enabled:
-            self._line()
-
-    def _line(self, force: bool = False) -> None:
-        now = time.perf_counter()
-        interval = 0.2 if self._tty else 5.0
-        if not force and now - self._last < interval and self.done < self.total:
-            return
-        self._last = now
-        el = now - self.t0
-        n_new = self.done - self.initial
-        rate = n_new / el if el > 0 else 0.0
-        left = self.total - self.done
-        eta = f", ETA {left / rate:.0f} s" if rate > 0 and left else ""
-        pct = 100.0 * self.done / self.total if self.total else 100.0
-        err = f", {self.errors} errors" if self.errors else ""
-        text = (
-            f"alphacontours batch: {self.done}/{self.total} ({pct:.0f}%), "
-            f"{rate:.2f} sketches/s{eta}{err}"
-        )
-        if self._tty:
-            print("\r" + text, end="", file=sys.stderr, flush=True)
-        else:
-            print(text, file=sys.stderr, flush=True)
 
     def write(self, message: str) -> None:
         if self.bar is not None:
             self.bar.write(message, file=sys.stderr)
         else:
-            if self._tty:
-                print(file=sys.stderr)
             print(message, file=sys.stderr, flush=True)
 
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
-        elif self.enabled:
-            self._line(force=True)
-            if self._tty:
-                print(file=sys.stderr, flush=True)
 
 
 # -- runners -------------------------------------------------------------------------------
@@ -807,85 +746,6 @@ def _run_dask(
 # -- summary -------------------------------------------------------------------------------
 
 
-def _columns(rows: Sequence[dict[str, Any]], opts: _Options) -> list[str]:
-    seen_stages: list[str] = []
-    for r in rows:
-        for k in r:
-            if k.startswith("t_") and k not in ("t_load", "t_total", "t_write", "t_mesh",
-                                                "t_eigenpairs"):  # fmt: skip
-                s = k[2:]
-                if s not in seen_stages:
-                    seen_stages.append(s)
-    stages = [s for s in STAGES if s in seen_stages] + [s for s in seen_stages if s not in STAGES]
-    if not stages:
-        stages = list(STAGES)
-    cols = list(BASE_COLUMNS)
-    if opts.operators:
-        cols += ["mesh_vertices", "mesh_triangles"]
-        cols += [f"eig_{i}" for i in range(opts.operators)]
-    cols += ["t_load", *(f"t_{s}" for s in stages), "t_total"]
-    if opts.operators:
-        cols += ["t_mesh", "t_eigenpairs"]
-    cols += ["t_write", "wall_time", "cached"]
-    return cols
-
-
-def _csv_value(v: Any) -> Any:
-    if v is None:
-        return ""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return repr(v)
-    return v
-
-
-def _write_summary(
-    out_dir: Path, rows: Sequence[dict[str, Any]], columns: list[str], parquet: bool
-) -> list[Path]:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(columns)
-    for r in rows:
-        w.writerow([_csv_value(r.get(c)) for c in columns])
-    paths = [out_dir / SUMMARY_CSV]
-    _write_atomic(str(paths[0]), buf.getvalue())
-    if parquet:
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-
-        table = pa.table({c: [r.get(c) for r in rows] for c in columns})
-        p = out_dir / SUMMARY_PARQUET
-        d = str(out_dir)
-        fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=".part")
-        os.close(fd)
-        try:
-            pq.write_table(table, tmp)
-            os.replace(tmp, p)
-        except BaseException:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
-            raise
-        paths.append(p)
-    else:  # a summary.parquet of an earlier run would no longer match summary.csv
-        try:
-            (out_dir / SUMMARY_PARQUET).unlink()
-        except OSError:
-            pass
-    return paths
-
-
-def _have_pyarrow() -> bool:
-    try:
-        import pyarrow
-        import pyarrow.parquet  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
 def _default_jobs() -> int:
     try:
         return max(1, len(os.sched_getaffinity(0)))
@@ -911,6 +771,7 @@ def batch(
     summary_format: str = "auto",
     force: bool = False,
     progress: bool = False,
+    preprocess: str = "paper",
 ) -> BatchResult:
     """The sketch shape of every sketch under ``input_dir``, written to ``out_dir``.
 
@@ -946,7 +807,12 @@ def batch(
     force : bool
         Recompute every sketch, even those with an up-to-date JSON.
     progress : bool
-        Show a progress bar on stderr (tqdm if installed, else a text line).
+        Show a tqdm progress bar on stderr (only when stderr is a terminal and the
+        verbosity is not quiet, see :mod:`alphacontours._progress`).
+    preprocess : {"paper", "original", "none"}
+        The stroke preprocessing: ``preprocessing="paper"`` / ``"original"`` of
+        :func:`alphacontours.alpha_contours`, or ``"none"`` (``preprocess=False``: the
+        strokes are already preprocessed curves).
 
     Returns
     -------
@@ -977,7 +843,12 @@ def batch(
         gap_rule=str(gap_rule),
         ball_distance=str(ball_distance),
         operators=_check_count("operators", operators, minimum=0),
+        preprocess=str(preprocess),
     )
+    if opts.preprocess not in ("paper", "original", "none"):
+        raise SketchError(
+            f"preprocess: expected 'paper', 'original' or 'none', got {preprocess!r}"
+        )
     if opts.gap_rule not in ("paper", "original"):
         raise SketchError(f"gap_rule: expected 'paper' or 'original', got {gap_rule!r}")
     if opts.ball_distance not in ("segments", "vertices"):
@@ -1080,7 +951,7 @@ def batch(
         bar.close()
 
     ordered = [rows[i] for i in sorted(rows)]
-    columns = _columns(ordered, opts)
+    columns = _summary_columns(ordered, opts.operators)
     paths = _write_summary(out, ordered, columns, parquet)
     if not interrupted:  # compact the journal: the current ok rows only
         lines = [
