@@ -61,7 +61,7 @@ def register(subparsers: Any) -> None:
         type=_angle,
         default=None,
         metavar="DEGREES",
-        help="refine to a minimum angle (Triangle's quality refinement, e.g. 20; adds "
+        help="refine to a minimum angle (Delaunay refinement, e.g. 20; adds "
         "Steiner vertices; default: none, the plain constrained Delaunay triangulation)",
     )
     p.add_argument(
