@@ -135,6 +135,20 @@ class _Options:
     gap_rule: str = "paper"
     ball_distance: str = "segments"
     operators: int = 0
+    # pieces of the shape the operators work on (alphacontours.pieces.select_pieces);
+    # min_area_share is a share of the shape's area, applied per sketch
+    fill_holes: bool = False
+    keep: str = "all"
+    min_area: float = 0.0
+    min_area_share: float = 0.0
+
+    def pieces(self) -> dict[str, Any]:
+        return {
+            "fill_holes": self.fill_holes,
+            "keep": self.keep,
+            "min_area": self.min_area,
+            "min_area_share": self.min_area_share,
+        }
 
 
 @dataclass(frozen=True)
@@ -270,9 +284,16 @@ def _compute(path: str, task: _Task, opts: _Options) -> tuple[dict[str, Any], st
     }
     if opts.operators:
         from .operators import eigenpairs
+        from .pieces import select_pieces
 
         t1 = time.perf_counter()
-        mesh = shape.triangulate()
+        chosen = select_pieces(
+            shape,
+            fill_holes=opts.fill_holes,
+            keep=opts.keep,
+            min_area=max(opts.min_area, opts.min_area_share * max(shape.area, 0.0)),
+        )
+        mesh = chosen.triangulate()
         t2 = time.perf_counter()
         evals, _ = eigenpairs(mesh, opts.operators)
         t3 = time.perf_counter()
@@ -283,6 +304,7 @@ def _compute(path: str, task: _Task, opts: _Options) -> tuple[dict[str, Any], st
             "mesh_vertices": len(mesh.vertices),
             "mesh_triangles": len(mesh.triangles),
             "eigenvalues": [float(v) for v in evals],
+            "pieces": opts.pieces(),
             "timings": {"mesh": t2 - t1, "eigenpairs": t3 - t2},
         }
         doc = shape.to_dict()
@@ -484,7 +506,11 @@ def _row_from_json(task: _Task, opts: _Options) -> dict[str, Any] | None:
         with open(task.out, encoding="utf-8") as f:
             d = json.load(f)
         ops = d.get("operators")
-        if opts.operators and (not ops or ops.get("k") != opts.operators):
+        if opts.operators and (
+            not ops
+            or ops.get("k") != opts.operators
+            or ops.get("pieces", _Options().pieces()) != opts.pieces()
+        ):
             return None
         row = {
             "file": task.rel,
@@ -895,6 +921,19 @@ def _default_jobs() -> int:
 # -- the entry point -------------------------------------------------------------------------
 
 
+def _min_area_fields(value: float | str) -> dict[str, float]:
+    """``min_area`` (sketch units squared) or ``"P%"`` as the two option fields."""
+    text = str(value).strip()
+    share = text.endswith("%")
+    try:
+        v = float(text[:-1] if share else text)
+    except ValueError:
+        v = float("nan")
+    if not (math.isfinite(v) and v >= 0 and (not share or v <= 100)):
+        raise SketchError(f"min_area: expected a number >= 0 or a percentage, got {value!r}")
+    return {"min_area": 0.0, "min_area_share": v / 100} if share else {"min_area": v}
+
+
 def batch(
     input_dir: PathLike,
     out_dir: PathLike,
@@ -904,6 +943,9 @@ def batch(
     alpha: float | str | None = None,
     step: float | None = None,
     operators: int = 0,
+    fill_holes: bool = False,
+    keep: str = "all",
+    min_area: float | str = 0.0,
     pattern: str | Sequence[str] | None = None,
     gap_rule: str = "paper",
     ball_distance: str = "segments",
@@ -935,6 +977,9 @@ def batch(
         eigenvalues (:func:`alphacontours.eigenpairs`); written to the JSON under
         ``"operators"`` and to the summary (``mesh_vertices``, ``mesh_triangles``,
         ``eig_0`` ... ``eig_{k-1}``).
+    fill_holes, keep, min_area
+        The pieces the operators work on (:func:`alphacontours.pieces.select_pieces`);
+        ``min_area`` may be a string ``"P%"``, a share of each shape's area.
     pattern : str or list of str, optional
         Glob(s) selecting the sketch files, matched case-insensitively against the file
         name, or against the path relative to ``input_dir`` when the pattern contains a
@@ -976,7 +1021,12 @@ def batch(
         gap_rule=str(gap_rule),
         ball_distance=str(ball_distance),
         operators=_check_count("operators", operators, minimum=0),
+        fill_holes=bool(fill_holes),
+        keep=str(keep),
+        **_min_area_fields(min_area),
     )
+    if opts.keep not in ("all", "largest"):
+        raise SketchError(f"keep: expected 'all' or 'largest', got {keep!r}")
     if opts.gap_rule not in ("paper", "original"):
         raise SketchError(f"gap_rule: expected 'paper' or 'original', got {gap_rule!r}")
     if opts.ball_distance not in ("segments", "vertices"):

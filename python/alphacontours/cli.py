@@ -26,7 +26,12 @@ from pathlib import Path
 from typing import NoReturn
 
 from . import __version__
-from .commands._args import alpha_value, positive_float
+from .commands._args import (
+    add_piece_arguments,
+    alpha_value,
+    apply_piece_arguments,
+    positive_float,
+)
 from .errors import AlphaContoursError, SketchError
 from .io import SUFFIXES, load
 from .sketch import alpha_contours
@@ -139,6 +144,7 @@ def _cmd_shape(args: argparse.Namespace) -> int:
         corner_angle=args.corner_angle,
         ball_geometry=args.ball_geometry,
     )
+    shape = apply_piece_arguments(shape, args, announce=False)
     if args.validate:
         shape.validate()
     try:
@@ -226,6 +232,7 @@ def build_parser() -> argparse.ArgumentParser:
     shape.add_argument(
         "--validate", action="store_true", help="check the result (simple, disjoint contours)"
     )
+    add_piece_arguments(shape)
     shape.add_argument(
         "-o",
         "--output",

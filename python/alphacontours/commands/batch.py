@@ -35,6 +35,7 @@ def _count(minimum: int):
 
 
 def register(subparsers: Any) -> None:
+    from ._args import add_piece_arguments
     from ._args import alpha_value as _alpha
     from ._args import positive_float as _positive
 
@@ -79,6 +80,7 @@ def register(subparsers: Any) -> None:
         metavar="K",
         help="also mesh each shape and compute its first K Laplacian eigenvalues",
     )
+    add_piece_arguments(p)
     p.add_argument(
         "--pattern",
         action="append",
@@ -117,6 +119,9 @@ def run(args: argparse.Namespace) -> int:
         alpha=args.alpha,
         step=args.step,
         operators=args.operators,
+        fill_holes=args.fill_holes,
+        keep=args.keep,
+        min_area=f"{100 * args.min_area[1]}%" if args.min_area[0] == "share" else args.min_area[1],
         pattern=args.pattern,
         gap_rule=args.gap_rule,
         ball_distance=args.ball_distance,
