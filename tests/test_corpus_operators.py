@@ -17,7 +17,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.special import jnp_zeros
 
 import alphacontours as ac
-from alphacontours.operators import cotan_laplacian, eigenpairs, mass_matrix
+from alphacontours.operators import eigenpairs, laplacian_and_mass
 from conftest import corpus_params
 
 
@@ -95,7 +95,7 @@ def test_corpus_mesh_and_spectrum(path):
     # Rayleigh quotient, with the Dirichlet energy summed edge by edge (x^T L x itself
     # loses ~1e-8 to cancellation with cotangent weights up to 1e7: the constants of tiny
     # components come out at -4e-8 instead of 0)
-    L, M = cotan_laplacian(mesh), mass_matrix(mesh)
+    L, M = laplacian_and_mass(mesh)  # the default pair: intrinsic, necks widened
     np.testing.assert_allclose(x.T @ (M @ x), np.eye(10), atol=1e-8)
     scale = max(float(w.max()), 1e-300)
     np.testing.assert_allclose(dirichlet_energy(L, x), w, rtol=1e-8, atol=1e-12 * scale)

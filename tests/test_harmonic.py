@@ -34,7 +34,7 @@ def test_reproduces_linear_function_on_a_square(square_mesh):
 def test_dirichlet_values_exact_and_maximum_principle(square_mesh):
     pts = np.array([[0.1, 0.1], [1.9, 0.9], [1.0, 0.5], [0.3, 0.8]])
     vals = np.array([-1.0, 2.0, 0.5, 1.25])
-    res = harmonic_interpolation(square_mesh, pts, vals)
+    res = harmonic_interpolation(square_mesh, pts, vals, radius=0.0)  # single nodes
     nearest = [int(np.argmin(np.hypot(*(square_mesh.vertices - p).T))) for p in pts]
     np.testing.assert_array_equal(np.sort(res.vertices), np.sort(nearest))
     for p, val in zip(nearest, vals):
@@ -71,17 +71,63 @@ def test_component_without_values_is_nan():
 
 
 def test_bad_input(square_mesh):
-    with pytest.raises(SketchError, match="one value per point"):
+    with pytest.raises(SketchError, match="one value per centre"):
         harmonic_interpolation(square_mesh, [[0, 0], [1, 1]], [1.0])
+    with pytest.raises(SketchError, match="one value per point"):
+        harmonic_interpolation(square_mesh, [0, 1], [1.0])
     with pytest.raises(SketchError, match="different values"):
-        harmonic_interpolation(square_mesh, [[0, 0], [0.0001, 0]], [1.0, 2.0])
+        harmonic_interpolation(square_mesh, [0, 0], [1.0, 2.0])
     with pytest.raises(SketchError, match="at least one"):
         HarmonicInterpolator(square_mesh, [])
     with pytest.raises(SketchError, match="NaN"):
         harmonic_interpolation(square_mesh, [[0, 0]], [np.nan])
-    # same value twice on one vertex is fine
-    res = harmonic_interpolation(square_mesh, [[0, 0], [0.0001, 0], [2, 1]], [1.0, 1.0, 0.0])
+    with pytest.raises(SketchError, match="outside the sketch's bounding box"):
+        harmonic_interpolation(square_mesh, [[0, 0], [99999, 99999]], [0.0, 1.0])
+    with pytest.raises(SketchError, match="radius"):
+        harmonic_interpolation(square_mesh, [[0, 0]], [1.0], radius=-1.0)
+    # same value twice on one vertex is fine; overlapping discs: nearest centre wins
+    res = harmonic_interpolation(square_mesh, [0, 0, 5], [1.0, 1.0, 0.0])
     assert len(res.vertices) == 2
+    res = harmonic_interpolation(
+        square_mesh, [[0, 0], [0.05, 0], [2, 1]], [1.0, 2.0, 0.0], radius=0.2
+    )
+    v = square_mesh.vertices[res.regions[0]]
+    assert np.all(np.hypot(*v.T) <= np.hypot(*(v - [0.05, 0]).T))
+
+
+def test_values_on_discs_and_circles(square_mesh):
+    """Fig. 21: a value on a disc reaches far, a value on a single vertex does not."""
+    v = square_mesh.vertices
+    pts, vals = np.array([[0.2, 0.5], [1.8, 0.5]]), [0.0, 1.0]
+    disc = harmonic_interpolation(square_mesh, pts, vals, radius=0.15)
+    for reg, c, val in zip(disc.regions, pts, vals):
+        assert len(reg) > 5 and np.all(np.hypot(*(v[reg] - c).T) <= 0.15)
+        assert np.all(disc.u[reg] == val)
+    mid = np.abs(v[:, 0] - 1.0) < 0.1
+    assert disc.u[mid].mean() == pytest.approx(0.5, abs=0.05)  # symmetric set-up
+    # spread: the middle half of the values covers a good part of [0, 1]
+    q1, q3 = np.percentile(disc.u, [25, 75])
+    point = harmonic_interpolation(square_mesh, pts, vals, radius=0.0)
+    p1, p3 = np.percentile(point.u, [25, 75])
+    assert q3 - q1 > 0.5 and q3 - q1 > (p3 - p1) + 0.1
+    circ = harmonic_interpolation(square_mesh, pts, vals, radius=0.15, region="circle")
+    for reg, c in zip(circ.regions, pts):
+        d = np.hypot(*(v[reg] - c).T)
+        assert len(reg) >= 4 and np.all(np.abs(d - 0.15) < 0.05)
+
+
+def test_snapping_warns_far_from_the_shape():
+    from alphacontours.domain import SnapWarning
+
+    ring = shape_from_polygons(rect(0, 0, 10, 10), holes=[rect(2, 2, 8, 8)], alpha=0.5)
+    mesh = triangulate_shape(ring)
+    with pytest.warns(SnapWarning, match=r"value 1 \(5, 5\) is 4.243 units from the shape"):
+        harmonic_interpolation(ring, [[1, 1], [5, 5]], [0.0, 1.0], radius=0.0)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        harmonic_interpolation(mesh, [[1, 1], [9, 9]], [0.0, 1.0])  # inside: no warning
 
 
 def test_figure_and_cli(square_mesh, tmp_path, capsys):
@@ -107,7 +153,7 @@ def test_figure_and_cli(square_mesh, tmp_path, capsys):
     import json
 
     doc = json.loads(js.read_text())
-    assert sorted(doc["values"]) == [0.0, 1.0]
+    assert sorted(set(doc["values"])) == [0.0, 1.0]
     with pytest.raises(SystemExit) as e:
         main(["harmonic", str(sk), "--value", "10,50", "-o", str(out)])
     assert e.value.code == 2

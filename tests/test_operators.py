@@ -215,12 +215,22 @@ def test_sliver_operators_are_finite():
             assert off <= 1e-12  # every cotangent weight >= 0
         else:
             assert off > 10.0  # the obtuse sliver triangles: large negative weights
-    # the low spectrum: the antenna's quarter-wave mode (pi / 2)^2 and the disk's modes
+    # the low spectrum of the mesh as it is (plain cotangent Laplacian, or necks kept):
+    # the antenna's quarter-wave mode (pi / 2)^2 and the disk's modes
     mesh = triangulate_shape(shape)
-    w, x = eigenpairs(mesh, 4)
-    on_stroke = restrict_to_strokes(mesh, x)[0]
-    assert np.any(np.abs(w - (np.pi / 2) ** 2) < 0.1)
-    assert np.all(np.isfinite(on_stroke))
+    for kw in ({"laplacian": "cotan"}, {"necks": "keep"}):
+        w, x = eigenpairs(mesh, 4, **kw)
+        on_stroke = restrict_to_strokes(mesh, x)[0]
+        assert np.any(np.abs(w - (np.pi / 2) ** 2) < 0.1)
+        assert np.all(np.isfinite(on_stroke))
+    # widened necks (the default): the stroke conducts like a band one sampling step
+    # wide with the strip's mass, so its own mode leaves the low spectrum and the
+    # disk's modes stay
+    keep, _ = eigenpairs(mesh, 6, necks="keep")
+    w, _ = eigenpairs(mesh, 5)
+    assert np.all(np.abs(w - (np.pi / 2) ** 2) > 0.3)
+    others = keep[np.abs(keep - (np.pi / 2) ** 2) > 0.1]  # the antenna's mode removed
+    np.testing.assert_allclose(w, others[:5], rtol=1e-3)
 
 
 def test_eigenpairs_validation():

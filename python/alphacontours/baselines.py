@@ -24,13 +24,14 @@ Coordinates are the sketch's own, as everywhere in the package.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import Delaunay, cKDTree
 
+from .domain import LaplacianDomain, _as_xy, as_domain
 from .errors import AlphaContoursError, SketchError
 
 __all__ = [
@@ -42,84 +43,6 @@ __all__ = [
     "point_cloud_laplacian",
     "raster_laplacian",
 ]
-
-
-# --------------------------------------------------------------------------------------
-# The common discretisation type
-# --------------------------------------------------------------------------------------
-
-
-@dataclass
-class LaplacianDomain:
-    """A discretised domain with a Laplacian: what the applications need.
-
-    Attributes
-    ----------
-    kind : str
-        ``"mesh"`` (the triangulated sketch shape, cotangent Laplacian),
-        ``"alpha_shape"``, ``"point_cloud"`` or ``"raster"``.
-    vertices : (V, 2) float64 array
-        Node positions in sketch units (mesh vertices, unique samples, pixel centres).
-    L : (V, V) scipy.sparse.csr_matrix
-        Stiffness Laplacian: symmetric positive semi-definite, ``L @ 1 = 0``,
-        off-diagonal entries <= 0 for the graph and (Delaunay) mesh Laplacians.
-    M : (V, V) scipy.sparse.csr_matrix
-        Mass matrix (sketch units squared), diagonal except for a mesh built with
-        ``mass="full"``. Nodes in no element (isolated samples of an alpha shape) have
-        zero mass.
-    stroke_vertices : list of (n_i,) int64 arrays
-        The node of every sample of every stroke (empty when built from bare points).
-    triangles : (F, 3) int64 array or None
-        Counter-clockwise triangles, for meshes and alpha shapes.
-    boundary_loops : list of int64 arrays
-        Boundary vertex loops of a mesh (empty otherwise).
-    info : dict
-        Diagnostics (sizes, parameters, seconds); the raster adds ``"grid"``
-        ``(x0, y0, h, nx, ny)`` and ``"pixels"`` ``(V, 2)`` integer ``(ix, iy)``.
-    """
-
-    kind: str
-    vertices: np.ndarray
-    L: sp.csr_matrix
-    M: sp.csr_matrix
-    stroke_vertices: list[np.ndarray] = field(default_factory=list)
-    triangles: np.ndarray | None = None
-    boundary_loops: list[np.ndarray] = field(default_factory=list)
-    info: dict[str, Any] = field(default_factory=dict)
-
-    @property
-    def n_vertices(self) -> int:
-        """Number of nodes ``V``."""
-        return len(self.vertices)
-
-    def laplacian(self) -> sp.csr_matrix:
-        """The stiffness Laplacian ``L``."""
-        return self.L
-
-    def mass(self) -> sp.csr_matrix:
-        """The mass matrix ``M``."""
-        return self.M
-
-    def restrict_to_strokes(self, f: np.ndarray) -> list[np.ndarray]:
-        """Values of a node function ``f`` at every stroke sample."""
-        f = np.asarray(f)
-        if f.shape[:1] != (self.n_vertices,):
-            raise SketchError(
-                f"expected f of shape ({self.n_vertices},) or ({self.n_vertices}, m), got {f.shape}"
-            )
-        return [f[np.asarray(ids)] for ids in self.stroke_vertices]
-
-    def nearest_vertex(self, points: Any) -> np.ndarray:
-        """Index of the node nearest to each point (``(N, 2)`` in, ``(N,)`` out)."""
-        p = _as_xy(points, "points")
-        return cKDTree(self.vertices).query(p)[1].astype(np.int64)
-
-    def __repr__(self) -> str:
-        extra = f", triangles={len(self.triangles)}" if self.triangles is not None else ""
-        return (
-            f"{type(self).__name__}(kind={self.kind!r}, vertices={self.n_vertices}{extra}, "
-            f"strokes={len(self.stroke_vertices)})"
-        )
 
 
 @dataclass(repr=False)
@@ -147,17 +70,6 @@ class AlphaShape(LaplacianDomain):
         edges of the REGULARIZED alpha shape: singular edges and isolated vertices are not
         part of it)."""
         return _boundary_edges(self.triangles)
-
-
-def _as_xy(points: Any, what: str) -> np.ndarray:
-    p = np.asarray(points, dtype=np.float64)
-    if p.shape == (2,):
-        p = p.reshape(1, 2)
-    if p.ndim != 2 or p.shape[1] != 2:
-        raise SketchError(f"{what}: expected an (N, 2) array, got shape {np.shape(points)}")
-    if not np.all(np.isfinite(p)):
-        raise SketchError(f"{what}: contains NaN or infinite coordinates")
-    return p
 
 
 def _double_areas(v: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -215,48 +127,6 @@ def _unique_points(strokes: list[np.ndarray]) -> tuple[np.ndarray, list[np.ndarr
     pts = stacked[first[order]]
     offs = np.cumsum([0] + [len(s) for s in strokes])
     return pts, [ids[offs[i] : offs[i + 1]] for i in range(len(strokes))], first[order]
-
-
-def as_domain(obj: Any, *, mass: str = "lumped", mesh_kw: dict | None = None) -> LaplacianDomain:
-    """The :class:`LaplacianDomain` of a sketch shape, a mesh or a baseline.
-
-    Parameters
-    ----------
-    obj : LaplacianDomain, SketchMesh (or any object with ``vertices`` and counter-
-        clockwise ``triangles``), SketchShape or Sketch
-        A shape is triangulated (``shape.triangulate(**mesh_kw)``); a :class:`Sketch` first
-        goes through :func:`~alphacontours.alpha_contours` with the automatic alpha.
-        A mesh gets the cotangent Laplacian and the mass matrix of kind ``mass``.
-    mass : {"lumped", "full"}
-    mesh_kw : dict, optional
-        Options of :func:`~alphacontours.mesh.triangulate_shape`.
-    """
-    from .operators import cotan_laplacian, mass_matrix
-    from .shape import SketchShape
-    from .sketch import Sketch, alpha_contours
-
-    if isinstance(obj, LaplacianDomain):
-        return obj
-    if isinstance(obj, Sketch):
-        obj = alpha_contours(obj)
-    if isinstance(obj, SketchShape):
-        obj = obj.triangulate(**(mesh_kw or {}))
-    if not (hasattr(obj, "vertices") and hasattr(obj, "triangles")):
-        raise SketchError(
-            f"expected a SketchShape, a SketchMesh or a LaplacianDomain, got {type(obj).__name__}"
-        )
-    return LaplacianDomain(
-        kind="mesh",
-        vertices=np.asarray(obj.vertices, dtype=np.float64),
-        L=cotan_laplacian(obj),
-        M=mass_matrix(obj, mass),
-        stroke_vertices=[
-            np.asarray(s, dtype=np.int64) for s in getattr(obj, "stroke_vertices", [])
-        ],
-        triangles=np.asarray(obj.triangles, dtype=np.int64),
-        boundary_loops=list(getattr(obj, "boundary_loops", []) or []),
-        info={"mesh": obj, "mass": mass},
-    )
 
 
 # --------------------------------------------------------------------------------------

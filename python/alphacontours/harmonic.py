@@ -26,8 +26,9 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
 
-from .baselines import LaplacianDomain, as_domain
+from .domain import LaplacianDomain, as_domain, snap_distance, snap_points
 from .errors import SketchError
 from .heat import _factorise, resolve_vertex
 
@@ -130,11 +131,14 @@ class HarmonicResult:
         The harmonic function at every node (NaN on components without a constraint).
     strokes : list of (n_i,) float64 arrays
         ``u`` at every stroke sample.
-    vertices : (k,) int64 array
-        The constrained nodes (the points, snapped).
-    values : (k,) float64 array
+    vertices : (c,) int64 array
+        The constrained nodes (every node of every region).
+    values : (c,) float64 array
+        The value at each constrained node.
     domain : LaplacianDomain
     seconds : dict of str to float
+    regions : list of int64 arrays
+        The constrained nodes of each prescribed value, in the order given.
     """
 
     u: np.ndarray
@@ -143,6 +147,7 @@ class HarmonicResult:
     values: np.ndarray
     domain: LaplacianDomain
     seconds: dict[str, float] = field(default_factory=dict)
+    regions: list[np.ndarray] = field(default_factory=list)
 
     @property
     def mesh(self) -> Any:
@@ -153,7 +158,9 @@ class HarmonicResult:
 def snap_constraints(domain: LaplacianDomain, points: Any, values: Any) -> tuple:
     """Snap points (or take node indices) and merge duplicates: ``(nodes, values)``.
 
-    Two points that snap to the same node must carry the same value.
+    Two points that snap to the same node must carry the same value. Points follow the
+    rules of :func:`~alphacontours.domain.snap_points` (an error outside the bounding box,
+    a warning when moved farther than alpha).
     """
     if isinstance(points, np.ndarray) and points.ndim == 2:
         items = list(points.astype(np.float64))  # points, even with integer coordinates
@@ -173,7 +180,7 @@ def snap_constraints(domain: LaplacianDomain, points: Any, values: Any) -> tuple
     if not np.all(np.isfinite(vals)):
         raise SketchError("values: contains NaN or infinite numbers")
     nodes = np.array(
-        [resolve_vertex(domain, p, f"points[{i}]") for i, p in enumerate(items)], dtype=np.int64
+        [resolve_vertex(domain, p, f"value {i}") for i, p in enumerate(items)], dtype=np.int64
     )
     uniq, first, inv = np.unique(nodes, return_index=True, return_inverse=True)
     for j in range(len(uniq)):
@@ -186,30 +193,139 @@ def snap_constraints(domain: LaplacianDomain, points: Any, values: Any) -> tuple
     return uniq, vals[first]
 
 
+def _node_spacing(domain: LaplacianDomain) -> float:
+    """Median distance between a node and its nearest other node (sketch units)."""
+    v = domain.vertices
+    if len(v) < 2:
+        return 0.0
+    d = cKDTree(v).query(v, k=2)[0][:, 1]
+    d = d[d > 0]
+    return float(np.median(d)) if len(d) else 0.0
+
+
+def region_constraints(
+    domain: LaplacianDomain,
+    centres: Any,
+    values: Any,
+    radius: Any,
+    *,
+    region: str = "disc",
+) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """The nodes of discs (or circles) with prescribed values (paper Fig. 21).
+
+    Parameters
+    ----------
+    domain : LaplacianDomain
+    centres : (k, 2) array
+        Sketch coordinates; each must lie in the bounding box of the nodes.
+    values : (k,) array
+    radius : float or (k,) array
+        Sketch units, >= 0. 0: the nearest node only.
+    region : {"disc", "circle"}
+        ``"disc"``: every node within ``radius`` of the centre; ``"circle"``: the nodes
+        within half the node spacing of the circle of that radius (its crossings with
+        the strokes and the mesh).
+
+    Returns
+    -------
+    nodes : (m,) int64 array
+    node_values : (m,) float64 array
+    regions : list of k int64 arrays
+        The nodes of each region. A node claimed by several regions goes to the one
+        whose centre is nearest. A region that catches no node (a centre in a hole) is
+        centred on the node nearest to its centre instead (with the warning of
+        :func:`~alphacontours.domain.snap_points` when that is farther than alpha).
+    """
+    if region not in ("disc", "circle"):
+        raise SketchError(f"region must be 'disc' or 'circle', got {region!r}")
+    c = np.array(centres, dtype=np.float64).reshape(-1, 2)
+    vals = np.asarray(values, dtype=np.float64).ravel()
+    k = len(c)
+    if vals.shape != (k,):
+        raise SketchError(f"expected one value per centre: {k} centres, {vals.size} values")
+    if not np.all(np.isfinite(vals)):
+        raise SketchError("values: contains NaN or infinite numbers")
+    r = np.broadcast_to(np.asarray(radius, dtype=np.float64), (k,)).copy()
+    if not np.all(np.isfinite(r) & (r >= 0)):
+        raise SketchError(f"radius: expected numbers >= 0, got {np.asarray(radius).tolist()}")
+    nearest, _ = snap_points(domain, c, "value")  # bounding box and snap-distance rules
+    tree = cKDTree(domain.vertices)
+    band = 0.5 * _node_spacing(domain)
+    claims: list[np.ndarray] = []
+    v = domain.vertices
+    for i in range(k):
+        ids = np.array([nearest[i]])
+        if r[i] > 0:
+            for centre in (c[i], v[nearest[i]]):  # the point, else the node it snaps to
+                got = np.asarray(tree.query_ball_point(centre, r[i] + band), dtype=np.int64)
+                d = np.hypot(*(v[got] - centre).T) if len(got) else np.zeros(0)
+                got = got[np.abs(d - r[i]) <= band] if region == "circle" else got[d <= r[i]]
+                if len(got):
+                    ids = got
+                    c[i] = centre
+                    break
+        claims.append(ids.astype(np.int64))
+    allv = np.concatenate(claims)
+    owner = np.concatenate([np.full(len(x), i) for i, x in enumerate(claims)])
+    dist = np.hypot(*(domain.vertices[allv] - c[owner]).T)
+    order = np.lexsort((dist, allv))  # by node, nearest centre first
+    allv, owner = allv[order], owner[order]
+    first = np.r_[True, allv[1:] != allv[:-1]]
+    nodes, owner = allv[first], owner[first]
+    regions = [nodes[owner == i] for i in range(k)]
+    return nodes, vals[owner], regions
+
+
 def harmonic_interpolation(
-    mesh_or_shape: Any, points: Any, values: Any, *, mesh_kw: dict | None = None
+    mesh_or_shape: Any,
+    points: Any,
+    values: Any,
+    *,
+    radius: Any = None,
+    region: str = "disc",
+    mesh_kw: dict | None = None,
+    laplacian: str = "intrinsic",
 ) -> HarmonicResult:
-    """Harmonic interpolation of values prescribed at points (paper Fig. 21).
+    """Harmonic interpolation of values prescribed on discs, circles or nodes (Fig. 21).
 
     Parameters
     ----------
     mesh_or_shape : SketchMesh, SketchShape or LaplacianDomain
         A shape is triangulated (``mesh_kw``: options of
         :func:`~alphacontours.mesh.triangulate_shape`).
-    points : (k, 2) array of points, or sequence of node indices
-        Each point is snapped to the nearest node (mesh vertex); integers are node
-        indices. Points snapping to the same node must carry the same value.
-    values : (k,) or (k, m) array
+    points : (k, 2) array of centres, or sequence of node indices
+        Sketch coordinates of the centres of the regions with prescribed values (each in
+        the sketch's bounding box, else a :class:`SketchError`), or integer node indices
+        (one node each, no region).
+    values : (k,) array, or (k, m) for node indices
         The Dirichlet values.
+    radius : float or (k,) array, optional
+        Sketch units; default the shape's alpha (:func:`~alphacontours.domain.snap_distance`),
+        so that a value covers a visible part of the drawing. 0: the nearest node only
+        (a single node has almost no influence on a 2D Laplace solution: the values
+        elsewhere tend to a constant).
+    region : {"disc", "circle"}
+        See :func:`region_constraints`.
+    laplacian : {"intrinsic", "cotan"}
+        For a mesh or a shape (:func:`~alphacontours.domain.as_domain`).
 
     Returns
     -------
     HarmonicResult
-        ``u`` per node (the prescribed values exactly at the constrained nodes, NaN on
-        components with no constraint), ``strokes`` per stroke sample.
+        ``u`` per node (the prescribed values exactly on the regions, NaN on components
+        with no constraint), ``strokes`` per stroke sample, ``regions`` the nodes of each
+        region.
     """
-    domain = as_domain(mesh_or_shape, mesh_kw=mesh_kw)
-    nodes, vals = snap_constraints(domain, points, values)
+    domain = as_domain(mesh_or_shape, mesh_kw=mesh_kw, laplacian=laplacian)
+    node_input = not (isinstance(points, np.ndarray) and points.ndim == 2) and all(
+        isinstance(p, (int, np.integer)) for p in points
+    )
+    if node_input:
+        nodes, vals = snap_constraints(domain, points, values)
+        regions = [np.array([n]) for n in nodes]
+    else:
+        r = snap_distance(domain) if radius is None else radius
+        nodes, vals, regions = region_constraints(domain, points, values, r, region=region)
     interp = HarmonicInterpolator(domain, nodes)
     t0 = time.perf_counter()
     u = interp.solve(vals)
@@ -220,6 +336,7 @@ def harmonic_interpolation(
         values=vals,
         domain=domain,
         seconds={"factor": interp.factor_seconds, "solve": time.perf_counter() - t0},
+        regions=regions,
     )
 
 

@@ -33,15 +33,17 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .baselines import LaplacianDomain, as_domain
+from .domain import LaplacianDomain, as_domain, snap_points
 from .errors import SketchError
 
 __all__ = ["HeatResult", "HeatSolver", "heat", "heat_figure", "resolve_vertex"]
 
 
 def resolve_vertex(domain: LaplacianDomain, source: Any, what: str = "source") -> int:
-    """A node index from a vertex index (an integer) or a point ``(x, y)`` (snapped to
-    the nearest node)."""
+    """A node index from a vertex index (an integer) or a point ``(x, y)`` snapped to the
+    nearest node (:func:`~alphacontours.domain.snap_points`: an error outside the
+    sketch's bounding box, a :class:`~alphacontours.domain.SnapWarning` when moved
+    farther than alpha)."""
     if isinstance(source, (int, np.integer)):
         i = int(source)
         if not 0 <= i < domain.n_vertices:
@@ -52,7 +54,7 @@ def resolve_vertex(domain: LaplacianDomain, source: Any, what: str = "source") -
         raise SketchError(
             f"{what}: expected a vertex index or a finite point (x, y), got {source!r}"
         )
-    return int(domain.nearest_vertex(p)[0])
+    return int(snap_points(domain, p, what)[0][0])
 
 
 def _factorise(A: sp.spmatrix) -> Any:
@@ -190,7 +192,9 @@ def heat(
         :func:`~alphacontours.mesh.triangulate_shape`); any baseline of
         :mod:`alphacontours.baselines` works too.
     source : int or (x, y)
-        A node index, or a point snapped to the nearest node (mesh vertex).
+        A node index, or a point snapped to the nearest node (mesh vertex); a point
+        outside the sketch's bounding box is a :class:`SketchError`, one moved farther
+        than alpha gives a :class:`~alphacontours.domain.SnapWarning`.
     t : float
         Final time, sketch units squared (heat spreads over about ``sqrt(4 t)``).
     steps : int, default 50

@@ -1,7 +1,24 @@
 """Differential operators on a triangulated sketch shape (paper Sec. 5.1).
 
-Sign convention: :func:`cotan_laplacian` returns the *stiffness* matrix ``L``, positive
-semi-definite, ``L @ 1 = 0``, ``f @ L @ f = integral of |grad f|^2`` for piecewise-linear
+Two Laplacians (:func:`laplacian`):
+
+* ``kind="intrinsic"`` (the default of every application): the intrinsic Delaunay
+  Laplacian with intrinsic mollification of Sharp and Crane 2020 ("A Laplacian for
+  Nonmanifold Triangle Meshes"), through the ``robust-laplacian`` package. The meshes of
+  real sketches have needle triangles (the manifold fix's slivers, near-duplicate
+  samples) whose cotangent weights reach 1e6 to 5e8 times the median diagonal entry;
+  mollification lengthens every edge by the same small ``delta`` (just enough that every
+  triangle satisfies the triangle inequality with a slack of ``mollify_factor`` times
+  the mean edge length) and the intrinsic edge flips make every weight non-negative.
+  On the corpus the largest diagonal entry is then 130 to 800 times the median
+  (``mollify_factor=1e-3``, docs/operators.md). On a mesh without needles (a quality
+  mesh) nothing is mollified and no edge is flipped: the matrix *is* the cotangent one.
+* ``kind="cotan"``: the plain cotangent Laplacian of the mesh (:func:`cotan_laplacian`),
+  as in the paper.
+
+Sign convention: :func:`cotan_laplacian` (and :func:`laplacian` of either kind) returns
+the *stiffness* matrix ``L`` (``-igl.cotmatrix``), positive semi-definite, ``L @ 1 = 0``,
+``f @ L @ f = integral of |grad f|^2`` for piecewise-linear
 ``f``. The Laplace operator is ``Delta ~ -M^{-1} L``; eigenpairs solve the generalised
 problem ``L phi = lambda M phi`` with ``lambda >= 0`` (Neumann boundary by default).
 Units: ``L`` is dimensionless, ``M`` is in sketch units squared, ``lambda`` in 1 / sketch
@@ -22,12 +39,23 @@ from .errors import AlphaContoursError, SketchError
 from .mesh import SketchMesh
 
 __all__ = [
+    "DEFAULT_MOLLIFY_FACTOR",
+    "LAPLACIAN_KINDS",
     "cotan_laplacian",
     "eigenpairs",
     "fiedler_vector",
+    "laplacian",
+    "laplacian_and_mass",
     "mass_matrix",
     "restrict_to_strokes",
 ]
+
+#: The Laplacians of :func:`laplacian`.
+LAPLACIAN_KINDS = ("intrinsic", "cotan")
+#: Intrinsic mollification of the default Laplacian, relative to the mean edge length:
+#: the largest diagonal entry is ~0.6 / factor times the median on the corpus meshes
+#: (1e-5, the package's default, leaves 2e4 to 6e4; 1e-3 gives 130 to 800).
+DEFAULT_MOLLIFY_FACTOR = 1e-3
 
 
 class _SingleThreadedBlas:
@@ -167,6 +195,121 @@ def cotan_laplacian(mesh: SketchMesh) -> sp.csr_matrix:
     off = sp.coo_matrix((w, (r, c)), shape=(n, n)).tocsr()
     diag = -np.asarray(off.sum(axis=1)).ravel()
     return (off + sp.diags(diag)).tocsr()
+
+
+def _intrinsic(mesh: SketchMesh, mollify_factor: float) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+    v, t = _mesh_arrays(mesh)
+    _double_areas(v, t)  # same validation as the cotangent Laplacian
+    try:
+        import robust_laplacian
+    except ImportError:  # pragma: no cover - a declared dependency
+        raise AlphaContoursError(
+            "the intrinsic Laplacian needs the robust-laplacian package: "
+            "pip install robust-laplacian (or use kind='cotan')",
+            stage="operators",
+        ) from None
+    mf = float(mollify_factor)
+    if not (np.isfinite(mf) and mf >= 0):
+        raise SketchError(f"mollify_factor: expected a number >= 0, got {mollify_factor!r}")
+    v3 = np.ascontiguousarray(np.c_[v, np.zeros(len(v))])
+    L, M = robust_laplacian.mesh_laplacian(v3, np.ascontiguousarray(t), mollify_factor=mf)
+    L = sp.csr_matrix(L, dtype=np.float64)
+    L = 0.5 * (L + L.T)
+    # exact zero row sums (L @ 1 = 0) whatever the round-off of the package
+    off = L - sp.diags(L.diagonal())
+    L = (off - sp.diags(np.asarray(off.sum(axis=1)).ravel())).tocsr()
+    return L, sp.csr_matrix(M, dtype=np.float64)
+
+
+_NECKS = ("widen", "keep")
+
+
+def _check_kind(kind: str, necks: str | None) -> str:
+    if kind not in LAPLACIAN_KINDS:
+        raise SketchError(f"laplacian: kind must be one of {LAPLACIAN_KINDS}, got {kind!r}")
+    if necks is None:
+        return "widen" if kind == "intrinsic" else "keep"
+    if necks not in _NECKS:
+        raise SketchError(f"laplacian: necks must be one of {_NECKS}, got {necks!r}")
+    return necks
+
+
+def laplacian(
+    mesh: SketchMesh,
+    kind: str = "intrinsic",
+    *,
+    mollify_factor: float = DEFAULT_MOLLIFY_FACTOR,
+    necks: str | None = None,
+) -> sp.csr_matrix:
+    """The stiffness Laplacian the applications use.
+
+    Parameters
+    ----------
+    mesh : SketchMesh
+        Counter-clockwise, non-degenerate triangles.
+    kind : {"intrinsic", "cotan"}, default "intrinsic"
+        The intrinsic Delaunay Laplacian with mollification (Sharp and Crane 2020;
+        well conditioned on the needle triangles of sketch meshes) or the plain cotangent
+        Laplacian (:func:`cotan_laplacian`, the paper's).
+    mollify_factor : float, default :data:`DEFAULT_MOLLIFY_FACTOR`
+        ``"intrinsic"`` only: every edge is lengthened by the smallest ``delta`` with
+        which each triangle satisfies the triangle inequality with a slack of
+        ``mollify_factor`` times the mean edge length (0: no mollification).
+    necks : {"widen", "keep"}, optional
+        ``"widen"`` (default for ``"intrinsic"``): add the wires of
+        :func:`alphacontours.necks.neck_wires` along the strokes in the manifold fix's
+        thin strips, so that regions joined by one stroke are joined as by a band one
+        sampling step wide; ``"keep"`` (default for ``"cotan"``): the mesh as it is.
+
+    Returns
+    -------
+    L : scipy.sparse.csr_matrix, (V, V), float64
+        Symmetric positive semi-definite (``-igl.cotmatrix`` for plain ``"cotan"``),
+        ``L @ 1 = 0``, dimensionless. For ``"intrinsic"`` every off-diagonal entry is
+        <= 0 (an M-matrix: discrete maximum principle) and the sparsity pattern may
+        connect vertices that share no mesh edge (flipped, intrinsic edges); on a mesh
+        that is already Delaunay without needles or strips it equals the cotangent
+        Laplacian.
+    """
+    return laplacian_and_mass(
+        mesh, kind, "lumped", mollify_factor=mollify_factor, necks=necks, _mass=False
+    )[0]
+
+
+def laplacian_and_mass(
+    mesh: SketchMesh,
+    kind: str = "intrinsic",
+    mass: str = "lumped",
+    *,
+    mollify_factor: float = DEFAULT_MOLLIFY_FACTOR,
+    necks: str | None = None,
+    _mass: bool = True,
+) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+    """The stiffness Laplacian of :func:`laplacian` and the mass matrix that goes with
+    it: ``(L, M)``.
+
+    ``"intrinsic"`` with the lumped mass returns the intrinsic (mollified) triangles'
+    lumped mass (a third of the incident intrinsic areas; its total exceeds the mesh
+    area by the mollification, 0.2 % on the densest corpus sketch); with ``mass="full"``
+    the consistent mass of the mesh's own triangles (:func:`mass_matrix`). ``"cotan"``
+    returns :func:`cotan_laplacian` and :func:`mass_matrix` of kind ``mass``. The neck
+    wires (``necks="widen"``) add no mass.
+    """
+    necks = _check_kind(kind, necks)
+    if mass not in ("lumped", "full"):
+        raise SketchError(f"mass_matrix: kind must be 'lumped' or 'full', got {mass!r}")
+    if kind == "cotan":
+        L = cotan_laplacian(mesh)
+        M = mass_matrix(mesh, mass) if _mass else None
+    else:
+        L, M = _intrinsic(mesh, mollify_factor)
+        if mass == "full" and _mass:
+            M = mass_matrix(mesh, "full")
+    if necks == "widen":
+        from .necks import neck_wires
+
+        L = (L + neck_wires(mesh)).tocsr()
+    return L, M  # type: ignore[return-value]
 
 
 def mass_matrix(mesh: SketchMesh, kind: str = "lumped") -> sp.csr_matrix:
@@ -403,6 +546,9 @@ def eigenpairs(
     mass: str = "lumped",
     sigma: float | None = None,
     tol: float = 0.0,
+    laplacian: str = "intrinsic",
+    mollify_factor: float = DEFAULT_MOLLIFY_FACTOR,
+    necks: str | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Smallest eigenpairs of the Laplacian, ``L phi = lambda M phi``.
 
@@ -424,6 +570,12 @@ def eigenpairs(
         Neumann eigenvalue of a domain of area ``A`` is at most ``10.65 / A``).
     tol : float, default 0
         ARPACK relative tolerance (0: machine precision).
+    laplacian : {"intrinsic", "cotan"}, default "intrinsic"
+        Which Laplacian and mass (:func:`laplacian_and_mass`).
+    mollify_factor : float
+        See :func:`laplacian`.
+    necks : {"widen", "keep"}, optional
+        See :func:`laplacian` (default: widen with the intrinsic Laplacian).
 
     Returns
     -------
@@ -455,8 +607,7 @@ def eigenpairs(
     """
     if boundary not in ("neumann", "dirichlet"):
         raise SketchError(f"boundary must be 'neumann' or 'dirichlet', got {boundary!r}")
-    L = cotan_laplacian(mesh)
-    M = mass_matrix(mesh, mass)
+    L, M = laplacian_and_mass(mesh, laplacian, mass, mollify_factor=mollify_factor, necks=necks)
     n = L.shape[0]
     if boundary == "dirichlet":
         free = ~_boundary_vertex_mask(mesh, n)
@@ -529,7 +680,9 @@ def eigenpairs(
     return w, evecs
 
 
-def fiedler_vector(mesh: SketchMesh, *, mass: str = "lumped") -> np.ndarray:
+def fiedler_vector(
+    mesh: SketchMesh, *, mass: str = "lumped", laplacian: str = "intrinsic"
+) -> np.ndarray:
     """Fiedler vector: the eigenvector of the second smallest Neumann eigenvalue.
 
     Parameters
@@ -544,7 +697,7 @@ def fiedler_vector(mesh: SketchMesh, *, mass: str = "lumped") -> np.ndarray:
         connected components the second eigenvalue is 0 too and the vector is piecewise
         constant (it separates components), as for graphs.
     """
-    return eigenpairs(mesh, 2, mass=mass)[1][:, 1]
+    return eigenpairs(mesh, 2, mass=mass, laplacian=laplacian)[1][:, 1]
 
 
 def restrict_to_strokes(mesh: SketchMesh, f: np.ndarray) -> list[np.ndarray]:

@@ -16,11 +16,10 @@ connected polyline inside the shape, so it lies in exactly one piece).
 
 Necks
 -----
-Pieces that touch at a point are separated by the manifold fix (Sec. 4.2) with a neck of
-width ~1e-5 of the bounding box, which is part of the shape: such pieces are *one*
-piece here (they share a contour). The operators' default, well-conditioned Laplacian
-(:func:`~alphacontours.operators.laplacian`, ``kind="intrinsic"``) treats the neck as the
-narrow passage it is; see ``docs/operators.md`` for the choice made and the figures.
+Parts of one piece that are joined only through the thin strips of the manifold fix
+(Sec. 4.2; ~2e-5 of the bounding box wide: an isolated stroke bridging two regions, an
+inflated touching point) stay one piece here; the operators widen those necks
+(:mod:`alphacontours.necks`, docs/operators.md).
 """
 
 from __future__ import annotations

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
+from collections.abc import Iterator
 from typing import Any
 
 
@@ -144,3 +146,23 @@ def apply_piece_arguments(shape: Any, args: argparse.Namespace, *, announce: boo
     for w in out.warnings[before:] if announce and out is not shape else []:
         print(f"alphacontours: {w}", file=sys.stderr)
     return out
+
+
+@contextlib.contextmanager
+def warnings_to_stderr() -> Iterator[None]:
+    """Run the body recording Python warnings, then print each distinct one on one line,
+    ``alphacontours: warning: ...`` (snapped points, dropped pieces, ...)."""
+    import sys
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            yield
+        finally:
+            seen: set[str] = set()
+            for w in caught:
+                text = " ".join(str(w.message).split())
+                if text not in seen:
+                    seen.add(text)
+                    print(f"alphacontours: warning: {text}", file=sys.stderr)

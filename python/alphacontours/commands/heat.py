@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import SketchError
-from ._args import add_sketch_arguments, load_shape
+from ._args import add_sketch_arguments, load_shape, warnings_to_stderr
 from ._args import positive_float as positive
 
 LAPLACIANS = ("shape", "alpha-shape", "point-cloud", "raster")
@@ -81,18 +81,22 @@ def write_values(out: Path, arrays: dict[str, Any], strokes: list[np.ndarray]) -
 def build_domain(shape: Any, which: str, resolution: int = 512) -> Any:
     """The discretisation named ``which`` (one of :data:`LAPLACIANS`)."""
     from .. import baselines
-    from ..baselines import as_domain
+    from ..domain import as_domain
 
     if which == "shape":
         return as_domain(shape)
     if which == "alpha-shape":
-        return baselines.classical_alpha_shape(shape)
-    if which == "point-cloud":
+        dom = baselines.classical_alpha_shape(shape)
+    elif which == "point-cloud":
         try:
-            return baselines.point_cloud_laplacian(shape)
+            dom = baselines.point_cloud_laplacian(shape)
         except ImportError as e:
             raise SketchError(str(e)) from None
-    return baselines.raster_laplacian(shape, resolution=resolution)
+    else:
+        dom = baselines.raster_laplacian(shape, resolution=resolution)
+    if np.isfinite(shape.alpha) and shape.alpha > 0:
+        dom.info.setdefault("alpha", float(shape.alpha))  # the snapping distance
+    return dom
 
 
 # -- the subcommand ----------------------------------------------------------------------
@@ -112,7 +116,8 @@ def register(subparsers: Any) -> None:
         type=numbers(2, "X,Y"),
         required=True,
         metavar="X,Y",
-        help="source point in sketch coordinates",
+        help="source point in sketch coordinates (an error outside the sketch's bounding "
+        "box; a warning when moved farther than alpha to reach the shape)",
     )
     p.add_argument(
         "--time",
@@ -151,7 +156,8 @@ def run(args: argparse.Namespace) -> int:
     domain = build_domain(shape, args.laplacian, args.resolution)
     x0, y0, x1, y1 = shape.bbox
     t = args.time if args.time is not None else (0.1 * math.hypot(x1 - x0, y1 - y0)) ** 2
-    res = heat(domain, args.source, t, args.steps)
+    with warnings_to_stderr():
+        res = heat(domain, args.source, t, args.steps)
     if out.suffix.lower() == ".png":
         fig = heat_figure(
             res,

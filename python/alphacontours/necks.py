@@ -1,0 +1,115 @@
+"""Widening the necks of a sketch mesh for the operators.
+
+The manifold fix (paper Sec. 4.2) leaves every isolated stroke inside a strip about
+``2 eps`` wide (``eps = 1e-5`` of the bounding-box diagonal), and so do inflated
+touching points. Where such a strip joins two regions (a pupil hanging in an eye by one
+stroke, the outline of a fish made of overdrawn bands joined by single strokes), the
+region beyond it is joined through a conductance of ``~2 eps / length`` (1e-3 and
+less): the operators see it as an almost separate piece, and the low spectrum of a
+drawing becomes the list of its bridged parts (each such mode is nearly constant on one
+part, with ``lambda * area ~ 1e-3`` of a genuine mode); heat does not cross; ARAP's
+linear systems are nearly singular.
+
+The default Laplacian (:func:`~alphacontours.operators.laplacian`) *widens* these necks:
+along every stroke edge that lies in a strip (an endpoint in thin triangles only) it adds
+the conductance of a wire of width ``w`` (default: the median stroke edge length, i.e.
+the resampling step), ``w / max(|e|, w)``; the masses are not changed (the strip's
+area stays the shape's). A stroke then conducts like a band one sampling step wide, as a
+stroke is drawn, and the strips' own 1D modes move up the spectrum (a strip vertex has
+almost no mass but now a unit stiffness). Shapes without strokes or without thin
+triangles (quality meshes, the analytic tests) are unchanged.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+
+__all__ = ["NECK_WIDTH", "neck_wires", "strip_vertices", "thin_triangles"]
+
+#: Triangles lower than this fraction of the bounding-box diagonal (height over their
+#: longest edge) are *thin*: 4 times the manifold fix's offset, twice the strips' width.
+NECK_WIDTH = 4e-5
+
+
+def thin_triangles(mesh: Any, neck_width: float | None = None) -> np.ndarray:
+    """``(F,)`` bool: the triangles whose height over their longest edge is below
+    ``neck_width`` (sketch units; default :data:`NECK_WIDTH` times the bounding-box
+    diagonal of the vertices)."""
+    v = np.asarray(mesh.vertices, dtype=np.float64)
+    t = np.asarray(mesh.triangles, dtype=np.int64)
+    if len(t) == 0:
+        return np.zeros(0, dtype=bool)
+    if neck_width is None:
+        lo, hi = v.min(axis=0), v.max(axis=0)
+        neck_width = NECK_WIDTH * float(np.hypot(*(hi - lo)))
+    lengths = np.stack(
+        [np.hypot(*(v[t[:, (k + 2) % 3]] - v[t[:, (k + 1) % 3]]).T) for k in range(3)], axis=1
+    )
+    e1, e2 = v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]]
+    a2 = np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    return a2 / np.maximum(lengths.max(axis=1), 1e-300) < float(neck_width)
+
+
+def strip_vertices(mesh: Any, thin: np.ndarray | None = None) -> np.ndarray:
+    """``(V,)`` bool: the vertices that belong to thin triangles only (the inside of the
+    strips and necks)."""
+    t = np.asarray(mesh.triangles, dtype=np.int64)
+    if thin is None:
+        thin = thin_triangles(mesh)
+    n = len(mesh.vertices)
+    in_thin = np.zeros(n, dtype=bool)
+    in_thick = np.zeros(n, dtype=bool)
+    in_thin[t[thin].ravel()] = True
+    in_thick[t[~thin].ravel()] = True
+    return in_thin & ~in_thick
+
+
+def neck_wires(
+    mesh: Any, *, width: float | None = None, neck_width: float | None = None
+) -> sp.csr_matrix:
+    """The Laplacian of the wires that widen the necks (added to the stiffness matrix).
+
+    Parameters
+    ----------
+    mesh : SketchMesh
+        With ``stroke_vertices`` (no strokes: no wires).
+    width : float, optional
+        Wire width, sketch units; default the median length of the stroke edges.
+    neck_width : float, optional
+        See :func:`thin_triangles`.
+
+    Returns
+    -------
+    W : scipy.sparse.csr_matrix, (V, V)
+        A graph Laplacian (symmetric positive semi-definite, ``W @ 1 = 0``, off-diagonal
+        entries <= 0, dimensionless): weight ``width / max(|e|, width)`` on each stroke
+        edge ``e`` with an endpoint in :func:`strip_vertices`, once per vertex pair.
+    """
+    n = len(mesh.vertices)
+    v = np.asarray(mesh.vertices, dtype=np.float64)
+    pairs = [
+        np.stack([ids[:-1], ids[1:]], axis=1)
+        for ids in (np.asarray(s, dtype=np.int64) for s in getattr(mesh, "stroke_vertices", []))
+        if len(ids) > 1
+    ]
+    if not pairs:
+        return sp.csr_matrix((n, n))
+    e = np.concatenate(pairs)
+    e = e[e[:, 0] != e[:, 1]]
+    lengths = np.hypot(*(v[e[:, 0]] - v[e[:, 1]]).T)
+    if width is None:
+        width = float(np.median(lengths)) if len(lengths) else 0.0
+    strip = strip_vertices(mesh, thin_triangles(mesh, neck_width))
+    keep = strip[e[:, 0]] | strip[e[:, 1]]
+    e = np.sort(e[keep], axis=1)
+    e, first = np.unique(e, axis=0, return_index=True)
+    if len(e) == 0 or not width > 0:
+        return sp.csr_matrix((n, n))
+    w = float(width) / np.maximum(lengths[keep][first], float(width))
+    r = np.r_[e[:, 0], e[:, 1]]
+    c = np.r_[e[:, 1], e[:, 0]]
+    off = sp.coo_matrix((-np.r_[w, w], (r, c)), shape=(n, n)).tocsr()
+    return (off - sp.diags(np.asarray(off.sum(axis=1)).ravel())).tocsr()
