@@ -9,6 +9,7 @@ import pytest
 
 from alphacontours import SketchError, shape_from_polygons, triangulate_shape
 from alphacontours.arap import (
+    _jacobians,
     _local_step,
     arap_energy,
     arap_precompute,
@@ -74,18 +75,23 @@ def test_energy_decreases_monotonically_and_constraints_are_exact(bar, energy):
     assert np.all(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0] > 0)
 
 
-def test_closed_form_rotation_is_the_svd_rotation(bar):
+@pytest.mark.parametrize("energy", ["spokes", "elements"])
+def test_closed_form_rotation_is_the_svd_rotation(bar, energy):
     mesh, left, right = bar
     rng = np.random.default_rng(1)
-    data = arap_precompute(mesh, np.r_[left, right], energy="elements")
+    data = arap_precompute(mesh, np.r_[left, right], energy=energy)
     x = mesh.vertices + 0.3 * rng.standard_normal(mesh.vertices.shape)
     cs, sn, _ = _local_step(data, x)
     p = data.rest
-    for f in rng.choice(mesh.n_triangles, 20, replace=False):
-        sel = data._cell == f
-        e = p[data._ei[sel]] - p[data._ej[sel]]
-        d = x[data._ei[sel]] - x[data._ej[sel]]
-        S = (data._w[sel, None, None] * e[:, :, None] * d[:, None, :]).sum(0)  # sum w e d^T
+    cells = rng.choice(mesh.n_triangles if energy == "elements" else mesh.n_vertices, 20)
+    for f in cells:
+        if energy == "elements":
+            S = _jacobians(data, x)[f].T  # sum w e d^T of the triangle's edges
+        else:
+            sel = data._ei == f
+            e = p[data._ei[sel]] - p[data._ej[sel]]
+            d = x[data._ei[sel]] - x[data._ej[sel]]
+            S = (data._w[sel, None, None] * e[:, :, None] * d[:, None, :]).sum(0)
         U, _, Vt = np.linalg.svd(S)
         Rsvd = Vt.T @ U.T
         if np.linalg.det(Rsvd) < 0:
@@ -94,18 +100,43 @@ def test_closed_form_rotation_is_the_svd_rotation(bar):
         np.testing.assert_allclose([[cs[f], -sn[f]], [sn[f], cs[f]]], Rsvd, atol=1e-10)
 
 
-def test_free_component_stays_at_rest():
+def test_elements_energy_is_the_jacobian_energy(bar):
+    """sum area |J - R|^2 equals the per-triangle cotangent form of the energy."""
+    mesh, left, right = bar
+    rng = np.random.default_rng(2)
+    data = arap_precompute(mesh, np.r_[left, right], energy="elements")
+    x = mesh.vertices + 0.1 * rng.standard_normal(mesh.vertices.shape)
+    cs, sn, e = _local_step(data, x)
+    v, t = mesh.vertices, mesh.triangles
+    total = 0.0
+    for k in range(3):
+        o, i, j = t[:, k], t[:, (k + 1) % 3], t[:, (k + 2) % 3]
+        a, b = v[i] - v[o], v[j] - v[o]
+        cot = np.einsum("ij,ij->i", a, b) / (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+        pe, de = v[i] - v[j], x[i] - x[j]
+        re = np.c_[cs * pe[:, 0] - sn * pe[:, 1], sn * pe[:, 0] + cs * pe[:, 1]]
+        total += float(np.sum(0.5 * cot * np.sum((de - re) ** 2, axis=1)))
+    assert e == pytest.approx(total, rel=1e-10)
+
+
+def test_free_component_moves_with_its_neighbourhood():
     mesh = triangulate_shape(
-        shape_from_polygons([rect(0, 0, 1, 1), rect(2, 0, 3, 1)]), quality=30.0, max_area=0.02
+        shape_from_polygons([rect(0, 0, 1, 1), rect(1.2, 0, 2.2, 1)]), quality=30.0, max_area=0.02
     )
     v = mesh.vertices
     c = np.flatnonzero(v[:, 0] < 1e-9)
     data = arap_precompute(mesh, c)
-    assert len(data.pinned) == 1
+    assert len(data.floating) == 1
+    right = v[:, 0] > 1.1
+    np.testing.assert_array_equal(np.sort(data.floating[0]), np.flatnonzero(right))
+    # the left square translated: the right one follows with the same translation
     x = arap_solve(data, v[c] + [0.0, 0.5], 10)
-    right = v[:, 0] > 1.5
-    np.testing.assert_allclose(x[right], v[right], atol=1e-12)
     np.testing.assert_allclose(x[~right], v[~right] + [0.0, 0.5], atol=1e-9)
+    np.testing.assert_allclose(x[right], v[right] + [0.0, 0.5], atol=1e-9)
+    # rotated by 90 degrees about the origin: the right square turns with it, rigidly
+    R = rot(np.pi / 2)
+    x = arap_solve(data, v[c] @ R.T, 2, initial="rigid")
+    np.testing.assert_allclose(x[right], v[right] @ R.T, atol=1e-6)
 
 
 def test_bad_input(bar):
@@ -213,3 +244,71 @@ def test_figure(bar, tmp_path):
     res = deform_sketch(shape, [((10.0, 10.0), (12.0, 11.0))], [(0.0, 0.0)], iterations=3)
     deform_figure(res, title="t").savefig(tmp_path / "f.png", dpi=40)
     assert (tmp_path / "f.png").stat().st_size > 1000
+
+
+def fig22_handles(shape):
+    """The gallery's Fig. 22 set-up: the topmost sample moved right by 0.15 x the
+    diagonal, the bottommost fixed, regions of three sampling steps."""
+    pts = np.concatenate([s for s in shape.strokes if len(s)])
+    x0, y0, x1, y1 = shape.bbox
+    diag = np.hypot(x1 - x0, y1 - y0)
+    top, bottom = pts[np.argmin(pts[:, 1])], pts[np.argmax(pts[:, 1])]
+    return [(top, top + np.array([0.15 * diag, 0.0]))], [bottom], 3.0 * shape.step, diag
+
+
+@pytest.mark.shared
+@pytest.mark.parametrize(
+    "name, fills",
+    [
+        ("Koala.svg", (False,)),
+        ("Penguin.svg", (True,)),
+        ("fish.svg", (False,)),
+        ("Rabbit_05.svg", (False, True)),
+        ("Art_freeform_DR_05_norm_full.svg", (False,)),
+    ],
+)
+def test_corpus_deformation(shared, name, fills):
+    """Energy non-increasing (up to round-off of the sketch's scale), pieces without a
+    handle carried along, strokes carried without flipped triangles (Rabbit: only
+    needles thinner than the neck width flip, 1e-4 units against 1.3)."""
+    from alphacontours.necks import thin_triangles
+
+    shape = ac_load(shared / "sketches/alphacontours-paper" / name)
+    handles, fixed, radius, diag = fig22_handles(shape)
+    for fill in fills:
+        res = deform_sketch(shape, handles, fixed, radius=radius, fill_holes=fill)
+        E = res.energies
+        assert np.all(np.diff(E) <= 1e-9 * E[0] + 1e-12 * diag**2), E
+        t, x = res.mesh.triangles, res.vertices
+        e1, e2 = x[t[:, 1]] - x[t[:, 0]], x[t[:, 2]] - x[t[:, 0]]
+        flipped = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0] <= 0
+        assert res.flipped == int(flipped.sum())
+        if name == "Rabbit_05.svg":
+            assert res.flipped <= 3 and np.all(thin_triangles(res.mesh)[flipped])
+        else:
+            assert res.flipped == 0
+        # every piece without a handle moved rigidly (same pairwise distances)
+        if res.floating_pieces:
+            data = arap_precompute(res.mesh, res.handle_vertices[:1])
+            for piece in data.floating[:5]:
+                if len(piece) > 1 and not np.isin(piece, res.handle_vertices).any():
+                    p = res.mesh.vertices[piece]
+                    q = x[piece]
+                    d0 = np.hypot(*(p - p[0]).T)
+                    np.testing.assert_allclose(np.hypot(*(q - q[0]).T), d0, atol=1e-6 * diag)
+
+
+def ac_load(path):
+    import alphacontours as ac
+
+    return ac.alpha_contours(ac.load(path))
+
+
+def test_handles_are_checked(tmp_path, capsys):
+    from alphacontours.domain import SnapWarning
+
+    shape = sketch_shape()  # a 10 x 10 ring with a 4 x 4 hole, alpha NaN: 1% of the box
+    with pytest.raises(SketchError, match="outside the sketch's bounding box"):
+        deform_sketch(shape, [((99999.0, 99999.0), (0.0, 0.0))], [(0.0, 0.0)])
+    with pytest.warns(SnapWarning, match="handle"):
+        deform_sketch(shape, [((5.0, 5.0), (6.0, 5.0))], [(0.0, 0.0)])  # in the hole

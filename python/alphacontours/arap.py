@@ -3,34 +3,54 @@
 
 Energy
 ------
-With rest positions ``p``, deformed positions ``x``, cotangent weights ``w`` and one
-rotation per cell,
+With rest positions ``p``, deformed positions ``x`` and one rotation per cell,
 
 * ``energy="spokes"`` (Sorkine and Alexa's cells: the one-ring of every vertex)::
 
       E(x, R) = sum_i sum_{j in N(i)} w_ij |(x_i - x_j) - R_i (p_i - p_j)|^2,
 
-  ``w_ij = (cot a_ij + cot b_ij) / 2`` (the off-diagonal of the cotangent Laplacian);
+  ``w_ij = -L_ij`` the off-diagonal of the operators' default Laplacian
+  (:func:`~alphacontours.operators.laplacian`: intrinsic Delaunay, mollified, necks
+  widened; every ``w_ij >= 0``, so ``E >= 0`` term by term) or, with
+  ``laplacian="cotan"``, of the cotangent Laplacian (``(cot a_ij + cot b_ij) / 2``,
+  negative on obtuse pairs);
 * ``energy="elements"`` (one rotation per triangle, as in 2D ARAP parameterisation)::
 
-      E(x, R) = sum_f sum_{edges ij of f} (cot theta_ij^f / 2) |(x_i - x_j) - R_f (p_i - p_j)|^2
-              = sum_f area_f |J_f - R_f|_F^2,
+      E(x, R) = sum_f area_f |J_f - R_f|_F^2,
 
-  ``J_f`` the Jacobian of the piecewise-linear map on triangle ``f``.
+  ``J_f`` the Jacobian of the piecewise-linear map on triangle ``f``; its Hessian in
+  ``x`` is the cotangent Laplacian.
 
 Local-global solver
 -------------------
 *Local step*: every cell's best rotation for fixed ``x``, in closed form: with the 2x2
-covariance ``S = sum w e e'^T`` (``e = p_i - p_j``, ``e' = x_i - x_j``) the rotation
-maximising ``tr(R S)`` is the rotation by ``atan2(S_12 - S_21, S_11 + S_22)``, the same
-as ``V U^T`` from the SVD ``S = U Sigma V^T`` with the reflection fix (det = +1).
-*Global step*: for fixed rotations ``E`` is quadratic in ``x`` with matrix the cotangent
-Laplacian ``L``; the constrained vertices are eliminated (``x_c`` given) and the free ones
-solve ``L_ff x_f = b_f - L_fc x_c``, with ``L_ff`` factorised once in
-:func:`arap_precompute` ("factor once, solve many times"). Each step minimises exactly
-over its block, so ``E(x_k) = min_R E(x_k, R)`` never increases; constraints hold
-exactly. A connected component without constrained vertices is pinned at one vertex
-(its rest position), so it stays where it is.
+covariance ``S = sum w e e'^T`` (``e = p_i - p_j``, ``e' = x_i - x_j``; for elements
+``S = J_f^T``) the rotation maximising ``tr(R S)`` is the rotation by ``atan2(S_12 -
+S_21, S_11 + S_22)``, the same as ``V U^T`` from the SVD ``S = U Sigma V^T`` with the
+reflection fix (det = +1). *Global step*: for fixed rotations ``E`` is quadratic in
+``x`` with matrix ``L`` (the Laplacian of the weights); the constrained vertices are
+eliminated (``x_c`` given) and the free ones solve ``L_ff x_f = b_f - L_fc x_c``, with
+``L_ff`` factorised once in :func:`arap_precompute` ("factor once, solve many times").
+Each step minimises exactly over its block, so ``E(x_k) = min_R E(x_k, R)`` never
+increases; constraints hold exactly.
+
+Pieces without a handle
+-----------------------
+A connected piece without constrained vertices (a dot, a detached stroke, an eye) has
+no determined position. It is not solved for: it is kept rigid and moved with the
+rigid motion that best fits the deformation of the solved vertices nearest to it, so
+it follows the drawing around it (:attr:`ArapData.floating`,
+:attr:`DeformResult.floating_pieces`).
+
+Why the energy rose before (issue 12)
+-------------------------------------
+With the plain cotangent Laplacian of the default meshes, pieces joined to the handles
+only through the manifold fix's 2e-5-wide strips make ``L_ff`` nearly singular (the
+strips' weights are ~1e-3 of the others, the largest diagonal entries 1e6 to 5e8 times
+the median): the global step's solve lost the digits that the small energy changes
+live in, and the "exact" minimisation was not. The default weights (mollified intrinsic
+Laplacian, widened necks) bound the diagonal ratio below 1e3 and give such pieces a
+real link.
 
 Coordinates are the mesh's (sketch units); nothing depends on the y direction.
 """
@@ -49,7 +69,8 @@ import scipy.sparse as sp
 
 from .errors import SketchError
 from .heat import _factorise
-from .mesh import SketchMesh, shape_from_polygons
+from .mesh import SketchMesh
+from .pieces import select_pieces
 from .shape import Contour, SketchShape
 
 __all__ = [
@@ -77,12 +98,19 @@ class ArapData:
     triangles : (F, 3) int64 array
     constrained : (k,) int64 array
         The user's constrained vertices, in the order their positions are given.
-    pinned : (g,) int64 array
-        One vertex per connected component without constraints (kept at rest).
+    floating : list of int64 arrays
+        The vertices of each connected piece without a constrained vertex. They are not
+        solved for: :func:`arap_solve` moves each such piece rigidly with the part of the
+        deformed mesh nearest to it (a dot, a detached stroke follows the drawing around
+        it).
     free : int64 array
+        The unknowns: the vertices of the constrained pieces that are not constrained.
     energy : {"spokes", "elements"}
     L : scipy.sparse.csr_matrix
-        The cotangent Laplacian.
+        The matrix of the global step (the Hessian of the energy / 2).
+    laplacian : {"intrinsic", "cotan"}
+        The weights of the spokes energy (elements: always the cotangent Laplacian, the
+        exact Hessian of ``sum area |J - R|^2``).
     seconds : float
         Precomputation time.
     """
@@ -90,24 +118,25 @@ class ArapData:
     rest: np.ndarray
     triangles: np.ndarray
     constrained: np.ndarray
-    pinned: np.ndarray
+    floating: list[np.ndarray]
     free: np.ndarray
     energy: str
     L: sp.csr_matrix
+    laplacian: str
     seconds: float
-    # cells: directed edges (i, j) with weights and the cell index of each
+    # spokes: directed edges (i, j) with weights; elements: gradients and areas
     _ei: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
     _ej: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
     _w: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
-    _cell: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
-    _n_cells: int = 0
+    _grad: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
+    _area: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
     _solve: Any = field(repr=False, default=None)
     _L_fk: sp.csr_matrix = field(repr=False, default=None)  # type: ignore[assignment]
 
     @property
     def known(self) -> np.ndarray:
-        """Constrained then pinned vertices (the eliminated unknowns)."""
-        return np.concatenate([self.constrained, self.pinned])
+        """The eliminated unknowns (the constrained vertices)."""
+        return self.constrained
 
 
 def _mesh_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -127,26 +156,32 @@ def _mesh_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
     return v, t.astype(np.int64)
 
 
-def _cotan_weights(v: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """``(F, 3)``: half the cotangent of the angle at corner k (opposite edge k+1, k+2)."""
-    out = np.empty((len(t), 3))
-    e1 = v[t[:, 1]] - v[t[:, 0]]
-    e2 = v[t[:, 2]] - v[t[:, 0]]
+def _gradients(v: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(grad (F, 3, 2), area (F,))``: the gradient of each corner's hat function on
+    its triangle (``perp(opposite edge) / (2 area)``) and the triangle areas."""
+    p0, p1, p2 = v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
+    e1, e2 = p1 - p0, p2 - p0
     a2 = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
     if np.any(a2 <= 0):
         raise SketchError(
             "ARAP needs counter-clockwise, non-degenerate triangles "
             f"({int(np.sum(a2 <= 0))} with non-positive signed area)"
         )
-    for k in range(3):
-        o, i, j = t[:, k], t[:, (k + 1) % 3], t[:, (k + 2) % 3]
-        a = v[i] - v[o]
-        b = v[j] - v[o]
-        out[:, k] = 0.5 * np.einsum("ij,ij->i", a, b) / a2
-    return out
+    grad = np.empty((len(t), 3, 2))
+    for k, (i, j) in enumerate(((p1, p2), (p2, p0), (p0, p1))):
+        d = j - i  # the edge opposite corner k, counter-clockwise
+        grad[:, k, 0] = -d[:, 1] / a2
+        grad[:, k, 1] = d[:, 0] / a2
+    return grad, 0.5 * a2
 
 
-def arap_precompute(mesh: Any, constrained_vertices: Any, *, energy: str = "spokes") -> ArapData:
+def arap_precompute(
+    mesh: Any,
+    constrained_vertices: Any,
+    *,
+    energy: str = "spokes",
+    laplacian: str = "intrinsic",
+) -> ArapData:
     """Precompute ARAP for a mesh and its constrained vertices.
 
     Parameters
@@ -157,6 +192,10 @@ def arap_precompute(mesh: Any, constrained_vertices: Any, *, energy: str = "spok
         (handles and fixed vertices alike).
     energy : {"spokes", "elements"}
         Rotation per vertex one-ring (Sorkine and Alexa 2007) or per triangle.
+    laplacian : {"intrinsic", "cotan"}
+        Weights of the spokes energy: the default Laplacian of the operators
+        (:func:`~alphacontours.operators.laplacian`: non-negative weights, necks widened,
+        well conditioned) or the plain cotangent weights (negative on obtuse triangles).
 
     Returns
     -------
@@ -164,86 +203,86 @@ def arap_precompute(mesh: Any, constrained_vertices: Any, *, energy: str = "spok
         With ``L_ff`` factorised.
     """
     from .harmonic import _components
-    from .operators import cotan_laplacian
+    from .operators import LAPLACIAN_KINDS, cotan_laplacian
+    from .operators import laplacian as laplacian_matrix
 
     t0 = time.perf_counter()
     if energy not in _ENERGIES:
         raise SketchError(f"energy must be one of {_ENERGIES}, got {energy!r}")
+    if laplacian not in LAPLACIAN_KINDS:
+        raise SketchError(f"laplacian must be one of {LAPLACIAN_KINDS}, got {laplacian!r}")
     v, t = _mesh_arrays(mesh)
-    L = cotan_laplacian(mesh)
+    grad, area = _gradients(v, t)
     n = len(v)
     c = np.asarray(constrained_vertices, dtype=np.int64).ravel()
     if c.size and (c.min() < 0 or c.max() >= n):
         raise SketchError(f"constrained vertices must be in [0, {n}), got {c.min()}..{c.max()}")
     if len(np.unique(c)) != len(c):
         raise SketchError("constrained vertices must be distinct")
-    wc = _cotan_weights(v, t)
+    if energy == "spokes":
+        L = laplacian_matrix(mesh, laplacian)
+        C = L.tocoo()
+        off = C.row != C.col
+        ei, ej, w = C.row[off].astype(np.int64), C.col[off].astype(np.int64), -C.data[off]
+    else:
+        L = cotan_laplacian(mesh)
+        ei = ej = w = None
     n_comp, comp = _components(L)
     has = np.zeros(n_comp, dtype=bool)
     has[comp[c]] = True
-    pinned = []
-    for k in np.flatnonzero(~has):
-        members = np.flatnonzero(comp == k)
-        centre = v[members].mean(axis=0)
-        pinned.append(members[np.argmin(np.hypot(*(v[members] - centre).T))])
-    pinned_a = np.asarray(pinned, dtype=np.int64)
-    known = np.concatenate([c, pinned_a])
-    is_known = np.zeros(n, dtype=bool)
-    is_known[known] = True
-    free = np.flatnonzero(~is_known)
-    # directed edges (i -> j) of every triangle, both directions, weight of that triangle
-    ei = np.concatenate(
-        [t[:, (k + 1) % 3] for k in range(3)] + [t[:, (k + 2) % 3] for k in range(3)]
-    )
-    ej = np.concatenate(
-        [t[:, (k + 2) % 3] for k in range(3)] + [t[:, (k + 1) % 3] for k in range(3)]
-    )
-    w = np.concatenate([wc[:, k] for k in range(3)] * 2)
-    if energy == "spokes":
-        # merge the copies of i -> j (one per triangle containing the edge): weight w_ij
-        key, inv = np.unique(ei * n + ej, return_inverse=True)
-        w = np.bincount(inv.ravel(), weights=w, minlength=len(key))
-        ei, ej = key // n, key % n
-        cell, n_cells = ei, n  # cell of directed edge i -> j: vertex i
-    else:
-        cell, n_cells = np.tile(np.arange(len(t)), 6), len(t)
-        # each undirected triangle edge once (the energy counts it once per triangle)
-        half = 3 * len(t)
-        ei, ej, w, cell = ei[:half], ej[:half], w[:half], cell[:half]
+    floating = [np.flatnonzero(comp == k) for k in np.flatnonzero(~has)]
+    is_c = np.zeros(n, dtype=bool)
+    is_c[c] = True
+    free = np.flatnonzero(~is_c & has[comp])
+    L = sp.csr_matrix(L)
     Lf = L[free][:, free]
     solve = _factorise(Lf) if len(free) else None
     return ArapData(
         rest=v,
         triangles=t,
         constrained=c,
-        pinned=pinned_a,
+        floating=floating,
         free=free,
         energy=energy,
         L=L,
+        laplacian=laplacian if energy == "spokes" else "cotan",
         seconds=time.perf_counter() - t0,
         _ei=ei,
         _ej=ej,
         _w=w,
-        _cell=cell,
-        _n_cells=n_cells,
+        _grad=grad,
+        _area=area,
         _solve=solve,
-        _L_fk=L[free][:, known].tocsr(),
+        _L_fk=L[free][:, c].tocsr(),
     )
+
+
+def _jacobians(data: ArapData, x: np.ndarray) -> np.ndarray:
+    """``(F, 2, 2)``: the Jacobian of the piecewise-linear map ``rest -> x`` per triangle."""
+    xt = x[data.triangles]  # (F, 3, 2)
+    return np.einsum("fka,fkb->fab", xt, data._grad)
 
 
 def _local_step(data: ArapData, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     """Best rotation per cell: ``(cos, sin, energy)`` (energy at these rotations)."""
+    if data.energy == "elements":
+        J = _jacobians(data, x)
+        theta = np.arctan2(J[:, 1, 0] - J[:, 0, 1], J[:, 0, 0] + J[:, 1, 1])
+        cs, sn = np.cos(theta), np.sin(theta)
+        R = np.stack([np.stack([cs, -sn], -1), np.stack([sn, cs], -1)], axis=1)
+        energy = float(np.sum(data._area * np.sum((J - R) ** 2, axis=(1, 2))))
+        return cs, sn, energy
     p = data.rest
     e = p[data._ei] - p[data._ej]
     d = x[data._ei] - x[data._ej]
     w = data._w
-    n = data._n_cells
+    n = len(p)
     # S = sum w e d^T; angle = atan2(S12 - S21, S11 + S22)
-    tr = np.bincount(data._cell, weights=w * (e[:, 0] * d[:, 0] + e[:, 1] * d[:, 1]), minlength=n)
-    sk = np.bincount(data._cell, weights=w * (e[:, 0] * d[:, 1] - e[:, 1] * d[:, 0]), minlength=n)
+    tr = np.bincount(data._ei, weights=w * (e[:, 0] * d[:, 0] + e[:, 1] * d[:, 1]), minlength=n)
+    sk = np.bincount(data._ei, weights=w * (e[:, 0] * d[:, 1] - e[:, 1] * d[:, 0]), minlength=n)
     theta = np.arctan2(sk, tr)
     cs, sn = np.cos(theta), np.sin(theta)
-    c, s = cs[data._cell], sn[data._cell]
+    c, s = cs[data._ei], sn[data._ei]
     re = np.c_[c * e[:, 0] - s * e[:, 1], s * e[:, 0] + c * e[:, 1]]
     energy = float(np.sum(w * np.sum((d - re) ** 2, axis=1)))
     return cs, sn, energy
@@ -252,29 +291,40 @@ def _local_step(data: ArapData, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
 def _rhs(data: ArapData, cs: np.ndarray, sn: np.ndarray) -> np.ndarray:
     """``b`` of the global step ``L x = b`` for the given rotations."""
     p = data.rest
-    e = p[data._ei] - p[data._ej]
-    w = data._w
     n = len(p)
     if data.energy == "spokes":
         # b_i = sum_j w_ij / 2 (R_i + R_j) e_ij (each directed edge once)
+        e = p[data._ei] - p[data._ej]
+        w = data._w
         c = 0.5 * (cs[data._ei] + cs[data._ej])
         s = 0.5 * (sn[data._ei] + sn[data._ej])
         re = np.c_[c * e[:, 0] - s * e[:, 1], s * e[:, 0] + c * e[:, 1]]
         bx = np.bincount(data._ei, weights=w * re[:, 0], minlength=n)
         by = np.bincount(data._ei, weights=w * re[:, 1], minlength=n)
-    else:
-        c, s = cs[data._cell], sn[data._cell]
-        re = np.c_[c * e[:, 0] - s * e[:, 1], s * e[:, 0] + c * e[:, 1]]
-        bx = np.bincount(data._ei, weights=w * re[:, 0], minlength=n)
-        bx -= np.bincount(data._ej, weights=w * re[:, 0], minlength=n)
-        by = np.bincount(data._ei, weights=w * re[:, 1], minlength=n)
-        by -= np.bincount(data._ej, weights=w * re[:, 1], minlength=n)
-    return np.c_[bx, by]
+        return np.c_[bx, by]
+    # b_k = sum_f area_f R_f grad_k^f
+    g = data._grad  # (F, 3, 2)
+    rg = (
+        np.stack(
+            [
+                cs[:, None] * g[..., 0] - sn[:, None] * g[..., 1],
+                sn[:, None] * g[..., 0] + cs[:, None] * g[..., 1],
+            ],
+            axis=-1,
+        )
+        * data._area[:, None, None]
+    )
+    t = data.triangles.ravel()
+    return np.c_[
+        np.bincount(t, weights=rg[..., 0].ravel(), minlength=n),
+        np.bincount(t, weights=rg[..., 1].ravel(), minlength=n),
+    ]
 
 
-def _global_step(data: ArapData, b: np.ndarray, xk: np.ndarray) -> np.ndarray:
-    """Solve for the free vertices with the known ones ``xk`` (``(k + g, 2)``)."""
-    x = np.empty_like(data.rest)
+def _global_step(data: ArapData, b: np.ndarray, xk: np.ndarray, x0: np.ndarray) -> np.ndarray:
+    """Solve for the free vertices with the known ones ``xk``; the others (floating
+    pieces) keep their positions in ``x0``."""
+    x = np.array(x0, dtype=np.float64)
     x[data.known] = xk
     if data._solve is not None:
         x[data.free] = data._solve(np.ascontiguousarray(b[data.free] - data._L_fk @ xk))
@@ -325,7 +375,8 @@ def arap_solve(
         the constraint displacements, same factorisation), ``"rigid"`` (the best rigid
         motion of the constrained vertices applied to the whole mesh; exact when the
         constraints move rigidly), ``"rest"``, or given positions (e.g. the previous
-        frame). The constrained vertices are set to ``positions`` in any case.
+        frame). The constrained vertices are set to ``positions`` in any case; the
+        floating pieces (``data.floating``) start at rest and are placed at the end.
     tol : float, default 0
         Stop early when the energy drops by less than ``tol`` times its value.
     return_energies : bool
@@ -335,6 +386,8 @@ def arap_solve(
     Returns
     -------
     (V, 2) float64 array, or ``(positions, energies)``
+        The floating pieces moved rigidly with the deformed vertices nearest to them
+        (their ARAP energy stays 0, so the energies are those of the solved pieces).
     """
     x_c = np.asarray(positions, dtype=np.float64)
     k = len(data.constrained)
@@ -345,7 +398,7 @@ def arap_solve(
     if not isinstance(iterations, (int, np.integer)) or iterations < 0:
         raise SketchError(f"iterations: expected an integer >= 0, got {iterations!r}")
     p = data.rest
-    xk = np.concatenate([x_c, p[data.pinned]])
+    xk = x_c
     if isinstance(initial, str):
         if initial == "rest":
             x = p.copy()
@@ -353,7 +406,7 @@ def arap_solve(
             R, tr = _rigid_fit(p[data.constrained], x_c) if k else (np.eye(2), np.zeros(2))
             x = p @ R.T + tr
         elif initial == "harmonic":
-            x = _global_step(data, data.L @ p, xk)  # L x = L p: p + harmonic displacement
+            x = _global_step(data, data.L @ p, xk, p)  # L x = L p: p + harmonic displacement
         else:
             raise SketchError(
                 f"initial must be 'harmonic', 'rigid', 'rest' or an array, got {initial!r}"
@@ -363,16 +416,48 @@ def arap_solve(
         if x.shape != p.shape:
             raise SketchError(f"initial: expected shape {p.shape}, got {x.shape}")
     x[data.known] = xk
+    for piece in data.floating:  # kept rigid (at rest) while the others are solved
+        x[piece] = p[piece]
     cs, sn, e = _local_step(data, x)
     energies = [e]
     for _ in range(int(iterations)):
-        x = _global_step(data, _rhs(data, cs, sn), xk)
+        x = _global_step(data, _rhs(data, cs, sn), xk, x)
         cs, sn, e = _local_step(data, x)
         energies.append(e)
         if tol > 0 and energies[-2] - e <= tol * max(energies[-2], 1e-300):
             break
+    x = _place_floating(data, x)
     if return_energies:
         return x, np.asarray(energies)
+    return x
+
+
+#: Vertices of the deformed pieces whose motion a floating piece follows.
+_ANCHORS = 16
+
+
+def _place_floating(data: ArapData, x: np.ndarray) -> np.ndarray:
+    """Move every floating piece by the rigid motion that best fits the deformation of
+    the ``_ANCHORS`` solved vertices nearest to it (its energy stays 0)."""
+    if not data.floating:
+        return x
+    from scipy.spatial import cKDTree
+
+    p = data.rest
+    solved = np.ones(len(p), dtype=bool)
+    for piece in data.floating:
+        solved[piece] = False
+    ids = np.flatnonzero(solved)
+    if len(ids) == 0:
+        return x
+    tree = cKDTree(p[ids])
+    x = x.copy()
+    for piece in data.floating:
+        d = tree.query(p[piece])[0]
+        closest = p[piece[int(np.argmin(d))]]
+        anchors = ids[np.atleast_1d(tree.query(closest, k=min(_ANCHORS, len(ids)))[1])]
+        R, tr = _rigid_fit(p[anchors], x[anchors])
+        x[piece] = p[piece] @ R.T + tr
     return x
 
 
@@ -404,8 +489,15 @@ class DeformResult:
     handle_nearest : (h,) int64 array
         The mesh vertex nearest to each ``from`` point.
     energies : (iterations + 1,) float64 array
+        ARAP energy before the first and after every iteration (non-increasing).
     seconds : dict of str to float
         ``"mesh"``, ``"precompute"``, ``"solve"``.
+    floating_pieces : int
+        Connected pieces without a handle or fixed vertex, moved rigidly with the
+        deformed part nearest to them (:func:`arap_solve`).
+    carried_vertices : int
+        Vertices of the thin strips around isolated strokes re-placed after the solve
+        (:func:`carry_strips`).
     """
 
     strokes: list[np.ndarray]
@@ -420,6 +512,17 @@ class DeformResult:
     energies: np.ndarray
     alpha: float = float("nan")
     seconds: dict[str, float] = field(default_factory=dict)
+    floating_pieces: int = 0
+    carried_vertices: int = 0
+
+    @property
+    def flipped(self) -> int:
+        """Number of triangles whose orientation the deformation reversed (signed area
+        <= 0 after; every rest triangle is counter-clockwise)."""
+        t = self.mesh.triangles
+        x = self.vertices
+        e1, e2 = x[t[:, 1]] - x[t[:, 0]], x[t[:, 2]] - x[t[:, 0]]
+        return int(np.sum(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0] <= 0))
 
     @property
     def shape(self) -> SketchShape:
@@ -455,6 +558,7 @@ def deform_sketch(
     fill_holes: bool = False,
     iterations: int = 30,
     energy: str = "spokes",
+    laplacian: str = "intrinsic",
     initial: Any = "harmonic",
     radius: float | None = None,
     mesh: SketchMesh | None = None,
@@ -468,15 +572,20 @@ def deform_sketch(
         With its strokes (every sample is a mesh vertex, so the deformed strokes are read
         off the deformed mesh).
     handles : sequence of ((x, y), (x, y)) pairs, or (h, 2, 2) array
-        ``(from, to)``: the mesh vertex nearest to ``from`` moves to ``to``.
+        ``(from, to)``: the mesh vertex nearest to ``from`` moves to ``to``. A ``from``
+        point outside the sketch's bounding box (grown by alpha) is a
+        :class:`SketchError`; one outside the shape and farther than alpha from it is
+        moved with a :class:`~alphacontours.domain.SnapWarning`.
     fixed : (m, 2) points
-        Mesh vertices (nearest to each point) that stay in place.
+        Mesh vertices (nearest to each point) that stay in place (the same rules).
     fill_holes : bool
         ``False``: the full shape (holes stay holes, parts separated by a hole deform
         independently); ``True``: the outer boundary only, the shape rebuilt from the
         exterior contours (the sketch as one solid per component).
     iterations : int
     energy : {"spokes", "elements"}
+    laplacian : {"intrinsic", "cotan"}
+        Weights of the spokes energy (:func:`arap_precompute`).
     initial : see :func:`arap_solve`
     radius : float, optional
         Region constraints: every mesh vertex within ``radius`` (sketch units) of a
@@ -515,22 +624,25 @@ def deform_sketch(
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     if mesh is None:
-        target = shape
-        if fill_holes:
-            target = shape_from_polygons(
-                [c.points for c in shape.exteriors], strokes=shape.strokes, alpha=shape.alpha
-            )
+        target = select_pieces(shape, fill_holes=True) if fill_holes else shape
         mesh = target.triangulate(**(mesh_kw or {}))
     timings["mesh"] = time.perf_counter() - t0
     from scipy.spatial import cKDTree
 
-    tree = cKDTree(mesh.vertices)
+    from .domain import snap_to_nodes
 
-    def snap(points: np.ndarray) -> list[np.ndarray]:
+    tree = cKDTree(mesh.vertices)
+    v = mesh.vertices
+    if math.isfinite(shape.alpha) and shape.alpha > 0:
+        limit = float(shape.alpha)
+    else:
+        limit = 0.01 * float(np.hypot(*(v.max(axis=0) - v.min(axis=0))))
+
+    def snap(points: np.ndarray, what: str) -> list[np.ndarray]:
         """The vertices of each point: the nearest one, plus all within ``radius``."""
         if len(points) == 0:
             return []
-        near = tree.query(points)[1]
+        near = snap_to_nodes(v, mesh.triangles, points, what, limit)[0]
         if not radius:
             return [np.array([i], dtype=np.int64) for i in near]
         balls = tree.query_ball_point(points, float(radius))
@@ -539,7 +651,7 @@ def deform_sketch(
             for i, b in zip(near, balls)
         ]
 
-    h_sets, f_sets = snap(h[:, 0]), snap(f)
+    h_sets, f_sets = snap(h[:, 0], "handle"), snap(f, "fixed point")
     hv = np.concatenate(h_sets) if h_sets else np.zeros(0, dtype=np.int64)
     fv = np.concatenate(f_sets) if f_sets else np.zeros(0, dtype=np.int64)
     verts = np.concatenate([hv, fv])
@@ -564,12 +676,13 @@ def deform_sketch(
                 f"{mesh.vertices[uniq[j]].tolist()} with different targets {tj.tolist()}"
             )
     t0 = time.perf_counter()
-    data = arap_precompute(mesh, uniq, energy=energy)
+    data = arap_precompute(mesh, uniq, energy=energy, laplacian=laplacian)
     timings["precompute"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     x, energies = arap_solve(
         data, targets[first], iterations, initial=initial, return_energies=True
     )
+    x, carried = carry_strips(mesh, x, keep=uniq)
     timings["solve"] = time.perf_counter() - t0
     return DeformResult(
         strokes=[x[np.asarray(ids)] for ids in mesh.stroke_vertices],
@@ -584,7 +697,83 @@ def deform_sketch(
         energies=energies,
         alpha=float(shape.alpha),
         seconds=timings,
+        floating_pieces=len(data.floating),
+        carried_vertices=carried,
     )
+
+
+def carry_strips(mesh: Any, x: np.ndarray, keep: Any = ()) -> tuple[np.ndarray, int]:
+    """Carry the vertices that hug a stroke sample rigidly with it.
+
+    The manifold fix leaves the contour ~1e-5 of the bounding box from an isolated
+    stroke, and samples of different strokes can lie 1e-7 of it apart; ARAP has almost
+    no stiffness at that scale, and a deformation of the order of the sketch flips some
+    of those thin triangles. The vertices closer than the neck width
+    (:data:`~alphacontours.necks.NECK_WIDTH` times the bounding-box diagonal, 4e-5) are
+    grouped (connected through such pairs); in each group with a stroke sample, every
+    other vertex is placed at the sample's deformed position plus its rest offset
+    turned by the sample's rotation (the best rotation of the sample's mesh edges). A
+    group with a constrained vertex follows that vertex instead. The strips keep their
+    width and follow their strokes; nothing moves by more than the neck width from the
+    ARAP solution's shape.
+
+    Parameters
+    ----------
+    mesh : SketchMesh
+    x : (V, 2) array
+        Deformed positions.
+    keep : sequence of int
+        Vertices not to move (the constrained ones).
+
+    Returns
+    -------
+    x : (V, 2) float64 array
+    moved : int
+        Number of vertices re-placed.
+    """
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    from .necks import NECK_WIDTH
+
+    p = np.asarray(mesh.vertices, dtype=np.float64)
+    n = len(p)
+    stroke = np.zeros(n, dtype=bool)
+    if mesh.stroke_vertices:
+        stroke[np.concatenate([np.asarray(s, dtype=np.int64) for s in mesh.stroke_vertices])] = True
+    if n == 0 or not stroke.any():
+        return x, 0
+    width = NECK_WIDTH * float(np.hypot(*(p.max(axis=0) - p.min(axis=0))))
+    pairs = cKDTree(p).query_pairs(width, output_type="ndarray")
+    if len(pairs) == 0:
+        return x, 0
+    g = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    _, group = connected_components(g, directed=False)
+    fixed = np.zeros(n, dtype=bool)
+    fixed[np.asarray(keep, dtype=np.int64)] = True
+    # the leader of each group: a constrained vertex, else a stroke sample (lowest index)
+    rank = np.where(fixed, 0, np.where(stroke, 1, 2))
+    order = np.lexsort((np.arange(n), rank, group))
+    first = np.r_[True, group[order][1:] != group[order][:-1]]
+    leader = np.full(group.max() + 1, -1)
+    leader[group[order][first]] = order[first]
+    lead = leader[group]
+    ids = np.flatnonzero((lead != np.arange(n)) & (rank[lead] < 2) & ~fixed)
+    if len(ids) == 0:
+        return x, 0
+    q = lead[ids]
+    t = np.asarray(mesh.triangles, dtype=np.int64)
+    ei = np.concatenate([t[:, 0], t[:, 1], t[:, 2], t[:, 1], t[:, 2], t[:, 0]])
+    ej = np.concatenate([t[:, 1], t[:, 2], t[:, 0], t[:, 0], t[:, 1], t[:, 2]])
+    e, d = p[ei] - p[ej], x[ei] - x[ej]
+    tr = np.bincount(ei, weights=e[:, 0] * d[:, 0] + e[:, 1] * d[:, 1], minlength=n)
+    sk = np.bincount(ei, weights=e[:, 0] * d[:, 1] - e[:, 1] * d[:, 0], minlength=n)
+    theta = np.arctan2(sk, tr)
+    off = p[ids] - p[q]
+    c, s = np.cos(theta[q]), np.sin(theta[q])
+    x = np.array(x, dtype=np.float64)
+    x[ids] = x[q] + np.c_[c * off[:, 0] - s * off[:, 1], s * off[:, 0] + c * off[:, 1]]
+    return x, len(ids)
 
 
 def read_handles(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray, float | None]:

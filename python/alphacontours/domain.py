@@ -19,7 +19,14 @@ from scipy.spatial import cKDTree
 
 from .errors import SketchError
 
-__all__ = ["LaplacianDomain", "SnapWarning", "as_domain", "snap_distance", "snap_points"]
+__all__ = [
+    "LaplacianDomain",
+    "SnapWarning",
+    "as_domain",
+    "snap_distance",
+    "snap_points",
+    "snap_to_nodes",
+]
 
 
 class SnapWarning(UserWarning):
@@ -243,12 +250,26 @@ def snap_points(
     SketchError
         A non-finite point, or one outside the bounding box.
     """
+    limit = snap_distance(domain) if max_distance is None else float(max_distance)
+    return snap_to_nodes(domain.vertices, domain.triangles, points, what, limit)
+
+
+def snap_to_nodes(
+    vertices: np.ndarray,
+    triangles: np.ndarray | None,
+    points: Any,
+    what: str,
+    max_distance: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`snap_points` on bare arrays: nodes ``vertices`` (V, 2), optional
+    counter-clockwise ``triangles`` (a point inside one is never warned about), the
+    snapping distance ``max_distance`` in sketch units."""
     import warnings
 
     p = _as_xy(points, what)
-    v = domain.vertices
+    v = np.asarray(vertices, dtype=np.float64)
+    limit = float(max_distance)
     lo, hi = v.min(axis=0), v.max(axis=0)
-    limit = snap_distance(domain) if max_distance is None else float(max_distance)
     out = np.any((p < lo - limit) | (p > hi + limit), axis=1)
     if out.any():
         q = p[np.flatnonzero(out)[0]]
@@ -259,8 +280,8 @@ def snap_points(
         )
     dist, nodes = cKDTree(v).query(p)
     far = dist > limit
-    if far.any() and domain.triangles is not None and len(domain.triangles):
-        far[far] = ~_in_triangles(v, domain.triangles, p[far])  # inside: no warning
+    if far.any() and triangles is not None and len(triangles):
+        far[far] = ~_in_triangles(v, np.asarray(triangles), p[far])  # inside: no warning
     for i in np.flatnonzero(far):
         q, n = p[i], v[nodes[i]]
         label = what if len(p) == 1 else f"{what} {i}"

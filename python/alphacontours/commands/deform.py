@@ -5,7 +5,8 @@
     alphacontours deform SKETCH --handles handles.json [--fill-holes] -o deformed.svg
 
 The handles file (JSON, sketch coordinates; points are snapped to the nearest mesh
-vertices)::
+vertices: a point outside the sketch's bounding box is an error, one moved farther than
+alpha a warning)::
 
     {"fixed": [[x, y], ...],
      "handles": [{"from": [x, y], "to": [x, y]}, ...],
@@ -15,7 +16,9 @@ vertices)::
 vertex within ``r`` of a point is constrained (a handle region moves by ``to - from``);
 without, only the nearest vertex.
 
-OUT is ``.svg`` (the deformed strokes; ``--with-shape`` adds the deformed sketch shape
+Pieces of the shape without a handle or fixed point move rigidly with the deformed part
+nearest to them (``--keep largest`` drops them instead). OUT is ``.svg`` (the deformed
+strokes; ``--with-shape`` adds the deformed sketch shape
 underneath; :func:`alphacontours.load` reads the strokes back), ``.json`` (the deformed
 strokes as a sketch JSON file) or ``.png`` (rest and deformed side by side). ``--png``
 writes the picture in addition.
@@ -29,7 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import SketchError
-from ._args import add_sketch_arguments, load_shape
+from ._args import add_sketch_arguments, load_shape, warnings_to_stderr
 from .heat import check_output, save_figure
 
 
@@ -90,14 +93,15 @@ def run(args: argparse.Namespace) -> int:
     if len(handles) == 0:
         raise SketchError(f"{args.handles}: no handles")
     shape = load_shape(args)
-    res = deform_sketch(
-        shape,
-        handles,
-        fixed,
-        iterations=args.iterations,
-        energy=args.energy,
-        radius=radius,
-    )
+    with warnings_to_stderr():
+        res = deform_sketch(
+            shape,
+            handles,
+            fixed,
+            iterations=args.iterations,
+            energy=args.energy,
+            radius=radius,
+        )
     suffix = out.suffix.lower()
     filled = ", holes filled" if args.fill_holes else ""
     title = f"{Path(args.sketch).name}: ARAP ({args.energy}{filled})"
@@ -118,7 +122,9 @@ def run(args: argparse.Namespace) -> int:
         f"{args.output}: {len(res.strokes)} strokes deformed, mesh {res.mesh.n_vertices} "
         f"vertices / {res.mesh.n_triangles} triangles, {len(res.handle_vertices)} handle and "
         f"{len(res.fixed_vertices)} fixed vertices, "
-        f"energy {res.energies[0]:.4g} -> {res.energies[-1]:.4g}; "
+        f"energy {res.energies[0]:.4g} -> {res.energies[-1]:.4g}, {res.flipped} flipped "
+        f"triangles, {res.floating_pieces} pieces without a handle moved with their "
+        f"surroundings; "
         f"mesh {t['mesh']:.3f} s, precompute {t['precompute']:.3f} s, "
         f"solve {t['solve']:.3f} s ({len(res.energies) - 1} iterations)"
     )
