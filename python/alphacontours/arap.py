@@ -826,51 +826,8 @@ def read_handles(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray, 
     return h, f, radius
 
 
-def deform_figure(
-    result: DeformResult,
-    *,
-    title: str | None = None,
-    invert_y: bool = True,
-    width: float = 10.0,
-) -> Any:
-    """Rest (left) and deformed (right) sketch with the mesh faint underneath, handles as
-    red arrows (from the rest to the deformed position of the vertex nearest to each
-    ``from`` point; dots: the deformed handle vertices) and fixed vertices as blue
-    squares."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.collections import LineCollection
-    from matplotlib.figure import Figure
+def deform_figure(result: DeformResult, **kw: Any) -> Any:
+    """See :func:`alphacontours.fields_plot.deform_figure`."""
+    from .fields_plot import deform_figure as figure
 
-    fig = Figure(figsize=(width, width * 0.5), layout="constrained")
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(1, 2)
-    m = result.mesh
-    hn = result.handle_nearest
-    for ax, verts, strokes, label in (
-        (axes[0], m.vertices, result.rest_strokes, "rest"),
-        (axes[1], result.vertices, result.strokes, "deformed"),
-    ):
-        ax.triplot(verts[:, 0], verts[:, 1], m.triangles, color="#a6cee3", lw=0.2)
-        ax.add_collection(
-            LineCollection([s for s in strokes if len(s) > 1], colors="#222222", linewidths=0.9)
-        )
-        fv = verts[result.fixed_vertices]
-        ax.plot(fv[:, 0], fv[:, 1], "s", color="#1f78b4", ms=5, mec="k", mew=0.5)
-        ax.set_title(label, fontsize=9)
-        ax.set_aspect("equal")
-        ax.autoscale_view()
-        ax.set_axis_off()
-    for ax in axes:  # each handle's nearest vertex, from its rest to its deformed position
-        for a, b in zip(m.vertices[hn], result.vertices[hn]):
-            ax.annotate("", b, a, arrowprops={"arrowstyle": "->", "color": "#e31a1c", "lw": 1.2})
-        hv = result.vertices[result.handle_vertices]
-        ax.plot(hv[:, 0], hv[:, 1], "o", color="#e31a1c", ms=3)
-    lo = np.minimum(m.vertices.min(0), result.vertices.min(0))
-    hi = np.maximum(m.vertices.max(0), result.vertices.max(0))
-    pad = 0.03 * float(np.hypot(*(hi - lo)))
-    for ax in axes:
-        ax.set_xlim(lo[0] - pad, hi[0] + pad)
-        ax.set_ylim((hi[1] + pad, lo[1] - pad) if invert_y else (lo[1] - pad, hi[1] + pad))
-    if title:
-        fig.suptitle(title, fontsize=10)
-    return fig
+    return figure(result, **kw)

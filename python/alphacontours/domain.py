@@ -181,6 +181,21 @@ def _alpha_info(alpha: Any) -> dict[str, float]:
     return {"alpha": a} if np.isfinite(a) and a > 0 else {}
 
 
+def warn_moved(
+    label: str, point: np.ndarray, node: np.ndarray, distance: float, limit: float
+) -> None:
+    """Emit the :class:`SnapWarning` of a point moved to ``node``."""
+    import warnings
+
+    warnings.warn(
+        f"{label} ({point[0]:.6g}, {point[1]:.6g}) is {distance:.4g} units from the shape: "
+        f"moved to the nearest node ({node[0]:.6g}, {node[1]:.6g}), more than alpha = "
+        f"{limit:.4g} (inside a hole or outside the shape?)",
+        SnapWarning,
+        stacklevel=4,
+    )
+
+
 def _side(u: np.ndarray, w: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Twice the signed area of ``(u, w, q)`` per row (> 0: ``q`` left of ``u -> w``)."""
     return (w[:, 0] - u[:, 0]) * (q[1] - u[:, 1]) - (w[:, 1] - u[:, 1]) * (q[0] - u[:, 0])
@@ -264,8 +279,6 @@ def snap_to_nodes(
     """:func:`snap_points` on bare arrays: nodes ``vertices`` (V, 2), optional
     counter-clockwise ``triangles`` (a point inside one is never warned about), the
     snapping distance ``max_distance`` in sketch units."""
-    import warnings
-
     p = _as_xy(points, what)
     v = np.asarray(vertices, dtype=np.float64)
     limit = float(max_distance)
@@ -283,13 +296,5 @@ def snap_to_nodes(
     if far.any() and triangles is not None and len(triangles):
         far[far] = ~_in_triangles(v, np.asarray(triangles), p[far])  # inside: no warning
     for i in np.flatnonzero(far):
-        q, n = p[i], v[nodes[i]]
-        label = what if len(p) == 1 else f"{what} {i}"
-        warnings.warn(
-            f"{label} ({q[0]:.6g}, {q[1]:.6g}) is {dist[i]:.4g} units from the shape: moved "
-            f"to the nearest node ({n[0]:.6g}, {n[1]:.6g}), more than alpha = {limit:.4g} "
-            "(inside a hole or outside the shape?)",
-            SnapWarning,
-            stacklevel=3,
-        )
+        warn_moved(what if len(p) == 1 else f"{what} {i}", p[i], v[nodes[i]], dist[i], limit)
     return nodes.astype(np.int64), dist

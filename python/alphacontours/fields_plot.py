@@ -11,7 +11,7 @@ down) pass ``invert_y=True`` to see them the way they were drawn.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.collections import LineCollection
@@ -23,12 +23,22 @@ from matplotlib.tri import Triangulation
 
 from .errors import SketchError
 
+if TYPE_CHECKING:
+    from .arap import DeformResult
+    from .domain import LaplacianDomain
+    from .harmonic import HarmonicResult
+    from .heat import HeatResult
+
 __all__ = [
+    "deform_figure",
+    "draw_domain_function",
     "draw_mesh_function",
     "draw_shape_outline",
     "draw_stroke_function",
     "eigenfunction_figure",
     "function_grid_figure",
+    "harmonic_figure",
+    "heat_figure",
 ]
 
 #: Diverging colour map of the eigenfunction pictures (sign matters, 0 in the middle).
@@ -510,3 +520,274 @@ def _colorbar_label(normalize: bool | float, symbol: str) -> str:
         return f"${symbol}$"
     q = 1.0 if normalize is True else float(normalize)
     return f"${symbol}$ / " + _scale_name(q, f"$|{symbol}|$")
+
+
+# --------------------------------------------------------------------------------------
+# Applications: heat flow, harmonic interpolation, deformation
+# --------------------------------------------------------------------------------------
+
+
+def draw_domain_function(
+    domain: LaplacianDomain,
+    f: np.ndarray,
+    ax: Any,
+    *,
+    cmap: str = "inferno",
+    norm: Any = None,
+    alpha: float = 1.0,
+) -> Any:
+    """Draw a node function on a domain's own support: ``tripcolor`` on a mesh or an
+    alpha shape, the pixels of a raster, dots for a point cloud. Returns the artist."""
+    from matplotlib.tri import Triangulation
+
+    v = domain.vertices
+    f = np.asarray(f, dtype=np.float64)
+    if domain.kind == "raster":
+        x0, y0, h, nx, ny = domain.info["grid"]
+        img = np.full((ny, nx), np.nan)
+        pix = domain.info["pixels"]
+        img[pix[:, 1], pix[:, 0]] = f
+        return ax.imshow(
+            img,
+            origin="lower",
+            extent=(x0, x0 + nx * h, y0, y0 + ny * h),
+            cmap=cmap,
+            norm=norm,
+            interpolation="nearest",
+            alpha=alpha,
+        )
+    if domain.triangles is not None and len(domain.triangles):
+        tri = Triangulation(v[:, 0], v[:, 1], domain.triangles)
+        return ax.tripcolor(tri, f, cmap=cmap, norm=norm, shading="gouraud", alpha=alpha)
+    return ax.scatter(v[:, 0], v[:, 1], c=f, s=2, cmap=cmap, norm=norm, alpha=alpha, lw=0)
+
+
+def heat_figure(
+    result: HeatResult,
+    *,
+    strokes: list[np.ndarray] | None = None,
+    log: bool = True,
+    decades: float = 4.0,
+    title: str | None = None,
+    invert_y: bool = True,
+    width: float = 6.0,
+    cmap: str = "plasma",
+    linewidth: float = 1.5,
+) -> Any:
+    """A picture of a heat flow: the temperature on the domain (faint) and on the strokes
+    (thick), the source marked by a cyan star; values below the colour range are grey.
+
+    Parameters
+    ----------
+    result : HeatResult
+    strokes : list of (n_i, 2) arrays
+        The stroke samples (``shape.strokes``); default: read off the domain nodes.
+    log : bool
+        Logarithmic colour scale over ``decades`` decades below the maximum (heat from a
+        point source spans many orders of magnitude); linear otherwise.
+    invert_y : bool
+        y down, as SVG sketches are drawn.
+
+    Returns
+    -------
+    matplotlib.figure.Figure (save with ``fig.savefig(path, dpi=...)``)
+    """
+    from matplotlib import colormaps
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import LogNorm, Normalize
+    from matplotlib.figure import Figure
+
+    dom = result.domain
+    u = result.u
+    top = float(np.max(u)) if u.size and np.max(u) > 0 else 1.0
+    bottom = top * 10.0 ** (-decades) if log else 0.0
+    norm = LogNorm(vmin=bottom, vmax=top) if log else Normalize(0.0, top)
+    floor = 0.5 * bottom if log else -1.0  # below the colour range: drawn grey
+    base = colormaps[cmap]
+    v = dom.vertices
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    aspect = float((hi[1] - lo[1]) / max(hi[0] - lo[0], 1e-300))
+    fig = Figure(figsize=(width, max(2.0, width * min(aspect, 2.0)) + 0.4), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    shown = np.where(u > bottom, u, floor) if log else u
+    draw_domain_function(
+        dom, shown, ax, cmap=base.with_extremes(under="0.9"), norm=norm, alpha=0.45
+    )
+    if strokes is None:
+        strokes = [v[np.asarray(ids)] for ids in dom.stroke_vertices]
+    segs, vals = [], []
+    for s, f in zip(strokes, result.strokes):
+        s = np.asarray(s)
+        f = np.asarray(f, dtype=np.float64)
+        if len(s) < 2:
+            continue
+        segs.append(np.stack([s[:-1], s[1:]], axis=1))
+        vals.append(0.5 * (f[:-1] + f[1:]))
+    if segs:
+        val = np.concatenate(vals)
+        if log:
+            val = np.where(val > bottom, val, floor)
+        lc = LineCollection(
+            list(np.concatenate(segs)),
+            cmap=base.with_extremes(under="0.55"),
+            norm=norm,
+            linewidths=linewidth,
+            capstyle="round",
+        )
+        lc.set_array(val)
+        ax.add_collection(lc)
+        fig.colorbar(lc, ax=ax, shrink=0.7, label="temperature", extend="min" if log else None)
+    sp_ = v[result.source_vertex]
+    ax.plot([sp_[0]], [sp_[1]], marker="*", color="cyan", ms=12, mec="k", mew=0.6)
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    if invert_y:
+        ax.invert_yaxis()
+    ax.set_axis_off()
+    ax.set_title(
+        title or f"heat, t = {result.t:.4g} ({result.steps} implicit steps, {dom.kind})",
+        fontsize=9,
+    )
+    return fig
+
+
+def harmonic_figure(
+    result: HarmonicResult,
+    *,
+    strokes: list[np.ndarray] | None = None,
+    title: str | None = None,
+    invert_y: bool = True,
+    width: float = 6.0,
+    cmap: str = "viridis",
+    linewidth: float = 1.8,
+) -> Any:
+    """A picture of a harmonic interpolation: the function on the domain (faint) and on
+    the strokes, the constrained points as labelled dots; undetermined parts are grey.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib import colormaps
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import Normalize
+    from matplotlib.figure import Figure
+
+    dom = result.domain
+    u = result.u
+    if u.ndim != 1:
+        raise SketchError("harmonic_figure draws one function: u must be (V,)")
+    lo_v, hi_v = float(np.min(result.values)), float(np.max(result.values))
+    if hi_v <= lo_v:
+        hi_v = lo_v + 1.0
+    norm = Normalize(lo_v, hi_v)
+    base = colormaps[cmap].with_extremes(bad="0.8")
+    v = dom.vertices
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    aspect = float((hi[1] - lo[1]) / max(hi[0] - lo[0], 1e-300))
+    fig = Figure(figsize=(width, max(2.0, width * min(aspect, 2.0)) + 0.4), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    shown = np.where(np.isfinite(u), u, lo_v - 1e9 * (hi_v - lo_v))
+    draw_domain_function(dom, shown, ax, cmap=base.with_extremes(under="0.9"), norm=norm, alpha=0.4)
+    if strokes is None:
+        strokes = [v[np.asarray(ids)] for ids in dom.stroke_vertices]
+    segs, vals = [], []
+    for s, f in zip(strokes, result.strokes):
+        s = np.asarray(s)
+        if len(s) < 2:
+            continue
+        segs.append(np.stack([s[:-1], s[1:]], axis=1))
+        vals.append(0.5 * (f[:-1] + f[1:]))
+    if segs:
+        lc = LineCollection(
+            list(np.concatenate(segs)),
+            cmap=base,
+            norm=norm,
+            linewidths=linewidth,
+            capstyle="round",
+        )
+        lc.set_array(np.ma.masked_invalid(np.concatenate(vals)))
+        ax.add_collection(lc)
+        fig.colorbar(lc, ax=ax, shrink=0.7, label="u")
+    from matplotlib.patches import Circle
+
+    centres = np.asarray(getattr(result, "centres", np.zeros((0, 2))))
+    radii = np.asarray(getattr(result, "radii", np.zeros(0)))
+    if len(centres) == 0:  # older results: the constrained nodes
+        centres, radii = v[result.vertices], np.zeros(len(result.vertices))
+        labels = result.values
+    else:
+        labels = result.region_values
+    for c, r, val in zip(centres, radii, labels):
+        colour = base(norm(val))
+        if r > 0:  # the disc (or circle) the value is prescribed on, as in Fig. 21
+            ax.add_patch(Circle(c, r, facecolor="none", edgecolor="k", lw=2.6, zorder=5))
+            ax.add_patch(Circle(c, r, facecolor="none", edgecolor=colour, lw=1.6, zorder=6))
+        else:
+            ax.scatter([c[0]], [c[1]], color=[colour], s=60, edgecolors="k", zorder=6)
+    pts = centres + np.c_[radii, radii] * 0.71
+    for p, val in zip(pts, labels):
+        ax.annotate(f"{val:g}", p, xytext=(5, 5), textcoords="offset points", fontsize=8)
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    if invert_y:
+        ax.invert_yaxis()
+    ax.set_axis_off()
+    ax.set_title(
+        title or f"harmonic interpolation of {len(result.values)} values ({dom.kind})", fontsize=9
+    )
+    return fig
+
+
+def deform_figure(
+    result: DeformResult,
+    *,
+    title: str | None = None,
+    invert_y: bool = True,
+    width: float = 10.0,
+) -> Any:
+    """Rest (left) and deformed (right) sketch with the mesh faint underneath, handles as
+    red arrows (from the rest to the deformed position of the vertex nearest to each
+    ``from`` point; dots: the deformed handle vertices) and fixed vertices as blue
+    squares."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.collections import LineCollection
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, width * 0.5), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(1, 2)
+    m = result.mesh
+    hn = result.handle_nearest
+    for ax, verts, strokes, label in (
+        (axes[0], m.vertices, result.rest_strokes, "rest"),
+        (axes[1], result.vertices, result.strokes, "deformed"),
+    ):
+        ax.triplot(verts[:, 0], verts[:, 1], m.triangles, color="#a6cee3", lw=0.2)
+        ax.add_collection(
+            LineCollection([s for s in strokes if len(s) > 1], colors="#222222", linewidths=0.9)
+        )
+        fv = verts[result.fixed_vertices]
+        ax.plot(fv[:, 0], fv[:, 1], "s", color="#1f78b4", ms=5, mec="k", mew=0.5)
+        ax.set_title(label, fontsize=9)
+        ax.set_aspect("equal")
+        ax.autoscale_view()
+        ax.set_axis_off()
+    for ax in axes:  # each handle's nearest vertex, from its rest to its deformed position
+        for a, b in zip(m.vertices[hn], result.vertices[hn]):
+            ax.annotate("", b, a, arrowprops={"arrowstyle": "->", "color": "#e31a1c", "lw": 1.2})
+        hv = result.vertices[result.handle_vertices]
+        ax.plot(hv[:, 0], hv[:, 1], "o", color="#e31a1c", ms=3)
+    lo = np.minimum(m.vertices.min(0), result.vertices.min(0))
+    hi = np.maximum(m.vertices.max(0), result.vertices.max(0))
+    pad = 0.03 * float(np.hypot(*(hi - lo)))
+    for ax in axes:
+        ax.set_xlim(lo[0] - pad, hi[0] + pad)
+        ax.set_ylim((hi[1] + pad, lo[1] - pad) if invert_y else (lo[1] - pad, hi[1] + pad))
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return fig

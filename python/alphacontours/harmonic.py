@@ -28,7 +28,14 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from .domain import LaplacianDomain, as_domain, snap_distance, snap_points
+from .domain import (
+    LaplacianDomain,
+    _in_triangles,
+    as_domain,
+    snap_distance,
+    snap_points,
+    warn_moved,
+)
 from .errors import SketchError
 from .heat import _factorise, resolve_vertex
 
@@ -139,6 +146,9 @@ class HarmonicResult:
     seconds : dict of str to float
     regions : list of int64 arrays
         The constrained nodes of each prescribed value, in the order given.
+    centres, radii, region_values : arrays
+        Centre (sketch units), radius and value of each region (radius 0 for nodes).
+    region : {"disc", "circle", "node"}
     """
 
     u: np.ndarray
@@ -148,6 +158,10 @@ class HarmonicResult:
     domain: LaplacianDomain
     seconds: dict[str, float] = field(default_factory=dict)
     regions: list[np.ndarray] = field(default_factory=list)
+    centres: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    radii: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    region_values: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    region: str = "disc"
 
     @property
     def mesh(self) -> Any:
@@ -210,7 +224,7 @@ def region_constraints(
     radius: Any,
     *,
     region: str = "disc",
-) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], np.ndarray]:
     """The nodes of discs (or circles) with prescribed values (paper Fig. 21).
 
     Parameters
@@ -235,6 +249,8 @@ def region_constraints(
         whose centre is nearest. A region that catches no node (a centre in a hole) is
         centred on the node nearest to its centre instead (with the warning of
         :func:`~alphacontours.domain.snap_points` when that is farther than alpha).
+    used_centres : (k, 2) float64 array
+        The centres used (moved to the node where a region had to be re-centred).
     """
     if region not in ("disc", "circle"):
         raise SketchError(f"region must be 'disc' or 'circle', got {region!r}")
@@ -248,13 +264,23 @@ def region_constraints(
     r = np.broadcast_to(np.asarray(radius, dtype=np.float64), (k,)).copy()
     if not np.all(np.isfinite(r) & (r >= 0)):
         raise SketchError(f"radius: expected numbers >= 0, got {np.asarray(radius).tolist()}")
-    nearest, _ = snap_points(domain, c, "value")  # bounding box and snap-distance rules
+    alpha = snap_distance(domain)
+    v = domain.vertices
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    outside = np.any((c < lo - alpha) | (c > hi + alpha), axis=1)
+    if outside.any():  # the bounding-box rule of snap_points
+        snap_points(domain, c[outside][:1], f"value {int(np.flatnonzero(outside)[0])}")
+    gap, nearest = cKDTree(v).query(c)
     tree = cKDTree(domain.vertices)
     band = 0.5 * _node_spacing(domain)
     claims: list[np.ndarray] = []
-    v = domain.vertices
+    inside = np.zeros(k, dtype=bool)
+    if domain.triangles is not None and len(domain.triangles):
+        inside = _in_triangles(v, domain.triangles, c)
     for i in range(k):
         ids = np.array([nearest[i]])
+        if ids.size and gap[i] > max(alpha, r[i]) and not inside[i]:
+            warn_moved(f"value {i}", c[i], v[nearest[i]], gap[i], alpha)  # an empty region
         if r[i] > 0:
             for centre in (c[i], v[nearest[i]]):  # the point, else the node it snaps to
                 got = np.asarray(tree.query_ball_point(centre, r[i] + band), dtype=np.int64)
@@ -273,7 +299,7 @@ def region_constraints(
     first = np.r_[True, allv[1:] != allv[:-1]]
     nodes, owner = allv[first], owner[first]
     regions = [nodes[owner == i] for i in range(k)]
-    return nodes, vals[owner], regions
+    return nodes, vals[owner], regions, c
 
 
 def harmonic_interpolation(
@@ -323,9 +349,12 @@ def harmonic_interpolation(
     if node_input:
         nodes, vals = snap_constraints(domain, points, values)
         regions = [np.array([n]) for n in nodes]
+        centres, radii, given = domain.vertices[nodes], np.zeros(len(nodes)), vals
     else:
         r = snap_distance(domain) if radius is None else radius
-        nodes, vals, regions = region_constraints(domain, points, values, r, region=region)
+        nodes, vals, regions, centres = region_constraints(domain, points, values, r, region=region)
+        radii = np.broadcast_to(np.asarray(r, dtype=np.float64), (len(regions),)).copy()
+        given = np.asarray(values, dtype=np.float64).ravel()
     interp = HarmonicInterpolator(domain, nodes)
     t0 = time.perf_counter()
     u = interp.solve(vals)
@@ -337,91 +366,15 @@ def harmonic_interpolation(
         domain=domain,
         seconds={"factor": interp.factor_seconds, "solve": time.perf_counter() - t0},
         regions=regions,
+        centres=centres,
+        radii=radii,
+        region_values=given,
+        region=region if not node_input else "node",
     )
 
 
-def harmonic_figure(
-    result: HarmonicResult,
-    *,
-    strokes: list[np.ndarray] | None = None,
-    title: str | None = None,
-    invert_y: bool = True,
-    width: float = 6.0,
-    cmap: str = "viridis",
-    linewidth: float = 1.8,
-) -> Any:
-    """A picture of a harmonic interpolation: the function on the domain (faint) and on
-    the strokes, the constrained points as labelled dots; undetermined parts are grey.
+def harmonic_figure(result: HarmonicResult, **kw: Any) -> Any:
+    """See :func:`alphacontours.fields_plot.harmonic_figure`."""
+    from .fields_plot import harmonic_figure as figure
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    from matplotlib import colormaps
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.collections import LineCollection
-    from matplotlib.colors import Normalize
-    from matplotlib.figure import Figure
-
-    from .heat import draw_domain_function
-
-    dom = result.domain
-    u = result.u
-    if u.ndim != 1:
-        raise SketchError("harmonic_figure draws one function: u must be (V,)")
-    lo_v, hi_v = float(np.min(result.values)), float(np.max(result.values))
-    if hi_v <= lo_v:
-        hi_v = lo_v + 1.0
-    norm = Normalize(lo_v, hi_v)
-    base = colormaps[cmap].with_extremes(bad="0.8")
-    v = dom.vertices
-    lo, hi = v.min(axis=0), v.max(axis=0)
-    aspect = float((hi[1] - lo[1]) / max(hi[0] - lo[0], 1e-300))
-    fig = Figure(figsize=(width, max(2.0, width * min(aspect, 2.0)) + 0.4), layout="constrained")
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
-    shown = np.where(np.isfinite(u), u, lo_v - 1e9 * (hi_v - lo_v))
-    draw_domain_function(dom, shown, ax, cmap=base.with_extremes(under="0.9"), norm=norm, alpha=0.4)
-    if strokes is None:
-        strokes = [v[np.asarray(ids)] for ids in dom.stroke_vertices]
-    segs, vals = [], []
-    for s, f in zip(strokes, result.strokes):
-        s = np.asarray(s)
-        if len(s) < 2:
-            continue
-        segs.append(np.stack([s[:-1], s[1:]], axis=1))
-        vals.append(0.5 * (f[:-1] + f[1:]))
-    if segs:
-        lc = LineCollection(
-            list(np.concatenate(segs)),
-            cmap=base,
-            norm=norm,
-            linewidths=linewidth,
-            capstyle="round",
-        )
-        lc.set_array(np.ma.masked_invalid(np.concatenate(vals)))
-        ax.add_collection(lc)
-        fig.colorbar(lc, ax=ax, shrink=0.7, label="u")
-    pts = v[result.vertices]
-    ax.scatter(
-        pts[:, 0],
-        pts[:, 1],
-        c=result.values,
-        cmap=base,
-        norm=norm,
-        s=60,
-        edgecolors="k",
-        linewidths=1.0,
-        zorder=5,
-    )
-    for p, val in zip(pts, result.values):
-        ax.annotate(f"{val:g}", p, xytext=(5, 5), textcoords="offset points", fontsize=8)
-    ax.set_aspect("equal")
-    ax.autoscale_view()
-    if invert_y:
-        ax.invert_yaxis()
-    ax.set_axis_off()
-    ax.set_title(
-        title or f"harmonic interpolation of {len(result.values)} values ({dom.kind})", fontsize=9
-    )
-    return fig
+    return figure(result, **kw)

@@ -235,131 +235,19 @@ def heat(
 
 
 # --------------------------------------------------------------------------------------
-# Pictures
+# Pictures (in alphacontours.fields_plot; these names stay for existing callers)
 # --------------------------------------------------------------------------------------
 
 
-def draw_domain_function(
-    domain: LaplacianDomain,
-    f: np.ndarray,
-    ax: Any,
-    *,
-    cmap: str = "inferno",
-    norm: Any = None,
-    alpha: float = 1.0,
-) -> Any:
-    """Draw a node function on a domain's own support: ``tripcolor`` on a mesh or an
-    alpha shape, the pixels of a raster, dots for a point cloud. Returns the artist."""
-    from matplotlib.tri import Triangulation
+def draw_domain_function(domain: LaplacianDomain, f: np.ndarray, ax: Any, **kw: Any) -> Any:
+    """See :func:`alphacontours.fields_plot.draw_domain_function`."""
+    from .fields_plot import draw_domain_function as draw
 
-    v = domain.vertices
-    f = np.asarray(f, dtype=np.float64)
-    if domain.kind == "raster":
-        x0, y0, h, nx, ny = domain.info["grid"]
-        img = np.full((ny, nx), np.nan)
-        pix = domain.info["pixels"]
-        img[pix[:, 1], pix[:, 0]] = f
-        return ax.imshow(
-            img,
-            origin="lower",
-            extent=(x0, x0 + nx * h, y0, y0 + ny * h),
-            cmap=cmap,
-            norm=norm,
-            interpolation="nearest",
-            alpha=alpha,
-        )
-    if domain.triangles is not None and len(domain.triangles):
-        tri = Triangulation(v[:, 0], v[:, 1], domain.triangles)
-        return ax.tripcolor(tri, f, cmap=cmap, norm=norm, shading="gouraud", alpha=alpha)
-    return ax.scatter(v[:, 0], v[:, 1], c=f, s=2, cmap=cmap, norm=norm, alpha=alpha, lw=0)
+    return draw(domain, f, ax, **kw)
 
 
-def heat_figure(
-    result: HeatResult,
-    *,
-    strokes: list[np.ndarray] | None = None,
-    log: bool = True,
-    decades: float = 4.0,
-    title: str | None = None,
-    invert_y: bool = True,
-    width: float = 6.0,
-    cmap: str = "plasma",
-    linewidth: float = 1.5,
-) -> Any:
-    """A picture of a heat flow: the temperature on the domain (faint) and on the strokes
-    (thick), the source marked by a cyan star; values below the colour range are grey.
+def heat_figure(result: HeatResult, **kw: Any) -> Any:
+    """See :func:`alphacontours.fields_plot.heat_figure`."""
+    from .fields_plot import heat_figure as figure
 
-    Parameters
-    ----------
-    result : HeatResult
-    strokes : list of (n_i, 2) arrays
-        The stroke samples (``shape.strokes``); default: read off the domain nodes.
-    log : bool
-        Logarithmic colour scale over ``decades`` decades below the maximum (heat from a
-        point source spans many orders of magnitude); linear otherwise.
-    invert_y : bool
-        y down, as SVG sketches are drawn.
-
-    Returns
-    -------
-    matplotlib.figure.Figure (save with ``fig.savefig(path, dpi=...)``)
-    """
-    from matplotlib import colormaps
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.collections import LineCollection
-    from matplotlib.colors import LogNorm, Normalize
-    from matplotlib.figure import Figure
-
-    dom = result.domain
-    u = result.u
-    top = float(np.max(u)) if u.size and np.max(u) > 0 else 1.0
-    bottom = top * 10.0 ** (-decades) if log else 0.0
-    norm = LogNorm(vmin=bottom, vmax=top) if log else Normalize(0.0, top)
-    floor = 0.5 * bottom if log else -1.0  # below the colour range: drawn grey
-    base = colormaps[cmap]
-    v = dom.vertices
-    lo, hi = v.min(axis=0), v.max(axis=0)
-    aspect = float((hi[1] - lo[1]) / max(hi[0] - lo[0], 1e-300))
-    fig = Figure(figsize=(width, max(2.0, width * min(aspect, 2.0)) + 0.4), layout="constrained")
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
-    shown = np.where(u > bottom, u, floor) if log else u
-    draw_domain_function(
-        dom, shown, ax, cmap=base.with_extremes(under="0.9"), norm=norm, alpha=0.45
-    )
-    if strokes is None:
-        strokes = [v[np.asarray(ids)] for ids in dom.stroke_vertices]
-    segs, vals = [], []
-    for s, f in zip(strokes, result.strokes):
-        s = np.asarray(s)
-        f = np.asarray(f, dtype=np.float64)
-        if len(s) < 2:
-            continue
-        segs.append(np.stack([s[:-1], s[1:]], axis=1))
-        vals.append(0.5 * (f[:-1] + f[1:]))
-    if segs:
-        val = np.concatenate(vals)
-        if log:
-            val = np.where(val > bottom, val, floor)
-        lc = LineCollection(
-            list(np.concatenate(segs)),
-            cmap=base.with_extremes(under="0.55"),
-            norm=norm,
-            linewidths=linewidth,
-            capstyle="round",
-        )
-        lc.set_array(val)
-        ax.add_collection(lc)
-        fig.colorbar(lc, ax=ax, shrink=0.7, label="temperature", extend="min" if log else None)
-    sp_ = v[result.source_vertex]
-    ax.plot([sp_[0]], [sp_[1]], marker="*", color="cyan", ms=12, mec="k", mew=0.6)
-    ax.set_aspect("equal")
-    ax.autoscale_view()
-    if invert_y:
-        ax.invert_yaxis()
-    ax.set_axis_off()
-    ax.set_title(
-        title or f"heat, t = {result.t:.4g} ({result.steps} implicit steps, {dom.kind})",
-        fontsize=9,
-    )
-    return fig
+    return figure(result, **kw)

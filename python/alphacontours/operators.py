@@ -607,7 +607,10 @@ def eigenpairs(
     """
     if boundary not in ("neumann", "dirichlet"):
         raise SketchError(f"boundary must be 'neumann' or 'dirichlet', got {boundary!r}")
-    L, M = laplacian_and_mass(mesh, laplacian, mass, mollify_factor=mollify_factor, necks=necks)
+    from ._progress import progress, stage
+
+    with stage(f"Laplacian ({laplacian})"):
+        L, M = laplacian_and_mass(mesh, laplacian, mass, mollify_factor=mollify_factor, necks=necks)
     n = L.shape[0]
     if boundary == "dirichlet":
         free = ~_boundary_vertex_mask(mesh, n)
@@ -645,7 +648,7 @@ def eigenpairs(
     wanted = k - n_comp + 1 if neumann else k  # per block, the zero included
     blocks = []
     with _SingleThreadedBlas():  # small dense blocks and sparse solves
-        for c in block_order:
+        for c in progress(block_order, desc="eigenpairs per piece", total=len(block_order)):
             b0, b1 = int(bounds[c]), int(bounds[c + 1])
             wc, xc = _smallest_pairs(
                 Lp[b0:b1, b0:b1],

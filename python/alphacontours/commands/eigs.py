@@ -6,12 +6,15 @@ strokes (paper Fig. 12 top) or on the mesh; ``--fiedler`` for the Fiedler vector
 
     alphacontours eigs SKETCH [-k 10] [--alpha auto|FLOAT] [--step FLOAT] [--fill-holes]
                        [--on strokes|mesh] [--fiedler] [--boundary neumann|dirichlet]
-                       [--mass lumped|full] [--skip S] [--with-constant] [--npz OUT.npz]
+                       [--mass lumped|full] [--laplacian intrinsic|cotan] [--skip S]
+                       [--with-constant] [--keep all|largest] [--min-area A|P%] [--npz OUT.npz]
                        -o OUT.png
 
 The shape is triangulated (every stroke sample a vertex), the ``k`` smallest eigenpairs
-of ``L phi = lambda M phi`` (cotangent Laplacian, Neumann boundary by default) are
-computed and each eigenfunction is drawn in its own panel, restricted to the strokes,
+of ``L phi = lambda M phi`` (the default Laplacian of :func:`alphacontours.operators.
+laplacian`: intrinsic Delaunay, mollified, necks widened; ``--laplacian cotan`` for the
+plain cotangent one; Neumann boundary by default) are computed
+and each eigenfunction is drawn in its own panel, restricted to the strokes,
 with a shared colour bar (each function scaled by its largest magnitude) and its
 eigenvalue in the title (1 / sketch units squared). The constant eigenfunctions
 (eigenvalue 0, one per connected component of the shape) are skipped unless
@@ -169,8 +172,9 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--fiedler",
         action="store_true",
-        help="draw only the Fiedler vector: the first eigenfunction with a non-zero "
-        "eigenvalue (on a connected shape, the eigenvector of the second smallest one)",
+        help="draw only the Fiedler vector (the eigenvector of the second smallest "
+        "eigenvalue) of a connected shape; on a shape of several pieces, of the largest "
+        "piece (said on stderr)",
     )
     p.add_argument(
         "--boundary",
@@ -183,6 +187,13 @@ def register(subparsers: Any) -> None:
         choices=("lumped", "full"),
         default="lumped",
         help="mass matrix (default lumped)",
+    )
+    p.add_argument(
+        "--laplacian",
+        choices=("intrinsic", "cotan"),
+        default="intrinsic",
+        help="intrinsic Delaunay, mollified, necks widened (default; well conditioned) or "
+        "the plain cotangent Laplacian of the mesh (the paper's)",
     )
     p.add_argument(
         "--skip",
@@ -207,6 +218,16 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     out, npz = check_outputs(args)
     shape = load_shape(args)
+    if args.fiedler and len(shape.exteriors) > 1:
+        from ..pieces import describe_pieces, select_pieces
+
+        note = describe_pieces(shape)
+        shape = select_pieces(shape, keep="largest")
+        print(
+            f"alphacontours: --fiedler: the shape has {note}: the Fiedler vector of the "
+            "largest piece",
+            file=sys.stderr,
+        )
     mesh = shape.triangulate()
     neumann = args.boundary == "neumann"
     n_zero = mesh_components(mesh) if neumann else 0
@@ -221,7 +242,9 @@ def run(args: argparse.Namespace) -> int:
             f"-k {args.k}: the mesh has only {n_unknowns} unknowns"
             + (f" ({n_zero} of them constant modes)" if skip else "")
         )
-    evals, evecs = eigenpairs(mesh, k_solve, boundary=args.boundary, mass=args.mass)
+    evals, evecs = eigenpairs(
+        mesh, k_solve, boundary=args.boundary, mass=args.mass, laplacian=args.laplacian
+    )
     chosen = np.arange(len(evals))
     if skip:
         chosen = chosen[evals > 0.0]  # the constants come out as exact zeros
