@@ -9,7 +9,9 @@ Example::
     shape = ac.alpha_contours(sk)       # automatic alpha, default resampling
     inside = shape.contains([[10.0, 20.0]])
     mesh = shape.triangulate()
-    L, M = ac.cotan_laplacian(mesh), ac.mass_matrix(mesh)
+    L, M = ac.laplacian_and_mass(mesh)  # the default, well-conditioned Laplacian
+    L0 = ac.cotan_laplacian(mesh)       # the plain cotangent one
+    main = ac.select_pieces(shape, keep="largest", fill_holes=True)
 
 Coordinates are the sketch's own (SVG: y down). Errors: :class:`SketchError` (bad
 input, also a ``ValueError``) and :class:`AlphaContoursError` (everything else).
@@ -39,9 +41,12 @@ from .operators import (
     cotan_laplacian,
     eigenpairs,
     fiedler_vector,
+    laplacian,
+    laplacian_and_mass,
     mass_matrix,
     restrict_to_strokes,
 )
+from .pieces import select_pieces
 from .shape import Contour, SketchShape
 from .sketch import Preprocessed, Sketch, alpha_contours
 from .steklov import (
@@ -81,6 +86,8 @@ __all__ = [
     "harmonic_extension",
     "harmonic_interpolation",
     "heat",
+    "laplacian",
+    "laplacian_and_mass",
     "load",
     "mass_matrix",
     "point_cloud_laplacian",
@@ -89,6 +96,7 @@ __all__ = [
     "regularize_shape",
     "restrict_to_strokes",
     "run_gallery",
+    "select_pieces",
     "shape_from_polygons",
     "sketch_steklov",
     "steklov",
