@@ -135,7 +135,7 @@ def spectral_basis(mesh: SketchMesh, k: int = DEFAULT_K) -> SpectralBasis:
     Uses :func:`alphacontours.eigenpairs`; eigenvalues below zero (round-off on tiny
     components) are clamped at 0.
     """
-    from .operators import eigenpairs, mass_matrix
+    from .operators import eigenpairs, laplacian_and_mass
 
     n = len(mesh.vertices)
     k_eff = int(min(k, n))
@@ -145,7 +145,10 @@ def spectral_basis(mesh: SketchMesh, k: int = DEFAULT_K) -> SpectralBasis:
     area = float(mesh.area)
     if not (math.isfinite(area) and area > 0):
         raise AlphaContoursError(f"mesh area is {area}", stage="fmap")
-    mass = np.asarray(mass_matrix(mesh).diagonal(), dtype=np.float64) / area
+    # the mass the eigenvectors are orthonormal in (the default Laplacian's, intrinsic)
+    mass = np.asarray(laplacian_and_mass(mesh)[1].diagonal(), dtype=np.float64)
+    area = float(mass.sum())
+    mass = mass / area
     return SpectralBasis(
         mesh=mesh,
         evals=np.maximum(np.asarray(evals, dtype=np.float64), 0.0) * area,

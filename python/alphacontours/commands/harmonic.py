@@ -75,7 +75,8 @@ def register(subparsers: Any) -> None:
         "--laplacian",
         choices=LAPLACIANS,
         default="shape",
-        help="discretisation: the sketch shape's mesh (default) or a baseline",
+        help="discretisation: the sketch shape's mesh (default; shape-cotan: with the plain "
+        "cotangent Laplacian) or a baseline",
     )
     p.add_argument("-o", "--output", required=True, metavar="OUT", help=".png, .npz or .json")
     p.set_defaults(func=run)

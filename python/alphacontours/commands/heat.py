@@ -24,7 +24,7 @@ from ..errors import SketchError
 from ._args import add_sketch_arguments, load_shape, warnings_to_stderr
 from ._args import positive_float as positive
 
-LAPLACIANS = ("shape", "alpha-shape", "point-cloud", "raster")
+LAPLACIANS = ("shape", "shape-cotan", "alpha-shape", "point-cloud", "raster")
 
 
 # -- shared helpers ----------------------------------------------------------------------
@@ -79,12 +79,14 @@ def write_values(out: Path, arrays: dict[str, Any], strokes: list[np.ndarray]) -
 
 
 def build_domain(shape: Any, which: str, resolution: int = 512) -> Any:
-    """The discretisation named ``which`` (one of :data:`LAPLACIANS`)."""
+    """The discretisation named ``which`` (one of :data:`LAPLACIANS`): ``"shape"`` the
+    sketch shape's mesh with the default Laplacian (intrinsic, mollified, necks
+    widened), ``"shape-cotan"`` with the plain cotangent one, or a baseline."""
     from .. import baselines
     from ..domain import as_domain
 
-    if which == "shape":
-        return as_domain(shape)
+    if which in ("shape", "shape-cotan"):
+        return as_domain(shape, laplacian="cotan" if which == "shape-cotan" else "intrinsic")
     if which == "alpha-shape":
         dom = baselines.classical_alpha_shape(shape)
     elif which == "point-cloud":
@@ -132,7 +134,8 @@ def register(subparsers: Any) -> None:
         "--laplacian",
         choices=LAPLACIANS,
         default="shape",
-        help="discretisation: the sketch shape's mesh (default) or a baseline",
+        help="discretisation: the sketch shape's mesh (default; shape-cotan: with the plain "
+        "cotangent Laplacian) or a baseline",
     )
     p.add_argument(
         "--resolution",
