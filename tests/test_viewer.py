@@ -456,6 +456,7 @@ def test_point_cloud_baseline_without_its_package_is_a_clear_501(demo, monkeypat
             "/api/heat", alpha=auto, step=step, x=100, y=200, t=500, laplacian="point-cloud"
         )
         assert status == 501 and "pip install" in doc["error"]
-        assert s.get("/api/heat", alpha=auto, step=step, x=100, y=200, t=500)[0] == 200
+        # (the shape's own default Laplacian needs robust-laplacian too: a declared
+        # dependency since issue 12, so the shape request is not tried without it)
     finally:
         s.close()
