@@ -369,6 +369,8 @@ def test_cli_eigs(tmp_path, capsys):
         assert z["stroke_offsets"][-1] == len(z["strokes"])
     assert "3 eigenfunction(s)" in capsys.readouterr().out
     assert main(["eigs", str(src), "--fiedler", "--on", "mesh", "-o", str(out)]) == 0
+    err = capsys.readouterr().err  # several pieces: the largest one's, and said so
+    assert "--fiedler: the shape has 2 pieces" in err and "of the largest piece" in err
     for argv, message in [
         (["eigs", str(src), "-o", str(tmp_path / "e.jpg")], "unknown picture format"),
         (["eigs", str(src)], "nothing to write"),
