@@ -16,7 +16,8 @@
 //! insertion.
 
 use crate::geom::{bbox_diagonal, dist2, norm, sub, Point, Polyline};
-use crate::intersections::{worker_threads, SegmentGrid, SegmentIndex};
+use crate::intersections::{SegmentGrid, SegmentIndex};
+use crate::parallel::{chunk_bounds, map_chunks, worker_threads};
 
 /// Fraction of the bounding-box diagonal: the length of the normal rays.
 pub const RAY_LENGTH_FRACTION: f64 = 0.03;
@@ -146,19 +147,20 @@ pub fn alpha_stats(curves: &[Polyline]) -> AlphaStats {
                 offsets.push(offsets[offsets.len() - 1] + c.len());
             }
             let total = offsets[curves.len()];
-            let mut dists = vec![f64::NAN; 2 * total];
-            if worker_threads(2 * total, PARALLEL_MIN_RAYS) >= 2 {
-                let mid = total / 2;
-                let (d0, d1) = dists.split_at_mut(2 * mid);
-                std::thread::scope(|sc| {
-                    let caster = &caster;
-                    let offsets = &offsets;
-                    sc.spawn(move || cast_range(curves, offsets, mid..total, caster, len, d1));
-                    cast_range(curves, offsets, 0..mid, caster, len, d0);
-                });
+            let threads = worker_threads(2 * total, PARALLEL_MIN_RAYS);
+            let dists = if threads >= 2 {
+                let bounds = chunk_bounds(total, threads, |i| i);
+                map_chunks(&bounds, |range| {
+                    let mut d = vec![f64::NAN; 2 * range.len()];
+                    cast_range(curves, &offsets, range, &caster, len, &mut d);
+                    d
+                })
+                .concat()
             } else {
-                cast_range(curves, &offsets, 0..total, &caster, len, &mut dists);
-            }
+                let mut d = vec![f64::NAN; 2 * total];
+                cast_range(curves, &offsets, 0..total, &caster, len, &mut d);
+                d
+            };
             // Summed in the original order: curve, sample, + then - normal.
             for &d in &dists {
                 if !d.is_nan() {

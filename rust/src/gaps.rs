@@ -37,6 +37,7 @@ use crate::geom::{
 };
 use crate::intersections::SegmentGrid;
 use crate::options::{GapRule, GapTargets};
+use crate::parallel::{chunk_bounds, map_chunks, worker_threads};
 use crate::spatial::{point_key, point_map, PointMap};
 
 /// The sketch as a graph: distinct points (bit-exact) and stroke edges between them.
@@ -237,6 +238,9 @@ fn meets_sketch(segs: &SegQuery, g: &SketchGraph, vp: u32, target: Target, tol: 
     !segs.for_each_in_box(g, lo, hi, |a, b| !meets(a, b))
 }
 
+/// Endpoints below which the gap segments are computed on one thread.
+const PARALLEL_MIN_ENDPOINTS: usize = 512;
+
 /// Compute the gap segments of `curves` (preprocessed, with their intersection points
 /// inserted so that crossing strokes share vertices) at radius `alpha`.
 pub fn gap_segments(
@@ -283,7 +287,7 @@ pub fn gap_segments(
         endpoints.push((v[n - 1], sub(e0, e1)));
     }
 
-    // The endpoints in two halves, one on a second thread when there are many; the
+    // The endpoints in contiguous chunks, on several threads when there are many; the
     // results are concatenated in order (and sorted below), as if run in one loop.
     // the snapping tolerance: 1e-9 of the bounding-box diagonal
     let tol = crate::geom::bbox(std::iter::once(&g.points))
@@ -299,18 +303,10 @@ pub fn gap_segments(
         targets,
         tol,
     };
-    let mut out = if endpoints.len() >= 512 {
-        let (first, second) = endpoints.split_at(endpoints.len() / 2);
-        std::thread::scope(|scope| {
-            let ctx = &ctx;
-            let h = scope.spawn(move || ctx.run(second));
-            let mut out = ctx.run(first);
-            match h.join() {
-                Ok(o) => out.extend(o),
-                Err(e) => std::panic::resume_unwind(e),
-            }
-            out
-        })
+    let threads = worker_threads(endpoints.len(), PARALLEL_MIN_ENDPOINTS);
+    let mut out = if threads >= 2 {
+        let bounds = chunk_bounds(endpoints.len(), threads, |i| i);
+        map_chunks(&bounds, |range| ctx.run(&endpoints[range])).concat()
     } else {
         ctx.run(&endpoints)
     };

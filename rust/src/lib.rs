@@ -23,6 +23,7 @@
 //! [`pipeline`] runs them, timed (orchestration only). Below the stages: [`options`] (the
 //! option types, [`ShapeOptions`] with its presets), [`shape`] (the result types),
 //! [`stage`] (the stage list), [`frame`] (the local frame and the way back), [`error`],
+//! [`parallel`] (thread counts and chunked loops),
 //! [`geom`] (points, exact predicates) and [`spatial`] (point hashing and grids). Beside
 //! the pipeline: [`io`] reads SVG, `.scap` and the original code's `.m` files into
 //! [`geom::Stroke`]s, [`validate`] checks the output invariants (simple, disjoint
@@ -42,6 +43,7 @@ pub mod intersections;
 pub mod io;
 pub mod manifold;
 pub mod options;
+pub mod parallel;
 pub mod pipeline;
 pub mod preprocess;
 pub mod shape;

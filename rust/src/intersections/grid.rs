@@ -2,6 +2,7 @@
 //! [`super::SegmentIndex`] exactly as the R-tree does.
 
 use crate::geom::{lerp, Point, Polyline};
+use crate::parallel::{chunk_bounds, map_chunks, worker_threads};
 
 use super::*;
 
@@ -389,30 +390,22 @@ impl SegmentGrid {
     }
 
     /// Exactly [`SegmentIndex::all_intersections`] on the same curves (sorted by
-    /// `(a, b)`). Uses 2 threads on large inputs; the result does not depend on it.
+    /// `(a, b)`). Uses several threads on large inputs ([`worker_threads`]), each on a
+    /// band of rows holding about as many entries; the result does not depend on it.
     pub fn all_intersections(&self) -> Vec<Crossing> {
         let mut out = Vec::new();
-        let threads = worker_threads(self.segs.len(), 20_000);
-        if threads < 2 || self.ny < 2 {
+        let threads = worker_threads(self.segs.len(), 20_000).min(self.ny);
+        if threads < 2 {
             self.intersections_in_rows(0..self.ny, &mut out);
         } else {
-            // Split the rows so that both halves hold about as many entries.
-            let half = self.entries.len() / 2;
-            let mut mid = 1;
-            while mid + 1 < self.ny && (self.start[mid * self.nx] as usize) < half {
-                mid += 1;
+            let bounds = chunk_bounds(self.ny, threads, |row| self.start[row * self.nx] as usize);
+            for mut part in map_chunks(&bounds, |rows| {
+                let mut v = Vec::new();
+                self.intersections_in_rows(rows, &mut v);
+                v
+            }) {
+                out.append(&mut part);
             }
-            let mut second = Vec::new();
-            std::thread::scope(|sc| {
-                let h = sc.spawn(|| {
-                    let mut v = Vec::new();
-                    self.intersections_in_rows(mid..self.ny, &mut v);
-                    v
-                });
-                self.intersections_in_rows(0..mid, &mut out);
-                second = h.join().expect("intersection worker panicked");
-            });
-            out.append(&mut second);
         }
         out.sort_unstable_by_key(|x| (x.a, x.b));
         out

@@ -12,7 +12,6 @@
 //!   segment met along a query segment (ray casting);
 //! * [`insert_intersections`]: every intersection inserted as a sample of both curves,
 //!   the same `f64` point in both;
-//! * `threads`: how many threads the large queries use (the results never depend on it).
 //!
 //! Every crossing and side test uses the exact predicates of [`crate::geom`]; only the
 //! coordinates of proper crossing points are constructed in plain `f64`.
@@ -23,13 +22,11 @@ mod rtree;
 mod segment;
 #[cfg(test)]
 mod tests;
-mod threads;
 
 pub use grid::SegmentGrid;
 pub use insert::insert_intersections;
 pub use rtree::SegmentIndex;
 pub use segment::{param_along, segment_intersection};
-pub(crate) use threads::worker_threads;
 
 use crate::geom::Point;
 

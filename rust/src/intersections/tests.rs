@@ -207,7 +207,7 @@ fn grid_matches_rtree() {
             );
         }
     }
-    // Large inputs use 2 threads: the same crossings.
+    // Large inputs use several threads (when the machine has them): the same crossings.
     let mut curves = Vec::new();
     for i in 0..120 {
         let y = i as f64 * 0.5 + 0.25;

@@ -54,6 +54,7 @@ mod tests;
 mod validation;
 
 use crate::geom::{bbox_diagonal, Point, Polyline, Stroke};
+use crate::parallel::{chunk_bounds, map_chunks, worker_threads};
 use crate::{Error, Result};
 
 pub use crate::options::{MinPiece, PreprocessOptions, Step};
@@ -355,8 +356,9 @@ fn split_and_resample(
     out
 }
 
-/// [`split_and_resample`] on 2 threads for large inputs (each on a contiguous range of
-/// curves holding about half the points); the result does not depend on it.
+/// [`split_and_resample`] on several threads for large inputs (each on a contiguous range
+/// of curves holding about as many points, see [`worker_threads`]); the result does not
+/// depend on it.
 fn split_and_resample_par(
     curves: &[Polyline],
     opts: &PreprocessOptions,
@@ -364,36 +366,38 @@ fn split_and_resample_par(
     keep_input: bool,
 ) -> Split {
     let total: usize = curves.iter().map(|c| c.len()).sum();
-    if curves.len() < 2 || crate::intersections::worker_threads(total, PARALLEL_MIN_POINTS) < 2 {
+    let threads = worker_threads(total, PARALLEL_MIN_POINTS).min(curves.len());
+    if threads < 2 {
         return split_and_resample(curves, opts, step, keep_input);
     }
-    let mut mid = 0;
-    let mut acc = 0;
-    while mid + 1 < curves.len() && acc < total / 2 {
-        acc += curves[mid].len();
-        mid += 1;
+    let mut points_before = Vec::with_capacity(curves.len() + 1);
+    points_before.push(0);
+    for c in curves {
+        points_before.push(points_before[points_before.len() - 1] + c.len());
     }
-    let (first, second) = curves.split_at(mid);
-    let (mut a, b) = std::thread::scope(|sc| {
-        let h = sc.spawn(|| split_and_resample(second, opts, step, keep_input));
-        let a = split_and_resample(first, opts, step, keep_input);
-        (a, h.join().expect("preprocessing worker panicked"))
-    });
-    let offset = a.input.len();
-    a.chains.extend(b.chains.into_iter().map(|chain| {
-        chain
-            .into_iter()
-            .map(|r| {
-                r.map(|mut r| {
-                    r.input += offset;
-                    r
+    let bounds = chunk_bounds(curves.len(), threads, |i| points_before[i]);
+    let mut parts = map_chunks(&bounds, |range| {
+        split_and_resample(&curves[range], opts, step, keep_input)
+    })
+    .into_iter();
+    let mut a = parts.next().expect("at least one chunk");
+    for b in parts {
+        let offset = a.input.len();
+        a.chains.extend(b.chains.into_iter().map(|chain| {
+            chain
+                .into_iter()
+                .map(|r| {
+                    r.map(|mut r| {
+                        r.input += offset;
+                        r
+                    })
                 })
-            })
-            .collect()
-    }));
-    a.pieces += b.pieces;
-    a.dropped += b.dropped;
-    a.input.extend(b.input);
+                .collect()
+        }));
+        a.pieces += b.pieces;
+        a.dropped += b.dropped;
+        a.input.extend(b.input);
+    }
     a
 }
 
