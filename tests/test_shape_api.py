@@ -204,8 +204,10 @@ def test_a_rust_panic_becomes_an_alphacontours_error() -> None:
 def test_core_input_errors_are_sketch_errors() -> None:
     with pytest.raises(SketchError, match=r"stroke 0: expected an \(n, 2\) array"):
         _core.preprocess([np.zeros((3, 3))])
-    with pytest.raises(SketchError, match="gap_rule"):
-        _core.alpha_contours([np.zeros((3, 2))], gap_rule="nope")
+    with pytest.raises(SketchError, match="gap_rule: expected 'paper' or 'original'"):
+        _core.alpha_contours(
+            [np.zeros((3, 2))], options=ac.ShapeOptions().replace(gaps={"rule": "nope"})
+        )
 
 
 @pytest.mark.parametrize(

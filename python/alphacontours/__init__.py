@@ -42,6 +42,7 @@ from .operators import (
     mass_matrix,
     restrict_to_strokes,
 )
+from .options import ShapeOptions
 from .shape import Contour, SketchShape
 from .sketch import Preprocessed, Sketch, alpha_contours
 from .steklov import (
@@ -59,6 +60,7 @@ __all__ = [
     "FmapResult",
     "LaplacianDomain",
     "Preprocessed",
+    "ShapeOptions",
     "Sketch",
     "SketchError",
     "SketchMesh",

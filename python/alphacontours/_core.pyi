@@ -7,10 +7,12 @@ new float64 arrays owned by numpy. Errors: ``SketchError`` for bad input, ``Alph
 """
 
 from os import PathLike
-from typing import Literal, TypedDict
+from typing import Any, Literal, TypedDict
 
 import numpy as np
 import numpy.typing as npt
+
+from .options import ShapeOptions
 
 __version__: str
 #: The pipeline stages in the order they run (the keys of ``timings`` and ``.stage`` of errors).
@@ -43,16 +45,14 @@ def preprocess(
     closed: list[bool] | None = None,
     clusters: list[int] | None = None,
     *,
-    step_abs: float | None = None,
-    step_frac: float = 0.005,
-    merge_tol: float = 1e-10,
-    split_sharp_angles: bool = True,
-    split_self_intersections: bool = True,
-    insert_intersections: bool = True,
-    preprocessing: Literal["paper", "original"] = "paper",
-    corner_angle: float | None = None,
+    step: float | None = None,
+    options: ShapeOptions | None = None,
 ) -> tuple[list[_Points], float, list[str]]:
-    """(curves, absolute step, warnings); closed curves repeat their first point."""
+    """(curves, absolute step, warnings) with ``options.preprocess`` (default: the paper
+    preset) and the absolute ``step`` when given; closed curves repeat their first point."""
+
+def shape_options_preset(name: Literal["paper", "original"]) -> dict[str, dict[str, Any]]:
+    """The options of a preset as nested dicts (``ShapeOptions.from_dict``)."""
 
 def automatic_alpha(curves: list[_Points]) -> float:
     """The original code's automatic alpha of preprocessed curves."""
@@ -64,22 +64,12 @@ def alpha_contours(
     *,
     alpha: float | None = None,
     step: float | None = None,
-    step_frac: float = 0.005,
-    gap_rule: Literal["paper", "original"] = "paper",
-    ball_distance: Literal["segments", "vertices"] = "segments",
-    manifold_eps: float = 1e-5,
-    merge_tol: float = 1e-10,
-    split_sharp_angles: bool = True,
-    split_self_intersections: bool = True,
-    insert_intersections: bool = True,
+    options: ShapeOptions | None = None,
     preprocess: bool = True,
-    gap_targets: Literal["continuous", "samples"] = "continuous",
-    preprocessing: Literal["paper", "original"] = "paper",
-    corner_angle: float | None = None,
-    ball_geometry: Literal["input", "samples"] = "input",
 ) -> ShapeDict:
-    """The whole pipeline. ``alpha=None``: automatic; ``step``: absolute step or None;
-    ``corner_angle``: None for the preset's rule, negative for off."""
+    """The whole pipeline. ``alpha=None``: automatic; ``step``: absolute step or None (the
+    options'); ``options``: default the paper preset; ``preprocess=False``: the strokes
+    are preprocessed curves."""
 
 def contains_points(
     contours: list[_Points], points: _Points, tol: float, exterior: list[bool] | None = None

@@ -14,14 +14,26 @@ class AlphaContoursError(Exception):
     Attributes
     ----------
     stage : str or None
-        The pipeline stage that failed, when known (``"preprocess"``, ``"gaps"``, ...).
+        The pipeline stage that failed, when known (one of ``alphacontours._core.STAGES``:
+        ``"preprocess"``, ``"gaps"``, ..., ``"manifold"``).
+    kind : str or None
+        What kind of failure, when known: ``"input"`` (bad input: a :class:`SketchError`),
+        ``"precision"`` (valid input whose geometry the floating-point resolution of its
+        coordinates cannot resolve) or ``"internal"`` (a bug or a Rust panic: please
+        report the sketch).
     """
 
-    def __init__(self, message: str, *, stage: str | None = None) -> None:
+    def __init__(self, message: str, *, stage: str | None = None, kind: str | None = None) -> None:
         super().__init__(message)
         self.stage = stage
+        self.kind = kind
 
 
 class SketchError(AlphaContoursError, ValueError):
     """The input sketch (file, array, option value) is unusable; the message names the
     file, the stroke and the problem when known."""
+
+    def __init__(
+        self, message: str, *, stage: str | None = None, kind: str | None = "input"
+    ) -> None:
+        super().__init__(message, stage=stage, kind=kind)

@@ -13,7 +13,7 @@ import math
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, TypeVar, Union
+from typing import TYPE_CHECKING, Any, TypeVar, Union
 
 import numpy as np
 
@@ -21,6 +21,7 @@ from . import _core
 from .errors import SketchError
 
 if TYPE_CHECKING:
+    from .options import ShapeOptions
     from .shape import SketchShape
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -305,13 +306,9 @@ class Sketch:
         self,
         step: float | None = None,
         *,
-        step_frac: float = DEFAULT_STEP_FRACTION,
-        insert_intersections: bool = True,
-        split_sharp_angles: bool = True,
-        split_self_intersections: bool = True,
-        merge_tol: float = 1e-10,
-        preprocessing: str = "paper",
-        corner_angle: float | bool | None = None,
+        preset: str = "paper",
+        options: ShapeOptions | None = None,
+        **legacy: Any,
     ) -> Preprocessed:
         """Validate, merge, split and resample the strokes (the paper's Sec. 4 preprocessing).
 
@@ -319,39 +316,23 @@ class Sketch:
         ----------
         step : float, optional
             Absolute resampling step in sketch units (``4.0`` is the original code's).
-            Default: ``step_frac`` times the bounding-box diagonal.
-        step_frac : float
-            Step as a fraction of the bounding-box diagonal when ``step`` is None (0.005).
-        insert_intersections : bool
-            Insert every stroke-stroke intersection as a sample of both strokes.
-        split_sharp_angles, split_self_intersections : bool
-            Split strokes at turns sharper than 90 degrees / at self-intersections.
-        merge_tol : float
-            Strokes whose endpoints are closer than this (sketch units) are merged.
-        preprocessing : {"paper", "original"}
-            ``"original"`` reproduces the original MATLAB pipeline exactly (see
-            :func:`alpha_contours`): with ``step=4.0`` and ``insert_intersections=False``
-            the output equals the original's ``X_curves.m``.
-        corner_angle : float or False or None
-            Corner-preserving resampling: the input vertices where a curve turns by more
-            than this many degrees are kept as samples (at least half a step apart along
-            the curve); the pieces between them are resampled uniformly. ``None``: the
-            preset's rule (25 degrees for ``"paper"``, off for ``"original"``);
-            ``False``: off (plain uniform resampling).
+            Default: the options' (``step_frac`` times the bounding-box diagonal).
+        preset, options
+            The options, as for :func:`alpha_contours` (only ``options.preprocess`` is
+            used). ``preset="original"`` reproduces the original MATLAB pipeline exactly:
+            with ``step=4.0`` and ``insert_intersections=False`` the output equals the
+            original's ``X_curves.m``.
+        **legacy
+            The flat preprocessing keywords of :func:`alpha_contours` (``step_frac``,
+            ``merge_tol``, ``split_sharp_angles``, ``split_self_intersections``,
+            ``insert_intersections``, ``corner_angle``, ``preprocessing``).
         """
-        step_abs = None if step is None else _check_positive("step", step)
+        from .options import resolve_options
+
+        step_v = None if step is None else _check_positive("step", step)
+        opts, _ = resolve_options(preset, options, True, **legacy)
         curves, used_step, warnings = _core.preprocess(
-            self.strokes,
-            self.closed,
-            self.clusters,
-            step_abs=step_abs,
-            step_frac=_check_positive("step_frac", step_frac),
-            merge_tol=float(merge_tol),
-            split_sharp_angles=bool(split_sharp_angles),
-            split_self_intersections=bool(split_self_intersections),
-            insert_intersections=bool(insert_intersections),
-            preprocessing=str(preprocessing),
-            corner_angle=_corner_angle(corner_angle),
+            self.strokes, self.closed, self.clusters, step=step_v, options=opts
         )
         return Preprocessed(list(curves), float(used_step), list(warnings))
 
@@ -389,20 +370,11 @@ def alpha_contours(
     sketch: Sketch | Sequence[object],
     alpha: float | str | None = None,
     step: float | None = None,
-    gap_rule: str = "paper",
     *,
-    ball_distance: str = "segments",
-    manifold_eps: float = 1e-5,
-    step_frac: float = DEFAULT_STEP_FRACTION,
-    insert_intersections: bool = True,
-    split_sharp_angles: bool = True,
-    split_self_intersections: bool = True,
-    merge_tol: float = 1e-10,
-    preprocess: bool = True,
-    gap_targets: str = "continuous",
-    preprocessing: str = "paper",
-    corner_angle: float | bool | None = None,
-    ball_geometry: str = "input",
+    preset: str = "paper",
+    options: ShapeOptions | None = None,
+    preprocess: bool | str = True,
+    **legacy: Any,
 ) -> SketchShape:
     """The sketch shape of ``sketch`` (Alpha Contours, Myronova et al. 2023).
 
@@ -413,39 +385,25 @@ def alpha_contours(
     alpha : float or "auto" or None
         The alpha radius in sketch units. ``None`` or ``"auto"``: the automatic alpha.
     step : float, optional
-        Absolute resampling step in sketch units; default ``step_frac`` (0.5 %) of the
-        bounding-box diagonal. ``step=4.0`` is the original code's resampling.
-    gap_rule : {"paper", "original"}
-        ``"paper"``: per endpoint, the minimal- and maximal-angle gap segments of each
-        alpha-connected component; ``"original"``: only the minimal and maximal ones.
-    preprocessing : {"paper", "original"}
-        ``"paper"``: closed strokes stay closed, no drawn stroke is dropped (only split
-        pieces shorter than half a step); ``"original"``: the original MATLAB pipeline
-        exactly (strokes taken as open, every piece with <= 2 edges dropped, including
-        short whole strokes; step 4 units unless ``step`` is given).
-    gap_targets : {"continuous", "samples"}
-        Where gap segments may end: ``"continuous"`` adds, to the samples, the points
-        where strokes leave the alpha-ball or cross the endpoint's tangent ray
-        (insensitive to the sampling step);
-        ``"samples"``: sketch samples only (the paper's definition, the original code).
-    ball_distance : {"segments", "vertices"}
-        Distance used by the empty-ball test: to the sketch segments (exact) or to the
-        sketch vertices (the original code's).
-    ball_geometry : {"input", "samples"}
-        ``"input"``: a face whose clearance to the resampled strokes is within their
-        deviation from the input strokes of alpha is decided on the input strokes (the
-        curves before resampling) and the gap segments, so that its decision does not
-        flip with the step; ``"samples"``: on the resampled strokes only (the paper, the
-        original code). Only with ``ball_distance="segments"`` and ``preprocess=True``.
-    manifold_eps : float
-        Offset of the manifold fix, as a fraction of the bounding-box diagonal (1e-5).
-    step_frac, insert_intersections, split_sharp_angles, split_self_intersections, merge_tol
-    corner_angle
-        Preprocessing options, see :meth:`Sketch.preprocess`.
-    preprocess : bool
-        ``False``: the strokes are taken as already preprocessed curves (for example the
-        original code's ``X_curves.m``): no merging, splitting or resampling; the
-        automatic alpha (unless given) and the intersection insertion still apply.
+        Absolute resampling step in sketch units; default: the options' (0.5 % of the
+        bounding-box diagonal for ``"paper"``, 4 units for ``"original"``).
+    preset : {"paper", "original"}
+        The options when ``options`` is not given: the paper's method made robust, or
+        every choice of the original code (:meth:`ShapeOptions.original`).
+    options : ShapeOptions, optional
+        Every other option, grouped by stage (:class:`alphacontours.options.ShapeOptions`).
+    preprocess : bool or {"none", "paper", "original"}
+        ``False`` or ``"none"``: the strokes are taken as already preprocessed curves (for
+        example the original code's ``X_curves.m``): no merging, splitting or
+        resampling; the automatic alpha (unless given) and the intersection insertion
+        still apply. ``"paper"`` / ``"original"``: that preset's preprocessing.
+    **legacy
+        The flat keywords of earlier versions, mapped into the options
+        (:data:`alphacontours.options.LEGACY_KEYWORDS`: ``gap_rule``, ``gap_targets``,
+        ``ball_distance``, ``ball_geometry``, ``manifold_eps``, ``step_frac``,
+        ``merge_tol``, ``split_sharp_angles``, ``split_self_intersections``,
+        ``insert_intersections``, ``corner_angle``; ``preprocessing`` a preset name for
+        the preprocessing only).
 
     Returns
     -------
@@ -456,10 +414,22 @@ def alpha_contours(
     Raises
     ------
     SketchError
-        Bad input or option value.
+        Bad input or option value (the message lists the allowed values).
     AlphaContoursError
-        A pipeline stage failed (``.stage`` names it).
+        A pipeline stage failed (``.stage`` names it, ``.kind`` says why).
+
+    Examples
+    --------
+    >>> import numpy as np, alphacontours as ac
+    >>> t = np.linspace(0, 2 * np.pi, 60)
+    >>> ring = [np.c_[10 * np.cos(t), 10 * np.sin(t)]]
+    >>> shape = ac.alpha_contours(ring, alpha=15.0)
+    >>> len(shape.contours), round(shape.area / (np.pi * 100), 2)
+    (1, 1.0)
+    >>> ac.alpha_contours(ring, alpha=15.0, preset="original").alpha
+    15.0
     """
+    from .options import resolve_options
     from .shape import SketchShape
 
     sk = _as_sketch(sketch)
@@ -468,37 +438,14 @@ def alpha_contours(
     else:
         alpha_v = _check_positive("alpha", alpha)
     step_v = None if step is None else _check_positive("step", step)
-    if gap_rule not in _GAP_RULES:
-        raise SketchError(f"gap_rule: expected one of {_GAP_RULES}, got {gap_rule!r}")
-    if ball_geometry not in ("input", "samples"):
-        raise SketchError(
-            f"ball_geometry: expected one of ('input', 'samples'), got {ball_geometry!r}"
-        )
-    if ball_distance not in _BALL_DISTANCES:
-        raise SketchError(
-            f"ball_distance: expected one of {_BALL_DISTANCES}, got {ball_distance!r}"
-        )
-    manifold_eps = float(manifold_eps)
-    if not (math.isfinite(manifold_eps) and manifold_eps >= 0):
-        raise SketchError(f"manifold_eps: expected a number >= 0, got {manifold_eps!r}")
+    opts, run_preprocess = resolve_options(preset, options, preprocess, **legacy)
     out = _core.alpha_contours(
         sk.strokes,
         sk.closed,
         sk.clusters,
         alpha=alpha_v,
         step=step_v,
-        step_frac=_check_positive("step_frac", step_frac),
-        gap_rule=gap_rule,
-        ball_distance=ball_distance,
-        manifold_eps=manifold_eps,
-        merge_tol=float(merge_tol),
-        split_sharp_angles=bool(split_sharp_angles),
-        split_self_intersections=bool(split_self_intersections),
-        insert_intersections=bool(insert_intersections),
-        preprocess=bool(preprocess),
-        gap_targets=str(gap_targets),
-        preprocessing=str(preprocessing),
-        corner_angle=_corner_angle(corner_angle),
-        ball_geometry=str(ball_geometry),
+        options=opts,
+        preprocess=run_preprocess,
     )
     return SketchShape.from_core(out)

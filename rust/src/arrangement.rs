@@ -31,6 +31,7 @@ use crate::intersections::{
 };
 use crate::snap::snap_curves_from;
 use crate::spatial::{point_key, point_map, PointMap};
+use crate::stage::Stage;
 use crate::{Error, Result};
 use rstar::primitives::{GeomWithData, Line};
 use rstar::{RTree, AABB};
@@ -62,7 +63,7 @@ pub(crate) type SiteDt = DelaunayTriangulation<Site>;
 /// The Delaunay triangulation of `sites` (spade's bulk load).
 pub(crate) fn site_triangulation(sites: Vec<Site>) -> Result<SiteDt> {
     SiteDt::bulk_load(sites)
-        .map_err(|e| Error::stage("ball", format!("Delaunay triangulation failed: {e:?}")))
+        .map_err(|e| Error::precision(Stage::Ball, format!("Delaunay triangulation failed: {e:?}")))
 }
 
 /// Per-face data.
@@ -431,8 +432,8 @@ fn add_constraint(cdt: &mut Cdt, a: FixedVertexHandle, b: FixedVertexHandle) -> 
         cdt.add_constraint_and_split(a, b, |p| p);
     }));
     r.map_err(|_| {
-        Error::stage(
-            "arrangement",
+        Error::precision(
+            Stage::Arrangement,
             "the triangulation could not split a crossing constraint (near-degenerate input)",
         )
     })

@@ -150,8 +150,8 @@ pub fn boundary_cycles(
                 e = e.ccw();
                 guard += 1;
                 if guard > n_dir {
-                    return Err(Error::stage(
-                        Stage::Contours.as_str(),
+                    return Err(Error::internal(
+                        Stage::Contours,
                         "boundary walk found no next edge",
                     ));
                 }
@@ -161,8 +161,8 @@ pub fn boundary_cycles(
                 break;
             }
             if visited[h.index()] {
-                return Err(Error::stage(
-                    Stage::Contours.as_str(),
+                return Err(Error::internal(
+                    Stage::Contours,
                     "boundary walk entered a visited edge",
                 ));
             }

@@ -5,7 +5,7 @@
 use crate::geom::{bbox_diagonal, dist, sub, Point, Polyline, Stroke};
 use crate::shape::SketchShape;
 use crate::stage::Stage;
-use crate::{Error, Result};
+use crate::{Error, ErrorKind, Result};
 
 /// `compute(strokes)` in the local frame of [`frame_origin`], translated back by
 /// [`in_input_frame`] (which may call `compute` again on the strokes as given).
@@ -63,8 +63,9 @@ fn in_input_frame(
     }
 }
 
-/// After a failure relative to `origin`: if a stage failed (not an input error, nor an
-/// internal error, which is a bug to see), the shape computed in the input's own frame
+/// After a failure relative to `origin`: if a stage failed for lack of resolution
+/// ([`ErrorKind::Precision`]; not an input error, nor an internal error, which is a bug
+/// to see), the shape computed in the input's own frame
 /// when that succeeds, else the first error. The frame decides where the floating-point
 /// resolution is finest: a sketch whose details lie near the input's origin but far from
 /// its bounding-box centre (a tiny drawing at the end of a stroke 10^10 units long) can
@@ -76,11 +77,10 @@ fn retry_in_input_frame(
     in_input_frame: impl FnOnce() -> Result<SketchShape>,
 ) -> Result<SketchShape> {
     match err {
-        Error::Stage { ref message, .. }
-            if origin != [0.0, 0.0] && !message.starts_with("internal error") =>
-        {
-            in_input_frame().map_err(|_| err)
-        }
+        Error::Stage {
+            kind: ErrorKind::Precision,
+            ..
+        } if origin != [0.0, 0.0] => in_input_frame().map_err(|_| err),
         other => Err(other),
     }
 }
@@ -110,8 +110,8 @@ fn back_to_input_frame(
                 return Ok(other);
             }
             let diag = bbox_diagonal(&shape.strokes);
-            return Err(Error::stage(
-                Stage::Contours.as_str(),
+            return Err(Error::precision(
+                Stage::Contours,
                 format!(
                     "the sketch ({diag:e} units across) is too small for its distance from the \
                      origin ({:e}, {:e}): its shape cannot be represented at the resolution of \

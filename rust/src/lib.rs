@@ -22,8 +22,8 @@
 //!
 //! [`pipeline`] runs them, timed (orchestration only). Below the stages: [`options`] (the
 //! option types, [`ShapeOptions`] with its presets), [`shape`] (the result types),
-//! [`stage`] (the stage list), [`frame`] (the local frame and the way back), [`error`],
-//! [`parallel`] (thread counts and chunked loops),
+//! [`stage`] (the stage list), [`frame`] (the local frame and the way back), [`error`]
+//! (typed kinds), [`parallel`] (thread counts and chunked loops),
 //! [`geom`] (points, exact predicates) and [`spatial`] (point hashing and grids). Beside
 //! the pipeline: [`io`] reads SVG, `.scap` and the original code's `.m` files into
 //! [`geom::Stroke`]s, [`validate`] checks the output invariants (simple, disjoint
@@ -55,7 +55,7 @@ pub mod validate;
 #[cfg(feature = "python")]
 mod python;
 
-pub use error::{Error, Result};
+pub use error::{Error, ErrorKind, Result};
 pub use geom::{Point, Polyline, Stroke};
 pub use options::{PreprocessOptions, ShapeOptions, Step};
 pub use pipeline::{alpha_contours, alpha_contours_curves, alpha_contours_from_curves};

@@ -157,8 +157,8 @@ pub fn manifold_fix(
                 !(orient2d(x, q, y) >= 0.0 && orient2d(x, p, y) <= 0.0)
             };
             if !ok {
-                return Err(Error::stage(
-                    Stage::Manifold.as_str(),
+                return Err(Error::precision(
+                    Stage::Manifold,
                     format!(
                         "cannot separate the boundary at ({}, {}): local feature size {:e} is below the floating-point resolution",
                         x[0], x[1], e
@@ -185,8 +185,8 @@ pub fn manifold_fix(
             let ok =
                 (0..4).all(|i| orient2d(sliver[i], sliver[(i + 1) % 4], sliver[(i + 2) % 4]) > 0.0);
             if !ok {
-                return Err(Error::stage(
-                    Stage::Manifold.as_str(),
+                return Err(Error::precision(
+                    Stage::Manifold,
                     format!(
                         "cannot widen the isolated stroke segment ({}, {}) - ({}, {}): offset {e:e} is below the floating-point resolution",
                         a[0], a[1], b[0], b[1]

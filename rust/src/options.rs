@@ -14,9 +14,14 @@ pub enum Step {
     BBoxFraction(f64),
 }
 
+impl Step {
+    /// The default fraction of the bounding-box diagonal (the paper's 0.5 %).
+    pub const DEFAULT_FRACTION: f64 = 0.005;
+}
+
 impl Default for Step {
     fn default() -> Self {
-        Step::BBoxFraction(0.005)
+        Step::BBoxFraction(Step::DEFAULT_FRACTION)
     }
 }
 
@@ -36,9 +41,14 @@ pub enum MinPiece {
     Length(f64),
 }
 
+impl MinPiece {
+    /// The default [`MinPiece::Length`] fraction of the step.
+    pub const DEFAULT_LENGTH: f64 = 0.5;
+}
+
 impl Default for MinPiece {
     fn default() -> Self {
-        MinPiece::Length(0.5)
+        MinPiece::Length(MinPiece::DEFAULT_LENGTH)
     }
 }
 

@@ -238,10 +238,10 @@ fn shape_of_curves(
     canonical_order(&mut contours);
     let bad = crate::validate::degenerate_contours(&contours);
     if let Some(&first) = bad.first() {
-        return Err(Error::stage(
-            Stage::Manifold.as_str(),
+        return Err(Error::internal(
+            Stage::Manifold,
             format!(
-                "internal error: {} contour(s) are degenerate or wrongly oriented (first: contour {first} of {}, {} points); please report this sketch",
+                "{} contour(s) are degenerate or wrongly oriented (first: contour {first} of {}, {} points); please report this sketch",
                 bad.len(),
                 contours.len(),
                 contours[first].points.len()

@@ -1,7 +1,7 @@
 //! The Python extension module `alphacontours._core` (built by maturin with the `python`
 //! feature). Conversion only: numpy arrays and Python values in, core types through the
 //! stage functions, numpy arrays and plain Python values out. The public Python API lives
-//! in `python/alphacontours/` and validates its arguments before calling here.
+//! in `python/alphacontours/`; the options are converted and checked here ([`options`]).
 //!
 //! Every call into the core
 //! - runs on a worker thread while the calling thread waits with the GIL released
@@ -13,9 +13,10 @@
 //!   in stage '<stage>': <panic message>")` instead of aborting the interpreter (also a
 //!   panic on one of the core's own helper threads, which reaches the caller as the
 //!   payload "a scoped thread panicked": the original message is reported instead),
-//! - maps [`Error::Input`] to `alphacontours.errors.SketchError` and [`Error::Stage`] to
-//!   `alphacontours.errors.AlphaContoursError` with `.stage` set. The exception classes are
-//!   imported from the Python package, so there is a single exception family.
+//! - maps input errors to `alphacontours.errors.SketchError` and the other kinds to
+//!   `alphacontours.errors.AlphaContoursError` with `.stage` and `.kind` set ([`errors`]:
+//!   the classes are imported once from the Python package, so there is a single
+//!   exception family).
 
 use std::any::Any;
 use std::cell::{Cell, RefCell};
@@ -31,26 +32,20 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::geom::{Point, Polyline, Stroke};
-use crate::options::{
-    BallDistance, BallGeometry, BallOptions, GapOptions, GapRule, GapTargets, ManifoldOptions,
-    PreprocessOptions, ShapeOptions, Step,
-};
+use crate::options::{ShapeOptions, Step};
 use crate::shape::Contour;
 use crate::stage::{self, Stage};
-use crate::{alpha, bem, io, pipeline, preprocess, validate, Error};
+use crate::{alpha, bem, io, pipeline, preprocess, validate, ErrorKind};
+
+mod errors;
+mod options;
+
+use errors::{internal_error, python_error, sketch_error, to_pyerr, Failure};
+use options::{options_to_dict, Preset, Wrap};
 
 // ---------------------------------------------------------------------------------------
 // Errors and panics
 // ---------------------------------------------------------------------------------------
-
-/// Why a guarded core call failed.
-enum Failure {
-    Core(Error),
-    Panic {
-        stage: &'static str,
-        message: String,
-    },
-}
 
 thread_local! {
     /// Set while this thread runs a guarded core call: the panic hook stays silent then.
@@ -162,7 +157,7 @@ where
     let worker = spawned.map_err(|e| {
         python_error(
             py,
-            "AlphaContoursError",
+            ErrorKind::Internal,
             format!("cannot start a worker thread for stage '{stage}': {e}"),
             Some(stage),
         )
@@ -179,64 +174,13 @@ where
             Err(RecvTimeoutError::Timeout) => py.check_signals()?,
             Err(RecvTimeoutError::Disconnected) => {
                 let _ = worker.join();
-                return Err(python_error(
+                return Err(internal_error(
                     py,
-                    "AlphaContoursError",
-                    format!("internal error in stage '{stage}': the worker thread ended without a result"),
-                    Some(stage),
+                    stage,
+                    "the worker thread ended without a result",
                 ));
             }
         }
-    }
-}
-
-/// An instance of `alphacontours.errors.<class>(message, stage=stage)` as a `PyErr`.
-fn python_error(py: Python<'_>, class: &str, message: String, stage: Option<&str>) -> PyErr {
-    let build = || -> PyResult<PyErr> {
-        let cls = py.import("alphacontours.errors")?.getattr(class)?;
-        let kwargs = PyDict::new(py);
-        kwargs.set_item("stage", stage)?;
-        let exc = cls.call((message.as_str(),), Some(&kwargs))?;
-        Ok(PyErr::from_value(exc))
-    };
-    // If the Python package itself is broken, report that error instead.
-    build().unwrap_or_else(|e| e)
-}
-
-/// The value of option `name` named `value` among `options`, or a `SketchError`
-/// listing them (`"name: expected 'a' or 'b', got \"value\""`).
-fn choice<T: Copy>(py: Python<'_>, name: &str, value: &str, options: &[(&str, T)]) -> PyResult<T> {
-    options
-        .iter()
-        .find(|(k, _)| *k == value)
-        .map(|&(_, v)| v)
-        .ok_or_else(|| {
-            let names: Vec<String> = options.iter().map(|(k, _)| format!("'{k}'")).collect();
-            sketch_error(
-                py,
-                format!("{name}: expected {}, got {value:?}", names.join(" or ")),
-            )
-        })
-}
-
-fn sketch_error(py: Python<'_>, message: String) -> PyErr {
-    python_error(py, "SketchError", message, None)
-}
-
-fn to_pyerr(py: Python<'_>, failure: Failure) -> PyErr {
-    match failure {
-        Failure::Core(err @ Error::Input { .. }) => {
-            python_error(py, "SketchError", err.to_string(), None)
-        }
-        Failure::Core(err @ Error::Stage { stage, .. }) => {
-            python_error(py, "AlphaContoursError", err.to_string(), Some(stage))
-        }
-        Failure::Panic { stage, message } => python_error(
-            py,
-            "AlphaContoursError",
-            format!("internal error in stage '{stage}': {message}"),
-            Some(stage),
-        ),
     }
 }
 
@@ -360,59 +304,6 @@ fn strokes_to_py(py: Python<'_>, strokes: Vec<Stroke>) -> PyResult<StrokeLists<'
     Ok((arrays, closed, clusters))
 }
 
-/// Fields the bindings do not expose (added later to the core) keep their defaults.
-#[allow(clippy::needless_update)]
-fn preprocess_options(
-    step: Step,
-    merge_tol: f64,
-    split_sharp_angles: bool,
-    split_self_intersections: bool,
-    insert_intersections: bool,
-    corner_angle: Option<f64>,
-    preset: &str,
-) -> Result<PreprocessOptions, String> {
-    let base = match preset {
-        "paper" => PreprocessOptions::default(),
-        // the original MATLAB pipeline (strokes taken as open, every piece with <= 2 edges
-        // dropped, no densification), at the given step (4 units unless set)
-        "original" => PreprocessOptions::original(match step {
-            Step::Absolute(h) => h,
-            Step::BBoxFraction(_) => 4.0,
-        }),
-        other => {
-            return Err(format!(
-                "preprocessing: expected 'paper' or 'original', got {other:?}"
-            ))
-        }
-    };
-    Ok(PreprocessOptions {
-        step: if preset == "original" {
-            base.step
-        } else {
-            step
-        },
-        merge_tol,
-        split_sharp_angles,
-        split_self_intersections,
-        insert_intersections,
-        corner_angle_deg: match corner_angle {
-            // "default": the preset's rule (25 degrees for "paper", off for "original")
-            None => base.corner_angle_deg,
-            // a negative angle turns the rule off
-            Some(a) if a < 0.0 => None,
-            Some(a) => Some(a),
-        },
-        ..base
-    })
-}
-
-fn step_option(step_abs: Option<f64>, step_frac: f64) -> Step {
-    match step_abs {
-        Some(h) => Step::Absolute(h),
-        None => Step::BBoxFraction(step_frac),
-    }
-}
-
 // ---------------------------------------------------------------------------------------
 // Functions
 // ---------------------------------------------------------------------------------------
@@ -443,44 +334,43 @@ fn py_read_scap_str(py: Python<'_>, text: String, file: String) -> PyResult<Stro
     strokes_to_py(py, strokes)
 }
 
-/// Preprocess strokes: `(curves, step, warnings)`.
+/// `options` (an `alphacontours.options.ShapeOptions`; `None`: the paper preset) with
+/// the absolute resampling step `step` when given.
+fn shape_options(options: Option<Wrap<ShapeOptions>>, step: Option<f64>) -> ShapeOptions {
+    let mut opts = options.map_or_else(ShapeOptions::paper, |w| w.0);
+    if let Some(h) = step {
+        opts.preprocess.step = Step::Absolute(h);
+    }
+    opts
+}
+
+/// Preprocess strokes with `options.preprocess` (and the absolute step `step` when
+/// given): `(curves, step, warnings)`.
 #[pyfunction]
 #[pyo3(name = "preprocess")]
-#[pyo3(signature = (
-    strokes, closed = None, clusters = None, *, step_abs = None, step_frac = 0.005,
-    merge_tol = 1e-10, split_sharp_angles = true, split_self_intersections = true,
-    insert_intersections = true, preprocessing = "paper", corner_angle = None,
-))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (strokes, closed = None, clusters = None, *, step = None, options = None))]
 fn py_preprocess<'py>(
     py: Python<'py>,
     strokes: Vec<PyReadonlyArray2<'py, f64>>,
     closed: Option<Vec<bool>>,
     clusters: Option<Vec<i64>>,
-    step_abs: Option<f64>,
-    step_frac: f64,
-    merge_tol: f64,
-    split_sharp_angles: bool,
-    split_self_intersections: bool,
-    insert_intersections: bool,
-    preprocessing: &str,
-    corner_angle: Option<f64>,
+    step: Option<f64>,
+    options: Option<Wrap<ShapeOptions>>,
 ) -> PyResult<(Bound<'py, PyList>, f64, Vec<String>)> {
     let strokes = strokes_from_py(py, &strokes, closed, clusters)?;
-    let opts = preprocess_options(
-        step_option(step_abs, step_frac),
-        merge_tol,
-        split_sharp_angles,
-        split_self_intersections,
-        insert_intersections,
-        corner_angle,
-        preprocessing,
-    )
-    .map_err(|m| sketch_error(py, m))?;
+    let opts = shape_options(options, step).preprocess;
     let out = run(py, "preprocess", move || {
         preprocess::preprocess(&strokes, &opts)
     })?;
     Ok((polylines_to_list(py, out.curves)?, out.step, out.warnings))
+}
+
+/// The options of preset `name` (`"paper"` or `"original"`) as nested dicts with the
+/// fields of `alphacontours.options.ShapeOptions`.
+#[pyfunction]
+#[pyo3(name = "shape_options_preset")]
+fn py_shape_options_preset(py: Python<'_>, name: Wrap<Preset>) -> PyResult<Bound<'_, PyDict>> {
+    options_to_dict(py, &name.0.options())
 }
 
 /// The automatic alpha of preprocessed curves (sketch units).
@@ -494,15 +384,15 @@ fn py_automatic_alpha<'py>(
     run(py, "alpha", move || Ok(alpha::automatic_alpha(&curves)))
 }
 
-/// The whole pipeline; returns a dict (see `_core.pyi`).
+/// The whole pipeline with `options` (an `alphacontours.options.ShapeOptions`; `None`:
+/// the paper preset), the alpha radius `alpha` (`None`: automatic) and the absolute
+/// resampling step `step` when given; `preprocess=False` takes the strokes as
+/// preprocessed curves. Returns a dict (see `_core.pyi`).
 #[pyfunction]
 #[pyo3(name = "alpha_contours")]
 #[pyo3(signature = (
-    strokes, closed = None, clusters = None, *, alpha = None, step = None, step_frac = 0.005,
-    gap_rule = "paper", ball_distance = "segments", manifold_eps = 1e-5, merge_tol = 1e-10,
-    split_sharp_angles = true, split_self_intersections = true, insert_intersections = true,
-    preprocess = true, gap_targets = "continuous", preprocessing = "paper",
-    corner_angle = None, ball_geometry = "input",
+    strokes, closed = None, clusters = None, *, alpha = None, step = None, options = None,
+    preprocess = true,
 ))]
 #[allow(clippy::too_many_arguments)]
 fn py_alpha_contours<'py>(
@@ -512,80 +402,11 @@ fn py_alpha_contours<'py>(
     clusters: Option<Vec<i64>>,
     alpha: Option<f64>,
     step: Option<f64>,
-    step_frac: f64,
-    gap_rule: &str,
-    ball_distance: &str,
-    manifold_eps: f64,
-    merge_tol: f64,
-    split_sharp_angles: bool,
-    split_self_intersections: bool,
-    insert_intersections: bool,
+    options: Option<Wrap<ShapeOptions>>,
     preprocess: bool,
-    gap_targets: &str,
-    preprocessing: &str,
-    corner_angle: Option<f64>,
-    ball_geometry: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let ball_geometry = choice(
-        py,
-        "ball_geometry",
-        ball_geometry,
-        &[
-            ("input", BallGeometry::Input),
-            ("samples", BallGeometry::Samples),
-        ],
-    )?;
-    let gap_targets = choice(
-        py,
-        "gap_targets",
-        gap_targets,
-        &[
-            ("continuous", GapTargets::Continuous),
-            ("samples", GapTargets::Samples),
-        ],
-    )?;
-    let gap_rule = choice(
-        py,
-        "gap_rule",
-        gap_rule,
-        &[
-            ("paper", GapRule::PerComponent),
-            ("original", GapRule::TwoPerEndpoint),
-        ],
-    )?;
-    let ball_distance = choice(
-        py,
-        "ball_distance",
-        ball_distance,
-        &[
-            ("segments", BallDistance::Segments),
-            ("vertices", BallDistance::Vertices),
-        ],
-    )?;
     let strokes = strokes_from_py(py, &strokes, closed, clusters)?;
-    let opts = ShapeOptions {
-        alpha,
-        preprocess: preprocess_options(
-            step_option(step, step_frac),
-            merge_tol,
-            split_sharp_angles,
-            split_self_intersections,
-            insert_intersections,
-            corner_angle,
-            preprocessing,
-        )
-        .map_err(|m| sketch_error(py, m))?,
-        gaps: GapOptions {
-            rule: gap_rule,
-            targets: gap_targets,
-        },
-        ball: BallOptions {
-            distance: ball_distance,
-            geometry: ball_geometry,
-        },
-        manifold: ManifoldOptions { eps: manifold_eps },
-        ..ShapeOptions::default()
-    };
+    let opts = shape_options(options, step).with_alpha(alpha);
     let shape = run(py, "pipeline", move || {
         if preprocess {
             pipeline::alpha_contours(&strokes, &opts)
@@ -751,6 +572,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(py_read_svg_str, m)?)?;
     m.add_function(wrap_pyfunction!(py_read_scap_str, m)?)?;
     m.add_function(wrap_pyfunction!(py_preprocess, m)?)?;
+    m.add_function(wrap_pyfunction!(py_shape_options_preset, m)?)?;
     m.add_function(wrap_pyfunction!(py_automatic_alpha, m)?)?;
     m.add_function(wrap_pyfunction!(py_alpha_contours, m)?)?;
     m.add_function(wrap_pyfunction!(py_contains_points, m)?)?;

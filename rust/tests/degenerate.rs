@@ -107,7 +107,9 @@ fn valid_or_clear_error(strokes: Vec<Stroke>, o: &ShapeOptions, what: &str) -> S
             assert!(!m.is_empty(), "{what}: empty error message");
             match &e {
                 Error::Input { .. } => {}
-                Error::Stage { stage, .. } => assert!(!stage.is_empty(), "{what}: {m}"),
+                Error::Stage { stage, .. } => {
+                    assert!(m.contains(stage.as_str()), "{what}: {m}")
+                }
             }
             m
         }

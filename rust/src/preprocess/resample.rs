@@ -2,6 +2,7 @@
 //! corner rule and the deviation of each resampled edge from its span of input.
 
 use crate::geom::{cross, dist, dot, norm, point_segment_dist2, sub, Point, Polyline};
+use crate::stage::Stage;
 use crate::{Error, Result};
 
 use super::*;
@@ -130,8 +131,8 @@ pub(super) fn resample_dev_with(
             return Ok(resample_edges_dev(c, lens, total, edges.max(2), dev));
         }
         if l <= 0.0 || l.is_nan() || rounds > 4000 {
-            return Err(Error::stage(
-                "preprocess",
+            return Err(Error::internal(
+                Stage::Preprocess,
                 "resampling a degenerate curve did not terminate",
             ));
         }
