@@ -17,6 +17,13 @@ from .options import ShapeOptions
 __version__: str
 #: The pipeline stages in the order they run (the keys of ``timings`` and ``.stage`` of errors).
 STAGES: tuple[str, ...]
+#: The core's relative tolerances by name (``snap``, ``intersection_merge``, ``on_stroke``,
+#: ``validation``, ``validation_ulps``, ``mesh_merge``, ``mesh_ulps``); see docs/architecture.md.
+TOLERANCES: dict[str, float]
+
+def mesh_tolerance(diag: float, scale: float, merge_tol: float = 1e-12) -> float:
+    """The mesher's point-merging tolerance (sketch units): ``merge_tol * diag``, at least
+    1e3 units in the last place of ``scale`` (the largest coordinate magnitude)."""
 
 _Points = npt.NDArray[np.float64]  # shape (n, 2)
 _StrokeLists = tuple[list[_Points], list[bool], list[int]]

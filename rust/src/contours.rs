@@ -51,7 +51,7 @@ pub fn boundary_cycles(
 
     let diag = crate::geom::bbox_diagonal(strokes).max(f64::MIN_POSITIVE);
     // generous: stroke vertices may have been snapped by up to 1e-9 of the diagonal
-    let on_stroke_tol = 1e-8 * diag;
+    let on_stroke_tol = crate::tolerance::on_stroke_tolerance(diag);
     let on_stroke_tol2 = on_stroke_tol.powi(2);
 
     // Boundary half-edges: constraint edges with an exterior face on the right and the

@@ -289,9 +289,9 @@ pub fn gap_segments(
 
     // The endpoints in contiguous chunks, on several threads when there are many; the
     // results are concatenated in order (and sorted below), as if run in one loop.
-    // the snapping tolerance: 1e-9 of the bounding-box diagonal
+    // the snapping tolerance (of the bounding-box diagonal)
     let tol = crate::geom::bbox(std::iter::once(&g.points))
-        .map(|(lo, hi)| 1e-9 * crate::geom::dist(lo, hi))
+        .map(|(lo, hi)| crate::tolerance::SNAP * crate::geom::dist(lo, hi))
         .filter(|t| t.is_finite())
         .unwrap_or(0.0);
     let ctx = GapContext {

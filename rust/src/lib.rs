@@ -23,7 +23,8 @@
 //! [`pipeline`] runs them, timed (orchestration only). Below the stages: [`options`] (the
 //! option types, [`ShapeOptions`] with its presets), [`shape`] (the result types),
 //! [`stage`] (the stage list), [`frame`] (the local frame and the way back), [`error`]
-//! (typed kinds), [`parallel`] (thread counts and chunked loops),
+//! (typed kinds), [`tolerance`] (every tolerance and the snapping policy), [`parallel`]
+//! (thread counts and chunked loops),
 //! [`geom`] (points, exact predicates) and [`spatial`] (point hashing and grids). Beside
 //! the pipeline: [`io`] reads SVG, `.scap` and the original code's `.m` files into
 //! [`geom::Stroke`]s, [`validate`] checks the output invariants (simple, disjoint
@@ -50,6 +51,7 @@ pub mod shape;
 pub mod snap;
 pub mod spatial;
 pub mod stage;
+pub mod tolerance;
 pub mod validate;
 
 #[cfg(feature = "python")]

@@ -280,7 +280,7 @@ impl ShapeOptions {
             gaps: GapOptions::default(),
             ball: BallOptions::default(),
             manifold: ManifoldOptions::default(),
-            snap_tol: 1e-9,
+            snap_tol: crate::tolerance::SNAP,
         }
     }
 

@@ -18,6 +18,7 @@ use crate::preprocess::{preprocess, preprocess_keeping_input, EdgeSpan};
 use crate::shape::{canonical_order, SketchShape};
 use crate::snap::snap_except_tiny;
 use crate::stage::{Clock, Stage};
+use crate::tolerance::snap_tolerance;
 use crate::{Error, Result};
 
 /// Raw strokes to sketch shape: preprocessing, automatic alpha (unless given),
@@ -153,7 +154,7 @@ fn check_finite(curves: &[Polyline]) -> Result<()> {
 /// instead of rounding-level crossings all along, which would depend on the frame.
 fn snapped_with_intersections(mut curves: Vec<Polyline>, opts: &ShapeOptions) -> Vec<Polyline> {
     let diag = bbox_diagonal(&curves);
-    snap_except_tiny(&mut curves, opts.snap_tol * diag);
+    snap_except_tiny(&mut curves, snap_tolerance(opts.snap_tol, diag));
     insert_intersections(&curves)
 }
 
@@ -188,7 +189,7 @@ fn shape_of_curves(
     let mut warnings = Vec::new();
     let diag = bbox_diagonal(&curves);
     Stage::Snap.enter();
-    snap_except_tiny(&mut curves, opts.snap_tol * diag);
+    snap_except_tiny(&mut curves, snap_tolerance(opts.snap_tol, diag));
     clock.lap(Stage::Snap);
     let max_spacing = curves
         .iter()
@@ -204,13 +205,13 @@ fn shape_of_curves(
     let gaps = gap_segments(&curves, alpha, opts.gaps.rule, opts.gaps.targets);
     clock.lap(Stage::Gaps);
     Stage::Arrangement.enter();
-    let arr = Arrangement::build_noded(&curves, &gaps, opts.snap_tol * diag)?;
+    let arr = Arrangement::build_noded(&curves, &gaps, snap_tolerance(opts.snap_tol, diag))?;
     clock.lap(Stage::Arrangement);
     Stage::Ball.enter();
     let test = match input {
         Some(inp) if inp.deviation > 0.0 => {
             // snapping moves vertices by up to the tolerance (twice, for the slack)
-            let slack = 2.0 * opts.snap_tol * diag;
+            let slack = 2.0 * snap_tolerance(opts.snap_tol, diag);
             let grid = DeviationGrid::new(inp.edges, alpha + inp.deviation, slack);
             empty_ball_test_with_input(
                 &arr,

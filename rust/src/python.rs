@@ -562,12 +562,37 @@ fn _panic_for_tests(
     })
 }
 
+/// The relative tolerances of the core (`crate::tolerance`), by name.
+fn tolerances(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    use crate::tolerance as t;
+    let d = PyDict::new(py);
+    d.set_item("snap", t::SNAP)?;
+    d.set_item("intersection_merge", t::INTERSECTION_MERGE)?;
+    d.set_item("on_stroke", t::ON_STROKE)?;
+    d.set_item("validation", t::VALIDATION)?;
+    d.set_item("validation_ulps", t::VALIDATION_ULPS)?;
+    d.set_item("mesh_merge", t::MESH_MERGE)?;
+    d.set_item("mesh_ulps", t::MESH_ULPS)?;
+    Ok(d)
+}
+
+/// The mesher's point-merging tolerance in sketch units (`tolerance::mesh_tolerance`):
+/// `merge_tol` of the diagonal `diag`, at least 1e3 units in the last place of `scale`.
+#[pyfunction]
+#[pyo3(name = "mesh_tolerance")]
+#[pyo3(signature = (diag, scale, merge_tol = crate::tolerance::MESH_MERGE))]
+fn py_mesh_tolerance(diag: f64, scale: f64, merge_tol: f64) -> f64 {
+    crate::tolerance::mesh_tolerance(diag, scale, merge_tol)
+}
+
 #[pymodule]
 #[pyo3(name = "_core")]
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     install_panic_hook();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("STAGES", pyo3::types::PyTuple::new(m.py(), stage::STAGES)?)?;
+    m.add("TOLERANCES", tolerances(m.py())?)?;
+    m.add_function(wrap_pyfunction!(py_mesh_tolerance, m)?)?;
     m.add_function(wrap_pyfunction!(py_read_sketch, m)?)?;
     m.add_function(wrap_pyfunction!(py_read_svg_str, m)?)?;
     m.add_function(wrap_pyfunction!(py_read_scap_str, m)?)?;

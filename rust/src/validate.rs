@@ -106,7 +106,7 @@ pub(crate) fn locate_point(tree: &RTree<EdgeObj>, p: Point, tol: f64, xmax: f64)
 /// units in the last place of the coordinates when those are coarser (a small sketch far
 /// from the origin: every coordinate the pipeline outputs is rounded at that resolution).
 pub fn default_tolerance(diag: f64, far: f64) -> f64 {
-    (1e-9 * diag).max(8.0 * f64::EPSILON * far)
+    crate::tolerance::validation_tolerance(diag, far)
 }
 
 /// [`default_tolerance`] of `curves`.

@@ -29,22 +29,11 @@ impl Dsu {
     }
 }
 
-/// Tolerance under which an intersection point is taken to be an existing sample (or
-/// another intersection point on the same segment): `1e-12` of the sketch's scale.
-pub(super) fn snap_tolerance(curves: &[Polyline]) -> f64 {
-    let mut scale: f64 = 0.0;
-    for p in curves.iter().flatten() {
-        scale = scale.max(p[0].abs()).max(p[1].abs());
-    }
-    scale = scale.max(crate::geom::bbox_diagonal(curves));
-    1e-12 * scale.max(f64::MIN_POSITIVE)
-}
-
 /// Insert every intersection between segments of the curves (between different curves,
 /// and between non-adjacent segments of one curve) as a sample of both curves.
 ///
 /// * Both curves receive the same `f64` point, so they share a vertex.
-/// * A point within `1e-12` (relative to the sketch scale) of an existing sample is not
+/// * A point within [`crate::tolerance::intersection_tolerance`] of an existing sample is not
 ///   inserted into that curve: the sample is reused, and the other curve receives that
 ///   sample's exact coordinates. Several points on one segment within that tolerance of
 ///   each other (e.g. many strokes through one point) become one sample.
@@ -63,7 +52,7 @@ pub fn insert_intersections(curves: &[Polyline]) -> Vec<Polyline> {
         return curves.to_vec();
     }
     let tol2 = {
-        let t = snap_tolerance(curves);
+        let t = crate::tolerance::intersection_tolerance(curves);
         t * t
     };
     let closed: Vec<bool> = curves.iter().map(|c| is_loop(c)).collect();
