@@ -51,7 +51,7 @@ pub fn boundary_cycles(
 
     let diag = crate::geom::bbox_diagonal(strokes).max(f64::MIN_POSITIVE);
     // generous: stroke vertices may have been snapped by up to 1e-9 of the diagonal
-    let on_stroke_tol = 1e-8 * diag;
+    let on_stroke_tol = crate::tolerance::on_stroke_tolerance(diag);
     let on_stroke_tol2 = on_stroke_tol.powi(2);
 
     // Boundary half-edges: constraint edges with an exterior face on the right and the
@@ -150,8 +150,8 @@ pub fn boundary_cycles(
                 e = e.ccw();
                 guard += 1;
                 if guard > n_dir {
-                    return Err(Error::stage(
-                        Stage::Contours.as_str(),
+                    return Err(Error::internal(
+                        Stage::Contours,
                         "boundary walk found no next edge",
                     ));
                 }
@@ -161,8 +161,8 @@ pub fn boundary_cycles(
                 break;
             }
             if visited[h.index()] {
-                return Err(Error::stage(
-                    Stage::Contours.as_str(),
+                return Err(Error::internal(
+                    Stage::Contours,
                     "boundary walk entered a visited edge",
                 ));
             }

@@ -22,7 +22,9 @@
 //!
 //! [`pipeline`] runs them, timed (orchestration only). Below the stages: [`options`] (the
 //! option types, [`ShapeOptions`] with its presets), [`shape`] (the result types),
-//! [`stage`] (the stage list), [`frame`] (the local frame and the way back), [`error`],
+//! [`stage`] (the stage list), [`frame`] (the local frame and the way back), [`error`]
+//! (typed kinds), [`tolerance`] (every tolerance and the snapping policy), [`parallel`]
+//! (thread counts and chunked loops),
 //! [`geom`] (points, exact predicates) and [`spatial`] (point hashing and grids). Beside
 //! the pipeline: [`io`] reads SVG, `.scap` and the original code's `.m` files into
 //! [`geom::Stroke`]s, [`validate`] checks the output invariants (simple, disjoint
@@ -45,18 +47,20 @@ pub mod io;
 pub mod manifold;
 pub mod mesh;
 pub mod options;
+pub mod parallel;
 pub mod pipeline;
 pub mod preprocess;
 pub mod shape;
 pub mod snap;
 pub mod spatial;
 pub mod stage;
+pub mod tolerance;
 pub mod validate;
 
 #[cfg(feature = "python")]
 mod python;
 
-pub use error::{Error, Result};
+pub use error::{Error, ErrorKind, Result};
 pub use geom::{Point, Polyline, Stroke};
 pub use options::{PreprocessOptions, ShapeOptions, Step};
 pub use pipeline::{alpha_contours, alpha_contours_curves, alpha_contours_from_curves};

@@ -31,6 +31,8 @@ pub enum Stage {
     Contours,
     /// The manifold fix of the cycles ([`crate::manifold`]).
     Manifold,
+    /// The mesh of a shape ([`crate::mesh`]; after the pipeline, not in [`Stage::ALL`]).
+    Triangulate,
 }
 
 impl Stage {
@@ -59,6 +61,7 @@ impl Stage {
             Stage::Ball => "ball",
             Stage::Contours => "contours",
             Stage::Manifold => "manifold",
+            Stage::Triangulate => "triangulate",
         }
     }
 

@@ -18,7 +18,7 @@ use super::{MeshInfo, MeshOptions};
 
 pub(crate) type Cdt = ConstrainedDelaunayTriangulation<Point2<f64>>;
 
-const STAGE: &str = "triangulate";
+const STAGE: crate::stage::Stage = crate::stage::Stage::Triangulate;
 
 fn to_spade(p: Point) -> Point2<f64> {
     Point2::new(p[0], p[1])
@@ -56,11 +56,12 @@ pub(crate) fn build_cdt(pslg: &Pslg) -> Result<Cdt> {
             conflicts.clear();
             let mut cdt = Cdt::new();
             for v in &verts {
-                cdt.insert(*v)
-                    .map_err(|e| Error::stage(STAGE, format!("vertex insertion failed: {e:?}")))?;
+                cdt.insert(*v).map_err(|e| {
+                    Error::internal(STAGE, format!("vertex insertion failed: {e:?}"))
+                })?;
             }
             if cdt.num_vertices() != verts.len() {
-                return Err(Error::stage(
+                return Err(Error::internal(
                     STAGE,
                     "duplicate vertices reached the triangulation",
                 ));
@@ -82,7 +83,7 @@ pub(crate) fn build_cdt(pslg: &Pslg) -> Result<Cdt> {
             cdt.add_constraint_and_split(a, b, |p| p);
         }))
         .map_err(|_| {
-            Error::stage(
+            Error::internal(
                 STAGE,
                 "the triangulation could not split a crossing contour edge (near-degenerate contours)",
             )
@@ -133,7 +134,7 @@ pub(crate) fn label_inside(cdt: &Cdt) -> Result<Vec<bool>> {
     for (f1, f2) in crossings {
         let (r1, r2) = (find(&mut parent, f1), find(&mut parent, f2));
         if r1 == r2 {
-            return Err(Error::stage(
+            return Err(Error::internal(
                 STAGE,
                 "inconsistent even-odd labelling: a contour edge has the same region on both sides",
             ));
@@ -153,7 +154,7 @@ pub(crate) fn label_inside(cdt: &Cdt) -> Result<Vec<bool>> {
                 *pd = 1 - pc;
                 stack.push(d);
             } else if *pd == pc {
-                return Err(Error::stage(
+                return Err(Error::internal(
                     STAGE,
                     "inconsistent even-odd labelling: the contour edges do not form closed curves",
                 ));
@@ -162,7 +163,7 @@ pub(crate) fn label_inside(cdt: &Cdt) -> Result<Vec<bool>> {
     }
     (0..n as u32)
         .map(|f| match parity[find(&mut parent, f) as usize] {
-            u8::MAX => Err(Error::stage(
+            u8::MAX => Err(Error::internal(
                 STAGE,
                 "unlabelled triangles in the even-odd pass",
             )),
@@ -365,7 +366,7 @@ pub(crate) fn refine(cdt: &mut Cdt, opts: &MeshOptions, info: &mut MeshInfo) -> 
     params = params.with_max_additional_vertices(budget);
     let n0 = cdt.num_vertices();
     let result = catch_unwind(AssertUnwindSafe(|| cdt.refine(params))).map_err(|_| {
-        Error::stage(
+        Error::internal(
             STAGE,
             "quality refinement failed (precision exhausted near a tiny feature)",
         )
@@ -461,7 +462,7 @@ pub(crate) fn extract(cdt: &Cdt, inside: &[bool]) -> Result<Extracted> {
         }
     }
     if degenerate > 0 {
-        return Err(Error::stage(
+        return Err(Error::internal(
             STAGE,
             format!("{degenerate} degenerate (zero-area) triangles in the mesh"),
         ));
@@ -506,19 +507,22 @@ fn boundary_loops(cdt: &Cdt, inside: &[bool], new_index: &[u32]) -> Result<Vec<V
                 c = cdt.directed_edge(c).rev().next().fix();
                 steps += 1;
                 if steps > cdt.num_directed_edges() {
-                    return Err(Error::stage(STAGE, "boundary fan walk did not terminate"));
+                    return Err(Error::internal(
+                        STAGE,
+                        "boundary fan walk did not terminate",
+                    ));
                 }
             }
             e = c;
             if lp.len() > limit {
-                return Err(Error::stage(
+                return Err(Error::internal(
                     STAGE,
                     "boundary edges do not form closed loops",
                 ));
             }
         }
         if e != s {
-            return Err(Error::stage(
+            return Err(Error::internal(
                 STAGE,
                 "boundary edges do not form closed loops",
             ));
@@ -542,8 +546,8 @@ mod tests {
         };
         let cdt = build_cdt(&pslg).unwrap();
         match label_inside(&cdt) {
-            Err(Error::Stage { stage, message }) => {
-                assert_eq!(stage, "triangulate");
+            Err(Error::Stage { stage, message, .. }) => {
+                assert_eq!(stage.as_str(), "triangulate");
                 assert!(message.contains("same region on both sides"), "{message}");
             }
             other => panic!("expected a stage error, got {other:?}"),

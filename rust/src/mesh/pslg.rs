@@ -403,8 +403,8 @@ pub fn build_pslg(
         info.rounds += 1;
     }
     if !converged {
-        return Err(Error::stage(
-            "triangulate",
+        return Err(Error::internal(
+            crate::stage::Stage::Triangulate,
             format!(
                 "contour edges still cross after {MAX_ROUNDS} rounds of splitting; the \
                  contours are too degenerate to triangulate"
