@@ -17,7 +17,11 @@ runs of
 Prints, per sketch, the samples, both times, their ratio and the shape's per-stage
 ``timings`` of its best run; then the median and the maximum ratio, against the targets
 of issue 17 (median <= 4, every sketch <= 6). The load average is printed at the start and
-the end: the machine is shared, so only the ratios of one run are comparable.
+the end: the machine is shared, so only the ratios of one run are comparable. On a loaded
+machine the wall-clock ratio is biased against the shape: a 2 ms Delaunay often runs within
+one time slice, a 50 ms shape is preempted many times; so the ratio of CPU times
+(``time.process_time``: every thread of the process, so the shape's helper threads count
+too and its parallelism does not help it) is printed as well.
 """
 
 from __future__ import annotations
@@ -34,7 +38,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "python"))
+sys.path.append(str(ROOT / "python"))  # after PYTHONPATH: another build can be timed
 SHARED = Path(os.environ.get("ALPHACONTOURS_SHARED", ROOT.parent / "shared"))
 REF = SHARED / "reference" / "original_cpp"
 STAGES = ("alpha", "intersections", "snap", "gaps", "arrangement", "ball", "contours")
@@ -69,15 +73,18 @@ def measure(path: Path, repeat: int) -> dict:
     alpha = float(ref["alpha"])
     unique_pts = np.unique(np.concatenate(curves), axis=0)
     best_shape, best_tri, best_timings = float("inf"), float("inf"), {}
+    cpu_shape, cpu_tri = float("inf"), float("inf")
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         shape = ac.alpha_contours(curves, alpha=alpha, preprocess=False)
-        t = time.perf_counter() - t0
+        t, c = time.perf_counter() - t0, time.process_time() - c0
+        cpu_shape = min(cpu_shape, c)
         if t < best_shape:
             best_shape, best_timings = t, dict(shape.timings)
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         tri = triangle.triangulate({"vertices": unique_pts}, "Q")
         best_tri = min(best_tri, time.perf_counter() - t0)
+        cpu_tri = min(cpu_tri, time.process_time() - c0)
     return {
         "sketch": ref.get("id", path.stem),
         "samples": int(sum(len(c) for c in curves)),
@@ -87,6 +94,9 @@ def measure(path: Path, repeat: int) -> dict:
         "t_shape": best_shape,
         "t_delaunay": best_tri,
         "ratio": best_shape / best_tri,
+        "cpu_shape": cpu_shape,
+        "cpu_delaunay": cpu_tri,
+        "cpu_ratio": cpu_shape / max(cpu_tri, 1e-6),
         "timings": best_timings,
         "area": shape.area,
     }
@@ -119,7 +129,7 @@ def main() -> int:
         tm = r["timings"]
         print(
             f"| {r['sketch']} | {r['samples']} | {1e3 * r['t_shape']:.1f} | "
-            f"{1e3 * r['t_delaunay']:.1f} | {r['ratio']:.2f} | "
+            f"{1e3 * r['t_delaunay']:.1f} | {r['ratio']:.2f} | {r['cpu_ratio']:.2f} | "
             + " | ".join(f"{1e3 * tm.get(s, float('nan')):.1f}" for s in STAGES)
             + " |",
             flush=True,
@@ -135,6 +145,11 @@ def main() -> int:
     print(
         f"max ratio {mx:.2f} on {worst} (target <= {TARGET_MAX:g}: "
         f"{'met' if mx <= TARGET_MAX else 'NOT met'})"
+    )
+    cpu = [r["cpu_ratio"] for r in rows]
+    print(
+        f"CPU-time ratio (process_time, all threads; immune to preemption but counts the "
+        f"shape's helper threads): median {statistics.median(cpu):.2f}, max {max(cpu):.2f}"
     )
     if args.json:
         Path(args.json).write_text(

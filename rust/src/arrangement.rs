@@ -38,6 +38,10 @@ use rstar::{RTree, AABB};
 /// Face id of the unbounded face.
 pub const UNBOUNDED: u32 = 0;
 
+/// Arrangement vertices from which the sites' Delaunay triangulation is built on a helper
+/// thread while the constrained one is (below, the wait for the thread can exceed the work).
+const PARALLEL_MIN_VERTICES: usize = 10_000;
+
 pub(crate) type Cdt = ConstrainedDelaunayTriangulation<Point2<f64>>;
 
 /// A vertex of the (unconstrained) Delaunay triangulation of the arrangement vertices
@@ -226,14 +230,15 @@ impl Arrangement {
         drop(index);
         let mut conflicts = Vec::new();
         let n_frame = frame.len();
-        // The Delaunay triangulation of the vertices for the empty-ball test, on a second
-        // thread: it needs the same vertices and nothing else.
+        // The Delaunay triangulation of the vertices for the empty-ball test, at the same
+        // time on large sketches: it needs the same vertices and nothing else.
         let prof = std::env::var_os("ALPHACONTOURS_PROFILE").is_some();
         let t_cdt = std::time::Instant::now();
-        let (bulk, sites) = std::thread::scope(|scope| {
-            let sites = with_sites.then(|| {
-                let verts = &verts;
-                scope.spawn(move || {
+        let mut t_bulk = 0.0;
+        let (sites, bulk) = crate::concurrent::join(
+            with_sites && verts.len() >= PARALLEL_MIN_VERTICES,
+            || {
+                with_sites.then(|| {
                     site_triangulation(
                         verts[n_frame..]
                             .iter()
@@ -246,20 +251,22 @@ impl Arrangement {
                     )
                     .ok()
                 })
-            });
-            let bulk = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                Cdt::try_bulk_load_cdt(verts.clone(), edges.clone(), |e| conflicts.push(e))
-            }));
-            let t_bulk = t_cdt.elapsed().as_secs_f64();
-            let sites = sites.and_then(|h| h.join().ok().flatten());
-            if prof {
-                eprintln!(
-                    "  arrangement: CDT {t_bulk:.4} s, with the sites' Delaunay {:.4} s",
-                    t_cdt.elapsed().as_secs_f64()
-                );
-            }
-            (bulk, sites)
-        });
+            },
+            || {
+                let bulk = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    Cdt::try_bulk_load_cdt(verts.clone(), edges.clone(), |e| conflicts.push(e))
+                }));
+                t_bulk = t_cdt.elapsed().as_secs_f64();
+                bulk
+            },
+        );
+        let sites = sites.flatten();
+        if prof {
+            eprintln!(
+                "  arrangement: CDT {t_bulk:.4} s, with the sites' Delaunay {:.4} s",
+                t_cdt.elapsed().as_secs_f64()
+            );
+        }
         if prof {
             let ok = matches!(&bulk, Ok(Ok(c)) if c.num_vertices() == verts.len());
             eprintln!(
@@ -438,8 +445,16 @@ fn add_constraint(cdt: &mut Cdt, a: FixedVertexHandle, b: FixedVertexHandle) -> 
     })
 }
 
+/// Gap segments per thread of [`node_segments`] (at least).
+const PARALLEL_MIN_SEGMENTS: usize = 4096;
+
 /// Split segments at their mutual intersections (pairs sharing an end point only touch
 /// there and are skipped); each segment becomes a polyline through its split points.
+///
+/// The pairs `i < j` are intersected once each, in chunks of `i` on several threads on
+/// large inputs; the points are then handed to both segments in the order of `i` (as a
+/// single loop would), and every segment's points sorted along it, again in chunks. The
+/// result does not depend on the number of threads.
 fn node_segments(segments: &[[Point; 2]]) -> Vec<Polyline> {
     let tree: RTree<GeomWithData<Line<[f64; 2]>, usize>> = RTree::bulk_load(
         segments
@@ -448,45 +463,64 @@ fn node_segments(segments: &[[Point; 2]]) -> Vec<Polyline> {
             .map(|(i, s)| GeomWithData::new(Line::new(s[0], s[1]), i))
             .collect(),
     );
-    let mut splits: Vec<Vec<Point>> = vec![Vec::new(); segments.len()];
-    for (i, s) in segments.iter().enumerate() {
-        let env = AABB::from_corners(s[0], s[1]);
-        for o in tree.locate_in_envelope_intersecting(&env) {
-            let j = o.data;
-            if j <= i {
-                continue;
-            }
-            let t = segments[j];
-            if s[0] == t[0] || s[0] == t[1] || s[1] == t[0] || s[1] == t[1] {
-                continue;
-            }
-            match segment_intersection(s[0], s[1], t[0], t[1]) {
-                Some(SegmentIntersection::Point(p)) => {
-                    splits[i].push(p);
-                    splits[j].push(p);
+    // (i, j, point) for every crossing of segments i < j, in the order of i
+    let crossings: Vec<(u32, u32, Point)> =
+        crate::concurrent::map_chunks(segments.len(), PARALLEL_MIN_SEGMENTS, |range| {
+            let mut out = Vec::new();
+            for i in range {
+                let s = segments[i];
+                let env = AABB::from_corners(s[0], s[1]);
+                for o in tree.locate_in_envelope_intersecting(&env) {
+                    let j = o.data;
+                    if j <= i {
+                        continue;
+                    }
+                    let t = segments[j];
+                    if s[0] == t[0] || s[0] == t[1] || s[1] == t[0] || s[1] == t[1] {
+                        continue;
+                    }
+                    match segment_intersection(s[0], s[1], t[0], t[1]) {
+                        Some(SegmentIntersection::Point(p)) => out.push((i as u32, j as u32, p)),
+                        Some(SegmentIntersection::Overlap(p, q)) => {
+                            out.push((i as u32, j as u32, p));
+                            out.push((i as u32, j as u32, q));
+                        }
+                        None => {}
+                    }
                 }
-                Some(SegmentIntersection::Overlap(p, q)) => {
-                    splits[i].extend([p, q]);
-                    splits[j].extend([p, q]);
-                }
-                None => {}
             }
-        }
-    }
-    segments
-        .iter()
-        .zip(splits)
-        .map(|(s, mut pts)| {
-            pts.retain(|p| *p != s[0] && *p != s[1]);
-            pts.sort_by(|p, q| param_along(s[0], s[1], *p).total_cmp(&param_along(s[0], s[1], *q)));
-            let mut out = Vec::with_capacity(pts.len() + 2);
-            out.push(s[0]);
-            out.extend(pts);
-            out.push(s[1]);
-            out.dedup();
             out
         })
-        .collect()
+        .concat();
+    let mut splits: Vec<Vec<Point>> = vec![Vec::new(); segments.len()];
+    for &(i, j, p) in &crossings {
+        splits[i as usize].push(p);
+        splits[j as usize].push(p);
+    }
+    drop(crossings);
+    let splits = &splits;
+    crate::concurrent::map_chunks(segments.len(), PARALLEL_MIN_SEGMENTS, |range| {
+        range
+            .map(|i| {
+                let s = segments[i];
+                let mut pts: Vec<Point> = splits[i]
+                    .iter()
+                    .copied()
+                    .filter(|p| *p != s[0] && *p != s[1])
+                    .collect();
+                pts.sort_by(|p, q| {
+                    param_along(s[0], s[1], *p).total_cmp(&param_along(s[0], s[1], *q))
+                });
+                let mut out = Vec::with_capacity(pts.len() + 2);
+                out.push(s[0]);
+                out.extend(pts);
+                out.push(s[1]);
+                out.dedup();
+                out
+            })
+            .collect::<Vec<Polyline>>()
+    })
+    .concat()
 }
 
 #[cfg(test)]

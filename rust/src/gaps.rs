@@ -237,6 +237,12 @@ fn meets_sketch(segs: &SegQuery, g: &SketchGraph, vp: u32, target: Target, tol: 
     !segs.for_each_in_box(g, lo, hi, |a, b| !meets(a, b))
 }
 
+/// Sketch vertices from which the two spatial indexes of [`gap_segments`] are built at the
+/// same time (below, the wait for a helper thread can exceed the work).
+const PARALLEL_MIN_POINTS: usize = 20_000;
+/// Stroke endpoints per thread of [`gap_segments`] (at least).
+const PARALLEL_MIN_ENDPOINTS: usize = 256;
+
 /// Compute the gap segments of `curves` (preprocessed, with their intersection points
 /// inserted so that crossing strokes share vertices) at radius `alpha`.
 pub fn gap_segments(
@@ -249,12 +255,13 @@ pub fn gap_segments(
     if g.len() < 2 || alpha.is_nan() || alpha <= 0.0 {
         return Vec::new();
     }
-    // the two spatial indexes, one on a second thread: an R-tree of the vertices (the
-    // candidates) and a grid of the stroke segments (the crossing tests: box queries only,
-    // for which the grid is faster than the R-tree, with the R-tree as its fallback)
-    let (points, segs) = std::thread::scope(|scope| {
-        let g = &g;
-        let points = scope.spawn(move || -> RTree<PointObj> {
+    // the two spatial indexes, at the same time on large sketches: an R-tree of the
+    // vertices (the candidates) and a grid of the stroke segments (the crossing tests: box
+    // queries only, for which the grid is faster than the R-tree, with the R-tree as its
+    // fallback)
+    let (points, segs) = crate::concurrent::join(
+        g.len() >= PARALLEL_MIN_POINTS,
+        || -> RTree<PointObj> {
             RTree::bulk_load(
                 g.points
                     .iter()
@@ -262,13 +269,9 @@ pub fn gap_segments(
                     .map(|(i, p)| GeomWithData::new(*p, i as u32))
                     .collect(),
             )
-        });
-        let segs = SegQuery::new(curves, g);
-        match points.join() {
-            Ok(t) => (t, segs),
-            Err(e) => std::panic::resume_unwind(e),
-        }
-    });
+        },
+        || SegQuery::new(curves, &g),
+    );
 
     // Endpoints with their outward tangents.
     let mut endpoints: Vec<(u32, Point)> = Vec::new();
@@ -283,8 +286,6 @@ pub fn gap_segments(
         endpoints.push((v[n - 1], sub(e0, e1)));
     }
 
-    // The endpoints in two halves, one on a second thread when there are many; the
-    // results are concatenated in order (and sorted below), as if run in one loop.
     // the snapping tolerance: 1e-9 of the bounding-box diagonal
     let tol = crate::geom::bbox(std::iter::once(&g.points))
         .map(|(lo, hi)| 1e-9 * crate::geom::dist(lo, hi))
@@ -299,21 +300,12 @@ pub fn gap_segments(
         targets,
         tol,
     };
-    let mut out = if endpoints.len() >= 512 {
-        let (first, second) = endpoints.split_at(endpoints.len() / 2);
-        std::thread::scope(|scope| {
-            let ctx = &ctx;
-            let h = scope.spawn(move || ctx.run(second));
-            let mut out = ctx.run(first);
-            match h.join() {
-                Ok(o) => out.extend(o),
-                Err(e) => std::panic::resume_unwind(e),
-            }
-            out
-        })
-    } else {
-        ctx.run(&endpoints)
-    };
+    // The endpoints in contiguous chunks, one per thread when there are many; the results
+    // are concatenated in order (and sorted below), as if run in one loop.
+    let mut out = crate::concurrent::map_chunks(endpoints.len(), PARALLEL_MIN_ENDPOINTS, |r| {
+        ctx.run(&endpoints[r])
+    })
+    .concat();
     // The same segment may come from both of its ends.
     let key = |p: Point| ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits());
     for s in out.iter_mut() {

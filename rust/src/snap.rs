@@ -22,6 +22,11 @@ use rstar::PointDistance;
 use crate::geom::{dist2, dot, sub, Point, Polyline};
 use crate::spatial::{point_key, point_map, PointIndex, PointMap};
 
+/// Points per thread of the merge queries of [`snap_curves_from`] (at least).
+const PARALLEL_MIN: usize = 20_000;
+/// Curves per thread of the segment queries of [`snap_curves_from`] (at least).
+const PARALLEL_MIN_CURVES: usize = 2_000;
+
 /// What [`snap_curves`] changed.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct SnapStats {
@@ -114,21 +119,32 @@ pub fn snap_curves_from(curves: &mut Vec<Polyline>, n_old: usize, tol: f64) -> S
         }
         x
     }
-    let mut any_merge = false;
-    for (i, p) in pts.iter().enumerate() {
-        if !is_new(i) {
-            continue;
-        }
-        let (lo, hi) = ([p[0] - tol, p[1] - tol], [p[0] + tol, p[1] + tol]);
-        all_index.for_each_in_box(lo, hi, |j, q| {
-            if j as usize != i && dist2(q, *p) < tol2 {
-                let (a, b) = (find(&mut parent, i as u32), find(&mut parent, j));
-                if a != b {
-                    parent[a.max(b) as usize] = a.min(b);
-                    any_merge = true;
-                }
+    // the close pairs (new point, any point), found in chunks (on several threads on large
+    // inputs), then merged in the order of a single loop
+    let close: Vec<(u32, u32)> = crate::concurrent::map_chunks(pts.len(), PARALLEL_MIN, |r| {
+        let mut close = Vec::new();
+        for i in r {
+            if !is_new(i) {
+                continue;
             }
-        });
+            let p = pts[i];
+            let (lo, hi) = ([p[0] - tol, p[1] - tol], [p[0] + tol, p[1] + tol]);
+            all_index.for_each_in_box(lo, hi, |j, q| {
+                if j as usize != i && dist2(q, p) < tol2 {
+                    close.push((i as u32, j));
+                }
+            });
+        }
+        close
+    })
+    .concat();
+    let mut any_merge = false;
+    for (i, j) in close {
+        let (a, b) = (find(&mut parent, i), find(&mut parent, j));
+        if a != b {
+            parent[a.max(b) as usize] = a.min(b);
+            any_merge = true;
+        }
     }
     if any_merge {
         for (c, cid) in curves.iter_mut().zip(ids.iter_mut()) {
@@ -196,41 +212,50 @@ pub fn snap_curves_from(curves: &mut Vec<Polyline>, n_old: usize, tol: f64) -> S
             cell,
         )
     });
-    let mut splits: Vec<(u32, u32, f64, Point)> = Vec::new();
-    for (ci, (c, cid)) in curves.iter().zip(&ids).enumerate() {
-        let old_seg = n_old > 0 && ci < n_old;
-        let idx = match (&new_index, old_seg) {
-            (Some(ni), true) => ni,
-            _ => &all_index,
-        };
-        for si in 0..c.len() - 1 {
-            let (a, b) = (c[si], c[si + 1]);
-            let (ia, ib) = (cid[si], cid[si + 1]);
-            let lo = [a[0].min(b[0]) - tol, a[1].min(b[1]) - tol];
-            let hi = [a[0].max(b[0]) + tol, a[1].max(b[1]) + tol];
-            let l = Line::new(a, b);
-            let ab = sub(b, a);
-            let ab2 = dot(ab, ab);
-            idx.for_each_in_box(lo, hi, |j, p| {
-                // cheap rejection first: farther than tol from the segment's line (with a
-                // margin for rounding; the exact test follows)
-                let c = crate::geom::cross(ab, sub(p, a));
-                if c * c > 4.0 * tol2 * ab2 {
-                    return;
+    // (curve, segment, parameter, point) of every insertion, found in chunks of curves (on
+    // several threads on large inputs), concatenated in order
+    let (curves_ref, ids_ref, occurs_ref) = (&*curves, &ids, &occurs);
+    let mut splits: Vec<(u32, u32, f64, Point)> =
+        crate::concurrent::map_chunks(curves.len(), PARALLEL_MIN_CURVES, |range| {
+            let mut splits = Vec::new();
+            for ci in range {
+                let (c, cid) = (&curves_ref[ci], &ids_ref[ci]);
+                let old_seg = n_old > 0 && ci < n_old;
+                let idx = match (&new_index, old_seg) {
+                    (Some(ni), true) => ni,
+                    _ => &all_index,
+                };
+                for si in 0..c.len() - 1 {
+                    let (a, b) = (c[si], c[si + 1]);
+                    let (ia, ib) = (cid[si], cid[si + 1]);
+                    let lo = [a[0].min(b[0]) - tol, a[1].min(b[1]) - tol];
+                    let hi = [a[0].max(b[0]) + tol, a[1].max(b[1]) + tol];
+                    let l = Line::new(a, b);
+                    let ab = sub(b, a);
+                    let ab2 = dot(ab, ab);
+                    idx.for_each_in_box(lo, hi, |j, p| {
+                        // cheap rejection first: farther than tol from the segment's line
+                        // (with a margin for rounding; the exact test follows)
+                        let c = crate::geom::cross(ab, sub(p, a));
+                        if c * c > 4.0 * tol2 * ab2 {
+                            return;
+                        }
+                        if j == ia || j == ib || !occurs_ref[j as usize] || p == a || p == b {
+                            return;
+                        }
+                        if l.distance_2(&p) < tol2 {
+                            let d = sub(b, a);
+                            let t = dot(sub(p, a), d) / dot(d, d);
+                            if t > 0.0 && t < 1.0 {
+                                splits.push((ci as u32, si as u32, t, p));
+                            }
+                        }
+                    });
                 }
-                if j == ia || j == ib || !occurs[j as usize] || p == a || p == b {
-                    return;
-                }
-                if l.distance_2(&p) < tol2 {
-                    let d = sub(b, a);
-                    let t = dot(sub(p, a), d) / dot(d, d);
-                    if t > 0.0 && t < 1.0 {
-                        splits.push((ci as u32, si as u32, t, p));
-                    }
-                }
-            });
-        }
-    }
+            }
+            splits
+        })
+        .concat();
     if !splits.is_empty() {
         splits.sort_by(|a, b| {
             (a.0, a.1)
