@@ -39,7 +39,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "python"))
+sys.path.append(str(ROOT / "python"))  # after PYTHONPATH: another build can be timed
 
 DENSITY = 0.15  # samples per unit squared
 SPACING = 1.0  # sample spacing of the generated curves
@@ -292,7 +292,7 @@ def main() -> int:
     fit = slope([r["samples"] for r in big], [r["t_call"] for r in big]) if len(big) >= 2 else 0
     fit_all = slope([r["samples"] for r in ok], [r["t_call"] for r in ok]) if len(ok) >= 2 else 0
     stages = ("preprocess", "alpha", "intersections", "snap", "gaps", "arrangement", "ball",
-              "contours")  # fmt: skip
+              "contours", "manifold")  # fmt: skip
     cmd = "python benches/scaling.py" + "".join(f" {a}" for a in sys.argv[1:])
     print(f"\n`{cmd}`; load average {load0} at the start, {loadavg()} at the end.\n")
     print(
