@@ -10,7 +10,10 @@ Example::
     inside = shape.contains([[10.0, 20.0]])
     mesh = shape.triangulate()
     V, F = mesh                         # vertices (V, 2) and triangles (F, 3)
-    L, M = ac.laplacian(mesh)           # stiffness (PSD, L = -igl.cotmatrix) and mass
+    L, M = ac.laplacian(mesh)           # stiffness (PSD, L = -igl.cotmatrix) and mass:
+                                        # the default, well-conditioned Laplacian
+    L0 = ac.cotan_laplacian(mesh)       # the plain cotangent one
+    main = ac.select_pieces(shape, keep="largest", fill_holes=True)
 
 Coordinates are the sketch's own (SVG: y down). Errors: :class:`SketchError` (bad
 input, also a ``ValueError``) and :class:`AlphaContoursError` (everything else).
@@ -35,16 +38,19 @@ from .fmaps import FmapResult, fmap_sketches, functional_map, pointwise_map, zoo
 from .gallery import run_gallery
 from .harmonic import harmonic_interpolation
 from .heat import heat
-from .interop import laplacian, to_meshio, to_trimesh, write_mesh
+from .interop import to_meshio, to_trimesh, write_mesh
 from .io import load
 from .mesh import SketchMesh, shape_from_polygons, triangulate_shape
 from .operators import (
     cotan_laplacian,
     eigenpairs,
     fiedler_vector,
+    laplacian,
+    laplacian_matrix,
     mass_matrix,
     restrict_to_strokes,
 )
+from .pieces import select_pieces
 from .shape import Contour, SketchShape
 from .sketch import Preprocessed, Sketch, alpha_contours
 from .steklov import (
@@ -85,6 +91,7 @@ __all__ = [
     "harmonic_interpolation",
     "heat",
     "laplacian",
+    "laplacian_matrix",
     "load",
     "mass_matrix",
     "plot_field",
@@ -94,6 +101,7 @@ __all__ = [
     "regularize_shape",
     "restrict_to_strokes",
     "run_gallery",
+    "select_pieces",
     "shape_from_polygons",
     "sketch_steklov",
     "steklov",

@@ -46,8 +46,10 @@ from . import _progress
 from ._core import __version__
 from .commands._args import (
     add_gap_arguments,
+    add_piece_arguments,
     add_preprocess_argument,
     alpha_value,
+    apply_piece_arguments,
     output_path,
     positive_float,
     preprocess_options,
@@ -174,6 +176,7 @@ def _cmd_shape(args: argparse.Namespace) -> int:
         ball_geometry=args.ball_geometry,
         **preprocess_options(args),
     )
+    shape = apply_piece_arguments(shape, args, announce=False)
     if args.validate:
         shape.validate()
     try:
@@ -258,6 +261,7 @@ def _add_builtin(sub: Any, name: str) -> None:
         shape.add_argument(
             "--validate", action="store_true", help="check the result (simple, disjoint contours)"
         )
+        add_piece_arguments(shape)
         shape.add_argument(
             "-o",
             "--output",
