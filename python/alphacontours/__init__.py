@@ -50,6 +50,7 @@ from .operators import (
     mass_matrix,
     restrict_to_strokes,
 )
+from .options import ShapeOptions
 from .pieces import select_pieces
 from .shape import Contour, SketchShape
 from .sketch import Preprocessed, Sketch, alpha_contours
@@ -68,6 +69,7 @@ __all__ = [
     "FmapResult",
     "LaplacianDomain",
     "Preprocessed",
+    "ShapeOptions",
     "Sketch",
     "SketchError",
     "SketchMesh",

@@ -10,23 +10,11 @@
 //! together in a fixed order.
 
 use std::ops::Range;
-use std::sync::OnceLock;
 
-/// The environment variable that caps the number of threads (a positive integer; `1` runs
-/// everything on the calling thread).
-pub const THREADS_ENV: &str = "ALPHACONTOURS_THREADS";
-
-/// The most threads a stage uses: `ALPHACONTOURS_THREADS` when it is a positive integer,
-/// else [`std::thread::available_parallelism`] (1 if unknown). Read once per process.
+/// The most threads a stage uses ([`crate::parallel::max_threads`]: `ALPHACONTOURS_THREADS`
+/// or the machine's available parallelism).
 pub fn max_threads() -> usize {
-    static MAX: OnceLock<usize> = OnceLock::new();
-    *MAX.get_or_init(|| {
-        std::env::var(THREADS_ENV)
-            .ok()
-            .and_then(|v| v.trim().parse::<usize>().ok())
-            .filter(|&n| n > 0)
-            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-    })
+    crate::parallel::max_threads()
 }
 
 /// `(a(), b())`, `a` on a helper thread while `b` runs on the calling thread when

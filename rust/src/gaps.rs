@@ -37,6 +37,7 @@ use crate::geom::{
 };
 use crate::intersections::SegmentGrid;
 use crate::options::{GapRule, GapTargets};
+use crate::parallel::{chunk_bounds, map_chunks, worker_threads};
 use crate::spatial::{point_key, point_map, PointMap};
 
 /// The sketch as a graph: distinct points (bit-exact) and stroke edges between them.
@@ -240,8 +241,8 @@ fn meets_sketch(segs: &SegQuery, g: &SketchGraph, vp: u32, target: Target, tol: 
 /// Sketch vertices from which the two spatial indexes of [`gap_segments`] are built at the
 /// same time (below, the wait for a helper thread can exceed the work).
 const PARALLEL_MIN_POINTS: usize = 20_000;
-/// Stroke endpoints per thread of [`gap_segments`] (at least).
-const PARALLEL_MIN_ENDPOINTS: usize = 256;
+/// Endpoints below which the gap segments are computed on one thread.
+const PARALLEL_MIN_ENDPOINTS: usize = 512;
 
 /// Compute the gap segments of `curves` (preprocessed, with their intersection points
 /// inserted so that crossing strokes share vertices) at radius `alpha`.
@@ -286,9 +287,11 @@ pub fn gap_segments(
         endpoints.push((v[n - 1], sub(e0, e1)));
     }
 
-    // the snapping tolerance: 1e-9 of the bounding-box diagonal
+    // The endpoints in contiguous chunks, on several threads when there are many; the
+    // results are concatenated in order (and sorted below), as if run in one loop.
+    // the snapping tolerance (of the bounding-box diagonal)
     let tol = crate::geom::bbox(std::iter::once(&g.points))
-        .map(|(lo, hi)| 1e-9 * crate::geom::dist(lo, hi))
+        .map(|(lo, hi)| crate::tolerance::SNAP * crate::geom::dist(lo, hi))
         .filter(|t| t.is_finite())
         .unwrap_or(0.0);
     let ctx = GapContext {
@@ -300,12 +303,13 @@ pub fn gap_segments(
         targets,
         tol,
     };
-    // The endpoints in contiguous chunks, one per thread when there are many; the results
-    // are concatenated in order (and sorted below), as if run in one loop.
-    let mut out = crate::concurrent::map_chunks(endpoints.len(), PARALLEL_MIN_ENDPOINTS, |r| {
-        ctx.run(&endpoints[r])
-    })
-    .concat();
+    let threads = worker_threads(endpoints.len(), PARALLEL_MIN_ENDPOINTS);
+    let mut out = if threads >= 2 {
+        let bounds = chunk_bounds(endpoints.len(), threads, |i| i);
+        map_chunks(&bounds, |range| ctx.run(&endpoints[range])).concat()
+    } else {
+        ctx.run(&endpoints)
+    };
     // The same segment may come from both of its ends.
     let key = |p: Point| ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits());
     for s in out.iter_mut() {
