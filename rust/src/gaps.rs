@@ -238,6 +238,9 @@ fn meets_sketch(segs: &SegQuery, g: &SketchGraph, vp: u32, target: Target, tol: 
     !segs.for_each_in_box(g, lo, hi, |a, b| !meets(a, b))
 }
 
+/// Sketch vertices from which the two spatial indexes of [`gap_segments`] are built at the
+/// same time (below, the wait for a helper thread can exceed the work).
+const PARALLEL_MIN_POINTS: usize = 20_000;
 /// Endpoints below which the gap segments are computed on one thread.
 const PARALLEL_MIN_ENDPOINTS: usize = 512;
 
@@ -253,12 +256,13 @@ pub fn gap_segments(
     if g.len() < 2 || alpha.is_nan() || alpha <= 0.0 {
         return Vec::new();
     }
-    // the two spatial indexes, one on a second thread: an R-tree of the vertices (the
-    // candidates) and a grid of the stroke segments (the crossing tests: box queries only,
-    // for which the grid is faster than the R-tree, with the R-tree as its fallback)
-    let (points, segs) = std::thread::scope(|scope| {
-        let g = &g;
-        let points = scope.spawn(move || -> RTree<PointObj> {
+    // the two spatial indexes, at the same time on large sketches: an R-tree of the
+    // vertices (the candidates) and a grid of the stroke segments (the crossing tests: box
+    // queries only, for which the grid is faster than the R-tree, with the R-tree as its
+    // fallback)
+    let (points, segs) = crate::concurrent::join(
+        g.len() >= PARALLEL_MIN_POINTS,
+        || -> RTree<PointObj> {
             RTree::bulk_load(
                 g.points
                     .iter()
@@ -266,13 +270,9 @@ pub fn gap_segments(
                     .map(|(i, p)| GeomWithData::new(*p, i as u32))
                     .collect(),
             )
-        });
-        let segs = SegQuery::new(curves, g);
-        match points.join() {
-            Ok(t) => (t, segs),
-            Err(e) => std::panic::resume_unwind(e),
-        }
-    });
+        },
+        || SegQuery::new(curves, &g),
+    );
 
     // Endpoints with their outward tangents.
     let mut endpoints: Vec<(u32, Point)> = Vec::new();
