@@ -30,7 +30,9 @@ Errors
 Resuming
     A sketch whose JSON exists and is newer than the sketch file is skipped and keeps its
     row (``cached == True``), unless it was computed with other options (alpha, step,
-    gap rule, ball distance, operators) or ``force=True``. The rows of finished sketches
+    gap rule, ball distance, operators) or ``force=True``, or the JSON is no longer the
+    file the journal recorded (its size and SHA-256 are in the journal: a truncated,
+    edited or replaced output is computed again). The rows of finished sketches
     are appended as they arrive to ``out_dir/.alphacontours-batch.jsonl``, so resuming
     works after a crash or a kill too. Sketches that failed are retried. JSON files are
     written atomically (temporary file + rename): an interrupted write never leaves a
@@ -60,6 +62,7 @@ from __future__ import annotations
 
 import csv
 import fnmatch
+import hashlib
 import io
 import json
 import math
@@ -69,6 +72,7 @@ import os
 import signal
 import sys
 import tempfile
+import threading
 import time
 import uuid
 from collections import deque
@@ -80,7 +84,8 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from .errors import AlphaContoursError, SketchError
+from ._files import atomic_open, atomic_write
+from .errors import AlphaContoursError, SketchError, escape_controls
 from .sketch import PathLike, _check_positive
 
 __all__ = ["BASE_COLUMNS", "DEFAULT_PATTERNS", "BatchResult", "batch"]
@@ -216,7 +221,7 @@ class BatchResult(list):
 
 
 def _one_line(message: object, limit: int = _MAX_MESSAGE) -> str:
-    text = " ".join(str(message).split())
+    text = " ".join(escape_controls(str(message)).split())
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
@@ -337,19 +342,8 @@ def _num(v: Any) -> float | None:
 
 
 def _write_atomic(path: str, text: str, encoding: str = "utf-8") -> None:
-    d = os.path.dirname(path)
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=".part")
-    try:
-        with os.fdopen(fd, "w", encoding=encoding, newline="") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    atomic_write(path, text, encoding=encoding)
 
 
 def _run_file(task: _Task, opts: _Options) -> dict[str, Any]:
@@ -391,9 +385,44 @@ def _run_bytes(task: _Task, data: bytes, opts: _Options) -> tuple[dict[str, Any]
     return row, text
 
 
-def _worker_init() -> None:
+#: ``prctl`` option: the signal a process gets when its parent dies (Linux).
+_PR_SET_PDEATHSIG = 1
+#: How often a worker checks that its parent is alive where ``prctl`` is not available.
+_PARENT_POLL_SECONDS = 1.0
+
+
+def _exit_with_parent(parent_pid: int | None) -> None:
+    """Make this worker process end when the batch process dies (``kill -9``, a crash):
+    on Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)``, elsewhere a daemon thread that polls
+    the parent process id. Without this, the workers of a killed batch would wait forever
+    on their task pipe (they hold its write end themselves)."""
+    if parent_pid is None:
+        return
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            if libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0:
+                if os.getppid() != parent_pid:  # the parent died before prctl
+                    os._exit(1)
+                return
+        except (OSError, AttributeError):
+            pass
+
+    def watch() -> None:
+        while True:
+            time.sleep(_PARENT_POLL_SECONDS)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="alphacontours-parent-watch", daemon=True).start()
+
+
+def _worker_init(parent_pid: int | None = None) -> None:
     # Ctrl-C goes to the whole process group: the parent decides what stops
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _exit_with_parent(parent_pid)
 
 
 # -- discovery, names, resuming ------------------------------------------------------------
@@ -467,6 +496,34 @@ def _read_journal(path: Path) -> dict[str, dict[str, Any]]:
     except OSError:
         pass
     return entries
+
+
+def _file_digest(path: str) -> dict[str, Any] | None:
+    """``{"size": bytes, "sha256": hex}`` of a file, None when it cannot be read."""
+    h = hashlib.sha256()
+    size = 0
+    try:
+        with open(path, "rb") as f:
+            for chunk in iter(lambda: f.read(1 << 20), b""):
+                h.update(chunk)
+                size += len(chunk)
+    except OSError:
+        return None
+    return {"size": size, "sha256": h.hexdigest()}
+
+
+def _output_intact(path: str, digest: Any) -> bool:
+    """The output at ``path`` is the file the journal recorded (same size, then the same
+    SHA-256): not truncated, edited or replaced since."""
+    if not isinstance(digest, dict):
+        return False
+    try:
+        if os.stat(path).st_size != digest.get("size"):
+            return False
+    except OSError:
+        return False
+    now = _file_digest(path)
+    return now is not None and now["sha256"] == digest.get("sha256")
 
 
 def _newer(out: str, inp: str) -> bool:
@@ -644,7 +701,9 @@ def _run_pool(
     ctx = multiprocessing.get_context("spawn")
 
     def new_pool() -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_worker_init)
+        return ProcessPoolExecutor(
+            max_workers=jobs, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(),)
+        )
 
     def submit(t: _Task) -> None:
         with _sigint_ignored():
@@ -720,10 +779,12 @@ def _run_pool(
         if interrupted:
             raise _Interrupted
     finally:
-        if interrupted:
-            _terminate(ex)
-            ex.shutdown(wait=False, cancel_futures=True)
-        else:
+        # Always a complete shutdown (the executor's thread joined): nothing is left for
+        # the interpreter's exit to wait on, where a Ctrl-C would print a traceback. A
+        # Ctrl-C now cannot cut it short either (the summary still has to be written).
+        with _sigint_ignored():
+            if interrupted:
+                _terminate(ex)
             ex.shutdown(wait=True, cancel_futures=True)
 
 
@@ -855,18 +916,8 @@ def _write_summary(
 
         table = pa.table({c: [r.get(c) for r in rows] for c in columns})
         p = out_dir / SUMMARY_PARQUET
-        d = str(out_dir)
-        fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=".part")
-        os.close(fd)
-        try:
-            pq.write_table(table, tmp)
-            os.replace(tmp, p)
-        except BaseException:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
-            raise
+        with atomic_open(p, "wb") as f:
+            pq.write_table(table, f)
         paths.append(p)
     else:  # a summary.parquet of an earlier run would no longer match summary.csv
         try:
@@ -1030,15 +1081,24 @@ def batch(
     signature = asdict(opts)
     rows: dict[int, dict[str, Any]] = {}
     todo: list[_Task] = []
+    digests: dict[str, Any] = {}  # journal: size and SHA-256 of each output written
     for t in tasks:
         row = None
         if not force and _newer(t.out, t.path):
             e = journal.get(t.rel)
             if e is not None:
-                if e.get("options") == signature and e["row"].get("output") == t.out_rel:
+                # a journal row is trusted only while its output is the file it describes
+                if (
+                    e.get("options") == signature
+                    and e["row"].get("output") == t.out_rel
+                    and _output_intact(t.out, e.get("output_digest"))
+                ):
                     row = dict(e["row"], cached=True)
-            else:
+                    digests[t.rel] = e["output_digest"]
+            else:  # no journal entry: the JSON itself must be complete
                 row = _row_from_json(t, opts)
+                if row is not None:
+                    digests[t.rel] = _file_digest(t.out)
         if row is None:
             todo.append(t)
         else:
@@ -1052,11 +1112,17 @@ def batch(
         bar.close()
         raise SketchError(f"{journal_path}: cannot write: {e.strerror or e}") from None
     index_of = {t.rel: t.index for t in tasks}
+    out_of = {t.rel: t.out for t in tasks}
+
+    def journal_line(row: dict[str, Any]) -> str:
+        entry = {"options": signature, "row": row, "output_digest": digests.get(row["file"])}
+        return json.dumps(entry, allow_nan=False) + "\n"
 
     def on_row(row: dict[str, Any]) -> None:
         rows[index_of[row["file"]]] = row
         if row["status"] == "ok":
-            jf.write(json.dumps({"options": signature, "row": row}, allow_nan=False) + "\n")
+            digests[row["file"]] = _file_digest(out_of[row["file"]])
+            jf.write(journal_line(row))
             jf.flush()
         bar.update(row)
 
@@ -1080,14 +1146,11 @@ def batch(
 
     ordered = [rows[i] for i in sorted(rows)]
     columns = _columns(ordered, opts)
-    paths = _write_summary(out, ordered, columns, parquet)
-    if not interrupted:  # compact the journal: the current ok rows only
-        lines = [
-            json.dumps({"options": signature, "row": r}, allow_nan=False) + "\n"
-            for r in ordered
-            if r["status"] == "ok"
-        ]
-        _write_atomic(str(journal_path), "".join(lines))
+    with _sigint_ignored():  # a Ctrl-C now must not lose the summary of what was done
+        paths = _write_summary(out, ordered, columns, parquet)
+        if not interrupted:  # compact the journal: the current ok rows only
+            lines = [journal_line(r) for r in ordered if r["status"] == "ok"]
+            _write_atomic(str(journal_path), "".join(lines))
     return BatchResult(
         ordered,
         out_dir=out,

@@ -26,8 +26,9 @@ from pathlib import Path
 from typing import NoReturn
 
 from . import __version__
+from ._files import check_not_input
 from .commands._args import alpha_value, positive_float
-from .errors import AlphaContoursError, SketchError
+from .errors import AlphaContoursError, SketchError, escape_controls
 from .io import SUFFIXES, load
 from .sketch import alpha_contours
 
@@ -37,7 +38,7 @@ _MAX_WARNINGS = 5
 
 
 def _one_line(message: object) -> str:
-    return " ".join(str(message).split())
+    return " ".join(escape_controls(str(message)).split())
 
 
 def _fail(status: int, message: object, *, internal: bool = False) -> NoReturn:
@@ -129,6 +130,7 @@ def _cmd_shape(args: argparse.Namespace) -> int:
             f"{args.output}: unknown output format {out.suffix or '(no suffix)'!r} "
             f"(expected {', '.join(OUTPUT_FORMATS)})"
         )
+    check_not_input(out, args.sketch)
     sketch = load(args.sketch)
     shape = alpha_contours(
         sketch,
@@ -143,7 +145,7 @@ def _cmd_shape(args: argparse.Namespace) -> int:
         shape.validate()
     try:
         if suffix == ".json":
-            shape.to_json(out)
+            shape.to_json(out, timings=not args.no_timings)
         elif suffix == ".svg":
             shape.to_svg(out)
         elif suffix == ".geojson":
@@ -225,6 +227,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     shape.add_argument(
         "--validate", action="store_true", help="check the result (simple, disjoint contours)"
+    )
+    shape.add_argument(
+        "--no-timings",
+        action="store_true",
+        help="JSON output: write timings as {\"total\": 0.0}, so that two runs give "
+        "byte-identical files",
     )
     shape.add_argument(
         "-o",

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._files import atomic_write
 from .errors import AlphaContoursError
 from .sketch import PathLike, Sketch
 
@@ -239,9 +240,7 @@ def write_demo_svg(path: PathLike = DEMO_SVG) -> Path:
     strokes, closed = demo_strokes()
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    p.write_text(
-        strokes_svg(strokes, closed, width=840, stroke_width=1.2, background=None), encoding="utf-8"
-    )
+    atomic_write(p, strokes_svg(strokes, closed, width=840, stroke_width=1.2, background=None))
     return p
 
 
@@ -267,7 +266,7 @@ def run_demo(out_dir: PathLike = "out") -> list[Path]:
         except AlphaContoursError:
             strokes = sketch.strokes
         render.save_png(png, strokes=strokes, title="demo sketch (strokes only)")
-        svg.write_text(render.strokes_svg(strokes), encoding="utf-8")
+        atomic_write(svg, render.strokes_svg(strokes))
         return [png, svg]
     title = (
         f"{sketch.n_strokes} strokes, alpha = {shape.alpha:.3g}: "

@@ -7,6 +7,29 @@ Every error the library raises on purpose is an :class:`AlphaContoursError`. Bad
 
 from __future__ import annotations
 
+import unicodedata
+
+#: Unicode categories escaped in messages: control characters (``Cc``: ESC, BEL, NUL,
+#: CR ...), format characters (``Cf``: bidirectional overrides, zero-width ...), line and
+#: paragraph separators, surrogates and unassigned code points.
+_ESCAPED_CATEGORIES = ("Cc", "Cf", "Zl", "Zp", "Cs", "Cn")
+
+
+def escape_controls(text: str) -> str:
+    """``text`` with every character that could move the cursor, recolour or reorder a
+    terminal (or is not printable) written as a Python escape (``\\x1b``, ``\\u202e``);
+    spaces and printable characters are kept. Messages quote file names, stroke ids and
+    file contents: printed as such they could rewrite the user's terminal."""
+    if text.isprintable():
+        return text
+    out = []
+    for c in text:
+        if c == " " or unicodedata.category(c) not in _ESCAPED_CATEGORIES:
+            out.append(c)
+        else:
+            out.append(repr(c)[1:-1] if c != "\\" else c)
+    return "".join(out)
+
 
 class AlphaContoursError(Exception):
     """Base class of every alphacontours error.
@@ -18,7 +41,8 @@ class AlphaContoursError(Exception):
     """
 
     def __init__(self, message: str, *, stage: str | None = None) -> None:
-        super().__init__(message)
+        # Control and format characters from the input are escaped (see escape_controls).
+        super().__init__(escape_controls(str(message)))
         self.stage = stage
 
 

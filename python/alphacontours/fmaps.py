@@ -61,6 +61,7 @@ from typing import TYPE_CHECKING, Any, Union
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ._files import atomic_open, atomic_write
 from .errors import AlphaContoursError, SketchError
 
 if TYPE_CHECKING:
@@ -834,25 +835,25 @@ def save_correspondence(result: FmapResult, path: PathLike) -> None:
     name = os.fspath(path)
     suffix = os.path.splitext(name)[1].lower()
     if suffix == ".json":
-        with open(name, "w", encoding="utf-8") as f:
-            json.dump(result.to_dict(), f, allow_nan=False)
+        atomic_write(name, json.dumps(result.to_dict(), allow_nan=False))
     elif suffix == ".npz":
-        np.savez_compressed(
-            name,
-            alpha=np.asarray(result.alpha, dtype=np.float64),
-            factor=np.float64(np.nan if result.factor is None else result.factor),
-            automatic_alpha=np.asarray(result.automatic_alpha, dtype=np.float64),
-            k=np.int64(result.k),
-            alphas=np.asarray(result.alphas, dtype=np.float64).reshape(-1, 2),
-            energies=np.asarray(result.energy, dtype=np.float64),
-            points1=result.points1,
-            points2=result.points2,
-            stroke_offsets1=result.stroke_offsets1,
-            stroke_offsets2=result.stroke_offsets2,
-            correspondence=result.correspondence,
-            correspondence21=result.correspondence21,
-            C=result.C,
-        )
+        with atomic_open(name, "wb") as f:
+            np.savez_compressed(
+                f,
+                alpha=np.asarray(result.alpha, dtype=np.float64),
+                factor=np.float64(np.nan if result.factor is None else result.factor),
+                automatic_alpha=np.asarray(result.automatic_alpha, dtype=np.float64),
+                k=np.int64(result.k),
+                alphas=np.asarray(result.alphas, dtype=np.float64).reshape(-1, 2),
+                energies=np.asarray(result.energy, dtype=np.float64),
+                points1=result.points1,
+                points2=result.points2,
+                stroke_offsets1=result.stroke_offsets1,
+                stroke_offsets2=result.stroke_offsets2,
+                correspondence=result.correspondence,
+                correspondence21=result.correspondence21,
+                C=result.C,
+            )
     else:
         raise SketchError(
             f"{name}: unknown correspondence format {suffix!r} (expected .json or .npz)"

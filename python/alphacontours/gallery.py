@@ -37,7 +37,9 @@ from typing import Any, Union
 
 import numpy as np
 
+from ._files import atomic_write, save_figure
 from .errors import AlphaContoursError, SketchError
+from .render import literal_text
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -173,7 +175,7 @@ def _fig12_laplacian(item: _Item, k: int) -> tuple[Any, str]:
     )
     for j, ax in enumerate(fig.axes[: kk - skip]):  # number them as in the full spectrum
         ax.set_title(f"$\\lambda_{{{j + skip}}}$ = {float(evals[j + skip]):.4g}", fontsize=9)
-    fig.suptitle(f"{item.name}: Laplacian eigenfunctions on the strokes")
+    fig.suptitle(f"{literal_text(item.name)}: Laplacian eigenfunctions on the strokes")
     return fig, (
         f"Laplacian eigenfunctions {skip}..{kk - 1} (Neumann, lumped mass; the {skip} zero "
         "mode(s) left out) restricted to the strokes"
@@ -244,7 +246,7 @@ def _fig12_steklov(item: _Item, k: int, method: str, max_elements: int) -> tuple
         msgs = sorted({str(w.message).split(":")[0] for w in caught})
         extra = " (warning: " + "; ".join(msgs) + ")" if msgs else ""
     fig = _boundary_function_grid(item, segs, values[:, skip:], evals[skip:], "\\sigma", skip)
-    fig.suptitle(f"{item.name}: Steklov eigenfunctions on the boundary ({what})")
+    fig.suptitle(f"{literal_text(item.name)}: Steklov eigenfunctions on the boundary ({what})")
     caption = (
         f"Steklov (Dirichlet-to-Neumann) eigenfunctions {skip}..{len(evals) - 1} on the "
         f"boundary ({what}; the {skip} zero mode(s) left out){fallback}{extra}"
@@ -265,7 +267,7 @@ def _fig13(item: _Item) -> tuple[Any, str]:
     draw_stroke_function(item.shape.strokes, vals, ax2, symmetric=True, invert_y=True)
     ax1.set_title("on the mesh", fontsize=9)
     ax2.set_title("on the strokes", fontsize=9)
-    fig.suptitle(f"{item.name}: Fiedler vector")
+    fig.suptitle(f"{literal_text(item.name)}: Fiedler vector")
     return fig, "Fiedler vector (second Neumann eigenfunction) on the mesh and on the strokes"
 
 
@@ -322,7 +324,7 @@ def _fig14(item: _Item) -> tuple[Any, str]:
     smaller = 100.0 * (1.0 - shape.area / area_as) if area_as > 0 else float("nan")
     ax1.set_title(f"classical alpha shape: area {area_as:.4g}", fontsize=9)
     ax2.set_title(f"alpha contours: area {shape.area:.4g} ({smaller:.0f}% smaller)", fontsize=9)
-    fig.suptitle(f"{item.name}: alpha = {shape.alpha:.4g}")
+    fig.suptitle(f"{literal_text(item.name)}: alpha = {shape.alpha:.4g}")
     return fig, (
         f"classical alpha shape ({source}) vs alpha contours at alpha = {shape.alpha:.4g}: "
         f"areas {area_as:.4g} vs {shape.area:.4g} ({smaller:.0f}% smaller)"
@@ -366,7 +368,7 @@ def _fig18(item: _Item) -> tuple[Any, str]:
     except AlphaContoursError:  # shapely missing
         extra = ""
     axes[1][2].set_axis_off()
-    fig.suptitle(f"{item.name}: alpha and sampling")
+    fig.suptitle(f"{literal_text(item.name)}: alpha and sampling")
     return fig, (
         f"shapes at alpha, 1.25 alpha, 2 alpha (areas {areas[0]:.4g}, {areas[1]:.4g}, "
         f"{areas[2]:.4g}) and at step h vs h/4{extra}"
@@ -391,7 +393,8 @@ def _fig20(item: _Item) -> tuple[Any, str] | None:
     res = heat(mesh, src, t, 30)
     fig_fn = _optional("heat", "heat_figure")
     if fig_fn is not None:
-        fig = fig_fn(res, strokes=shape.strokes, title=f"{item.name}: heat flow, t = {t:.4g}")
+        title = f"{literal_text(item.name)}: heat flow, t = {t:.4g}"
+        fig = fig_fn(res, strokes=shape.strokes, title=title)
     else:
         from .fields_plot import draw_stroke_function
 
@@ -415,7 +418,8 @@ def _fig21(item: _Item) -> tuple[Any, str] | None:
     res = fn(item.mesh, np.array([a, b]), np.array([0.0, 1.0]))
     fig_fn = _optional("harmonic", "harmonic_figure")
     if fig_fn is not None:
-        fig = fig_fn(res, strokes=shape.strokes, title=f"{item.name}: harmonic interpolation")
+        title = f"{literal_text(item.name)}: harmonic interpolation"
+        fig = fig_fn(res, strokes=shape.strokes, title=title)
     else:
         from .fields_plot import draw_stroke_function
 
@@ -443,7 +447,7 @@ def _fig22(item: _Item) -> tuple[Any, str] | None:
     res = fn(shape, [(top, target)], [bottom], radius=radius, mesh=item.mesh)
     fig_fn = _optional("arap", "deform_figure")
     if fig_fn is not None:
-        fig = fig_fn(res, title=f"{item.name}: ARAP deformation")
+        fig = fig_fn(res, title=f"{literal_text(item.name)}: ARAP deformation")
     else:
         from .render import draw
 
@@ -600,7 +604,7 @@ def run_gallery(
             return
         fig, caption = made
         path = out / f"{stem}.png"
-        fig.savefig(path, dpi=dpi, facecolor="white")
+        save_figure(fig, path, dpi=dpi, facecolor="white")
         dt = time.perf_counter() - t0
         result.entries.append(GalleryEntry(fig_id, path, caption, dt))
         if verbose:
@@ -680,13 +684,13 @@ def _write_index(result: GalleryResult, names: list[str]) -> None:
             + "</ul>"
         )
     result.readme = out / "README.md"
-    result.readme.write_text("\n".join(md), encoding="utf-8")
+    atomic_write(result.readme, "\n".join(md))
     result.index_html = out / "index.html"
-    result.index_html.write_text(
+    atomic_write(
+        result.index_html,
         "<!DOCTYPE html><html><head><meta charset='utf-8'><title>"
         + html.escape(title)
         + "</title></head><body>"
         + "\n".join(body)
         + "</body></html>\n",
-        encoding="utf-8",
     )

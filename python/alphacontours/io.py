@@ -28,8 +28,11 @@ that starts with the file name.
 
 from __future__ import annotations
 
+import codecs
 import json
+import math
 import os
+import re
 import zipfile
 from collections.abc import Sequence
 from pathlib import Path
@@ -37,6 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
+from ._files import atomic_open, atomic_write
 from .errors import SketchError
 from .sketch import PathLike, Sketch
 
@@ -90,10 +94,28 @@ def load(path: PathLike) -> Sketch:
 # -- JSON ---------------------------------------------------------------------------------
 
 
+#: Byte-order marks accepted at the start of a JSON file, longest first.
+_JSON_BOMS = (
+    (codecs.BOM_UTF32_LE, "utf-32"),
+    (codecs.BOM_UTF32_BE, "utf-32"),
+    (codecs.BOM_UTF8, "utf-8-sig"),
+    (codecs.BOM_UTF16_LE, "utf-16"),
+    (codecs.BOM_UTF16_BE, "utf-16"),
+)
+
+
+def _json_text(data: bytes) -> str:
+    """The text of a JSON file: UTF-8, or UTF-8 / UTF-16 / UTF-32 with a byte-order mark
+    (raises UnicodeDecodeError otherwise)."""
+    for bom, encoding in _JSON_BOMS:
+        if data.startswith(bom):
+            return data.decode(encoding)
+    return data.decode("utf-8")
+
+
 def _read_json(p: Path, name: str) -> tuple[list, Sequence[object] | None, Sequence[object] | None]:
     try:
-        with open(p, encoding="utf-8") as f:
-            data = json.load(f)
+        data = json.loads(_json_text(p.read_bytes()))
     except UnicodeDecodeError as e:
         raise SketchError(f"{name}: not a UTF-8 text file ({e.reason})") from None
     except json.JSONDecodeError as e:
@@ -151,11 +173,66 @@ def write_json(sketch: Sketch, path: PathLike) -> None:
         "closed": list(sketch.closed),
         "clusters": list(sketch.clusters),
     }
-    with open(path, "w", encoding="utf-8") as f:
-        json.dump(data, f)
+    atomic_write(path, json.dumps(data))
 
 
 # -- NPZ ----------------------------------------------------------------------------------
+
+
+#: Largest number of values (coordinates, flags, ids) of one ``.npz`` member: 2 x 10^7,
+#: the coordinates of 10^7 points (160 MB as float64), the SVG reader's point cap.
+MAX_NPZ_VALUES = 20_000_000
+_STROKE_KEY = re.compile(r"stroke_(0|[1-9][0-9]*)")
+
+
+def _npz_member_shapes(p: Path, name: str) -> dict[str, tuple[int, ...]]:
+    """The shape of every ``.npy`` member of the archive, from its header, after checking
+    it against the member's real size (and :data:`MAX_NPZ_VALUES`) before anything is
+    allocated: a header claiming ``(10**12, 2)`` or a zip bomb is an input error, not a
+    ``MemoryError``."""
+    shapes: dict[str, tuple[int, ...]] = {}
+    try:
+        with zipfile.ZipFile(p) as zf:
+            for info in zf.infolist():
+                if not info.filename.endswith(".npy"):
+                    continue
+                key = info.filename[: -len(".npy")]
+                with zf.open(info) as f:
+                    version = np.lib.format.read_magic(f)
+                    if version == (1, 0):
+                        shape, _, dtype = np.lib.format.read_array_header_1_0(f)
+                    else:
+                        shape, _, dtype = np.lib.format.read_array_header_2_0(f)
+                    header = f.tell()
+                n = math.prod(shape)
+                if dtype.hasobject:
+                    raise SketchError(
+                        f"{name}: member {key!r} holds Python objects (pickled data is never "
+                        "loaded); expected numeric arrays"
+                    )
+                if n > MAX_NPZ_VALUES:
+                    raise SketchError(
+                        f"{name}: member {key!r} declares {n} values (shape {shape}), more than "
+                        f"the limit of {MAX_NPZ_VALUES}"
+                    )
+                if n * dtype.itemsize > info.file_size - header:
+                    raise SketchError(
+                        f"{name}: member {key!r} declares shape {shape} of {dtype} "
+                        f"({n * dtype.itemsize} bytes) but holds only "
+                        f"{max(0, info.file_size - header)} bytes of data"
+                    )
+                shapes[key] = tuple(shape)
+    except SketchError:
+        raise
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, EOFError) as e:
+        raise SketchError(f"{name}: not a valid .npz file ({e})") from None
+    except ValueError as e:  # bad magic or header
+        raise SketchError(f"{name}: cannot read .npz: {e}") from None
+    except (RuntimeError, NotImplementedError) as e:  # encrypted, unknown compression
+        raise SketchError(f"{name}: cannot read .npz: {e}") from None
+    except OSError as e:
+        raise SketchError(f"{name}: cannot read: {e.strerror or e}") from None
+    return shapes
 
 
 def _read_npz(
@@ -165,9 +242,22 @@ def _read_npz(
         raise SketchError(
             f"{name}: not a .npz archive (expected a zip file written by numpy.savez)"
         )
+    members = _npz_member_shapes(p, name)
+    if "points" in members:
+        wanted = ["points", "offsets"]
+    else:
+        strokes_keys = [k for k in members if k.startswith("stroke_")]
+        for k in strokes_keys:
+            if not _STROKE_KEY.fullmatch(k):
+                raise SketchError(
+                    f"{name}: stroke arrays must be named stroke_<n> (n = 0, 1, 2, ... "
+                    f"without sign, spaces or leading zeros), found {k!r}"
+                )
+        wanted = strokes_keys
+    wanted += [k for k in ("closed", "clusters") if k in members]
     try:
         with np.load(p, allow_pickle=False) as z:
-            arrays = {k: z[k] for k in z.files}
+            arrays = {k: z[k] for k in wanted if k in z.files}
     except (zipfile.BadZipFile, EOFError) as e:
         raise SketchError(f"{name}: not a valid .npz file ({e})") from None
     except ValueError as e:  # pickled object arrays, bad headers
@@ -206,10 +296,7 @@ def _read_npz(
                 f"{name}: expected arrays 'stroke_0', 'stroke_1', ... or 'points' + "
                 f"'offsets', found {sorted(arrays)[:8]}"
             )
-        try:
-            index = sorted(int(k[len("stroke_") :]) for k in keys)
-        except ValueError:
-            raise SketchError(f"{name}: stroke arrays must be named stroke_<int>") from None
+        index = sorted(int(k[len("stroke_") :]) for k in keys)
         if index != list(range(len(index))):
             raise SketchError(f"{name}: stroke arrays must be numbered stroke_0 ... stroke_<n-1>")
         strokes = [arrays[f"stroke_{i}"] for i in index]
@@ -229,7 +316,7 @@ def write_npz(sketch: Sketch, path: PathLike) -> None:
     file)."""
     lengths = [len(s) for s in sketch.strokes]
     offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
-    with open(path, "wb") as f:
+    with atomic_open(path, "wb") as f:
         np.savez_compressed(
             f,
             points=np.concatenate(sketch.strokes).reshape(-1, 2),

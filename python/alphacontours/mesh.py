@@ -54,6 +54,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from ._files import atomic_open, atomic_write
 from .errors import AlphaContoursError, SketchError
 from .shape import Contour, SketchShape
 
@@ -162,7 +163,7 @@ class SketchMesh:
         for sv in self.stroke_vertices:
             if len(sv) >= 2:
                 lines.append("l " + " ".join(str(int(i) + 1) for i in sv))
-        path.write_text("\n".join(lines) + "\n")
+        atomic_write(path, "\n".join(lines) + "\n")
 
     def _write_ply(self, path: Path) -> None:
         head = [
@@ -179,7 +180,7 @@ class SketchMesh:
         ]
         body = [f"{x:.17g} {y:.17g} 0" for x, y in self.vertices]
         body += [f"3 {a} {b} {c}" for a, b, c in self.triangles]
-        path.write_text("\n".join(head + body) + "\n")
+        atomic_write(path, "\n".join(head + body) + "\n")
 
     def _write_npz(self, path: Path) -> None:
         def ragged(arrs: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -189,15 +190,16 @@ class SketchMesh:
 
         sv, sv_off = ragged(self.stroke_vertices)
         bl, bl_off = ragged(self.boundary_loops)
-        np.savez_compressed(
-            path,
-            vertices=self.vertices,
-            triangles=self.triangles,
-            stroke_vertices=sv,
-            stroke_offsets=sv_off,
-            boundary_loops=bl,
-            boundary_offsets=bl_off,
-        )
+        with atomic_open(path, "wb") as f:
+            np.savez_compressed(
+                f,
+                vertices=self.vertices,
+                triangles=self.triangles,
+                stroke_vertices=sv,
+                stroke_offsets=sv_off,
+                boundary_loops=bl,
+                boundary_offsets=bl_off,
+            )
 
     @classmethod
     def load(cls, path: str | Path) -> SketchMesh:

@@ -14,6 +14,8 @@ from typing import TYPE_CHECKING, Any, Union
 
 import numpy as np
 
+from ._files import save_figure
+
 if TYPE_CHECKING:
     from .shape import SketchShape
 
@@ -236,6 +238,13 @@ def draw(
     ax.set_axis_off()
 
 
+def literal_text(text: str) -> str:
+    """``text`` for a matplotlib title or label, shown as written: every ``$`` escaped, so
+    that a file name such as ``a$b$.svg`` is not read as mathtext (an unbalanced one is a
+    parse error when the figure is drawn)."""
+    return text.replace("$", r"\$")
+
+
 def save_png(
     path: PathLike,
     shape: SketchShape | None = None,
@@ -247,8 +256,8 @@ def save_png(
     **style: Any,
 ) -> None:
     """Render a shape and/or strokes (see :func:`draw`) to a PNG file with matplotlib's
-    Agg canvas. ``width_px`` sets the picture width; the height follows the aspect
-    ratio."""
+    Agg canvas, written atomically. ``width_px`` sets the picture width; the height
+    follows the aspect ratio. ``title`` is plain text (a ``$`` is shown as is)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -263,5 +272,5 @@ def save_png(
     ax = fig.add_axes((0.01, 0.01, 0.98, 0.98 - (0.35 / h_in if title else 0.0)))
     draw(ax, shape, strokes, **style)
     if title:
-        fig.suptitle(title, fontsize=10, y=0.995, va="top")
-    fig.savefig(os.fspath(path), dpi=dpi, facecolor="white")
+        fig.suptitle(literal_text(title), fontsize=10, y=0.995, va="top")
+    save_figure(fig, path, dpi=dpi, facecolor="white")

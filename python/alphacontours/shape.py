@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any, Union
 import numpy as np
 
 from . import _core
+from ._files import atomic_write
 from .errors import AlphaContoursError, SketchError
 
 if TYPE_CHECKING:
@@ -106,8 +107,8 @@ class SketchShape:
         """Read a shape written by :meth:`to_json` (``alphacontours shape -o OUT.json``)."""
         name = os.fspath(path)
         try:
-            with open(name, encoding="utf-8") as f:
-                d = json.load(f)
+            with open(name, "rb") as f:  # json detects UTF-8 (BOM or not), UTF-16, UTF-32
+                d = json.loads(f.read())
             step = d.get("step")
             return cls(
                 alpha=float(d["alpha"]),
@@ -279,10 +280,14 @@ class SketchShape:
 
     # -- export -------------------------------------------------------------------------
 
-    def to_dict(self) -> dict[str, Any]:
-        """The contract JSON document as a dict (see :meth:`to_json`)."""
-        timings = dict(self.timings)
-        timings.setdefault("total", float(sum(timings.values())))
+    def to_dict(self, *, timings: bool = True) -> dict[str, Any]:
+        """The contract JSON document as a dict (see :meth:`to_json`); ``timings=False``
+        writes ``{"total": 0.0}`` instead of the measured seconds."""
+        if timings:
+            timings_d = dict(self.timings)
+            timings_d.setdefault("total", float(sum(timings_d.values())))
+        else:
+            timings_d = {"total": 0.0}
         return {
             "alpha": _num(self.alpha),
             "step": _num(self.step),
@@ -290,20 +295,24 @@ class SketchShape:
             "contours": [{"kind": c.kind, "points": c.points.tolist()} for c in self.contours],
             "gap_segments": np.asarray(self.gap_segments).reshape(-1, 2, 2).tolist(),
             "area": _num(self.area),
-            "timings": {k: _num(v) for k, v in timings.items()},
+            "timings": {k: _num(v) for k, v in timings_d.items()},
         }
 
-    def to_json(self, path: PathLike | None = None) -> str:
+    def to_json(self, path: PathLike | None = None, *, timings: bool = True) -> str:
         """The shape as the contract JSON document.
 
         Keys: ``alpha``, ``step`` (``null`` when not applicable), ``strokes`` (preprocessed
         samples), ``contours`` (``[{"kind", "points"}]``), ``gap_segments``, ``area``,
-        ``timings`` (seconds; ``total`` always present). Written to ``path`` if given.
+        ``timings`` (seconds; ``total`` always present). Written to ``path`` if given
+        (atomically: a temporary file in the same folder, then renamed).
+
+        Everything but ``timings`` is the same, byte for byte, on every run;
+        ``timings=False`` writes ``"timings": {"total": 0.0}`` (not measured), so that the
+        whole document is.
         """
-        text = json.dumps(self.to_dict(), allow_nan=False)
+        text = json.dumps(self.to_dict(timings=timings), allow_nan=False)
         if path is not None:
-            with open(path, "w", encoding="utf-8") as f:
-                f.write(text)
+            atomic_write(path, text)
         return text
 
     def to_geojson(self, path: PathLike | None = None) -> str:
@@ -337,8 +346,7 @@ class SketchShape:
         }
         text = json.dumps(doc, allow_nan=False)
         if path is not None:
-            with open(path, "w", encoding="utf-8") as f:
-                f.write(text)
+            atomic_write(path, text)
         return text
 
     def to_shapely(self) -> Any:
@@ -362,8 +370,7 @@ class SketchShape:
 
         text = shape_svg(self, **style)
         if path is not None:
-            with open(path, "w", encoding="utf-8") as f:
-                f.write(text)
+            atomic_write(path, text)
         return text
 
     def _repr_svg_(self) -> str:

@@ -9,7 +9,10 @@ use their own pixel coordinates. Nothing is rescaled or flipped.
 
 from __future__ import annotations
 
+import decimal
+import itertools
 import math
+import numbers
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -51,10 +54,22 @@ def _as_cluster_id(value: object) -> int:
     if isinstance(value, (bool, np.bool_)):
         raise ValueError(f"expected an integer cluster id, got {value!r}")
     if isinstance(value, (int, np.integer)):
-        return int(value)
+        return _in_cluster_range(int(value))
     if isinstance(value, (float, np.floating)) and np.isfinite(value) and float(value).is_integer():
+        if not (_CLUSTER_MIN <= value < _CLUSTER_MAX):
+            raise ValueError(f"cluster id {value!r} is out of range (a 64-bit integer)")
         return int(value)
     raise ValueError(f"expected an integer cluster id, got {value!r}")
+
+
+#: Cluster ids are signed 64-bit integers in the core.
+_CLUSTER_MIN, _CLUSTER_MAX = -(2**63), 2**63 - 1
+
+
+def _in_cluster_range(v: int) -> int:
+    if not (_CLUSTER_MIN <= v <= _CLUSTER_MAX):
+        raise ValueError(f"cluster id {v} is out of range (a 64-bit integer)")
+    return v
 
 
 def _as_per_stroke(
@@ -83,27 +98,82 @@ def _as_per_stroke(
     return out
 
 
+#: numpy dtype kinds that are coordinates: floats, signed and unsigned integers.
+_NUMERIC_KINDS = "fiu"
+_DTYPE_KIND_NAMES = {
+    "b": "booleans",
+    "M": "dates/times (datetime64)",
+    "m": "time differences (timedelta64)",
+    "U": "strings",
+    "S": "byte strings",
+    "V": "structured records",
+    "c": "complex numbers",
+}
+
+
+def _is_coordinate_type(t: type) -> bool:
+    """Python types accepted as one coordinate: real numbers (int, float, numpy numbers,
+    Fraction, Decimal), not bool, str, bytes, datetime, None, ..."""
+    if t is float or t is int:
+        return True
+    if issubclass(t, (bool, np.bool_)):
+        return False
+    return issubclass(t, (numbers.Real, decimal.Decimal))
+
+
+def _coordinate_type_error(values: object) -> str | None:
+    """What is wrong with the element types of ``values`` (a list of rows, or an object
+    array), or None when every element is a real number (not a bool)."""
+    try:
+        if isinstance(values, np.ndarray):
+            types = set(map(type, values.ravel()))
+        else:
+            types = set(map(type, itertools.chain.from_iterable(values)))  # type: ignore[arg-type]
+    except TypeError:
+        return None  # not a list of rows: the shape check says what is wrong
+    bad = sorted((t for t in types if not _is_coordinate_type(t)), key=lambda t: t.__name__)
+    if not bad:
+        return None
+    return "expected real numbers as coordinates, got " + ", ".join(t.__name__ for t in bad)
+
+
 def _as_stroke_array(data: object, index: int, source: str | None) -> np.ndarray:
     """One stroke as a C-contiguous ``(n, 2)`` float64 array (a copy: the Sketch owns
     its arrays), or a :class:`SketchError` that states the expected and the actual shape.
     Finiteness is checked by the caller, over all strokes at once (:func:`_check_finite`).
     """
-    # Fast paths: an (n, 2) float64 array, or a list of pairs of real numbers.
+    where = f"{_prefix(source)}stroke {index}"
+    # Fast paths: an (n, 2) float64 array, or a list of pairs of real numbers. Strings,
+    # booleans, dates and None are not coordinates, even where numpy would convert them.
     if isinstance(data, np.ndarray):
         if data.dtype == np.float64 and data.ndim == 2 and data.shape[1] == 2:
             return np.array(data, order="C")
     elif isinstance(data, list):
+        bad = _coordinate_type_error(data)
+        if bad is not None:
+            raise SketchError(f"{where}: {bad}")
         try:
             a = np.array(data, dtype=np.float64)
         except (TypeError, ValueError, OverflowError):
             a = None  # the general path below says what is wrong
         if a is not None and a.ndim == 2 and a.shape[1] == 2:
             return a
-    where = f"{_prefix(source)}stroke {index}"
     try:
         raw = np.asarray(data)
-        if raw.dtype.kind == "c":
-            raise SketchError(f"{where}: expected real coordinates, got complex numbers")
+    except (TypeError, ValueError, OverflowError) as e:
+        raise SketchError(f"{where}: expected an (n, 2) array of numbers ({e})") from None
+    kind = raw.dtype.kind
+    if kind == "c":
+        raise SketchError(f"{where}: expected real coordinates, got complex numbers")
+    if kind in _DTYPE_KIND_NAMES:
+        raise SketchError(
+            f"{where}: expected real numbers as coordinates, got an array of "
+            f"{_DTYPE_KIND_NAMES[kind]} ({raw.dtype})"
+        )
+    bad = _coordinate_type_error(raw) if kind == "O" else None
+    if bad is not None:
+        raise SketchError(f"{where}: {bad}")
+    try:
         a = np.array(raw, dtype=np.float64)
     except (TypeError, ValueError, OverflowError) as e:
         raise SketchError(f"{where}: expected an (n, 2) array of numbers ({e})") from None
@@ -128,6 +198,8 @@ def _check_finite(strokes: list[np.ndarray], source: str | None) -> None:
 
 
 def _check_positive(name: str, value: float) -> float:
+    if not _is_coordinate_type(type(value)):  # True, "1", None, ...: not a number
+        raise SketchError(f"{name}: expected a positive number, got {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError):

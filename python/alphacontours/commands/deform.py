@@ -28,7 +28,9 @@ import json
 from pathlib import Path
 from typing import Any
 
+from .._files import atomic_write
 from ..errors import SketchError
+from ..render import literal_text
 from ._args import add_sketch_arguments, load_shape
 from .heat import check_output, save_figure
 
@@ -78,8 +80,8 @@ def run(args: argparse.Namespace) -> int:
     from ..arap import deform_figure, deform_sketch, read_handles
     from ..render import strokes_svg
 
-    out = check_output(args.output, (".svg", ".json", ".png"))
-    png = check_output(args.png, (".png",)) if args.png else None
+    out = check_output(args.output, (".svg", ".json", ".png"), (args.sketch,))
+    png = check_output(args.png, (".png",), (args.sketch,)) if args.png else None
     if args.iterations < 0:
         raise SketchError(f"--iterations: expected an integer >= 0, got {args.iterations}")
     handles, fixed, radius = read_handles(args.handles)
@@ -100,13 +102,13 @@ def run(args: argparse.Namespace) -> int:
     )
     suffix = out.suffix.lower()
     filled = ", holes filled" if args.fill_holes else ""
-    title = f"{Path(args.sketch).name}: ARAP ({args.energy}{filled})"
+    title = f"{literal_text(Path(args.sketch).name)}: ARAP ({args.energy}{filled})"
     try:
         if suffix == ".svg":
             text = res.shape.to_svg() if args.with_shape else strokes_svg(res.strokes)
-            out.write_text(text, encoding="utf-8")
+            atomic_write(out, text)
         elif suffix == ".json":
-            out.write_text(json.dumps({"strokes": [s.tolist() for s in res.strokes]}))
+            atomic_write(out, json.dumps({"strokes": [s.tolist() for s in res.strokes]}))
         else:
             save_figure(deform_figure(res, title=title), out)
         if png is not None:

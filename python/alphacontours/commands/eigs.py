@@ -30,7 +30,10 @@ from typing import Any
 
 import numpy as np
 
+from .._files import atomic_open, check_not_input
+from .._files import save_figure as _save_figure_atomic
 from ..errors import SketchError
+from ..render import literal_text
 from ._args import add_sketch_arguments, load_shape, positive_int
 
 #: Picture formats of ``-o`` (matplotlib).
@@ -94,12 +97,14 @@ def check_outputs(args: argparse.Namespace) -> tuple[Path | None, Path | None]:
     for p in (out, npz):
         if p is not None and p.parent != Path("") and not p.parent.is_dir():
             raise SketchError(f"{p}: cannot write: no such directory {str(p.parent)!r}")
+        if p is not None:
+            check_not_input(p, getattr(args, "sketch", None))
     return out, npz
 
 
 def save_figure(fig: Any, out: Path, dpi: int) -> None:
     try:
-        fig.savefig(str(out), dpi=dpi, facecolor="white")
+        _save_figure_atomic(fig, out, dpi=dpi, facecolor="white")
     except OSError as e:
         raise SketchError(f"{out}: cannot write: {e.strerror or e}") from None
 
@@ -109,7 +114,8 @@ def save_npz(path: Path, strokes: list[np.ndarray], **arrays: Any) -> None:
     flat = np.concatenate(strokes) if strokes else np.zeros((0, 2))
     offs = np.cumsum([0] + [len(s) for s in strokes]).astype(np.int64)
     try:
-        np.savez_compressed(path, strokes=flat, stroke_offsets=offs, **arrays)
+        with atomic_open(path, "wb") as f:
+            np.savez_compressed(f, strokes=flat, stroke_offsets=offs, **arrays)
     except OSError as e:
         raise SketchError(f"{path}: cannot write: {e.strerror or e}") from None
 
@@ -226,7 +232,7 @@ def run(args: argparse.Namespace) -> int:
     if skip:
         chosen = chosen[evals > 0.0]  # the constants come out as exact zeros
     chosen = chosen[args.skip : args.skip + want]
-    name = Path(args.sketch).name
+    name = literal_text(Path(args.sketch).name)
     if args.fiedler:
         what = "Fiedler vector"
     else:

@@ -21,7 +21,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from .._files import check_not_input, save_figure
 from ..errors import SketchError
+from ..render import literal_text
 from ._args import positive_int as _positive_int
 
 
@@ -91,6 +93,9 @@ def run(args: argparse.Namespace) -> int:
             )
     if not args.output and not args.out_correspondence:
         raise SketchError("nothing to write: give -o MAP.png and/or --out-correspondence FILE")
+    for p in [*outs, args.out_correspondence]:
+        if p:
+            check_not_input(p, args.sketch1, args.sketch2)
     sk1, sk2 = load(args.sketch1), load(args.sketch2)
     kw: dict[str, Any] = {"verbose": not args.quiet, "bijective": not args.unidirectional}
     if args.k is not None:
@@ -104,10 +109,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"alphacontours: warning: {' '.join(w.split())}", file=sys.stderr)
     try:
         if args.output:
-            fig = correspondence_figure(
-                res, titles=(Path(args.sketch1).name, Path(args.sketch2).name)
-            )
-            fig.savefig(args.output, dpi=110, facecolor="white")
+            names = (Path(args.sketch1).name, Path(args.sketch2).name)
+            fig = correspondence_figure(res, titles=tuple(literal_text(n) for n in names))
+            save_figure(fig, args.output, dpi=110, facecolor="white")
         if args.out_correspondence:
             save_correspondence(res, args.out_correspondence)
     except OSError as e:

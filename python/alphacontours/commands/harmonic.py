@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from ..render import literal_text
 from ._args import add_sketch_arguments, load_shape
 from .heat import (
     LAPLACIANS,
@@ -58,15 +59,14 @@ def register(subparsers: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..harmonic import harmonic_figure, harmonic_interpolation
 
-    out = check_output(args.output, (".png", ".npz", ".json"))
+    out = check_output(args.output, (".png", ".npz", ".json"), (args.sketch,))
     vals = np.asarray(args.value, dtype=np.float64)
     shape = load_shape(args)
     domain = build_domain(shape, args.laplacian)
     res = harmonic_interpolation(domain, vals[:, :2], vals[:, 2])
     if out.suffix.lower() == ".png":
-        fig = harmonic_figure(
-            res, strokes=shape.strokes, title=f"{Path(args.sketch).name}: harmonic interpolation"
-        )
+        name = literal_text(Path(args.sketch).name)
+        fig = harmonic_figure(res, strokes=shape.strokes, title=f"{name}: harmonic interpolation")
         save_figure(fig, out)
     else:
         write_values(

@@ -20,7 +20,10 @@ from typing import Any
 
 import numpy as np
 
+from .._files import atomic_open, atomic_write, check_not_input
+from .._files import save_figure as _save_figure_atomic
 from ..errors import SketchError
+from ..render import literal_text
 from ._args import add_sketch_arguments, load_shape
 from ._args import positive_float as positive
 
@@ -46,8 +49,10 @@ def numbers(count: int, what: str):
     return parse
 
 
-def check_output(path: str, suffixes: tuple[str, ...]) -> Path:
+def check_output(path: str, suffixes: tuple[str, ...], inputs: tuple[str, ...] = ()) -> Path:
+    """``path`` as a Path, after checking its suffix and that it is none of ``inputs``."""
     out = Path(path)
+    check_not_input(out, *inputs)
     if out.suffix.lower() not in suffixes:
         raise SketchError(
             f"{path}: unknown output format {out.suffix or '(no suffix)'!r} "
@@ -58,7 +63,7 @@ def check_output(path: str, suffixes: tuple[str, ...]) -> Path:
 
 def save_figure(fig: Any, out: Path, dpi: int = 110) -> None:
     try:
-        fig.savefig(str(out), dpi=dpi, facecolor="white")
+        _save_figure_atomic(fig, out, dpi=dpi, facecolor="white")
     except OSError as e:
         raise SketchError(f"{out}: cannot write: {e.strerror or e}") from None
 
@@ -69,11 +74,12 @@ def write_values(out: Path, arrays: dict[str, Any], strokes: list[np.ndarray]) -
         if out.suffix.lower() == ".npz":
             flat = np.concatenate(strokes) if strokes else np.zeros(0)
             offs = np.cumsum([0] + [len(s) for s in strokes]).astype(np.int64)
-            np.savez_compressed(out, strokes=flat, stroke_offsets=offs, **arrays)
+            with atomic_open(out, "wb") as f:
+                np.savez_compressed(f, strokes=flat, stroke_offsets=offs, **arrays)
         else:
             doc = {k: np.asarray(v).tolist() for k, v in arrays.items()}
             doc["strokes"] = [np.asarray(s).tolist() for s in strokes]
-            out.write_text(json.dumps(doc, allow_nan=True))
+            atomic_write(out, json.dumps(doc, allow_nan=True))
     except OSError as e:
         raise SketchError(f"{out}: cannot write: {e.strerror or e}") from None
 
@@ -144,7 +150,7 @@ def register(subparsers: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..heat import heat, heat_figure
 
-    out = check_output(args.output, (".png", ".npz", ".json"))
+    out = check_output(args.output, (".png", ".npz", ".json"), (args.sketch,))
     if args.steps < 1:
         raise SketchError(f"--steps: expected a positive integer, got {args.steps}")
     shape = load_shape(args)
@@ -157,7 +163,7 @@ def run(args: argparse.Namespace) -> int:
             res,
             strokes=shape.strokes,
             log=not args.linear,
-            title=f"{Path(args.sketch).name}: heat at t = {t:.4g} ({args.laplacian})",
+            title=f"{literal_text(Path(args.sketch).name)}: heat at t = {t:.4g} ({args.laplacian})",
         )
         save_figure(fig, out)
     else:

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import SketchError
+from ..render import literal_text
 from ._args import load_shape, positive_int
 from .eigs import (
     add_shape_arguments,
@@ -145,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
             [stroke_values[offs[i] : offs[i + 1], j] for i in range(len(shape.strokes))]
             for j in range(len(chosen))
         ]
-    name = Path(args.sketch).name
+    name = literal_text(Path(args.sketch).name)
     where = "on the strokes" if args.on == "strokes" else "on the shape"
     opened = (
         f", regularized at {2 * radius / shape.alpha:.3g} alpha (area {100 * area_change:+.2g} %)"

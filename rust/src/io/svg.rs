@@ -12,13 +12,17 @@
 //! A shape element is a stroke when, after CSS and inheritance are resolved, it has a
 //! stroke paint (`stroke` other than `none`, positive `stroke-width`) and it is rendered:
 //! elements with `display:none` (and everything inside one), `visibility:hidden`,
+//! invisible ones (`opacity="0"` on the element or a group around it, `stroke-opacity="0"`,
+//! `stroke="transparent"` or any stroke colour with alpha 0),
 //! elements in `<defs>` that are never `<use>`d, clip paths and masks are not strokes.
 //! A filled shape without a stroke is NOT a stroke (e.g. the white `<rect
 //! class="background">` of svgwrite exports, or a `background-color` on the root);
 //! `fill` is otherwise ignored (Illustrator's `fill:#FFFFFF; stroke:#000` paths are
 //! strokes). Every stroked shape of the corpus files in `shared/sketches` has an explicit
 //! stroke paint, so the default SVG style (black fill, no stroke) never has to be
-//! reinterpreted. `<text>` and `<image>` are ignored. Marker contents are expanded by
+//! reinterpreted. `<text>` and `<image>` are ignored; an image reference (`href`,
+//! `xlink:href`: a path, a URL or a data URL) is never opened or decoded, so reading an
+//! SVG reads that one file and nothing else. Marker contents are expanded by
 //! usvg and read like any other stroked shape.
 //!
 //! Each subpath of a stroked element (each `M`/`m`, and the implicit new subpath that a
@@ -59,9 +63,14 @@
 //! and ignores an unparsable `transform` attribute (`scale(NaN)`) as SVG prescribes;
 //! non-finite coordinates after the transforms are an input error.
 //!
+//! # Encoding
+//! UTF-8 (a byte-order mark is allowed), UTF-16 (with a byte-order mark, or starting
+//! with `<?xml`), and ISO-8859-1, windows-1252 or US-ASCII declared in the XML
+//! declaration (`<?xml version="1.0" encoding="ISO-8859-1"?>`); see [`decode_svg`].
+//!
 //! # Errors
-//! All errors are [`Error::Input`] naming the file: unreadable or non-UTF-8 file,
-//! malformed XML (with the parser's message and position), a root element that is not
+//! All errors are [`Error::Input`] naming the file: unreadable file or undeclared
+//! non-UTF-8 text, malformed XML (with the parser's message and position), a root element that is not
 //! `<svg>`, a drawing without any stroke, non-finite coordinates, or a drawing that would
 //! flatten to more than [`MAX_POINTS`] points.
 
@@ -99,16 +108,95 @@ pub fn read_svg(path: &Path) -> Result<Vec<Stroke>> {
             "gzip-compressed SVG (.svgz) is not supported; decompress it first",
         ));
     }
-    let text = String::from_utf8(bytes).map_err(|e| {
-        Error::input_in(
-            &file,
-            format!(
-                "not UTF-8 text (invalid byte at offset {}); SVG files must be UTF-8",
-                e.utf8_error().valid_up_to()
-            ),
-        )
-    })?;
+    let text = decode_svg(bytes, &file)?;
     read_svg_str(&text, &file)
+}
+
+/// The text of an SVG file: UTF-8 (with or without a byte-order mark), UTF-16 (with a
+/// byte-order mark, or without one when the file starts with `<?`), or ISO-8859-1 /
+/// windows-1252 / US-ASCII when the XML declaration says so (`<?xml version="1.0"
+/// encoding="ISO-8859-1"?>`). Anything else that is not UTF-8 is an input error.
+pub fn decode_svg(bytes: Vec<u8>, file: &str) -> Result<String> {
+    let utf16 = |body: &[u8], big_endian: bool| -> Result<String> {
+        if body.len() % 2 != 0 {
+            return Err(Error::input_in(
+                file,
+                "not UTF-16 text (odd number of bytes after the byte-order mark)",
+            ));
+        }
+        let units: Vec<u16> = body
+            .chunks_exact(2)
+            .map(|c| {
+                if big_endian {
+                    u16::from_be_bytes([c[0], c[1]])
+                } else {
+                    u16::from_le_bytes([c[0], c[1]])
+                }
+            })
+            .collect();
+        String::from_utf16(&units)
+            .map_err(|_| Error::input_in(file, "not UTF-16 text (an unpaired surrogate)"))
+    };
+    match bytes.as_slice() {
+        [0xef, 0xbb, 0xbf, ..] => {}
+        [0xff, 0xfe, rest @ ..] => return utf16(rest, false),
+        [0xfe, 0xff, rest @ ..] => return utf16(rest, true),
+        [b'<', 0, b'?', 0, ..] => return utf16(&bytes, false),
+        [0, b'<', 0, b'?', ..] => return utf16(&bytes, true),
+        _ => {}
+    }
+    let declared = declared_encoding(&bytes).map(|e| e.to_ascii_lowercase());
+    let single_byte = |table: &dyn Fn(u8) -> char| bytes.iter().map(|&b| table(b)).collect();
+    match declared.as_deref() {
+        Some("iso-8859-1" | "iso8859-1" | "iso_8859-1" | "latin1" | "latin-1" | "l1") => {
+            return Ok(single_byte(&|b| b as char));
+        }
+        Some("windows-1252" | "cp1252") => return Ok(single_byte(&windows_1252)),
+        _ => {}
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let why = match declared.as_deref() {
+            None | Some("utf-8" | "utf8") => format!(
+                "not UTF-8 text (invalid byte at offset {at}); SVG files must be UTF-8, \
+                 UTF-16 or declare their encoding (ISO-8859-1, windows-1252)"
+            ),
+            Some(enc) => format!(
+                "the declared encoding '{}' is not supported and the file is not UTF-8 \
+                 (invalid byte at offset {at}); supported: UTF-8, UTF-16, ISO-8859-1, \
+                 windows-1252, US-ASCII",
+                enc.escape_default()
+            ),
+        };
+        Error::input_in(file, why)
+    })
+}
+
+/// The `encoding` of an XML declaration at the start of `bytes` (ASCII-compatible
+/// encodings only), e.g. `ISO-8859-1` from `<?xml version="1.0" encoding="ISO-8859-1"?>`.
+fn declared_encoding(bytes: &[u8]) -> Option<&str> {
+    let bytes = bytes.strip_prefix(&[0xef, 0xbb, 0xbf]).unwrap_or(bytes);
+    let head = bytes.strip_prefix(b"<?xml")?;
+    let end = head.iter().take(256).position(|&b| b == b'>')?;
+    let decl = std::str::from_utf8(&head[..end]).ok()?;
+    let at = decl.find("encoding")? + "encoding".len();
+    let rest = decl[at..].trim_start().strip_prefix('=')?.trim_start();
+    let quote = rest.chars().next().filter(|c| *c == '"' || *c == '\'')?;
+    let rest = &rest[1..];
+    Some(&rest[..rest.find(quote)?])
+}
+
+/// windows-1252: ISO-8859-1 except 0x80..0x9F (the five undefined bytes map to U+FFFD).
+fn windows_1252(b: u8) -> char {
+    const HIGH: [char; 32] = [
+        '€', '\u{fffd}', '‚', 'ƒ', '„', '…', '†', '‡', 'ˆ', '‰', 'Š', '‹', 'Œ', '\u{fffd}', 'Ž',
+        '\u{fffd}', '\u{fffd}', '‘', '’', '“', '”', '•', '–', '—', '˜', '™', 'š', '›', 'œ',
+        '\u{fffd}', 'ž', 'Ÿ',
+    ];
+    match b {
+        0x80..=0x9f => HIGH[(b - 0x80) as usize],
+        _ => b as char,
+    }
 }
 
 /// Read the strokes of SVG text. `file` is only used in error messages (may be empty).
@@ -153,7 +241,7 @@ pub fn read_svg_str(text: &str, file: &str) -> Result<Vec<Stroke>> {
         ));
     }
 
-    let opt = usvg::Options::default();
+    let opt = options();
     let tree = usvg::Tree::from_xmltree(&doc, &opt)
         .map_err(|e| Error::input_in(file, format!("cannot interpret SVG: {e}")))?;
 
@@ -172,6 +260,20 @@ pub fn read_svg_str(text: &str, file: &str) -> Result<Vec<Stroke>> {
         return Err(Error::input_in(file, no_strokes_message(&doc)));
     }
     Ok(reader.strokes)
+}
+
+/// usvg options for reading strokes: `<image>` (and `feImage`) references resolve to
+/// nothing, whether a data URL, a path or a URL, so that reading an SVG never opens
+/// another file (a FIFO would block, `/dev/zero` would fill the memory, a local file
+/// would be read on behalf of whoever wrote the SVG). Images are not strokes.
+fn options() -> usvg::Options<'static> {
+    usvg::Options {
+        image_href_resolver: usvg::ImageHrefResolver {
+            resolve_data: Box::new(|_, _, _| None),
+            resolve_string: Box::new(|_, _| None),
+        },
+        ..usvg::Options::default()
+    }
 }
 
 /// Why an SVG gave no stroke, from what its XML holds: no drawing element at all, only
@@ -211,7 +313,7 @@ fn no_strokes_message(doc: &roxmltree::Document) -> String {
         format!(
             "no strokes found: {stroked} stroked element(s) were all dropped when rendering \
              the SVG (a degenerate transform such as scale(0), zero size or empty geometry, \
-             display:none, or a stroke width of 0)"
+             display:none, opacity 0, a transparent stroke, or a stroke width of 0)"
         )
     }
 }
@@ -440,8 +542,16 @@ impl Reader<'_> {
     fn group(&mut self, g: &usvg::Group, to_user: &Affine) -> Result<()> {
         for node in g.children() {
             match node {
-                usvg::Node::Group(child) => self.group(child, to_user)?,
-                usvg::Node::Path(p) if p.is_visible() && p.stroke().is_some() => {
+                // `opacity="0"` on a group (or on a shape, which usvg turns into a group)
+                // hides everything inside: not strokes, as `display:none`.
+                usvg::Node::Group(child) if child.opacity().get() > 0.0 => {
+                    self.group(child, to_user)?
+                }
+                // Invisible paint: `stroke-opacity="0"`, `stroke="transparent"`,
+                // `rgba(..., 0)` are not strokes either.
+                usvg::Node::Path(p)
+                    if p.is_visible() && p.stroke().is_some_and(|s| s.opacity().get() > 0.0) =>
+                {
                     let ts = to_user.compose(&Affine::from_usvg(p.abs_transform()));
                     self.path(p.data(), &ts)?;
                 }
