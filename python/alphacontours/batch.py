@@ -420,8 +420,11 @@ def _exit_with_parent(parent_pid: int | None) -> None:
 
 
 def _worker_init(parent_pid: int | None = None) -> None:
-    # Ctrl-C goes to the whole process group: the parent decides what stops
+    # Ctrl-C goes to the whole process group: the parent decides what stops. The worker
+    # started with SIGINT blocked (see _sigint_deferred): ignored from now on, unblocked.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     _exit_with_parent(parent_pid)
 
 
@@ -690,6 +693,37 @@ def _sigint_ignored() -> Iterator[None]:
         signal.signal(signal.SIGINT, old)
 
 
+@contextmanager
+def _sigint_deferred() -> Iterator[None]:
+    """SIGINT held back for a moment (blocked in this thread, recorded if it arrives
+    through another one) and delivered at the end: worker processes spawned now inherit
+    the blocked signal, so a Ctrl-C cannot kill them half-way through their start-up
+    (their initializer ignores SIGINT, then unblocks it), and the Ctrl-C itself is not
+    lost: it raises KeyboardInterrupt here once the worker is started."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    hit: list[int] = []
+    try:
+        old = signal.signal(signal.SIGINT, lambda signum, frame: hit.append(signum))
+    except (ValueError, OSError):
+        yield
+        return
+    masked = hasattr(signal, "pthread_sigmask")
+    if masked:
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        if masked:  # a pending SIGINT is delivered now, to the recording handler
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+        signal.signal(signal.SIGINT, old)
+        if hit and old is signal.default_int_handler:
+            raise KeyboardInterrupt
+        if hit and callable(old):
+            old(signal.SIGINT, None)
+
+
 def _run_pool(
     tasks: Sequence[_Task],
     opts: _Options,
@@ -706,7 +740,7 @@ def _run_pool(
         )
 
     def submit(t: _Task) -> None:
-        with _sigint_ignored():
+        with _sigint_deferred():
             inflight[ex.submit(worker, t, opts)] = t
 
     pending = deque(tasks)

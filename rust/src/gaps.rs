@@ -185,7 +185,22 @@ impl Target {
 /// counts as meeting it: snapping would put that vertex on the gap segment, and without
 /// this rule a rounding-level perturbation of the input (a translation, say) decides
 /// whether a target collinear with `p` and a nearer target is taken.
-fn meets_sketch(segs: &SegQuery, g: &SketchGraph, vp: u32, target: Target, tol: f64) -> bool {
+///
+/// A long segment is examined in pieces of about `chunk_len` (a few stroke segment
+/// lengths): each piece's box, padded by `tol`, is queried in turn, from `p` on, so that a
+/// gap across the whole sketch (a large alpha) looks at the stroke segments near it, not
+/// at every segment of its bounding box. The pieces' boxes cover the segment and its
+/// `tol`-neighbourhood, and the test of each stroke segment is exact, so the answer is
+/// the same as with one box.
+fn meets_sketch(
+    segs: &SegQuery,
+    g: &SketchGraph,
+    vp: u32,
+    target: Target,
+    tol: f64,
+    chunk_len: f64,
+    blocker: &mut Option<(u32, u32)>,
+) -> bool {
     let p = g.points[vp as usize];
     let q = target.point(g);
     let (vq, host) = match target {
@@ -234,8 +249,42 @@ fn meets_sketch(segs: &SegQuery, g: &SketchGraph, vp: u32, target: Target, tol: 
         }
         segments_intersect(p, q, pa, pb)
     };
-    !segs.for_each_in_box(g, lo, hi, |a, b| !meets(a, b))
+    // The stroke segment that blocked the previous candidate (the next one in angle) is
+    // likely to block this one too: tested first, exactly like any other.
+    if let Some((a, b)) = *blocker {
+        if meets(a, b) {
+            return true;
+        }
+    }
+    let mut found = |a: u32, b: u32| -> bool {
+        if meets(a, b) {
+            *blocker = Some((a, b));
+            return false; // stop the query
+        }
+        true
+    };
+    let len = crate::geom::dist(p, q);
+    let chunks = if chunk_len > 0.0 && len > 2.0 * chunk_len {
+        ((len / chunk_len).ceil() as usize).min(MAX_GAP_CHUNKS)
+    } else {
+        1
+    };
+    if chunks == 1 {
+        return !segs.for_each_in_box(g, lo, hi, &mut found);
+    }
+    // padding against the rounding of the pieces' ends (besides the tolerance)
+    let pad = tol + 1e-9 * len;
+    (0..chunks).any(|k| {
+        let (t0, t1) = (k as f64 / chunks as f64, (k + 1) as f64 / chunks as f64);
+        let (a, b) = (crate::geom::lerp(p, q, t0), crate::geom::lerp(p, q, t1));
+        let clo = [a[0].min(b[0]) - pad, a[1].min(b[1]) - pad];
+        let chi = [a[0].max(b[0]) + pad, a[1].max(b[1]) + pad];
+        !segs.for_each_in_box(g, clo, chi, &mut found)
+    })
 }
+
+/// Most pieces a gap segment is cut into by [`meets_sketch`].
+const MAX_GAP_CHUNKS: usize = 4096;
 
 /// Compute the gap segments of `curves` (preprocessed, with their intersection points
 /// inserted so that crossing strokes share vertices) at radius `alpha`.
@@ -290,6 +339,21 @@ pub fn gap_segments(
         .map(|(lo, hi)| 1e-9 * crate::geom::dist(lo, hi))
         .filter(|t| t.is_finite())
         .unwrap_or(0.0);
+    // pieces of the visibility test: 4 mean stroke segment lengths
+    let (mut total_len, mut n_edges) = (0.0, 0usize);
+    for v in &g.ids {
+        for w in v.windows(2) {
+            if w[0] != w[1] {
+                total_len += crate::geom::dist(g.points[w[0] as usize], g.points[w[1] as usize]);
+                n_edges += 1;
+            }
+        }
+    }
+    let chunk_len = if n_edges > 0 && total_len.is_finite() {
+        4.0 * total_len / n_edges as f64
+    } else {
+        0.0
+    };
     let ctx = GapContext {
         g: &g,
         points: &points,
@@ -298,6 +362,7 @@ pub fn gap_segments(
         rule,
         targets,
         tol,
+        chunk_len,
     };
     let mut out = if endpoints.len() >= 512 {
         let (first, second) = endpoints.split_at(endpoints.len() / 2);
@@ -337,6 +402,8 @@ struct GapContext<'a> {
     /// Proximity tolerance of [`meets_sketch`] (1e-9 of the bounding-box diagonal, the
     /// snapping tolerance).
     tol: f64,
+    /// Length of the pieces of [`meets_sketch`]'s test (sketch units; 0: one piece).
+    chunk_len: f64,
 }
 
 impl GapContext<'_> {
@@ -350,6 +417,7 @@ impl GapContext<'_> {
             rule,
             targets,
             tol,
+            chunk_len,
         } = *self;
         let alpha2 = alpha * alpha;
         let mut out: Vec<[Point; 2]> = Vec::new();
@@ -512,12 +580,15 @@ impl GapContext<'_> {
                     j += 1;
                 }
                 let grp = &cands[i..j];
-                let free =
-                    |c: &(u32, f64, u32)| !meets_sketch(segs, g, vp, tgts[c.2 as usize], tol);
+                let mut blocker = None;
+                let mut free = |c: &(u32, f64, u32)| {
+                    let t = tgts[c.2 as usize];
+                    !meets_sketch(segs, g, vp, t, tol, chunk_len, &mut blocker)
+                };
                 // minimal angle: first candidate whose segment does not meet the sketch
-                if let Some(lo) = grp.iter().position(free) {
+                if let Some(lo) = grp.iter().position(&mut free) {
                     out.push([p, tgts[grp[lo].2 as usize].point(g)]);
-                    if let Some(hi) = grp[lo + 1..].iter().rposition(free) {
+                    if let Some(hi) = grp[lo + 1..].iter().rposition(&mut free) {
                         out.push([p, tgts[grp[lo + 1 + hi].2 as usize].point(g)]);
                     }
                 }

@@ -80,8 +80,9 @@ def run(args: argparse.Namespace) -> int:
     from ..arap import deform_figure, deform_sketch, read_handles
     from ..render import strokes_svg
 
-    out = check_output(args.output, (".svg", ".json", ".png"), (args.sketch,))
-    png = check_output(args.png, (".png",), (args.sketch,)) if args.png else None
+    inputs = (args.sketch, args.handles)
+    out = check_output(args.output, (".svg", ".json", ".png"), inputs)
+    png = check_output(args.png, (".png",), inputs) if args.png else None
     if args.iterations < 0:
         raise SketchError(f"--iterations: expected an integer >= 0, got {args.iterations}")
     handles, fixed, radius = read_handles(args.handles)
