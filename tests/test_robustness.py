@@ -189,7 +189,10 @@ BAD_FILES: dict[str, tuple[str, str | bytes, tuple[str, ...]]] = {
     "garbage-json": ("g.json", bytes(range(256)) * 8, ("utf-8",)),
     "png-as-svg": ("png.svg", b"\x89PNG\r\n\x1a\n" + bytes(64), ("utf-8",)),
     "gzip-as-svg": ("gz.svg", gzip.compress(GOOD_SVG.encode()), ("gzip",)),
-    "utf16-svg": ("u16.svg", GOOD_SVG.encode("utf-16"), ("utf-8",)),
+    # UTF-16 and declared encodings are accepted (test_hardening.py); undeclared
+    # ISO-8859-1 text is not UTF-8
+    "latin1-svg": ("l1.svg", GOOD_SVG.replace("<path", "<!-- caf\xe9 --><path").encode("latin-1"),
+                   ("utf-8",)),
     "ascii-garbage-svg": ("ag.svg", "%PDF-1.4 1 0 obj << /Type /Catalog >> endobj", ("xml",)),
     # .scap structure
     "scap-missing-open-brace": (
@@ -242,7 +245,7 @@ BAD_FILES: dict[str, tuple[str, str | bytes, tuple[str, ...]]] = {
     "curves-m-bad-count": ("bc_curves.m", "nCurves\n1\ncurve1\nabc\n0 0 5 0 5 5\n", ("abc",)),
     # JSON / NPZ beyond test_io
     "json-inf": ("inf.json", "[[[0, 0], [1e400, 1]]]", ("non-finite",)),
-    "json-bom": ("bom.json", b"\xef\xbb\xbf[[[0, 0], [1, 1]]]", ("json",)),
+    # (a JSON file with a UTF-8 byte-order mark is accepted: test_hardening.py)
     "npz-zip-without-arrays": ("z.npz", b"", ("expected arrays",)),  # content made below
 }
 
