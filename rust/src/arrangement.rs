@@ -127,7 +127,18 @@ impl Arrangement {
         let prof = std::env::var_os("ALPHACONTOURS_PROFILE").is_some();
         let t = std::time::Instant::now();
         let mut polys: Vec<Polyline> = curves.to_vec();
-        polys.extend(node_segments(segments));
+        let samples: usize = curves.iter().map(|c| c.len()).sum();
+        let budget = crate::preprocess::MAX_SAMPLES.saturating_sub(samples + 2 * segments.len());
+        polys.extend(node_segments(segments, budget / 2).ok_or_else(|| {
+            Error::input(format!(
+                "the {} gap segments cross each other more than {} times (each crossing is \
+                 a vertex of the arrangement, at most {} with the {samples} stroke samples): \
+                 alpha is too large for a sketch of this many strokes; use a smaller alpha",
+                segments.len(),
+                budget / 2,
+                crate::preprocess::MAX_SAMPLES
+            ))
+        })?);
         if prof {
             eprintln!(
                 "  arrangement: node gaps {:.3} s",
@@ -440,7 +451,10 @@ fn add_constraint(cdt: &mut Cdt, a: FixedVertexHandle, b: FixedVertexHandle) -> 
 
 /// Split segments at their mutual intersections (pairs sharing an end point only touch
 /// there and are skipped); each segment becomes a polyline through its split points.
-fn node_segments(segments: &[[Point; 2]]) -> Vec<Polyline> {
+/// `None` when they cross more than `max_crossings` times (counted before the memory for
+/// more is taken).
+fn node_segments(segments: &[[Point; 2]], max_crossings: usize) -> Option<Vec<Polyline>> {
+    let mut crossings = 0usize;
     let tree: RTree<GeomWithData<Line<[f64; 2]>, usize>> = RTree::bulk_load(
         segments
             .iter()
@@ -460,7 +474,14 @@ fn node_segments(segments: &[[Point; 2]]) -> Vec<Polyline> {
             if s[0] == t[0] || s[0] == t[1] || s[1] == t[0] || s[1] == t[1] {
                 continue;
             }
-            match segment_intersection(s[0], s[1], t[0], t[1]) {
+            let hit = segment_intersection(s[0], s[1], t[0], t[1]);
+            if hit.is_some() {
+                crossings += 1;
+                if crossings > max_crossings {
+                    return None;
+                }
+            }
+            match hit {
                 Some(SegmentIntersection::Point(p)) => {
                     splits[i].push(p);
                     splits[j].push(p);
@@ -473,20 +494,24 @@ fn node_segments(segments: &[[Point; 2]]) -> Vec<Polyline> {
             }
         }
     }
-    segments
-        .iter()
-        .zip(splits)
-        .map(|(s, mut pts)| {
-            pts.retain(|p| *p != s[0] && *p != s[1]);
-            pts.sort_by(|p, q| param_along(s[0], s[1], *p).total_cmp(&param_along(s[0], s[1], *q)));
-            let mut out = Vec::with_capacity(pts.len() + 2);
-            out.push(s[0]);
-            out.extend(pts);
-            out.push(s[1]);
-            out.dedup();
-            out
-        })
-        .collect()
+    Some(
+        segments
+            .iter()
+            .zip(splits)
+            .map(|(s, mut pts)| {
+                pts.retain(|p| *p != s[0] && *p != s[1]);
+                pts.sort_by(|p, q| {
+                    param_along(s[0], s[1], *p).total_cmp(&param_along(s[0], s[1], *q))
+                });
+                let mut out = Vec::with_capacity(pts.len() + 2);
+                out.push(s[0]);
+                out.extend(pts);
+                out.push(s[1]);
+                out.dedup();
+                out
+            })
+            .collect(),
+    )
 }
 
 #[cfg(test)]

@@ -637,6 +637,66 @@ mod tests {
     }
 
     #[test]
+    fn the_visibility_test_in_pieces_is_the_one_box_test() {
+        // random strokes; every vertex pair tested with pieces (short chunk length) and
+        // with one box (chunk length 0), with and without the blocker cache
+        let mut seed = 12345u64;
+        let mut rnd = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let curves: Vec<Polyline> = (0..40)
+            .map(|_| {
+                let (x, y) = (100.0 * rnd(), 100.0 * rnd());
+                (0..4)
+                    .map(|k| [x + 3.0 * k as f64 * rnd(), y + 3.0 * k as f64 * rnd()])
+                    .collect()
+            })
+            .collect();
+        let g = SketchGraph::new(&curves);
+        let segs = SegQuery::new(&curves, &g);
+        let (mut same, mut blocked) = (0, 0);
+        let mut cache = None;
+        for vp in 0..g.len() as u32 {
+            for vq in (0..g.len() as u32).step_by(7) {
+                if vq == vp {
+                    continue;
+                }
+                let t = Target::Vertex(vq);
+                let one = meets_sketch(&segs, &g, vp, t, 1e-9, 0.0, &mut None);
+                let pieces = meets_sketch(&segs, &g, vp, t, 1e-9, 0.5, &mut None);
+                let cached = meets_sketch(&segs, &g, vp, t, 1e-9, 0.5, &mut cache);
+                assert_eq!(one, pieces, "{vp} {vq}");
+                assert_eq!(one, cached, "{vp} {vq}");
+                same += 1;
+                blocked += one as usize;
+            }
+        }
+        assert!(
+            same > 1000 && blocked > same / 4 && blocked < same,
+            "{same} {blocked}"
+        );
+    }
+
+    #[test]
+    fn beyond_the_diagonal_the_gaps_do_not_change() {
+        let c = vec![
+            line([0., 0.], [10., 0.], 10),
+            line([12., 1.], [12., 9.], 8),
+            line([10., 10.], [0., 11.], 10),
+        ];
+        let at = |alpha| gap_segments(&c, alpha, GapRule::PerComponent, GapTargets::Continuous);
+        let diag = 16.0; // the bounding box is 12 x 11
+        let reference = at(1.01 * diag);
+        assert!(!reference.is_empty());
+        for alpha in [2.0 * diag, 1e3, 1e6, 1e12] {
+            assert_eq!(at(alpha), reference, "alpha {alpha}");
+        }
+    }
+
+    #[test]
     fn samples_on_the_same_stroke_inside_the_ball_are_connected() {
         let c = vec![line([0., 0.], [10., 0.], 10)];
         assert!(gap_segments(&c, 3.0, GapRule::PerComponent, GapTargets::Samples).is_empty());

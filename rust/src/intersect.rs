@@ -336,6 +336,12 @@ impl SegmentIndex {
     /// Every pair of intersecting indexed segments, once each (`a < b`), except pairs of
     /// adjacent segments of one curve. Sorted by `(a, b)`.
     pub fn all_intersections(&self) -> Vec<Crossing> {
+        self.all_intersections_within(usize::MAX).expect("no limit")
+    }
+
+    /// [`SegmentIndex::all_intersections`], or `None` as soon as there are more than
+    /// `max` of them (before more memory is taken).
+    pub fn all_intersections_within(&self, max: usize) -> Option<Vec<Crossing>> {
         let mut out = Vec::new();
         for s in self.tree.iter() {
             for t in self.tree.locate_in_envelope_intersecting(&s.envelope()) {
@@ -343,6 +349,9 @@ impl SegmentIndex {
                     continue;
                 }
                 if let Some(what) = segment_intersection(s.a, s.b, t.a, t.b) {
+                    if out.len() >= max {
+                        return None;
+                    }
                     out.push(Crossing {
                         a: s.id,
                         b: t.id,
@@ -352,7 +361,7 @@ impl SegmentIndex {
             }
         }
         out.sort_by_key(|x| (x.a, x.b));
-        out
+        Some(out)
     }
 
     /// The smallest parameter `t` in the open range `(t_lo, t_hi)` at which the query
@@ -771,8 +780,19 @@ impl SegmentGrid {
     }
 
     /// The intersecting pairs whose box-intersection corner lies in rows `rows`.
-    fn intersections_in_rows(&self, rows: std::ops::Range<usize>, out: &mut Vec<Crossing>) {
+    /// Stops (returns `false`) once `found`, shared by the threads, exceeds `max`.
+    fn intersections_in_rows(
+        &self,
+        rows: std::ops::Range<usize>,
+        out: &mut Vec<Crossing>,
+        found: &std::sync::atomic::AtomicUsize,
+        max: usize,
+    ) -> bool {
+        use std::sync::atomic::Ordering::Relaxed;
         for y in rows {
+            if found.load(Relaxed) > max {
+                return false;
+            }
             for x in 0..self.nx {
                 let cell = self.cell(x, y);
                 for (i, &ei) in cell.iter().enumerate() {
@@ -796,6 +816,9 @@ impl SegmentGrid {
                             continue;
                         }
                         if let Some(what) = segment_intersection(s.a, s.b, t.a, t.b) {
+                            if found.fetch_add(1, Relaxed) >= max {
+                                return false;
+                            }
                             out.push(Crossing {
                                 a: s.id,
                                 b: t.id,
@@ -806,15 +829,25 @@ impl SegmentGrid {
                 }
             }
         }
+        true
     }
 
     /// Exactly [`SegmentIndex::all_intersections`] on the same curves (sorted by
     /// `(a, b)`). Uses 2 threads on large inputs; the result does not depend on it.
     pub fn all_intersections(&self) -> Vec<Crossing> {
+        self.all_intersections_within(usize::MAX).expect("no limit")
+    }
+
+    /// [`SegmentGrid::all_intersections`], or `None` as soon as there are more than `max`
+    /// of them (before more memory is taken).
+    pub fn all_intersections_within(&self, max: usize) -> Option<Vec<Crossing>> {
         let mut out = Vec::new();
+        let found = std::sync::atomic::AtomicUsize::new(0);
         let threads = worker_threads(self.segs.len(), 20_000);
         if threads < 2 || self.ny < 2 {
-            self.intersections_in_rows(0..self.ny, &mut out);
+            if !self.intersections_in_rows(0..self.ny, &mut out, &found, max) {
+                return None;
+            }
         } else {
             // Split the rows so that both halves hold about as many entries.
             let half = self.entries.len() / 2;
@@ -823,19 +856,25 @@ impl SegmentGrid {
                 mid += 1;
             }
             let mut second = Vec::new();
+            let mut complete = true;
             std::thread::scope(|sc| {
                 let h = sc.spawn(|| {
                     let mut v = Vec::new();
-                    self.intersections_in_rows(mid..self.ny, &mut v);
-                    v
+                    let ok = self.intersections_in_rows(mid..self.ny, &mut v, &found, max);
+                    (v, ok)
                 });
-                self.intersections_in_rows(0..mid, &mut out);
-                second = h.join().expect("intersection worker panicked");
+                complete &= self.intersections_in_rows(0..mid, &mut out, &found, max);
+                let (v, ok) = h.join().expect("intersection worker panicked");
+                second = v;
+                complete &= ok;
             });
+            if !complete {
+                return None;
+            }
             out.append(&mut second);
         }
         out.sort_unstable_by_key(|x| (x.a, x.b));
-        out
+        Some(out)
     }
 }
 
@@ -901,12 +940,27 @@ fn snap_tolerance(curves: &[Polyline]) -> f64 {
 /// unevenly spread for a grid); the result does not depend on which.
 /// `O((n + k) log n)` for `n` segments and `k` intersections.
 pub fn insert_intersections(curves: &[Polyline]) -> Vec<Polyline> {
+    insert_intersections_within(curves, usize::MAX).expect("no limit")
+}
+
+/// [`insert_intersections`], or `Err(n)` when the curves cross more than `max_crossings`
+/// times (`n` is the count found before stopping, `> max_crossings`): a drawing of many
+/// long crossing strokes has a number of crossings quadratic in the number of strokes
+/// (10,000 random 2-point strokes in a square cross about 10^7 times), each one a new
+/// sample of two curves for every later stage. Stopped before the memory is taken.
+pub fn insert_intersections_within(
+    curves: &[Polyline],
+    max_crossings: usize,
+) -> std::result::Result<Vec<Polyline>, usize> {
     let crossings = match SegmentGrid::new(curves) {
-        Some(grid) => grid.all_intersections(),
-        None => SegmentIndex::new(curves).all_intersections(),
+        Some(grid) => grid.all_intersections_within(max_crossings),
+        None => SegmentIndex::new(curves).all_intersections_within(max_crossings),
+    };
+    let Some(crossings) = crossings else {
+        return Err(max_crossings.saturating_add(1));
     };
     if crossings.is_empty() {
-        return curves.to_vec();
+        return Ok(curves.to_vec());
     }
     let tol2 = {
         let t = snap_tolerance(curves);
@@ -1087,7 +1141,7 @@ pub fn insert_intersections(curves: &[Polyline]) -> Vec<Polyline> {
         poly.dedup();
         out[c] = poly;
     }
-    out
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -35,6 +35,7 @@ pub mod gaps;
 pub mod geom;
 pub mod intersect;
 pub mod io;
+pub mod memory;
 pub mod pipeline;
 pub mod preprocess;
 pub mod snap;

@@ -9,6 +9,7 @@ use crate::ball::{empty_ball_test, empty_ball_test_with_input, DeviationGrid, In
 use crate::contours::extract_contours;
 use crate::gaps::gap_segments;
 use crate::geom::{add, bbox_diagonal, dist, signed_area, sub, Point, Polyline, Stroke};
+#[cfg(test)]
 use crate::intersect::insert_intersections;
 use crate::preprocess::{preprocess, preprocess_keeping_input, EdgeSpan, PreprocessOptions};
 use crate::snap::snap_curves;
@@ -251,7 +252,7 @@ fn shape_of_strokes(strokes: &[Stroke], opts: &ShapeOptions) -> Result<SketchSha
     enter_stage("intersections");
     let curves = std::mem::take(&mut pre.curves);
     let curves = if insert {
-        snapped_with_intersections(curves, opts)
+        snapped_with_intersections(curves, opts)?
     } else {
         curves
     };
@@ -316,7 +317,7 @@ fn shape_of_preprocessed(curves: Vec<Polyline>, opts: &ShapeOptions) -> Result<S
     clock.lap("alpha");
     enter_stage("intersections");
     let curves = if opts.preprocess.insert_intersections {
-        snapped_with_intersections(curves, opts)
+        snapped_with_intersections(curves, opts)?
     } else {
         curves
     };
@@ -390,10 +391,13 @@ fn snap_except_tiny(curves: &mut Vec<Polyline>, tol: f64) {
 /// retraced or copied stroke resampled from its other end: vertices 1e-16 off each
 /// other's segments) share their vertices, so that the insertion sees exact overlaps
 /// instead of rounding-level crossings all along, which would depend on the frame.
-fn snapped_with_intersections(mut curves: Vec<Polyline>, opts: &ShapeOptions) -> Vec<Polyline> {
+fn snapped_with_intersections(
+    mut curves: Vec<Polyline>,
+    opts: &ShapeOptions,
+) -> Result<Vec<Polyline>> {
     let diag = bbox_diagonal(&curves);
     snap_except_tiny(&mut curves, opts.snap_tol * diag);
-    insert_intersections(&curves)
+    crate::preprocess::insert_intersections_bounded(&curves)
 }
 
 /// The origin of the frame the pipeline computes in: the centre of the finite points'

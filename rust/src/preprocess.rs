@@ -323,6 +323,7 @@ fn preprocess_impl(
         opts.respect_closed,
         opts.merge_at_junctions,
     );
+    check_sample_budget(&curves, step)?;
     let before = curves.len();
     let split = split_and_resample_par(&curves, opts, step, keep_input);
     drop(curves);
@@ -382,7 +383,7 @@ fn preprocess_impl(
         ));
     }
     let curves = if opts.insert_intersections {
-        crate::intersect::insert_intersections(&curves)
+        insert_intersections_bounded(&curves)?
     } else {
         curves
     };
@@ -393,6 +394,79 @@ fn preprocess_impl(
         input,
         input_deviation,
         edge_spans,
+    })
+}
+
+/// Most samples the preprocessing may produce (all curves together). Resampling makes
+/// about `total length / step` samples (plus the kept corners), and every later stage
+/// needs memory and time in proportion (about [`BYTES_PER_SAMPLE`] through the whole
+/// pipeline, 1.5 GB at the cap): a step far below the sketch's size (`--step 1e-9` on a
+/// square of side 40 asks for 1.6e11 samples, 5 TB) is refused before anything is
+/// allocated, as an input error naming the step and the count, instead of the process
+/// aborting when an allocation fails. The corpus sketches have at most 2e4 samples at the
+/// default step.
+pub const MAX_SAMPLES: usize = 2_000_000;
+
+/// Peak memory per preprocessed sample through the whole pipeline, bytes (measured: a
+/// square resampled to 1.6e5 samples peaks 120 MB above the interpreter's own 80 MB,
+/// 750 bytes per sample; rounded up).
+pub const BYTES_PER_SAMPLE: f64 = 1024.0;
+
+/// [`MAX_SAMPLES`], and the memory the samples need against the memory available (the
+/// address-space limit, `ulimit -v`, and the system's available memory; Linux), checked
+/// against the resampling of `curves` at `step`: an upper bound on the sample count
+/// (`ceil(length / step) + 1` per curve, plus every input vertex, which the corner rule
+/// may keep).
+fn check_sample_budget(curves: &[Polyline], step: f64) -> Result<()> {
+    let mut estimate = 0.0f64;
+    let mut length = 0.0f64;
+    for c in curves {
+        let l: f64 = c.windows(2).map(|w| dist(w[0], w[1])).sum();
+        length += l;
+        estimate += (l / step).ceil() + 1.0 + c.len() as f64;
+    }
+    let advice = || {
+        let min_step = length / (MAX_SAMPLES as f64 / 2.0);
+        format!("use a step of at least {min_step:.3e}")
+    };
+    if estimate.is_nan() || estimate > MAX_SAMPLES as f64 {
+        return Err(Error::input(format!(
+            "the resampling step {step:e} is too small for this sketch: its strokes are \
+             {length:.6e} units long, about {estimate:.3e} samples, more than the limit of \
+             {MAX_SAMPLES} ({})",
+            advice()
+        )));
+    }
+    let need = estimate * BYTES_PER_SAMPLE;
+    if let Some(free) = crate::memory::available_bytes() {
+        if need > free as f64 {
+            return Err(Error::input(format!(
+                "not enough memory for the resampling step {step:e}: about {estimate:.3e} \
+                 samples need about {} MB, {} MB are available (address-space limit or free \
+                 memory); use a larger step",
+                (need / 1e6).ceil(),
+                free / 1_000_000
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// [`crate::intersect::insert_intersections`] within [`MAX_SAMPLES`]: each crossing adds
+/// a sample to both curves, so at most `(MAX_SAMPLES - samples) / 2` crossings; more (a
+/// drawing of thousands of long strokes crossing each other: their crossings grow as the
+/// square of their number) is an input error naming the cause, found before the memory
+/// for them is taken.
+pub fn insert_intersections_bounded(curves: &[Polyline]) -> Result<Vec<Polyline>> {
+    let samples: usize = curves.iter().map(|c| c.len()).sum();
+    let max = MAX_SAMPLES.saturating_sub(samples) / 2;
+    crate::intersect::insert_intersections_within(curves, max).map_err(|_| {
+        Error::input(format!(
+            "the {} strokes cross each other more than {max} times ({samples} samples \
+             before the crossings; each crossing is a sample of two strokes, at most \
+             {MAX_SAMPLES} in all): too many long strokes crossing each other",
+            curves.len(),
+        ))
     })
 }
 
