@@ -639,3 +639,62 @@ def test_ctrl_c_ends_with_the_summary(slow_folder: Path, tmp_path: Path, delays)
     assert "Traceback" not in stderr and "Error" not in stderr, stderr
     assert "sketches:" in stdout and (out / "summary.csv").exists(), stdout
     assert stderr.strip().splitlines()[-1].startswith("alphacontours: interrupted: ")
+
+
+# -- 1. a tiny step; 2. many crossing strokes: bounded before allocating ------------------
+
+
+def test_a_tiny_step_is_an_input_error(tmp_path: Path, square_svg: Path) -> None:
+    for cmd in (["shape", square_svg, "--step", "1e-9", "-o", tmp_path / "x.json"],
+                ["info", square_svg, "--step", "1e-9"]):  # fmt: skip
+        one_line_error(cli(*cmd), 2, "step 1e-9 is too small", "limit of 4000000")
+    sk = ac.load(square_svg)
+    for kw in ({"step": 1e-9}, {"step_frac": 1e-12}, {"step": 1e-300}):
+        with pytest.raises(SketchError, match="too small"):
+            ac.alpha_contours(sk, **kw)
+    huge = ac.Sketch([np.array([[0, 0], [1e12, 0], [1e12, 1e12], [0, 1e12]])], closed=True)
+    with pytest.raises(SketchError, match="too small"):
+        huge.preprocess(step=1.0)
+
+
+def test_a_step_that_does_not_fit_in_memory_is_an_input_error(square_svg: Path) -> None:
+    """8e5 samples (about 800 MB) under a 1.5 GB address-space limit: refused before the
+    resampling, with exit 2 and one line, where the process used to abort."""
+    code = (
+        "import resource, sys\n"
+        "from alphacontours.cli import main\n"
+        "resource.setrlimit(resource.RLIMIT_AS, (3 << 29, 3 << 29))\n"
+        "sys.exit(main(sys.argv[1:]))\n"
+    )
+    r = subprocess.run(
+        [sys.executable, "-c", code, "shape", str(square_svg), "--step", "2e-4", "-o",
+         str(square_svg.with_suffix(".json"))],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    one_line_error(r, 2, "not enough memory", "use a larger step")
+
+
+def test_many_long_crossing_strokes_are_an_input_error() -> None:
+    """10,000 random 2-point strokes in a square of side 316 cross about 8e6 times: an
+    input error naming the cause (it used to abort on a 3.3 GB allocation)."""
+    rng = np.random.default_rng(0)
+    strokes = [rng.uniform(0, 316, (2, 2)) for _ in range(10_000)]
+    with pytest.raises(SketchError, match="10000 strokes cross each other more than"):
+        ac.alpha_contours(strokes, alpha=3.0, step=4.0)
+
+
+# -- 8. a large alpha ----------------------------------------------------------------------
+
+
+def test_beyond_the_diagonal_nothing_changes() -> None:
+    t = np.linspace(0, 1.5 * np.pi, 60)
+    arc = np.c_[50 + 40 * np.cos(t), 50 + 40 * np.sin(t)]
+    strokes = [arc, np.array([[20.0, 30.0], [60.0, 70.0]]), np.array([[70.0, 20.0], [90.0, 5.0]])]
+    sk = ac.Sketch(strokes)
+    diag = sk.bbox_diagonal
+    ref = ac.alpha_contours(sk, alpha=1.01 * diag)
+    assert len(ref.gap_segments) > 0
+    for alpha in (2 * diag, 1e3 * diag, 1e12):
+        s = ac.alpha_contours(sk, alpha=alpha)
+        assert np.array_equal(s.gap_segments, ref.gap_segments), alpha
+        assert [c.points.tolist() for c in s.contours] == [c.points.tolist() for c in ref.contours]

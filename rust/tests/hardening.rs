@@ -3,9 +3,10 @@
 //! reads its file and nothing else. See docs/robustness.md.
 
 use alphacontours::geom::{Point, Polyline, Stroke};
-use alphacontours::intersect::insert_intersections_within;
+use alphacontours::intersections::insert_intersections_within;
 use alphacontours::io::svg::{decode_svg, read_svg_str};
-use alphacontours::pipeline::{alpha_contours, ShapeOptions};
+use alphacontours::options::ShapeOptions;
+use alphacontours::pipeline::alpha_contours;
 use alphacontours::preprocess::{
     insert_intersections_bounded, preprocess, PreprocessOptions, Step, MAX_SAMPLES,
 };
