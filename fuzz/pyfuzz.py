@@ -436,7 +436,8 @@ def check_sketch_json(data: bytes) -> str:
     "quarter_turns": int, "rel": float}`` (all but ``strokes`` optional). The shape must
     be valid; with ``translate`` / ``quarter_turns``, the moved sketch must give the moved
     shape (area to ``rel``, default 1e-9, IoU > 0.999): else an ``invariance`` finding.
-    Other keys (``bug``, ``xfail``) are notes for the tests."""
+    ``"expect": "input-error"`` asks for a clear input error instead of a shape (an input
+    beyond a documented limit). Other keys (``bug``, ``xfail``) are notes for the tests."""
     import numpy as np
 
     import alphacontours as ac
@@ -450,8 +451,12 @@ def check_sketch_json(data: bytes) -> str:
         kw["preprocess"] = False
     run = lambda ps: ac.alpha_contours(ac.Sketch(ps, closed=closed), **kw)  # noqa: E731
     out = _pipeline(lambda: run(strokes), "sketch", ac.Sketch(strokes, closed=closed))
-    if out != "shape":
-        raise Finding("error", f"expected a shape, got {out}: {_last_error(lambda: run(strokes))}")
+    expect = doc.get("expect", "shape")
+    if out != expect:
+        why = _last_error(lambda: run(strokes))
+        raise Finding("error", f"expected {expect}, got {out}: {why}")
+    if expect != "shape":
+        return out
     moves = []
     if "translate" in doc:
         d = np.asarray(doc["translate"], dtype=np.float64)
