@@ -186,7 +186,7 @@ for name, w in writers.items():
     assert len(before) > 1000, name
     try:
         w(p)
-    except OSError:
+    except (OSError, ac.SketchError):  # the mesh writer says which file it could not write
         pass
     else:
         raise SystemExit(f"{name}: no error under the file-size limit")

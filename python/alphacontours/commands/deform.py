@@ -81,8 +81,8 @@ def run(args: argparse.Namespace) -> int:
     from ..render import strokes_svg
 
     inputs = (args.sketch, args.handles)
-    out = check_output(args.output, (".svg", ".json", ".png"), inputs)
-    png = check_output(args.png, (".png",), inputs) if args.png else None
+    out = check_output(args.output, (".svg", ".json", ".png"), inputs=inputs)
+    png = check_output(args.png, (".png",), option="--png", inputs=inputs) if args.png else None
     if args.iterations < 0:
         raise SketchError(f"--iterations: expected an integer >= 0, got {args.iterations}")
     handles, fixed, radius = read_handles(args.handles)

@@ -20,11 +20,11 @@ from typing import Any
 
 import numpy as np
 
-from .._files import atomic_open, atomic_write, check_not_input
+from .._files import atomic_open, atomic_write
 from .._files import save_figure as _save_figure_atomic
 from ..errors import SketchError
 from ..render import literal_text
-from ._args import add_sketch_arguments, load_shape
+from ._args import add_sketch_arguments, load_shape, output_path
 from ._args import positive_float as positive
 
 LAPLACIANS = ("shape", "alpha-shape", "point-cloud", "raster")
@@ -49,16 +49,12 @@ def numbers(count: int, what: str):
     return parse
 
 
-def check_output(path: str, suffixes: tuple[str, ...], inputs: tuple[str, ...] = ()) -> Path:
-    """``path`` as a Path, after checking its suffix and that it is none of ``inputs``."""
-    out = Path(path)
-    check_not_input(out, *inputs)
-    if out.suffix.lower() not in suffixes:
-        raise SketchError(
-            f"{path}: unknown output format {out.suffix or '(no suffix)'!r} "
-            f"(expected {', '.join(suffixes)})"
-        )
-    return out
+def check_output(
+    path: str, suffixes: tuple[str, ...], *, option: str = "-o", inputs: tuple[str, ...] = ()
+) -> Path:
+    """:func:`._args.output_path`: the suffix checked, missing folders created, before
+    any work."""
+    return output_path(path, suffixes, option=option, inputs=inputs)
 
 
 def save_figure(fig: Any, out: Path, dpi: int = 110) -> None:
@@ -150,7 +146,7 @@ def register(subparsers: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..heat import heat, heat_figure
 
-    out = check_output(args.output, (".png", ".npz", ".json"), (args.sketch,))
+    out = check_output(args.output, (".png", ".npz", ".json"), inputs=(args.sketch,))
     if args.steps < 1:
         raise SketchError(f"--steps: expected a positive integer, got {args.steps}")
     shape = load_shape(args)
