@@ -48,7 +48,10 @@ mesh"""),
 md("""## 3. Operators
 
 `ac.laplacian(mesh)` returns `(L, M)` like `robust_laplacian.mesh_laplacian(V, F)`:
-`L` is the cotangent **stiffness** matrix, symmetric positive semi-definite with
+`L` is the **stiffness** matrix, by default the intrinsic Delaunay Laplacian with
+mollification (well conditioned on the needle triangles of sketch meshes;
+`ac.laplacian(mesh, "cotan")` gives the paper's plain cotangent one), symmetric positive
+semi-definite with
 `L @ 1 = 0` (the sign of robust_laplacian, `L = -igl.cotmatrix`); `M` is the lumped
 mass matrix in sketch units squared. The Laplace operator is `-M^-1 L`."""),
 code("""L, M = ac.laplacian(mesh)

@@ -321,9 +321,13 @@ def test_mesh_unpacking_repr_and_pictures(demo_mesh: ac.SketchMesh) -> None:
 
 
 def test_laplacian_pair(demo_mesh: ac.SketchMesh) -> None:
-    L, M = ac.laplacian(demo_mesh)
+    L, M = ac.laplacian(demo_mesh, "cotan")
     assert (L != ac.cotan_laplacian(demo_mesh)).nnz == 0
     assert (M != ac.mass_matrix(demo_mesh)).nnz == 0
+    L1, M1 = ac.laplacian(demo_mesh)  # the default: intrinsic, mollified
+    assert abs(L1 @ np.ones(L1.shape[0])).max() < 1e-9
+    assert (L1 - L1.T).nnz == 0 or abs(L1 - L1.T).max() < 1e-12
+    assert M1.shape == L1.shape
     x = demo_mesh.vertices[:, 0]
     assert abs(L @ np.ones(len(x))).max() < 1e-9  # L 1 = 0
     assert x @ (L @ x) == pytest.approx(demo_mesh.area, rel=1e-9)  # |grad x|^2 = 1: PSD sign

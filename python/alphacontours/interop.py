@@ -40,11 +40,10 @@ from ._files import atomic_open, atomic_write
 from .errors import SketchError
 
 if TYPE_CHECKING:
-    import scipy.sparse as sp
 
     from .mesh import SketchMesh
 
-__all__ = ["MESH_SUFFIXES", "laplacian", "to_meshio", "to_trimesh", "write_mesh"]
+__all__ = ["MESH_SUFFIXES", "to_meshio", "to_trimesh", "write_mesh"]
 
 #: Suffixes :func:`write_mesh` writes.
 MESH_SUFFIXES = (".obj", ".ply", ".vtk", ".vtu", ".msh", ".off", ".stl", ".npz")
@@ -134,30 +133,6 @@ def to_trimesh(mesh: SketchMesh, *, sketch_frame: bool = False) -> Any:
         ) from None
     pts, tri = exported_arrays(mesh, sketch_frame=sketch_frame)
     return trimesh.Trimesh(vertices=pts, faces=tri, process=False)
-
-
-def laplacian(mesh: SketchMesh, *, mass: str = "lumped") -> tuple[sp.csr_matrix, sp.csr_matrix]:
-    """The stiffness and mass matrices ``(L, M)`` of a mesh, like
-    ``robust_laplacian.mesh_laplacian(V, F)``.
-
-    Parameters
-    ----------
-    mesh : SketchMesh
-    mass : {"lumped", "full"}
-        Lumped (diagonal, Voronoi/barycentric areas) or consistent mass matrix.
-
-    Returns
-    -------
-    L : scipy.sparse.csr_matrix (V, V)
-        The cotangent stiffness matrix of :func:`alphacontours.cotan_laplacian`: symmetric
-        positive semi-definite, ``L @ 1 = 0``, dimensionless. Sign: ``L = -igl.cotmatrix``,
-        the same as robust_laplacian's; the Laplace operator is ``-M^{-1} L``.
-    M : scipy.sparse.csr_matrix (V, V)
-        The mass matrix of :func:`alphacontours.mass_matrix`, sketch units squared.
-    """
-    from .operators import cotan_laplacian, mass_matrix
-
-    return cotan_laplacian(mesh), mass_matrix(mesh, mass)
 
 
 @contextmanager
