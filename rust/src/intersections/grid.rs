@@ -2,6 +2,7 @@
 //! [`super::SegmentIndex`] exactly as the R-tree does.
 
 use crate::geom::{lerp, Point, Polyline};
+use crate::parallel::{chunk_bounds, map_chunks, worker_threads};
 
 use super::*;
 
@@ -404,7 +405,8 @@ impl SegmentGrid {
     }
 
     /// Exactly [`SegmentIndex::all_intersections`] on the same curves (sorted by
-    /// `(a, b)`). Uses 2 threads on large inputs; the result does not depend on it.
+    /// `(a, b)`). Uses several threads on large inputs ([`worker_threads`]), each on a
+    /// band of rows holding about as many entries; the result does not depend on it.
     pub fn all_intersections(&self) -> Vec<Crossing> {
         self.all_intersections_within(usize::MAX).expect("no limit")
     }
@@ -414,35 +416,23 @@ impl SegmentGrid {
     pub fn all_intersections_within(&self, max: usize) -> Option<Vec<Crossing>> {
         let mut out = Vec::new();
         let found = std::sync::atomic::AtomicUsize::new(0);
-        let threads = worker_threads(self.segs.len(), 20_000);
-        if threads < 2 || self.ny < 2 {
+        let threads = worker_threads(self.segs.len(), 20_000).min(self.ny);
+        if threads < 2 {
             if !self.intersections_in_rows(0..self.ny, &mut out, &found, max) {
                 return None;
             }
         } else {
-            // Split the rows so that both halves hold about as many entries.
-            let half = self.entries.len() / 2;
-            let mut mid = 1;
-            while mid + 1 < self.ny && (self.start[mid * self.nx] as usize) < half {
-                mid += 1;
+            let bounds = chunk_bounds(self.ny, threads, |row| self.start[row * self.nx] as usize);
+            for (mut part, complete) in map_chunks(&bounds, |rows| {
+                let mut v = Vec::new();
+                let ok = self.intersections_in_rows(rows, &mut v, &found, max);
+                (v, ok)
+            }) {
+                if !complete {
+                    return None;
+                }
+                out.append(&mut part);
             }
-            let mut second = Vec::new();
-            let mut complete = true;
-            std::thread::scope(|sc| {
-                let h = sc.spawn(|| {
-                    let mut v = Vec::new();
-                    let ok = self.intersections_in_rows(mid..self.ny, &mut v, &found, max);
-                    (v, ok)
-                });
-                complete &= self.intersections_in_rows(0..mid, &mut out, &found, max);
-                let (v, ok) = h.join().expect("intersection worker panicked");
-                second = v;
-                complete &= ok;
-            });
-            if !complete {
-                return None;
-            }
-            out.append(&mut second);
         }
         out.sort_unstable_by_key(|x| (x.a, x.b));
         Some(out)
