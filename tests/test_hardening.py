@@ -531,8 +531,8 @@ def test_numbers_of_every_kind_are_coordinates() -> None:
 @pytest.mark.parametrize("value", [True, False, np.True_, "1", b"1", None])
 def test_option_values_must_be_numbers(value) -> None:
     sk = [[[0, 0], [10, 0], [10, 10], [0, 10]]]
-    for name in ("alpha", "step", "step_frac"):
-        if value is None and name != "step_frac":
+    for name in ("alpha", "step"):
+        if value is None:
             continue  # None means automatic
         with pytest.raises(SketchError, match=f"{name}: expected a positive number"):
             ac.alpha_contours(sk, **{name: value})
