@@ -30,7 +30,9 @@ Errors
 Resuming
     A sketch whose JSON exists and is newer than the sketch file is skipped and keeps its
     row (``cached == True``), unless it was computed with other options (alpha, step,
-    gap rule, ball distance, operators) or ``force=True``. The rows of finished sketches
+    gap rule, ball distance, operators) or ``force=True``, or the JSON is no longer the
+    file the journal recorded (its size and SHA-256 are in the journal: a truncated,
+    edited or replaced output is computed again). The rows of finished sketches
     are appended as they arrive to ``out_dir/.alphacontours-batch.jsonl``, so resuming
     works after a crash or a kill too. Sketches that failed are retried. JSON files are
     written atomically (temporary file + rename): an interrupted write never leaves a
@@ -59,6 +61,7 @@ Scripts that call :func:`batch` with ``jobs > 1`` must guard their entry point w
 from __future__ import annotations
 
 import fnmatch
+import hashlib
 import json
 import math
 import multiprocessing
@@ -67,6 +70,7 @@ import os
 import signal
 import sys
 import tempfile
+import threading
 import time
 import uuid
 from collections import deque
@@ -83,7 +87,7 @@ from .batch_summary import columns as _summary_columns
 from .batch_summary import have_pyarrow as _have_pyarrow
 from .batch_summary import write_atomic as _write_atomic
 from .batch_summary import write_summary as _write_summary
-from .errors import AlphaContoursError, SketchError
+from .errors import AlphaContoursError, SketchError, escape_controls
 from .sketch import PathLike, _check_positive
 
 __all__ = [
@@ -216,7 +220,7 @@ class BatchResult(list):
 
 
 def _one_line(message: object, limit: int = _MAX_MESSAGE) -> str:
-    text = " ".join(str(message).split())
+    text = " ".join(escape_controls(str(message)).split())
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
@@ -389,9 +393,47 @@ def _run_bytes(task: _Task, data: bytes, opts: _Options) -> tuple[dict[str, Any]
     return row, text
 
 
-def _worker_init() -> None:
-    # Ctrl-C goes to the whole process group: the parent decides what stops
+#: ``prctl`` option: the signal a process gets when its parent dies (Linux).
+_PR_SET_PDEATHSIG = 1
+#: How often a worker checks that its parent is alive where ``prctl`` is not available.
+_PARENT_POLL_SECONDS = 1.0
+
+
+def _exit_with_parent(parent_pid: int | None) -> None:
+    """Make this worker process end when the batch process dies (``kill -9``, a crash):
+    on Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)``, elsewhere a daemon thread that polls
+    the parent process id. Without this, the workers of a killed batch would wait forever
+    on their task pipe (they hold its write end themselves)."""
+    if parent_pid is None:
+        return
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            if libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0:
+                if os.getppid() != parent_pid:  # the parent died before prctl
+                    os._exit(1)
+                return
+        except (OSError, AttributeError):
+            pass
+
+    def watch() -> None:
+        while True:
+            time.sleep(_PARENT_POLL_SECONDS)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="alphacontours-parent-watch", daemon=True).start()
+
+
+def _worker_init(parent_pid: int | None = None) -> None:
+    # Ctrl-C goes to the whole process group: the parent decides what stops. The worker
+    # started with SIGINT blocked (see _sigint_deferred): ignored from now on, unblocked.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    _exit_with_parent(parent_pid)
 
 
 # -- discovery, names, resuming ------------------------------------------------------------
@@ -465,6 +507,34 @@ def _read_journal(path: Path) -> dict[str, dict[str, Any]]:
     except OSError:
         pass
     return entries
+
+
+def _file_digest(path: str) -> dict[str, Any] | None:
+    """``{"size": bytes, "sha256": hex}`` of a file, None when it cannot be read."""
+    h = hashlib.sha256()
+    size = 0
+    try:
+        with open(path, "rb") as f:
+            for chunk in iter(lambda: f.read(1 << 20), b""):
+                h.update(chunk)
+                size += len(chunk)
+    except OSError:
+        return None
+    return {"size": size, "sha256": h.hexdigest()}
+
+
+def _output_intact(path: str, digest: Any) -> bool:
+    """The output at ``path`` is the file the journal recorded (same size, then the same
+    SHA-256): not truncated, edited or replaced since."""
+    if not isinstance(digest, dict):
+        return False
+    try:
+        if os.stat(path).st_size != digest.get("size"):
+            return False
+    except OSError:
+        return False
+    now = _file_digest(path)
+    return now is not None and now["sha256"] == digest.get("sha256")
 
 
 def _newer(out: str, inp: str) -> bool:
@@ -599,6 +669,37 @@ def _sigint_ignored() -> Iterator[None]:
         signal.signal(signal.SIGINT, old)
 
 
+@contextmanager
+def _sigint_deferred() -> Iterator[None]:
+    """SIGINT held back for a moment (blocked in this thread, recorded if it arrives
+    through another one) and delivered at the end: worker processes spawned now inherit
+    the blocked signal, so a Ctrl-C cannot kill them half-way through their start-up
+    (their initializer ignores SIGINT, then unblocks it), and the Ctrl-C itself is not
+    lost: it raises KeyboardInterrupt here once the worker is started."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    hit: list[int] = []
+    try:
+        old = signal.signal(signal.SIGINT, lambda signum, frame: hit.append(signum))
+    except (ValueError, OSError):
+        yield
+        return
+    masked = hasattr(signal, "pthread_sigmask")
+    if masked:
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        if masked:  # a pending SIGINT is delivered now, to the recording handler
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+        signal.signal(signal.SIGINT, old)
+        if hit and old is signal.default_int_handler:
+            raise KeyboardInterrupt
+        if hit and callable(old):
+            old(signal.SIGINT, None)
+
+
 def _run_pool(
     tasks: Sequence[_Task],
     opts: _Options,
@@ -610,10 +711,12 @@ def _run_pool(
     ctx = multiprocessing.get_context("spawn")
 
     def new_pool() -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_worker_init)
+        return ProcessPoolExecutor(
+            max_workers=jobs, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(),)
+        )
 
     def submit(t: _Task) -> None:
-        with _sigint_ignored():
+        with _sigint_deferred():
             inflight[ex.submit(worker, t, opts)] = t
 
     pending = deque(tasks)
@@ -686,10 +789,12 @@ def _run_pool(
         if interrupted:
             raise _Interrupted
     finally:
-        if interrupted:
-            _terminate(ex)
-            ex.shutdown(wait=False, cancel_futures=True)
-        else:
+        # Always a complete shutdown (the executor's thread joined): nothing is left for
+        # the interpreter's exit to wait on, where a Ctrl-C would print a traceback. A
+        # Ctrl-C now cannot cut it short either (the summary still has to be written).
+        with _sigint_ignored():
+            if interrupted:
+                _terminate(ex)
             ex.shutdown(wait=True, cancel_futures=True)
 
 
@@ -952,15 +1057,24 @@ def batch(
     signature = asdict(opts)
     rows: dict[int, dict[str, Any]] = {}
     todo: list[_Task] = []
+    digests: dict[str, Any] = {}  # journal: size and SHA-256 of each output written
     for t in tasks:
         row = None
         if not force and _newer(t.out, t.path):
             e = journal.get(t.rel)
             if e is not None:
-                if e.get("options") == signature and e["row"].get("output") == t.out_rel:
+                # a journal row is trusted only while its output is the file it describes
+                if (
+                    e.get("options") == signature
+                    and e["row"].get("output") == t.out_rel
+                    and _output_intact(t.out, e.get("output_digest"))
+                ):
                     row = dict(e["row"], cached=True)
-            else:
+                    digests[t.rel] = e["output_digest"]
+            else:  # no journal entry: the JSON itself must be complete
                 row = _row_from_json(t, opts)
+                if row is not None:
+                    digests[t.rel] = _file_digest(t.out)
         if row is None:
             todo.append(t)
         else:
@@ -974,11 +1088,17 @@ def batch(
         bar.close()
         raise SketchError(f"{journal_path}: cannot write: {e.strerror or e}") from None
     index_of = {t.rel: t.index for t in tasks}
+    out_of = {t.rel: t.out for t in tasks}
+
+    def journal_line(row: dict[str, Any]) -> str:
+        entry = {"options": signature, "row": row, "output_digest": digests.get(row["file"])}
+        return json.dumps(entry, allow_nan=False) + "\n"
 
     def on_row(row: dict[str, Any]) -> None:
         rows[index_of[row["file"]]] = row
         if row["status"] == "ok":
-            jf.write(json.dumps({"options": signature, "row": row}, allow_nan=False) + "\n")
+            digests[row["file"]] = _file_digest(out_of[row["file"]])
+            jf.write(journal_line(row))
             jf.flush()
         bar.update(row)
 
@@ -1002,14 +1122,11 @@ def batch(
 
     ordered = [rows[i] for i in sorted(rows)]
     columns = _summary_columns(ordered, opts.operators)
-    paths = _write_summary(out, ordered, columns, parquet)
-    if not interrupted:  # compact the journal: the current ok rows only
-        lines = [
-            json.dumps({"options": signature, "row": r}, allow_nan=False) + "\n"
-            for r in ordered
-            if r["status"] == "ok"
-        ]
-        _write_atomic(str(journal_path), "".join(lines))
+    with _sigint_ignored():  # a Ctrl-C now must not lose the summary of what was done
+        paths = _write_summary(out, ordered, columns, parquet)
+        if not interrupted:  # compact the journal: the current ok rows only
+            lines = [journal_line(r) for r in ordered if r["status"] == "ok"]
+            _write_atomic(str(journal_path), "".join(lines))
     return BatchResult(
         ordered,
         out_dir=out,

@@ -35,6 +35,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ._files import _final_mode as final_mode
+from ._files import atomic_open, atomic_write
 from .errors import SketchError
 
 if TYPE_CHECKING:
@@ -144,6 +146,7 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     os.close(fd)
     try:
         yield Path(tmp)
+        os.chmod(tmp, final_mode(str(path)))  # the umask's mode, not mkstemp's 0600
         os.replace(tmp, path)
     except BaseException:
         with _suppress():
@@ -201,7 +204,7 @@ def _write_obj(mesh: SketchMesh, path: Path, sketch_frame: bool) -> None:
     for sv in mesh.stroke_vertices:
         if len(sv) >= 2:
             lines.append("l " + " ".join(str(int(i) + 1) for i in sv))
-    path.write_text("\n".join(lines) + "\n", encoding="ascii")
+    atomic_write(path, "\n".join(lines) + "\n", encoding="ascii")
 
 
 def _write_meshio(mesh: SketchMesh, path: Path, suffix: str, sketch_frame: bool) -> None:
@@ -233,7 +236,7 @@ def _insert_comment(path: Path, suffix: str, sketch_frame: bool) -> None:
         text = f"{first}\n{fmt}\ncomment {note}\n{body}"
     else:
         text = f"{first}\n# {note}\n{rest}"
-    path.write_text(text, encoding="ascii")
+    atomic_write(path, text, encoding="ascii")
 
 
 def _write_npz(mesh: SketchMesh, path: Path) -> None:
@@ -244,7 +247,7 @@ def _write_npz(mesh: SketchMesh, path: Path) -> None:
 
     sv, sv_off = ragged(mesh.stroke_vertices)
     bl, bl_off = ragged(mesh.boundary_loops)
-    with open(path, "wb") as f:
+    with atomic_open(path, "wb") as f:
         np.savez_compressed(
             f,
             vertices=mesh.vertices,

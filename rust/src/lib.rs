@@ -44,6 +44,7 @@ pub mod geom;
 pub mod intersections;
 pub mod io;
 pub mod manifold;
+pub mod memory;
 pub mod options;
 pub mod parallel;
 pub mod pipeline;

@@ -11,6 +11,7 @@ use crate::contours::boundary_cycles;
 use crate::frame::{curves_in_local_frame, strokes_in_local_frame};
 use crate::gaps::gap_segments;
 use crate::geom::{bbox_diagonal, dist, signed_area, Polyline, Stroke};
+#[cfg(test)]
 use crate::intersections::insert_intersections;
 use crate::manifold::manifold_fix;
 use crate::options::{BallDistance, BallGeometry, ShapeOptions};
@@ -56,7 +57,7 @@ fn shape_of_strokes(strokes: &[Stroke], opts: &ShapeOptions) -> Result<SketchSha
     Stage::Intersections.enter();
     let curves = std::mem::take(&mut pre.curves);
     let curves = if insert {
-        snapped_with_intersections(curves, opts)
+        snapped_with_intersections(curves, opts)?
     } else {
         curves
     };
@@ -107,7 +108,7 @@ fn shape_of_preprocessed(curves: Vec<Polyline>, opts: &ShapeOptions) -> Result<S
     clock.lap(Stage::Alpha);
     Stage::Intersections.enter();
     let curves = if opts.preprocess.insert_intersections {
-        snapped_with_intersections(curves, opts)
+        snapped_with_intersections(curves, opts)?
     } else {
         curves
     };
@@ -152,10 +153,13 @@ fn check_finite(curves: &[Polyline]) -> Result<()> {
 /// retraced or copied stroke resampled from its other end: vertices 1e-16 off each
 /// other's segments) share their vertices, so that the insertion sees exact overlaps
 /// instead of rounding-level crossings all along, which would depend on the frame.
-fn snapped_with_intersections(mut curves: Vec<Polyline>, opts: &ShapeOptions) -> Vec<Polyline> {
+fn snapped_with_intersections(
+    mut curves: Vec<Polyline>,
+    opts: &ShapeOptions,
+) -> Result<Vec<Polyline>> {
     let diag = bbox_diagonal(&curves);
     snap_except_tiny(&mut curves, snap_tolerance(opts.snap_tol, diag));
-    insert_intersections(&curves)
+    crate::preprocess::insert_intersections_bounded(&curves)
 }
 
 /// The input geometry for [`BallGeometry::Input`]: the curves before resampling, the

@@ -21,7 +21,9 @@ import math
 from pathlib import Path
 from typing import Any
 
+from .._files import save_figure
 from ..errors import SketchError
+from ..render import literal_text
 from ._args import alpha_value as _alpha_value
 from ._args import output_path, report_warnings
 from ._args import positive_float as _positive_float
@@ -139,10 +141,9 @@ def run(args: argparse.Namespace) -> int:
     report_warnings(res.warnings)
     try:
         if args.output:
-            fig = correspondence_figure(
-                res, titles=(Path(args.sketch1).name, Path(args.sketch2).name)
-            )
-            fig.savefig(args.output, dpi=110, facecolor="white")
+            names = (Path(args.sketch1).name, Path(args.sketch2).name)
+            fig = correspondence_figure(res, titles=tuple(literal_text(n) for n in names))
+            save_figure(fig, args.output, dpi=110, facecolor="white")
         if args.out_correspondence:
             save_correspondence(res, args.out_correspondence)
     except OSError as e:

@@ -352,8 +352,19 @@ impl SegmentGrid {
     }
 
     /// The intersecting pairs whose box-intersection corner lies in rows `rows`.
-    fn intersections_in_rows(&self, rows: std::ops::Range<usize>, out: &mut Vec<Crossing>) {
+    /// Stops (returns `false`) once `found`, shared by the threads, exceeds `max`.
+    fn intersections_in_rows(
+        &self,
+        rows: std::ops::Range<usize>,
+        out: &mut Vec<Crossing>,
+        found: &std::sync::atomic::AtomicUsize,
+        max: usize,
+    ) -> bool {
+        use std::sync::atomic::Ordering::Relaxed;
         for y in rows {
+            if found.load(Relaxed) > max {
+                return false;
+            }
             for x in 0..self.nx {
                 let cell = self.cell(x, y);
                 for (i, &ei) in cell.iter().enumerate() {
@@ -377,6 +388,9 @@ impl SegmentGrid {
                             continue;
                         }
                         if let Some(what) = segment_intersection(s.a, s.b, t.a, t.b) {
+                            if found.fetch_add(1, Relaxed) >= max {
+                                return false;
+                            }
                             out.push(Crossing {
                                 a: s.id,
                                 b: t.id,
@@ -387,27 +401,40 @@ impl SegmentGrid {
                 }
             }
         }
+        true
     }
 
     /// Exactly [`SegmentIndex::all_intersections`] on the same curves (sorted by
     /// `(a, b)`). Uses several threads on large inputs ([`worker_threads`]), each on a
     /// band of rows holding about as many entries; the result does not depend on it.
     pub fn all_intersections(&self) -> Vec<Crossing> {
+        self.all_intersections_within(usize::MAX).expect("no limit")
+    }
+
+    /// [`SegmentGrid::all_intersections`], or `None` as soon as there are more than `max`
+    /// of them (before more memory is taken).
+    pub fn all_intersections_within(&self, max: usize) -> Option<Vec<Crossing>> {
         let mut out = Vec::new();
+        let found = std::sync::atomic::AtomicUsize::new(0);
         let threads = worker_threads(self.segs.len(), 20_000).min(self.ny);
         if threads < 2 {
-            self.intersections_in_rows(0..self.ny, &mut out);
+            if !self.intersections_in_rows(0..self.ny, &mut out, &found, max) {
+                return None;
+            }
         } else {
             let bounds = chunk_bounds(self.ny, threads, |row| self.start[row * self.nx] as usize);
-            for mut part in map_chunks(&bounds, |rows| {
+            for (mut part, complete) in map_chunks(&bounds, |rows| {
                 let mut v = Vec::new();
-                self.intersections_in_rows(rows, &mut v);
-                v
+                let ok = self.intersections_in_rows(rows, &mut v, &found, max);
+                (v, ok)
             }) {
+                if !complete {
+                    return None;
+                }
                 out.append(&mut part);
             }
         }
         out.sort_unstable_by_key(|x| (x.a, x.b));
-        out
+        Some(out)
     }
 }

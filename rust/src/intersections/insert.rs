@@ -44,12 +44,27 @@ impl Dsu {
 /// unevenly spread for a grid); the result does not depend on which.
 /// `O((n + k) log n)` for `n` segments and `k` intersections.
 pub fn insert_intersections(curves: &[Polyline]) -> Vec<Polyline> {
+    insert_intersections_within(curves, usize::MAX).expect("no limit")
+}
+
+/// [`insert_intersections`], or `Err(n)` when the curves cross more than `max_crossings`
+/// times (`n` is the count found before stopping, `> max_crossings`): a drawing of many
+/// long crossing strokes has a number of crossings quadratic in the number of strokes
+/// (10,000 random 2-point strokes in a square cross about 10^7 times), each one a new
+/// sample of two curves for every later stage. Stopped before the memory is taken.
+pub fn insert_intersections_within(
+    curves: &[Polyline],
+    max_crossings: usize,
+) -> std::result::Result<Vec<Polyline>, usize> {
     let crossings = match SegmentGrid::new(curves) {
-        Some(grid) => grid.all_intersections(),
-        None => SegmentIndex::new(curves).all_intersections(),
+        Some(grid) => grid.all_intersections_within(max_crossings),
+        None => SegmentIndex::new(curves).all_intersections_within(max_crossings),
+    };
+    let Some(crossings) = crossings else {
+        return Err(max_crossings.saturating_add(1));
     };
     if crossings.is_empty() {
-        return curves.to_vec();
+        return Ok(curves.to_vec());
     }
     let tol2 = {
         let t = crate::tolerance::intersection_tolerance(curves);
@@ -230,5 +245,5 @@ pub fn insert_intersections(curves: &[Polyline]) -> Vec<Polyline> {
         poly.dedup();
         out[c] = poly;
     }
-    out
+    Ok(out)
 }

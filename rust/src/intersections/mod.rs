@@ -24,7 +24,7 @@ mod segment;
 mod tests;
 
 pub use grid::SegmentGrid;
-pub use insert::insert_intersections;
+pub use insert::{insert_intersections, insert_intersections_within};
 pub use rtree::SegmentIndex;
 pub use segment::{param_along, segment_intersection};
 
