@@ -6,12 +6,12 @@ from __future__ import annotations
 import csv
 import io
 import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from . import _core
+from ._files import atomic_open, atomic_write
 
 #: Summary file names (in ``out_dir``).
 SUMMARY_CSV = "summary.csv"
@@ -45,19 +45,10 @@ STAGES: tuple[str, ...] = _core.STAGES
 
 
 def write_atomic(path: str, text: str, encoding: str = "utf-8") -> None:
-    d = os.path.dirname(path)
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=".part")
-    try:
-        with os.fdopen(fd, "w", encoding=encoding, newline="") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    """``text`` to ``path`` atomically (see :mod:`alphacontours._files`: a temporary file
+    in the same folder, renamed; the umask's mode), creating the folder."""
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    atomic_write(path, text, encoding=encoding)
 
 
 def columns(rows: Sequence[dict[str, Any]], operators: int) -> list[str]:
@@ -110,18 +101,8 @@ def write_summary(
 
         table = pa.table({c: [r.get(c) for r in rows] for c in columns})
         p = out_dir / SUMMARY_PARQUET
-        d = str(out_dir)
-        fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=".part")
-        os.close(fd)
-        try:
-            pq.write_table(table, tmp)
-            os.replace(tmp, p)
-        except BaseException:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
-            raise
+        with atomic_open(p, "wb") as f:
+            pq.write_table(table, f)
         paths.append(p)
     else:  # a summary.parquet of an earlier run would no longer match summary.csv
         try:

@@ -55,7 +55,8 @@ from .commands._args import (
     preprocess_options,
     report_warnings,
 )
-from .errors import AlphaContoursError, SketchError
+from .errors import AlphaContoursError, SketchError, escape_controls
+from .render import literal_text
 
 #: Output formats of ``shape -o OUT``, by suffix.
 OUTPUT_FORMATS = (".json", ".svg", ".png", ".geojson")
@@ -82,7 +83,7 @@ COMMANDS: dict[str, str] = {
 
 
 def _one_line(message: object) -> str:
-    return " ".join(str(message).split())
+    return " ".join(escape_controls(str(message)).split())
 
 
 def _fail(status: int, message: object, *, internal: bool = False) -> NoReturn:
@@ -182,13 +183,14 @@ def _cmd_shape(args: argparse.Namespace) -> int:
     try:
         with atomic_path(out) as tmp:
             if suffix == ".json":
-                shape.to_json(tmp)
+                shape.to_json(tmp, timings=not args.no_timings)
             elif suffix == ".svg":
                 shape.to_svg(tmp)
             elif suffix == ".geojson":
                 shape.to_geojson(tmp)
             else:
-                shape.save_png(tmp, title=f"{Path(args.sketch).name}: alpha = {shape.alpha:.4g}")
+                name = literal_text(Path(args.sketch).name)
+                shape.save_png(tmp, title=f"{name}: alpha = {shape.alpha:.4g}")
     except OSError as e:
         raise SketchError(f"{args.output}: cannot write: {e.strerror or e}") from None
     report_warnings(shape.warnings)
@@ -262,6 +264,12 @@ def _add_builtin(sub: Any, name: str) -> None:
             "--validate", action="store_true", help="check the result (simple, disjoint contours)"
         )
         add_piece_arguments(shape)
+        shape.add_argument(
+            "--no-timings",
+            action="store_true",
+            help="JSON output: write timings as {\"total\": 0.0}, so that two runs give "
+            "byte-identical files",
+        )
         shape.add_argument(
             "-o",
             "--output",

@@ -132,7 +132,18 @@ impl Arrangement {
         let prof = std::env::var_os("ALPHACONTOURS_PROFILE").is_some();
         let t = std::time::Instant::now();
         let mut polys: Vec<Polyline> = curves.to_vec();
-        polys.extend(node_segments(segments));
+        let samples: usize = curves.iter().map(|c| c.len()).sum();
+        let budget = crate::preprocess::MAX_SAMPLES.saturating_sub(samples + 2 * segments.len());
+        polys.extend(node_segments(segments, budget / 2).ok_or_else(|| {
+            Error::input(format!(
+                "the {} gap segments cross each other more than {} times (each crossing is \
+                 a vertex of the arrangement, at most {} with the {samples} stroke samples): \
+                 alpha is too large for a sketch of this many strokes; use a smaller alpha",
+                segments.len(),
+                budget / 2,
+                crate::preprocess::MAX_SAMPLES
+            ))
+        })?);
         if prof {
             eprintln!(
                 "  arrangement: node gaps {:.3} s",
@@ -451,12 +462,16 @@ const PARALLEL_MIN_SEGMENTS: usize = 4096;
 
 /// Split segments at their mutual intersections (pairs sharing an end point only touch
 /// there and are skipped); each segment becomes a polyline through its split points.
+/// `None` when they cross more than `max_crossings` times (counted, on every thread,
+/// before the memory for more is taken).
 ///
 /// The pairs `i < j` are intersected once each, in chunks of `i` on several threads on
 /// large inputs; the points are then handed to both segments in the order of `i` (as a
 /// single loop would), and every segment's points sorted along it, again in chunks. The
 /// result does not depend on the number of threads.
-fn node_segments(segments: &[[Point; 2]]) -> Vec<Polyline> {
+fn node_segments(segments: &[[Point; 2]], max_crossings: usize) -> Option<Vec<Polyline>> {
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
     let tree: RTree<GeomWithData<Line<[f64; 2]>, usize>> = RTree::bulk_load(
         segments
             .iter()
@@ -464,11 +479,16 @@ fn node_segments(segments: &[[Point; 2]]) -> Vec<Polyline> {
             .map(|(i, s)| GeomWithData::new(Line::new(s[0], s[1]), i))
             .collect(),
     );
+    let counted = AtomicUsize::new(0);
+    let exceeded = AtomicBool::new(false);
     // (i, j, point) for every crossing of segments i < j, in the order of i
     let crossings: Vec<(u32, u32, Point)> =
         crate::concurrent::map_chunks(segments.len(), PARALLEL_MIN_SEGMENTS, |range| {
             let mut out = Vec::new();
             for i in range {
+                if exceeded.load(Ordering::Relaxed) {
+                    break;
+                }
                 let s = segments[i];
                 let env = AABB::from_corners(s[0], s[1]);
                 for o in tree.locate_in_envelope_intersecting(&env) {
@@ -480,7 +500,12 @@ fn node_segments(segments: &[[Point; 2]]) -> Vec<Polyline> {
                     if s[0] == t[0] || s[0] == t[1] || s[1] == t[0] || s[1] == t[1] {
                         continue;
                     }
-                    match segment_intersection(s[0], s[1], t[0], t[1]) {
+                    let hit = segment_intersection(s[0], s[1], t[0], t[1]);
+                    if hit.is_some() && counted.fetch_add(1, Ordering::Relaxed) >= max_crossings {
+                        exceeded.store(true, Ordering::Relaxed);
+                        return out;
+                    }
+                    match hit {
                         Some(SegmentIntersection::Point(p)) => out.push((i as u32, j as u32, p)),
                         Some(SegmentIntersection::Overlap(p, q)) => {
                             out.push((i as u32, j as u32, p));
@@ -493,6 +518,9 @@ fn node_segments(segments: &[[Point; 2]]) -> Vec<Polyline> {
             out
         })
         .concat();
+    if exceeded.load(Ordering::Relaxed) {
+        return None;
+    }
     let mut splits: Vec<Vec<Point>> = vec![Vec::new(); segments.len()];
     for &(i, j, p) in &crossings {
         splits[i as usize].push(p);
@@ -500,28 +528,30 @@ fn node_segments(segments: &[[Point; 2]]) -> Vec<Polyline> {
     }
     drop(crossings);
     let splits = &splits;
-    crate::concurrent::map_chunks(segments.len(), PARALLEL_MIN_SEGMENTS, |range| {
-        range
-            .map(|i| {
-                let s = segments[i];
-                let mut pts: Vec<Point> = splits[i]
-                    .iter()
-                    .copied()
-                    .filter(|p| *p != s[0] && *p != s[1])
-                    .collect();
-                pts.sort_by(|p, q| {
-                    param_along(s[0], s[1], *p).total_cmp(&param_along(s[0], s[1], *q))
-                });
-                let mut out = Vec::with_capacity(pts.len() + 2);
-                out.push(s[0]);
-                out.extend(pts);
-                out.push(s[1]);
-                out.dedup();
-                out
-            })
-            .collect::<Vec<Polyline>>()
-    })
-    .concat()
+    Some(
+        crate::concurrent::map_chunks(segments.len(), PARALLEL_MIN_SEGMENTS, |range| {
+            range
+                .map(|i| {
+                    let s = segments[i];
+                    let mut pts: Vec<Point> = splits[i]
+                        .iter()
+                        .copied()
+                        .filter(|p| *p != s[0] && *p != s[1])
+                        .collect();
+                    pts.sort_by(|p, q| {
+                        param_along(s[0], s[1], *p).total_cmp(&param_along(s[0], s[1], *q))
+                    });
+                    let mut out = Vec::with_capacity(pts.len() + 2);
+                    out.push(s[0]);
+                    out.extend(pts);
+                    out.push(s[1]);
+                    out.dedup();
+                    out
+                })
+                .collect::<Vec<Polyline>>()
+        })
+        .concat(),
+    )
 }
 
 #[cfg(test)]

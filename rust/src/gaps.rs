@@ -186,7 +186,22 @@ impl Target {
 /// counts as meeting it: snapping would put that vertex on the gap segment, and without
 /// this rule a rounding-level perturbation of the input (a translation, say) decides
 /// whether a target collinear with `p` and a nearer target is taken.
-fn meets_sketch(segs: &SegQuery, g: &SketchGraph, vp: u32, target: Target, tol: f64) -> bool {
+///
+/// A long segment is examined in pieces of about `chunk_len` (a few stroke segment
+/// lengths): each piece's box, padded by `tol`, is queried in turn, from `p` on, so that a
+/// gap across the whole sketch (a large alpha) looks at the stroke segments near it, not
+/// at every segment of its bounding box. The pieces' boxes cover the segment and its
+/// `tol`-neighbourhood, and the test of each stroke segment is exact, so the answer is
+/// the same as with one box.
+fn meets_sketch(
+    segs: &SegQuery,
+    g: &SketchGraph,
+    vp: u32,
+    target: Target,
+    tol: f64,
+    chunk_len: f64,
+    blocker: &mut Option<(u32, u32)>,
+) -> bool {
     let p = g.points[vp as usize];
     let q = target.point(g);
     let (vq, host) = match target {
@@ -235,12 +250,47 @@ fn meets_sketch(segs: &SegQuery, g: &SketchGraph, vp: u32, target: Target, tol: 
         }
         segments_intersect(p, q, pa, pb)
     };
-    !segs.for_each_in_box(g, lo, hi, |a, b| !meets(a, b))
+    // The stroke segment that blocked the previous candidate (the next one in angle) is
+    // likely to block this one too: tested first, exactly like any other.
+    if let Some((a, b)) = *blocker {
+        if meets(a, b) {
+            return true;
+        }
+    }
+    let mut found = |a: u32, b: u32| -> bool {
+        if meets(a, b) {
+            *blocker = Some((a, b));
+            return false; // stop the query
+        }
+        true
+    };
+    let len = crate::geom::dist(p, q);
+    let chunks = if chunk_len > 0.0 && len > 2.0 * chunk_len {
+        ((len / chunk_len).ceil() as usize).min(MAX_GAP_CHUNKS)
+    } else {
+        1
+    };
+    if chunks == 1 {
+        return !segs.for_each_in_box(g, lo, hi, &mut found);
+    }
+    // padding against the rounding of the pieces' ends (besides the tolerance)
+    let pad = tol + 1e-9 * len;
+    (0..chunks).any(|k| {
+        let (t0, t1) = (k as f64 / chunks as f64, (k + 1) as f64 / chunks as f64);
+        let (a, b) = (crate::geom::lerp(p, q, t0), crate::geom::lerp(p, q, t1));
+        let clo = [a[0].min(b[0]) - pad, a[1].min(b[1]) - pad];
+        let chi = [a[0].max(b[0]) + pad, a[1].max(b[1]) + pad];
+        !segs.for_each_in_box(g, clo, chi, &mut found)
+    })
 }
 
 /// Sketch vertices from which the two spatial indexes of [`gap_segments`] are built at the
 /// same time (below, the wait for a helper thread can exceed the work).
 const PARALLEL_MIN_POINTS: usize = 20_000;
+
+/// Most pieces a gap segment is cut into by [`meets_sketch`].
+const MAX_GAP_CHUNKS: usize = 4096;
+
 /// Endpoints below which the gap segments are computed on one thread.
 const PARALLEL_MIN_ENDPOINTS: usize = 512;
 
@@ -294,6 +344,21 @@ pub fn gap_segments(
         .map(|(lo, hi)| crate::tolerance::SNAP * crate::geom::dist(lo, hi))
         .filter(|t| t.is_finite())
         .unwrap_or(0.0);
+    // pieces of the visibility test: 4 mean stroke segment lengths
+    let (mut total_len, mut n_edges) = (0.0, 0usize);
+    for v in &g.ids {
+        for w in v.windows(2) {
+            if w[0] != w[1] {
+                total_len += crate::geom::dist(g.points[w[0] as usize], g.points[w[1] as usize]);
+                n_edges += 1;
+            }
+        }
+    }
+    let chunk_len = if n_edges > 0 && total_len.is_finite() {
+        4.0 * total_len / n_edges as f64
+    } else {
+        0.0
+    };
     let ctx = GapContext {
         g: &g,
         points: &points,
@@ -302,6 +367,7 @@ pub fn gap_segments(
         rule,
         targets,
         tol,
+        chunk_len,
     };
     let threads = worker_threads(endpoints.len(), PARALLEL_MIN_ENDPOINTS);
     let mut out = if threads >= 2 {
@@ -333,6 +399,8 @@ struct GapContext<'a> {
     /// Proximity tolerance of [`meets_sketch`] (1e-9 of the bounding-box diagonal, the
     /// snapping tolerance).
     tol: f64,
+    /// Length of the pieces of [`meets_sketch`]'s test (sketch units; 0: one piece).
+    chunk_len: f64,
 }
 
 impl GapContext<'_> {
@@ -346,6 +414,7 @@ impl GapContext<'_> {
             rule,
             targets,
             tol,
+            chunk_len,
         } = *self;
         let alpha2 = alpha * alpha;
         let mut out: Vec<[Point; 2]> = Vec::new();
@@ -508,12 +577,15 @@ impl GapContext<'_> {
                     j += 1;
                 }
                 let grp = &cands[i..j];
-                let free =
-                    |c: &(u32, f64, u32)| !meets_sketch(segs, g, vp, tgts[c.2 as usize], tol);
+                let mut blocker = None;
+                let mut free = |c: &(u32, f64, u32)| {
+                    let t = tgts[c.2 as usize];
+                    !meets_sketch(segs, g, vp, t, tol, chunk_len, &mut blocker)
+                };
                 // minimal angle: first candidate whose segment does not meet the sketch
-                if let Some(lo) = grp.iter().position(free) {
+                if let Some(lo) = grp.iter().position(&mut free) {
                     out.push([p, tgts[grp[lo].2 as usize].point(g)]);
-                    if let Some(hi) = grp[lo + 1..].iter().rposition(free) {
+                    if let Some(hi) = grp[lo + 1..].iter().rposition(&mut free) {
                         out.push([p, tgts[grp[lo + 1 + hi].2 as usize].point(g)]);
                     }
                 }
@@ -559,6 +631,66 @@ mod tests {
                 .count();
         }
         assert_eq!(taken_far, 0);
+    }
+
+    #[test]
+    fn the_visibility_test_in_pieces_is_the_one_box_test() {
+        // random strokes; every vertex pair tested with pieces (short chunk length) and
+        // with one box (chunk length 0), with and without the blocker cache
+        let mut seed = 12345u64;
+        let mut rnd = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let curves: Vec<Polyline> = (0..40)
+            .map(|_| {
+                let (x, y) = (100.0 * rnd(), 100.0 * rnd());
+                (0..4)
+                    .map(|k| [x + 3.0 * k as f64 * rnd(), y + 3.0 * k as f64 * rnd()])
+                    .collect()
+            })
+            .collect();
+        let g = SketchGraph::new(&curves);
+        let segs = SegQuery::new(&curves, &g);
+        let (mut same, mut blocked) = (0, 0);
+        let mut cache = None;
+        for vp in 0..g.len() as u32 {
+            for vq in (0..g.len() as u32).step_by(7) {
+                if vq == vp {
+                    continue;
+                }
+                let t = Target::Vertex(vq);
+                let one = meets_sketch(&segs, &g, vp, t, 1e-9, 0.0, &mut None);
+                let pieces = meets_sketch(&segs, &g, vp, t, 1e-9, 0.5, &mut None);
+                let cached = meets_sketch(&segs, &g, vp, t, 1e-9, 0.5, &mut cache);
+                assert_eq!(one, pieces, "{vp} {vq}");
+                assert_eq!(one, cached, "{vp} {vq}");
+                same += 1;
+                blocked += one as usize;
+            }
+        }
+        assert!(
+            same > 1000 && blocked > same / 4 && blocked < same,
+            "{same} {blocked}"
+        );
+    }
+
+    #[test]
+    fn beyond_the_diagonal_the_gaps_do_not_change() {
+        let c = vec![
+            line([0., 0.], [10., 0.], 10),
+            line([12., 1.], [12., 9.], 8),
+            line([10., 10.], [0., 11.], 10),
+        ];
+        let at = |alpha| gap_segments(&c, alpha, GapRule::PerComponent, GapTargets::Continuous);
+        let diag = 16.0; // the bounding box is 12 x 11
+        let reference = at(1.01 * diag);
+        assert!(!reference.is_empty());
+        for alpha in [2.0 * diag, 1e3, 1e6, 1e12] {
+            assert_eq!(at(alpha), reference, "alpha {alpha}");
+        }
     }
 
     #[test]

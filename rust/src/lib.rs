@@ -46,6 +46,7 @@ pub mod geom;
 pub mod intersections;
 pub mod io;
 pub mod manifold;
+pub mod memory;
 pub mod mesh;
 pub mod options;
 pub mod parallel;

@@ -11,6 +11,7 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
+from .._files import check_not_input
 from ..errors import SketchError
 
 #: ``--preprocess`` choices: the paper's preprocessing (default), the original code's, or
@@ -222,6 +223,7 @@ def output_path(
                 raise SketchError(f"{text}: {option} would overwrite the input sketch")
         except OSError:
             pass
+    check_not_input(out, *inputs)  # also a hard link to an input
     output_folder(out.parent, option=option)
     return out
 

@@ -31,7 +31,9 @@ import json
 from pathlib import Path
 from typing import Any
 
+from .._files import atomic_write
 from ..errors import SketchError
+from ..render import literal_text
 from ._args import add_sketch_arguments, load_shape, warnings_to_stderr
 from .heat import check_output, save_figure
 
@@ -105,13 +107,13 @@ def run(args: argparse.Namespace) -> int:
         )
     suffix = out.suffix.lower()
     filled = ", holes filled" if args.fill_holes else ""
-    title = f"{Path(args.sketch).name}: ARAP ({args.energy}{filled})"
+    title = f"{literal_text(Path(args.sketch).name)}: ARAP ({args.energy}{filled})"
     try:
         if suffix == ".svg":
             text = res.shape.to_svg() if args.with_shape else strokes_svg(res.strokes)
-            out.write_text(text, encoding="utf-8")
+            atomic_write(out, text)
         elif suffix == ".json":
-            out.write_text(json.dumps({"strokes": [s.tolist() for s in res.strokes]}))
+            atomic_write(out, json.dumps({"strokes": [s.tolist() for s in res.strokes]}))
         else:
             save_figure(deform_figure(res, title=title), out)
         if png is not None:

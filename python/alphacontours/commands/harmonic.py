@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import SketchError
+from ..render import literal_text
 from ._args import add_sketch_arguments, load_shape, warnings_to_stderr
 from .heat import (
     LAPLACIANS,
@@ -103,9 +104,8 @@ def run(args: argparse.Namespace) -> int:
     with warnings_to_stderr():
         res = harmonic_interpolation(domain, centres, values, radius=radii, region=args.region)
     if out.suffix.lower() == ".png":
-        fig = harmonic_figure(
-            res, strokes=shape.strokes, title=f"{Path(args.sketch).name}: harmonic interpolation"
-        )
+        name = literal_text(Path(args.sketch).name)
+        fig = harmonic_figure(res, strokes=shape.strokes, title=f"{name}: harmonic interpolation")
         save_figure(fig, out)
     else:
         write_values(

@@ -93,6 +93,12 @@ impl SegmentIndex {
     /// Every pair of intersecting indexed segments, once each (`a < b`), except pairs of
     /// adjacent segments of one curve. Sorted by `(a, b)`.
     pub fn all_intersections(&self) -> Vec<Crossing> {
+        self.all_intersections_within(usize::MAX).expect("no limit")
+    }
+
+    /// [`SegmentIndex::all_intersections`], or `None` as soon as there are more than
+    /// `max` of them (before more memory is taken).
+    pub fn all_intersections_within(&self, max: usize) -> Option<Vec<Crossing>> {
         let mut out = Vec::new();
         for s in self.tree.iter() {
             for t in self.tree.locate_in_envelope_intersecting(&s.envelope()) {
@@ -100,6 +106,9 @@ impl SegmentIndex {
                     continue;
                 }
                 if let Some(what) = segment_intersection(s.a, s.b, t.a, t.b) {
+                    if out.len() >= max {
+                        return None;
+                    }
                     out.push(Crossing {
                         a: s.id,
                         b: t.id,
@@ -109,7 +118,7 @@ impl SegmentIndex {
             }
         }
         out.sort_by_key(|x| (x.a, x.b));
-        out
+        Some(out)
     }
 
     /// The smallest parameter `t` in the open range `(t_lo, t_hi)` at which the query
