@@ -28,8 +28,10 @@
 //! [`geom`] (points, exact predicates) and [`spatial`] (point hashing and grids). Beside
 //! the pipeline: [`io`] reads SVG, `.scap` and the original code's `.m` files into
 //! [`geom::Stroke`]s, [`validate`] checks the output invariants (simple, disjoint
-//! contours; containment), and [`bem`] assembles the boundary-element matrices of the
-//! Steklov operator (the Python package's `steklov` module). See `docs/architecture.md`.
+//! contours; containment), [`mesh`] triangulates a shape with every stroke sample as a
+//! vertex (the Python package's `mesh` module), and [`bem`] assembles the
+//! boundary-element matrices of the Steklov operator (the Python package's `steklov`
+//! module). See `docs/architecture.md`.
 
 pub mod alpha;
 pub mod arrangement;
@@ -45,6 +47,7 @@ pub mod intersections;
 pub mod io;
 pub mod manifold;
 pub mod memory;
+pub mod mesh;
 pub mod options;
 pub mod parallel;
 pub mod pipeline;
