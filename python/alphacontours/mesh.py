@@ -386,8 +386,10 @@ def triangulate_shape(
     max_conforming_rounds: int = 12,
     min_area: float | None = None,
     max_vertices: int | None = None,
+    backend: str = "spade",
 ) -> SketchMesh:
-    """Constrained Delaunay triangulation of a sketch shape, in one call of the Rust core.
+    """Constrained Delaunay triangulation of a sketch shape, in one call of the Rust core
+    (``backend="spade"``, default) or of Triangle (``backend="triangle"``).
 
     Parameters
     ----------
@@ -432,6 +434,13 @@ def triangulate_shape(
         (per contour point when there are more of those), raised to what ``max_area``
         needs (4 x area / max_area) when it is given. When the budget stops the
         refinement, ``mesh.info["refinement_complete"]`` is False.
+    backend : {"spade", "triangle"}, default "spade"
+        ``"spade"``: everything in the Rust core (see Notes). ``"triangle"``: the Rust
+        core's PSLG (``_core.shape_pslg``) and one call of Shewchuk's Triangle (``pQ``,
+        ``q<quality>``, ``a<max_area>``, ``S<max_vertices - PSLG points>``), triangles
+        labelled by the exact even-odd test at their centroids
+        (:mod:`alphacontours.mesh_triangle`). It has no conforming feet (``conforming``
+        is ignored) and no ``min_area``; docs/mesh.md compares the two on the corpus.
 
     Returns
     -------
@@ -498,6 +507,8 @@ def triangulate_shape(
         raise SketchError(
             f"max_conforming_rounds must be a non-negative integer, got {max_conforming_rounds!r}"
         )
+    if backend not in ("spade", "triangle"):
+        raise SketchError(f"backend must be 'spade' or 'triangle', got {backend!r}")
     if not shape.contours:
         raise SketchError("the shape has no contours: nothing to triangulate")
     contours = []
@@ -532,20 +543,34 @@ def triangulate_shape(
                 budget = max(budget, len(allpts) + int(np.ceil(4.0 * area / max_area)))
         else:
             budget = int(max_vertices)
-    out = _core.triangulate_shape(
-        contours,
-        strokes,
-        merge_tol=float(merge_tol),
-        conforming=bool(conforming),
-        max_conforming_rounds=int(max_conforming_rounds),
-        min_angle=None if quality is None else float(quality),
-        max_area=None if max_area is None else float(max_area),
-        min_area=None if not refine else float(min_area),
-        max_vertices=budget,
-    )
+    if backend == "triangle":
+        from .mesh_triangle import triangle_mesh_arrays
+
+        scale = float(np.abs(allpts).max())
+        out = triangle_mesh_arrays(
+            contours,
+            strokes,
+            tol=max(float(merge_tol) * diag, 1e3 * np.finfo(np.float64).eps * scale),
+            min_angle=None if quality is None else float(quality),
+            max_area=None if max_area is None else float(max_area),
+            max_vertices=budget,
+        )
+    else:
+        out = _core.triangulate_shape(
+            contours,
+            strokes,
+            merge_tol=float(merge_tol),
+            conforming=bool(conforming),
+            max_conforming_rounds=int(max_conforming_rounds),
+            min_angle=None if quality is None else float(quality),
+            max_area=None if max_area is None else float(max_area),
+            min_area=None if not refine else float(min_area),
+            max_vertices=budget,
+        )
     verts = out["vertices"]
     tris = out["triangles"]
     info = dict(out["info"])
+    info.setdefault("backend", backend)
     sample_vertex = out["sample_vertex"]
     n_out = 0
     bad_all = np.flatnonzero(sample_vertex < 0)
