@@ -11,7 +11,8 @@ whether every stroke sample is a vertex at its position, whether C code printed 
 on fds 1/2, vertices per input sample (``max(stroke samples, contour points)``, the
 budget's unit: 10), the minimum angle, the share of triangles under 20 degrees among
 those above ``(1e-3 diagonal)^2 / 2`` (spade's ``min_area`` default), whether the
-refinement completed, and the time. The last lines sum up, per backend, the runs that
+refinement completed, the boundary edges with an obtuse opposite angle (negative
+cotangent weights; in the JSON), and the time. The last lines sum up, per backend, the runs that
 break one of the criteria for the default backend.
 """
 
@@ -63,10 +64,23 @@ def run(shape, backend: str, setting: str, n_ref: int) -> dict:
         per_sample=mesh.n_vertices / n_ref,
         min_angle=float(ang.min()),
         complete=mesh.info.get("refinement_complete"),
+        boundary_edges_obtuse=obtuse_boundary_edges(mesh),
         samples_ok=bool(ok),
         area_rel=abs(mesh.area / shape.area - 1.0),
     )
     return r
+
+
+def obtuse_boundary_edges(mesh) -> tuple[int, int]:
+    """(boundary edges, those with an obtuse opposite angle: a negative cotan weight)."""
+    t = mesh.triangles
+    e = np.concatenate([t[:, [0, 1, 2]], t[:, [1, 2, 0]], t[:, [2, 0, 1]]])  # a, b, apex
+    n = len(mesh.vertices)
+    bnd = ~np.isin(e[:, 1] * n + e[:, 0], e[:, 0] * n + e[:, 1])
+    be = e[bnd]
+    u = mesh.vertices[be[:, 0]] - mesh.vertices[be[:, 2]]
+    w = mesh.vertices[be[:, 1]] - mesh.vertices[be[:, 2]]
+    return len(be), int(np.sum(np.einsum("ij,ij->i", u, w) < 0))
 
 
 def problems(r: dict) -> list[str]:
