@@ -175,12 +175,18 @@ def test_synthetic_pair_line_search(synthetic_pair, pair_result) -> None:
     assert [p for p in r.alphas] == [pytest.approx((a1, a2)), pytest.approx((2 * a1, 2 * a2))]
     assert r.energy.shape == (2,)
     assert np.all(np.isfinite(r.energy))
-    assert r.best_index == int(np.argmin(r.energy))
+    ok = r.hit_share >= F.DEFAULT_MIN_HIT_SHARE
+    assert ok[r.best_index] or not ok.any()
+    pool = np.flatnonzero(ok) if ok.any() else np.arange(len(r.alphas))
+    assert r.best_index == pool[np.argmin(r.relative_energy[pool])]
     assert r.alpha == r.alphas[r.best_index]
     assert r.factor in (1.0, 2.0)
     assert r.C.shape == (15, 15) and r.k == 15
     assert r.energy[r.best_index] == pytest.approx(
         F.commutativity_energy(r.C, r.fmap.basis1.evals, r.fmap.basis2.evals)
+    )
+    assert r.relative_energy[r.best_index] == pytest.approx(
+        F.relative_commutativity_energy(r.C, r.fmap.basis1.evals, r.fmap.basis2.evals)
     )
     assert r.shape1.alpha == pytest.approx(r.alpha[0])
     assert set(r.timings) >= {"shapes", "meshes", "bases", "maps", "correspondence", "total"}

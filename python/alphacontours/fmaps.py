@@ -62,6 +62,15 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .errors import AlphaContoursError, SketchError
+from .fmap_prior import (
+    DEFAULT_MIN_PIECE_SHARE,
+    align_frames,
+    frame_features,
+    interior_points,
+    main_pieces,
+    map_quality,
+    parse_landmarks,
+)
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -76,11 +85,13 @@ __all__ = [
     "FunctionalMap",
     "SpectralBasis",
     "commutativity_energy",
+    "relative_commutativity_energy",
     "correspondence_colors",
     "correspondence_figure",
     "fmap_from_pointwise",
     "fmap_sketches",
     "functional_map",
+    "nearest_rows",
     "pointwise_map",
     "save_correspondence",
     "sign_candidates",
@@ -89,7 +100,11 @@ __all__ = [
 ]
 
 #: Default number of eigenfunctions of the final map.
-DEFAULT_K = 20
+DEFAULT_K = 30
+#: Default weight of the frame prior in the pointwise maps (see :func:`fmap_sketches`).
+DEFAULT_PRIOR_WEIGHT = 1.0
+#: A map hitting a smaller share of the target's samples is degenerate.
+DEFAULT_MIN_HIT_SHARE = 0.2
 #: Default number of alphas of the line search over [alpha', 2 alpha'].
 DEFAULT_N_ALPHAS = 5
 
@@ -181,6 +196,8 @@ def pointwise_map(
     phi1: np.ndarray,
     phi2: np.ndarray,
     C21: np.ndarray | None = None,
+    feat1: np.ndarray | None = None,
+    feat2: np.ndarray | None = None,
 ) -> np.ndarray:
     """The pointwise map ``T21`` encoded by a functional map ``C12``.
 
@@ -196,6 +213,9 @@ def pointwise_map(
         The map from 2 to 1. When given, the map is also asked to invert the pointwise
         map of ``C21`` (bijectivity, Ren et al. 2021): ``T21[j]`` minimises
         ``|Phi1[i] - Phi2[j] C12|^2 + |Phi1[i] C21 - Phi2[j]|^2``.
+    feat1, feat2 : (n1, d), (n2, d) arrays, optional
+        Features of the rows (already weighted; e.g. the frame prior's positions times
+        its weight): the term ``|feat1[i] - feat2[j]|^2`` is added to the distance.
 
     Returns
     -------
@@ -221,8 +241,29 @@ def pointwise_map(
             raise SketchError(f"pointwise_map: C21 must be {(k1, k2)}, got {D.shape}")
         target = np.hstack([target, target @ D])
         query = np.hstack([query, p2[:, :k2]])
-    _, idx = cKDTree(target).query(query)
-    return np.asarray(idx, dtype=np.int64)
+    if feat1 is not None and feat2 is not None:
+        target = np.hstack([target, np.asarray(feat1, dtype=np.float64)])
+        query = np.hstack([query, np.asarray(feat2, dtype=np.float64)])
+    return nearest_rows(target, query)
+
+
+def nearest_rows(target: np.ndarray, query: np.ndarray, chunk: int = 2048) -> np.ndarray:
+    """For each row of ``query`` the index of the nearest row of ``target`` (Euclidean).
+
+    A k-d tree in low dimensions; above 12 columns (spectral embeddings, where k-d trees
+    degrade to a slow linear scan) a blocked brute-force search by matrix products,
+    ``|q|^2 - 2 q.t + |t|^2`` in chunks of ``chunk`` query rows.
+    """
+    t = np.ascontiguousarray(target, dtype=np.float64)
+    q = np.ascontiguousarray(query, dtype=np.float64)
+    if t.shape[1] <= 12:
+        return np.asarray(cKDTree(t).query(q)[1], dtype=np.int64)
+    tn = np.einsum("ij,ij->i", t, t)
+    out = np.empty(len(q), dtype=np.int64)
+    for a in range(0, len(q), chunk):
+        d = tn[None, :] - 2.0 * (q[a : a + chunk] @ t.T)
+        out[a : a + chunk] = np.argmin(d, axis=1)
+    return out
 
 
 def fmap_from_pointwise(
@@ -274,9 +315,12 @@ class _Sampled:
     idx: np.ndarray  # vertex indices
     phi: np.ndarray  # evecs[idx]
     weights: np.ndarray  # unit-area mass gathered at each sample
+    feat: np.ndarray | None = None  # weighted prior features at the samples
 
 
-def _subsample(basis: SpectralBasis, n_samples: int | None) -> _Sampled:
+def _subsample(
+    basis: SpectralBasis, n_samples: int | None, feat: np.ndarray | None = None
+) -> _Sampled:
     v = np.asarray(basis.mesh.vertices, dtype=np.float64)
     if n_samples is None or n_samples >= len(v):
         idx = np.arange(len(v))
@@ -285,7 +329,9 @@ def _subsample(basis: SpectralBasis, n_samples: int | None) -> _Sampled:
         idx = _farthest_points(v, int(n_samples))
         _, owner = cKDTree(v[idx]).query(v)
         w = np.bincount(owner, weights=basis.mass, minlength=len(idx))
-    return _Sampled(idx=idx, phi=basis.evecs[idx], weights=w)
+    return _Sampled(
+        idx=idx, phi=basis.evecs[idx], weights=w, feat=None if feat is None else feat[idx]
+    )
 
 
 def zoomout(
@@ -298,6 +344,7 @@ def zoomout(
     n_samples: int | None = 600,
     bijective: bool = True,
     return_c21: bool = False,
+    D0: np.ndarray | None = None,
     _samples: tuple[_Sampled, _Sampled] | None = None,
 ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """ZoomOut refinement (Melzi et al. 2019) of an initial functional map.
@@ -325,6 +372,8 @@ def zoomout(
         (``C21`` is then the adjoint ``C12.T``).
     return_c21 : bool
         Also return ``C21``.
+    D0 : (k0, k0) array, optional
+        Initial map from 2 to 1 (default ``C0.T``).
 
     Returns
     -------
@@ -347,19 +396,22 @@ def zoomout(
             _subsample(basis2, n_samples),
         )
     )
-    D = C.T.copy()
+    D = C.T.copy() if D0 is None else np.asarray(D0, dtype=np.float64)
+    if D.shape != C.shape:
+        raise SketchError(f"zoomout: D0 must be {C.shape}, got {D.shape}")
     kc = C.shape[0]
+    f1, f2 = s1.feat, s2.feat
     while True:
         kn = min(kc + step, k)
         if bijective:
-            T21 = pointwise_map(C, s1.phi, s2.phi, D)
-            T12 = pointwise_map(D, s2.phi, s1.phi, C)
+            T21 = pointwise_map(C, s1.phi, s2.phi, D, f1, f2)
+            T12 = pointwise_map(D, s2.phi, s1.phi, C, f2, f1)
             C, D = (
                 fmap_from_pointwise(T21, s1.phi, s2.phi, s2.weights, kn, kn),
                 fmap_from_pointwise(T12, s2.phi, s1.phi, s1.weights, kn, kn),
             )
         else:
-            T21 = pointwise_map(C, s1.phi, s2.phi)
+            T21 = pointwise_map(C, s1.phi, s2.phi, None, f1, f2)
             C = fmap_from_pointwise(T21, s1.phi, s2.phi, s2.weights, kn, kn)
             D = C.T.copy()
         if kc >= k:
@@ -413,9 +465,12 @@ class FunctionalMap:
         Laplacian-commutativity energy of ``C`` (unit-area eigenvalues, Eq. 1).
     basis1, basis2 : SpectralBasis
     candidates : list of dict
-        Each initial sign pattern: ``{"signs", "screen_energy", "energy"}`` (``energy``
-        only for those refined up to ``k``).
+        Each initial map: ``{"signs", "screen_energy", "energy"}`` (``energy`` only for
+        those refined up to ``k``; ``signs`` is ``"prior"`` for the frame prior's map).
     bijective : bool
+    feat1, feat2 : (V_i, d) float64 or None
+        The prior's features of every vertex, already multiplied by its weight (see
+        :func:`functional_map`); they take part in the pointwise maps.
     """
 
     C: np.ndarray
@@ -425,11 +480,27 @@ class FunctionalMap:
     basis2: SpectralBasis
     candidates: list[dict[str, Any]] = field(default_factory=list)
     bijective: bool = True
+    feat1: np.ndarray | None = None
+    feat2: np.ndarray | None = None
 
     @property
     def k(self) -> int:
         """Size of the map."""
         return int(self.C.shape[0])
+
+    @property
+    def relative_energy(self) -> float:
+        """:func:`relative_commutativity_energy` of ``C`` (dimensionless, 0 to 2)."""
+        return relative_commutativity_energy(self.C, self.basis1.evals, self.basis2.evals)
+
+    def _feats(
+        self, idx1: np.ndarray | None, idx2: np.ndarray | None
+    ) -> tuple[np.ndarray | None, np.ndarray | None]:
+        if self.feat1 is None or self.feat2 is None:
+            return None, None
+        f1 = self.feat1 if idx1 is None else self.feat1[idx1]
+        f2 = self.feat2 if idx2 is None else self.feat2[idx2]
+        return f1, f2
 
     def pointwise21(
         self, idx1: np.ndarray | None = None, idx2: np.ndarray | None = None
@@ -438,7 +509,8 @@ class FunctionalMap:
         every vertex)."""
         p1 = self.basis1.evecs if idx1 is None else self.basis1.evecs[idx1]
         p2 = self.basis2.evecs if idx2 is None else self.basis2.evecs[idx2]
-        return pointwise_map(self.C, p1, p2, self.C21 if self.bijective else None)
+        f1, f2 = self._feats(idx1, idx2)
+        return pointwise_map(self.C, p1, p2, self.C21 if self.bijective else None, f1, f2)
 
     def pointwise12(
         self, idx1: np.ndarray | None = None, idx2: np.ndarray | None = None
@@ -447,7 +519,28 @@ class FunctionalMap:
         every vertex)."""
         p1 = self.basis1.evecs if idx1 is None else self.basis1.evecs[idx1]
         p2 = self.basis2.evecs if idx2 is None else self.basis2.evecs[idx2]
-        return pointwise_map(self.C21, p2, p1, self.C if self.bijective else None)
+        f1, f2 = self._feats(idx1, idx2)
+        return pointwise_map(self.C21, p2, p1, self.C if self.bijective else None, f2, f1)
+
+
+def relative_commutativity_energy(
+    C12: np.ndarray, evals1: np.ndarray, evals2: np.ndarray
+) -> float:
+    """Eq. 1 relative to the spectra: ``||C L1 - L2 C||^2 / (||C L1||^2 + ||L2 C||^2)``.
+
+    Dimensionless, in ``[0, 2]`` (0: ``C`` commutes with the Laplacians; about 1: no
+    relation). Unlike :func:`commutativity_energy` it does not grow with the eigenvalues,
+    which grow with alpha and with the number of thin parts, so it compares maps at
+    different alphas; and extra (near-)zero eigenvalues of pieces do not make it small.
+    """
+    C = np.asarray(C12, dtype=np.float64)
+    k2, k1 = C.shape
+    l1 = np.asarray(evals1, dtype=np.float64)[:k1]
+    l2 = np.asarray(evals2, dtype=np.float64)[:k2]
+    a = C * l1[None, :]
+    b = l2[:, None] * C
+    den = float(np.sum(a**2) + np.sum(b**2))
+    return float(np.sum((a - b) ** 2) / den) if den > 0 else 0.0
 
 
 def _as_basis(obj: Any, k: int) -> SpectralBasis:
@@ -469,18 +562,30 @@ def functional_map(
     bijective: bool = True,
     signs: str = "auto",
     sign_ratio: float = 0.8,
+    prior: tuple[np.ndarray, np.ndarray] | None = None,
+    prior_weight: float = 1.0,
 ) -> FunctionalMap:
     """A functional map between two meshes without descriptors.
 
-    Candidate initial maps are ``diag(s)`` on the first ``k0`` eigenfunctions, ``s`` a
-    sign pattern (the constant first function keeps its sign): with ``signs="auto"``
-    those allowed by :func:`sign_candidates` (a sign is fixed when the value
-    distributions clearly say which), with ``signs="all"`` all ``2 ** (k0 - 1)``. Each
-    is refined by :func:`zoomout` up to ``k_screen``; the ``n_keep`` with the smallest
-    commutativity energy are refined on up to ``k``, and the one with the smallest final
-    energy is returned. (The energy alone cannot pick signs: it is the same for every
-    ``diag(s)``, and after refinement it often prefers a map that swaps the ends of the
-    shape; hence the sign criterion.)
+    Two ways to start:
+
+    * ``prior`` given (what :func:`fmap_sketches` does): features of every vertex of both
+      meshes in a common space, e.g. their positions in a common frame
+      (:func:`~alphacontours.fmap_prior.frame_features`). The initial pointwise maps are
+      the nearest neighbours in that space, their functional maps (size ``k0``) are
+      refined by :func:`zoomout`, and every pointwise step of the refinement (and of
+      :meth:`FunctionalMap.pointwise12`) adds ``prior_weight^2 |f1 - f2|^2`` to the
+      spectral distance. ``prior_weight = 0`` uses the prior for the start only.
+    * no prior: candidate initial maps ``diag(s)`` on the first ``k0`` eigenfunctions,
+      ``s`` a sign pattern (the constant first function keeps its sign): with
+      ``signs="auto"`` those allowed by :func:`sign_candidates` (a sign is fixed when the
+      value distributions clearly say which), with ``signs="all"`` all ``2 ** (k0 - 1)``.
+      Each is refined by :func:`zoomout` up to ``k_screen``; the ``n_keep`` with the
+      smallest commutativity energy are refined on up to ``k``, and the one with the
+      smallest final energy is returned. (The energy alone cannot pick signs: it is the
+      same for every ``diag(s)``, and after refinement it often prefers a map that swaps
+      the ends of the shape; hence the sign criterion. On the paper's fox pair the
+      smallest-energy candidate swaps head and tail.)
 
     Parameters
     ----------
@@ -493,6 +598,10 @@ def functional_map(
     signs : {"auto", "all"}
     sign_ratio : float
         See :func:`sign_candidates`.
+    prior : ((V1, d), (V2, d)) arrays, optional
+    prior_weight : float
+        Weight of the prior's features in the pointwise maps (>= 0; features in units of
+        the bounding box against eigenfunctions of unit RMS).
     """
     if signs not in ("auto", "all"):
         raise SketchError(f"signs must be 'auto' or 'all', got {signs!r}")
@@ -500,6 +609,8 @@ def functional_map(
     k = int(min(k, b1.k, b2.k))
     k0 = int(max(1, min(k0, k)))
     k_screen = int(max(k0, min(k_screen, k)))
+    if prior is not None:
+        return _prior_map(b1, b2, k, k0, step, n_samples, bijective, prior, prior_weight)
     samples = (_subsample(b1, n_samples), _subsample(b2, n_samples))
     if signs == "auto":
         patterns = sign_candidates(b1, b2, k0, sign_ratio)
@@ -538,6 +649,53 @@ def functional_map(
     )
 
 
+def _prior_map(
+    b1: SpectralBasis,
+    b2: SpectralBasis,
+    k: int,
+    k0: int,
+    step: int,
+    n_samples: int | None,
+    bijective: bool,
+    prior: tuple[np.ndarray, np.ndarray],
+    prior_weight: float,
+) -> FunctionalMap:
+    """:func:`functional_map` started from the nearest neighbours of a prior."""
+    w = float(prior_weight)
+    if not (math.isfinite(w) and w >= 0):
+        raise SketchError(f"prior_weight must be a finite number >= 0, got {prior_weight}")
+    g1, g2 = (np.asarray(p, dtype=np.float64) for p in prior)
+    if g1.ndim != 2 or g2.ndim != 2 or g1.shape[1] != g2.shape[1]:
+        raise SketchError(f"prior: expected (V1, d) and (V2, d) arrays, got {g1.shape}, {g2.shape}")
+    if len(g1) != len(b1.evecs) or len(g2) != len(b2.evecs):
+        raise SketchError(
+            f"prior: {len(g1)} / {len(g2)} rows for meshes of {len(b1.evecs)} / "
+            f"{len(b2.evecs)} vertices"
+        )
+    s1, s2 = _subsample(b1, n_samples, w * g1), _subsample(b2, n_samples, w * g2)
+    T21 = cKDTree(g1[s1.idx]).query(g2[s2.idx])[1]
+    T12 = cKDTree(g2[s2.idx]).query(g1[s1.idx])[1]
+    C0 = fmap_from_pointwise(T21, s1.phi, s2.phi, s2.weights, k0, k0)
+    D0 = fmap_from_pointwise(T12, s2.phi, s1.phi, s1.weights, k0, k0)
+    if not bijective:
+        D0 = C0.T.copy()
+    C, D = zoomout(
+        b1, b2, C0, k, step=step, bijective=bijective, return_c21=True, D0=D0, _samples=(s1, s2)
+    )
+    e = commutativity_energy(C, b1.evals, b2.evals)
+    return FunctionalMap(
+        C=C,
+        C21=D,
+        energy=e,
+        basis1=b1,
+        basis2=b2,
+        candidates=[{"signs": "prior", "screen_energy": float("nan"), "energy": e}],
+        bijective=bool(bijective),
+        feat1=w * g1,
+        feat2=w * g2,
+    )
+
+
 # --------------------------------------------------------------------------------------
 # Sketches
 # --------------------------------------------------------------------------------------
@@ -557,7 +715,15 @@ class FmapResult:
     alphas : list of (float, float)
         Every alpha pair of the line search.
     energy : (n_alphas,) float64
-        Commutativity energy per alpha pair (NaN where the shapes could not be built).
+        Eq. 1's commutativity energy per alpha pair (unit-area eigenvalues; NaN where the
+        shapes could not be built).
+    relative_energy : (n_alphas,) float64
+        :func:`relative_commutativity_energy` per alpha pair: what ranks the alphas.
+    hit_share : (n_alphas,) float64
+        Per alpha pair, the share of sketch 2's stroke samples that are the image of some
+        sample of sketch 1 (see :func:`~alphacontours.fmap_prior.map_quality`).
+    chosen : int
+        Index of the chosen alpha pair.
     C : (k, k) float64
         Functional map from sketch 1 to sketch 2 at the chosen alpha.
     correspondence : (N1,) int64
@@ -574,6 +740,12 @@ class FmapResult:
         The map at the chosen alpha (bases, candidates).
     automatic_alpha : (float, float)
     k : int
+    quality : dict
+        :func:`~alphacontours.fmap_prior.map_quality` of ``correspondence``
+        (``"hit_share"``, ``"median_deviation"``, ``"p90_deviation"``).
+    pieces : list of dict
+        Per alpha pair and sketch, ``{"pieces", "kept", "dropped_area_share"}``.
+    landmarks : (m, 2, 2) float64 or None
     timings : dict of str to float
         Seconds: ``"shapes"``, ``"meshes"``, ``"bases"``, ``"maps"``, ``"correspondence"``,
         ``"total"``.
@@ -596,13 +768,19 @@ class FmapResult:
     fmap: FunctionalMap
     automatic_alpha: tuple[float, float]
     k: int
+    relative_energy: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    hit_share: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    chosen: int = 0
+    quality: dict[str, float] = field(default_factory=dict)
+    pieces: list[list[dict[str, Any]]] = field(default_factory=list)
+    landmarks: np.ndarray | None = None
     timings: dict[str, float] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
 
     @property
     def best_index(self) -> int:
-        """Index of the chosen alpha in :attr:`alphas`."""
-        return int(np.nanargmin(self.energy))
+        """Index of the chosen alpha in :attr:`alphas` (same as :attr:`chosen`)."""
+        return int(self.chosen)
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dict (see :func:`save_correspondence`)."""
@@ -618,7 +796,11 @@ class FmapResult:
             "k": int(self.k),
             "alphas": [[float(a), float(b)] for a, b in self.alphas],
             "energies": [num(e) for e in self.energy],
+            "relative_energies": [num(e) for e in self.relative_energy],
+            "hit_shares": [num(e) for e in self.hit_share],
             "energy": num(self.energy[self.best_index]),
+            "quality": {k: num(v) for k, v in self.quality.items()},
+            "landmarks": None if self.landmarks is None else self.landmarks.tolist(),
             "points1": self.points1.tolist(),
             "points2": self.points2.tolist(),
             "stroke_offsets1": self.stroke_offsets1.tolist(),
@@ -627,6 +809,7 @@ class FmapResult:
             "correspondence21": self.correspondence21.tolist(),
             "C": self.C.tolist(),
             "timings": {k: float(v) for k, v in self.timings.items()},
+            "warnings": list(self.warnings),
         }
 
 
@@ -675,18 +858,32 @@ def fmap_sketches(
     *,
     n_alphas: int = DEFAULT_N_ALPHAS,
     k: int = DEFAULT_K,
-    k0: int = 4,
+    k0: int | None = None,
     k_screen: int = 10,
     n_keep: int = 2,
     step: int = 1,
     n_samples: int | None = 600,
     bijective: bool = True,
     signs: str = "auto",
+    init: str = "frame",
+    landmarks: Any = None,
+    prior_weight: float = DEFAULT_PRIOR_WEIGHT,
+    min_piece_share: float = DEFAULT_MIN_PIECE_SHARE,
+    min_hit_share: float = DEFAULT_MIN_HIT_SHARE,
     sketch_step: float | tuple[float | None, float | None] | None = None,
     verbose: bool = False,
 ) -> FmapResult:
     """Functional map and stroke-sample correspondence between two sketches, with the
     paper's alpha line search (Sec. 7, Eq. 1).
+
+    For every alpha pair: both shapes, their meshes, the pieces kept
+    (:func:`~alphacontours.fmap_prior.main_pieces`: pieces under ``min_piece_share`` of
+    the area are dropped, their samples follow the nearest kept vertex), the spectral
+    bases, the map (:func:`functional_map`), and the stroke correspondence. The alphas
+    are ranked by :func:`relative_commutativity_energy` (Eq. 1 relative to the spectra,
+    comparable across alphas and shapes), among the maps that hit at least
+    ``min_hit_share`` of sketch 2's samples when there are any; a warning says when the
+    chosen map is below it (a collapsed map).
 
     Parameters
     ----------
@@ -700,9 +897,31 @@ def fmap_sketches(
     n_alphas : int
         Number of alphas when ``alphas`` is None (5).
     k : int
-        Size of the functional map (20).
-    k0, k_screen, n_keep, step, n_samples, bijective, signs
+        Size of the functional map (30).
+    k0 : int, optional
+        Size of the initial map (default 10 with the frame prior, 4 with sign search).
+    k_screen, n_keep, step, n_samples, bijective, signs
         See :func:`functional_map` and :func:`zoomout`.
+    init : {"frame", "signs"}
+        ``"frame"`` (default): start from the sketches' common frame
+        (:func:`~alphacontours.fmap_prior.frame_features`: bounding boxes of the stroke
+        samples onto each other, or the transform fitted to ``landmarks``), and keep it as
+        a weak prior (``prior_weight``) in the pointwise maps. ``"signs"``: the purely
+        intrinsic search over sign patterns of the first eigenfunctions (blind to the
+        shapes' symmetries; it swaps head and tail of the paper's fox).
+    landmarks : (m, 4) or (m, 2, 2) array, optional
+        Pairs ``(x1, y1, x2, y2)``: a point of sketch 1 (its file's coordinates) and its
+        image on sketch 2. They set the common frame (1 pair: translation with the boxes'
+        scaling, 2: similarity, 3+: affine) and imply ``init="frame"``.
+    prior_weight : float
+        Weight of the frame positions (units of the box) against the eigenfunctions (unit
+        RMS) in every pointwise map (1.0; 0: the frame only starts the refinement).
+    min_piece_share : float
+        Pieces of a mesh with less than this share of its area are left out of the
+        spectral basis (0.01; 0 keeps all).
+    min_hit_share : float
+        A map hitting a smaller share of sketch 2's samples is degenerate (0.2): avoided
+        by the line search when possible, else warned about.
     sketch_step : float or pair, optional
         Resampling step(s) of the sketches in sketch units (default: 0.5 % of each
         bounding-box diagonal).
@@ -713,7 +932,8 @@ def fmap_sketches(
     -------
     FmapResult
         ``.alpha`` (the chosen pair), ``.C``, ``.correspondence`` (for each stroke sample
-        of sketch 1 the index of a stroke sample of sketch 2), ``.energy`` (per alpha).
+        of sketch 1 the index of a stroke sample of sketch 2), ``.energy`` /
+        ``.relative_energy`` / ``.hit_share`` (per alpha), ``.quality``.
 
     Raises
     ------
@@ -722,20 +942,34 @@ def fmap_sketches(
     AlphaContoursError
         No alpha of the search gave two usable shapes.
     """
+    from ._progress import progress
     from .sketch import _as_sketch, alpha_contours
 
     t_start = time.perf_counter()
     sk1, sk2 = _as_sketch(sketch1), _as_sketch(sketch2)
     if not isinstance(k, (int, np.integer)) or k < 1:
         raise SketchError(f"k must be a positive integer, got {k!r}")
+    if init not in ("frame", "signs"):
+        raise SketchError(f"init must be 'frame' or 'signs', got {init!r}")
+    lms = None if landmarks is None else parse_landmarks(landmarks)
+    use_prior = init == "frame" or lms is not None
+    if k0 is None:
+        k0 = 10 if use_prior else 4
+    if not (0.0 <= float(min_hit_share) <= 1.0):
+        raise SketchError(f"min_hit_share must be in [0, 1], got {min_hit_share}")
     steps = sketch_step if isinstance(sketch_step, tuple) else (sketch_step, sketch_step)
     auto = (sk1.automatic_alpha(steps[0]), sk2.automatic_alpha(steps[1]))
     pairs, factors = _alpha_pairs(alphas, n_alphas, auto)
-    timings = dict.fromkeys(("shapes", "meshes", "bases", "maps"), 0.0)
+    timings = dict.fromkeys(("shapes", "meshes", "bases", "maps", "correspondence"), 0.0)
     warnings: list[str] = []
-    energies = np.full(len(pairs), np.nan)
-    best: dict[str, Any] | None = None
-    for i, (a1, a2) in enumerate(pairs):
+    n = len(pairs)
+    energies, rel, hits = np.full(n, np.nan), np.full(n, np.nan), np.full(n, np.nan)
+    runs: dict[int, dict[str, Any]] = {}
+    alignment: np.ndarray | None = None  # sketch 1 onto 2, from the first alpha's shapes
+    align_info: dict[str, float] = {}
+    pieces_info: list[list[dict[str, Any]]] = []
+    for i, (a1, a2) in enumerate(progress(pairs, desc="fmap: alphas", total=n)):
+        pieces_info.append([])
         try:
             t0 = time.perf_counter()
             shapes = [
@@ -744,9 +978,23 @@ def fmap_sketches(
             ]
             t1 = time.perf_counter()
             meshes = [s.triangulate(outside="nearest") for s in shapes]
+            kept = [main_pieces(m, min_piece_share) for m in meshes]
             t2 = time.perf_counter()
-            bases = [spectral_basis(m, k) for m in meshes]
+            bases = [spectral_basis(pc.mesh, k) for pc in kept]
             t3 = time.perf_counter()
+            sv = [np.concatenate(pc.mesh.stroke_vertices).astype(np.int64) for pc in kept]
+            prior = None
+            if use_prior:
+                if lms is None and alignment is None:
+                    alignment, align_info = align_frames(*map(interior_points, shapes))
+                prior = frame_features(
+                    kept[0].mesh.vertices,
+                    kept[1].mesh.vertices,
+                    np.concatenate(shapes[0].strokes),
+                    np.concatenate(shapes[1].strokes),
+                    lms,
+                    alignment,
+                )
             fm = functional_map(
                 bases[0],
                 bases[1],
@@ -758,8 +1006,12 @@ def fmap_sketches(
                 n_samples=n_samples,
                 bijective=bijective,
                 signs=signs,
+                prior=prior,
+                prior_weight=prior_weight,
             )
             t4 = time.perf_counter()
+            corr12 = fm.pointwise12(sv[0], sv[1])
+            t5 = time.perf_counter()
         except AlphaContoursError as e:
             warnings.append(f"alpha ({a1:.6g}, {a2:.6g}): skipped ({e})")
             continue
@@ -767,43 +1019,66 @@ def fmap_sketches(
         timings["meshes"] += t2 - t1
         timings["bases"] += t3 - t2
         timings["maps"] += t4 - t3
-        for j, m in enumerate(meshes):
+        timings["correspondence"] += t5 - t4
+        for j, (m, pc) in enumerate(zip(meshes, kept)):
             n_out = m.info.get("outside_samples", 0)
             if n_out:
                 warnings.append(
                     f"alpha ({a1:.6g}, {a2:.6g}): {n_out} stroke sample(s) of sketch {j + 1} "
                     "outside the meshed shape, snapped to the nearest vertex"
                 )
+            pieces_info[-1].append(
+                {
+                    "pieces": pc.n_pieces,
+                    "kept": pc.n_kept,
+                    "dropped_area_share": pc.dropped_area_share,
+                }
+            )
         energies[i] = fm.energy
+        rel[i] = fm.relative_energy
+        hits[i] = len(np.unique(corr12)) / max(len(sv[1]), 1)
         if verbose:
             f = "" if factors is None else f" (x{factors[i]:.3g})"
+            pc = " / ".join(f"{p.n_kept} of {p.n_pieces}" for p in kept)
             print(
-                f"alpha {a1:.6g} / {a2:.6g}{f}: energy {fm.energy:.6g}, "
-                f"{meshes[0].n_vertices} / {meshes[1].n_vertices} vertices, {t4 - t0:.2f} s"
+                f"alpha {a1:.6g} / {a2:.6g}{f}: relative energy {rel[i]:.4g} (Eq. 1 "
+                f"{fm.energy:.4g}), hits {100 * hits[i]:.0f} % of the samples, pieces {pc}, "
+                f"{t5 - t0:.2f} s"
             )
-        if best is None or fm.energy < best["fmap"].energy:
-            best = {"i": i, "shapes": shapes, "meshes": meshes, "fmap": fm}
-    if best is None:
+        runs[i] = {"shapes": shapes, "kept": kept, "fmap": fm, "sv": sv, "corr12": corr12}
+    if not runs:
         raise AlphaContoursError(
             "fmap_sketches: no alpha gave two usable shapes: " + "; ".join(warnings),
             stage="fmap",
         )
+    ok = [i for i in runs if hits[i] >= min_hit_share]
+    chosen = min(ok or list(runs), key=lambda i: rel[i])
+    run = runs[chosen]
     t0 = time.perf_counter()
-    fm = best["fmap"]
-    shape1, shape2 = best["shapes"]
-    mesh1, mesh2 = best["meshes"]
+    fm = run["fmap"]
+    shape1, shape2 = run["shapes"]
+    sv1, sv2 = run["sv"]
     p1, off1 = _flatten(shape1.strokes)
     p2, off2 = _flatten(shape2.strokes)
-    v1 = np.concatenate(mesh1.stroke_vertices).astype(np.int64)
-    v2 = np.concatenate(mesh2.stroke_vertices).astype(np.int64)
-    corr12 = fm.pointwise12(v1, v2)
-    corr21 = fm.pointwise21(v1, v2)
-    timings["correspondence"] = time.perf_counter() - t0
+    corr12 = run["corr12"]
+    corr21 = fm.pointwise21(sv1, sv2)
+    timings["correspondence"] += time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_start
-    i = best["i"]
+    quality = map_quality(p1, p2, corr12)
+    if align_info.get("rotation_deg", 0.0) != 0.0:
+        warnings.append(
+            f"the sketches' frames differ: sketch 1 is laid onto sketch 2 rotated by "
+            f"{align_info['rotation_deg']:.1f} degrees (give landmarks to set it)"
+        )
+    if hits[chosen] < min_hit_share:
+        warnings.append(
+            f"degenerate map: the correspondence hits only {100 * hits[chosen]:.1f} % of "
+            f"sketch 2's {len(p2)} samples (below {100 * min_hit_share:g} % at every alpha "
+            "tried); try landmarks (--landmark X1,Y1,X2,Y2), other alphas or a larger k"
+        )
     return FmapResult(
-        alpha=pairs[i],
-        factor=None if factors is None else float(factors[i]),
+        alpha=pairs[chosen],
+        factor=None if factors is None else float(factors[chosen]),
         alphas=pairs,
         energy=energies,
         C=fm.C,
@@ -818,115 +1093,19 @@ def fmap_sketches(
         fmap=fm,
         automatic_alpha=(float(auto[0]), float(auto[1])),
         k=int(fm.C.shape[0]),
+        relative_energy=rel,
+        hit_share=hits,
+        chosen=int(chosen),
+        quality=quality,
+        pieces=pieces_info,
+        landmarks=lms,
         timings=timings,
         warnings=warnings,
     )
 
 
-# --------------------------------------------------------------------------------------
-# Output
-# --------------------------------------------------------------------------------------
-
-
-def save_correspondence(result: FmapResult, path: PathLike) -> None:
-    """Write the correspondence: ``.json`` (see :meth:`FmapResult.to_dict`) or ``.npz``
-    (the same keys as arrays; ``alphas`` ``(n, 2)``, ``energies`` with NaN)."""
-    name = os.fspath(path)
-    suffix = os.path.splitext(name)[1].lower()
-    if suffix == ".json":
-        with open(name, "w", encoding="utf-8") as f:
-            json.dump(result.to_dict(), f, allow_nan=False)
-    elif suffix == ".npz":
-        np.savez_compressed(
-            name,
-            alpha=np.asarray(result.alpha, dtype=np.float64),
-            factor=np.float64(np.nan if result.factor is None else result.factor),
-            automatic_alpha=np.asarray(result.automatic_alpha, dtype=np.float64),
-            k=np.int64(result.k),
-            alphas=np.asarray(result.alphas, dtype=np.float64).reshape(-1, 2),
-            energies=np.asarray(result.energy, dtype=np.float64),
-            points1=result.points1,
-            points2=result.points2,
-            stroke_offsets1=result.stroke_offsets1,
-            stroke_offsets2=result.stroke_offsets2,
-            correspondence=result.correspondence,
-            correspondence21=result.correspondence21,
-            C=result.C,
-        )
-    else:
-        raise SketchError(
-            f"{name}: unknown correspondence format {suffix!r} (expected .json or .npz)"
-        )
-
-
-def correspondence_colors(points: np.ndarray) -> np.ndarray:
-    """RGB colours ``(N, 3)`` that vary smoothly with position: hue from the normalised x
-    coordinate, value from the normalised y coordinate (HSV)."""
-    from matplotlib.colors import hsv_to_rgb
-
-    p = np.asarray(points, dtype=np.float64)
-    lo, hi = p.min(axis=0), p.max(axis=0)
-    u = (p - lo) / np.where(hi > lo, hi - lo, 1.0)
-    hsv = np.stack([0.85 * u[:, 0], np.full(len(p), 0.9), 0.35 + 0.65 * u[:, 1]], axis=1)
-    return hsv_to_rgb(hsv)
-
-
-def _draw_colored(
-    ax: Any,
-    shape: Any,
-    points: np.ndarray,
-    offsets: np.ndarray,
-    colors: np.ndarray,
-    y_down: bool,
-    lw: float,
-) -> None:
-    from matplotlib.collections import LineCollection
-
-    from .render import draw
-
-    draw(ax, shape, strokes=[], y_down=y_down, fill="#eeeeee", outline="#bbbbbb")
-    segs, cols = [], []
-    for s in range(len(offsets) - 1):
-        a, b = int(offsets[s]), int(offsets[s + 1])
-        if b - a >= 2:
-            segs.append(np.stack([points[a : b - 1], points[a + 1 : b]], axis=1))
-            cols.append(0.5 * (colors[a : b - 1] + colors[a + 1 : b]))
-    if segs:
-        ax.add_collection(
-            LineCollection(
-                list(np.concatenate(segs)),
-                colors=np.concatenate(cols),
-                linewidths=lw,
-                capstyle="round",
-                zorder=3,
-            )
-        )
-
-
-def correspondence_figure(
-    result: FmapResult,
-    *,
-    titles: tuple[str, str] | None = None,
-    y_down: bool = True,
-    panel_size: float = 5.0,
-    linewidth: float = 1.6,
-) -> Figure:
-    """Side-by-side picture of a correspondence (paper Figs. 1, 19): sketch 1 coloured by a
-    smooth function of position (:func:`correspondence_colors`), sketch 2 coloured by the
-    colour of its corresponding sample of sketch 1 (``correspondence21``). The sketches'
-    shapes are drawn in light grey underneath. ``y_down``: y axis pointing down (SVG)."""
-    from matplotlib.figure import Figure
-
-    c1 = correspondence_colors(result.points1)
-    c2 = c1[result.correspondence21]
-    fig = Figure(figsize=(2 * panel_size, panel_size + 0.5), layout="constrained")
-    ax1, ax2 = fig.subplots(1, 2)
-    _draw_colored(ax1, result.shape1, result.points1, result.stroke_offsets1, c1, y_down, linewidth)
-    _draw_colored(ax2, result.shape2, result.points2, result.stroke_offsets2, c2, y_down, linewidth)
-    t1, t2 = titles or ("sketch 1", "sketch 2")
-    ax1.set_title(f"{t1} (alpha {result.alpha[0]:.4g})", fontsize=9)
-    ax2.set_title(f"{t2} (alpha {result.alpha[1]:.4g})", fontsize=9)
-    e = result.energy[result.best_index]
-    f = "" if result.factor is None else f", {result.factor:.3g} x automatic alpha"
-    fig.suptitle(f"functional map, k = {result.k}{f}, energy {e:.4g}", fontsize=10)
-    return fig
+from .fmap_output import (  # noqa: E402  (re-exported; they need FmapResult)
+    correspondence_colors,
+    correspondence_figure,
+    save_correspondence,
+)
