@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import alphacontours as ac
+from alphacontours import fmap_prior as FP
 from alphacontours import fmaps as F
 
 # --------------------------------------------------------------------------------------
@@ -244,11 +245,162 @@ def test_cli_fmap(tmp_path: Path, synthetic_pair) -> None:
     d = json.loads(corr.read_text())
     assert len(d["correspondence"]) == len(d["points1"])
     assert max(d["correspondence"]) < len(d["points2"])
+    assert d["k"] == 8 and 0 < d["quality"]["hit_share"] <= 1
+    assert "hits" in r.stdout and "median deviation" in r.stdout
+    # -k, --alpha (one per sketch), --step, landmarks; the alpha is taken as given
+    a1 = sk1.automatic_alpha()
+    r = subprocess.run(
+        [
+            *cmd,
+            "--out-correspondence",
+            str(corr),
+            "-k",
+            "6",
+            "--alpha",
+            f"{a1},{1.5 * a1}",
+            "--step",
+            "0.9",
+            "--landmark",
+            "0,0,300,-70",
+            "--quiet",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 0, r.stderr
+    d = json.loads(corr.read_text())
+    assert d["k"] == 6 and d["alpha"] == pytest.approx([a1, 1.5 * a1])
+    assert d["landmarks"] == [[[0.0, 0.0], [300.0, -70.0]]]
+    assert not list(tmp_path.glob(".*tmp*"))  # atomic writes leave no temporary file
     for bad in (
         ["-o", str(tmp_path / "x.txt")],
         ["--out-correspondence", str(tmp_path / "x.csv")],
+        ["--out-correspondence", str(a)],
+        ["-o", str(out), "--landmark", "1,2,3"],
+        ["-o", str(out), "--alpha", "1,2,3"],
         [],
     ):
         r = subprocess.run([*cmd, *bad], capture_output=True, text=True, timeout=120)
         assert r.returncode == 2, (bad, r.stderr)
         assert r.stderr.startswith("alphacontours: error: ") and "Traceback" not in r.stderr
+
+
+# --------------------------------------------------------------------------------------
+# Maps that do not collapse: pieces, relative energy, frame prior, landmarks, warnings
+# --------------------------------------------------------------------------------------
+
+
+def test_relative_energy_is_scale_free_and_bounded() -> None:
+    rng = np.random.default_rng(3)
+    lam1 = np.sort(rng.uniform(0, 5, 8))
+    lam2 = np.sort(rng.uniform(0, 5, 8))
+    lam1[0] = lam2[0] = 0.0
+    C = rng.normal(size=(8, 8))
+    e = F.relative_commutativity_energy(C, lam1, lam2)
+    assert 0.0 < e <= 2.0
+    # eigenvalues that grow (with alpha, or thin parts) do not change it ...
+    assert F.relative_commutativity_energy(C, 7 * lam1, 7 * lam2) == pytest.approx(e)
+    # ... while Eq. 1's energy grows with their square
+    assert F.commutativity_energy(C, 7 * lam1, 7 * lam2) == pytest.approx(
+        49 * F.commutativity_energy(C, lam1, lam2)
+    )
+    assert F.relative_commutativity_energy(np.eye(8), lam1, lam1) == 0.0
+
+
+def test_main_pieces_drop_crumbs_and_their_zero_modes(synthetic_pair) -> None:
+    sk1, _, _ = synthetic_pair
+    crumb = np.array([[150.0, 150.0], [150.6, 150.2], [151.0, 150.0]])  # far away, tiny
+    shape = ac.alpha_contours(ac.Sketch([*sk1.strokes, crumb]), alpha=sk1.automatic_alpha())
+    mesh = shape.triangulate()
+    full = F.spectral_basis(mesh, 4)
+    assert full.evals[1] < 1e-8  # the crumb's own zero mode
+    pc = FP.main_pieces(mesh, 0.01)
+    assert (pc.n_pieces, pc.n_kept) == (2, 1)
+    assert 0 < pc.dropped_area_share < 1e-3
+    kept = F.spectral_basis(pc.mesh, 4)
+    assert kept.evals[0] == pytest.approx(0.0, abs=1e-8) and kept.evals[1] > 1e-3
+    # every stroke sample has a vertex of the kept mesh; the crumb's are the nearest
+    sv = pc.mesh.stroke_vertices
+    assert len(sv) == len(mesh.stroke_vertices)
+    last = pc.mesh.vertices[sv[-1]]
+    d = np.linalg.norm(pc.mesh.vertices - crumb[1], axis=1).min()
+    assert np.allclose(np.linalg.norm(last - crumb[1], axis=1).min(), d)
+    assert FP.main_pieces(mesh, 0.0).n_kept == 2
+
+
+def _unrotated_copy(spacing: float, phase: float) -> tuple[ac.Sketch, object]:
+    warp = make_warp(angle_deg=0.0, scale=1.4, amp=0.05)
+    return ac.Sketch([warp(s) for s in l_strokes(spacing, phase=phase)][::-1]), warp
+
+
+def test_default_map_quality_on_a_deformed_copy(synthetic_pair) -> None:
+    """The two numbers of the issue (median deviation of the box-normalised positions,
+    share of the target's samples hit) on a sketch and its deformed, resampled copy."""
+    sk1 = synthetic_pair[0]
+    sk2, warp = _unrotated_copy(0.8, 0.03)
+    r = F.fmap_sketches(sk1, sk2, n_alphas=3)
+    q = FP.map_quality(r.points1, r.points2, r.correspondence)
+    assert q == r.quality
+    assert q["median_deviation"] <= 0.10, q
+    assert q["hit_share"] >= 0.20, q
+    err = np.linalg.norm(warp(r.points1) - r.points2[r.correspondence], axis=1)
+    assert np.median(err) / sk2.bbox_diagonal < 0.03
+    assert not any("degenerate" in w for w in r.warnings)
+
+
+def test_map_quality_numbers() -> None:
+    p = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    q = FP.map_quality(p, 3 * p + 5, np.arange(4))
+    assert q["hit_share"] == 1.0 and q["median_deviation"] == 0.0
+    q = FP.map_quality(p, p, np.zeros(4, dtype=int))  # collapsed onto one sample
+    assert q["hit_share"] == 0.25 and q["median_deviation"] == pytest.approx(1.0)
+
+
+def test_landmarks_set_the_frame(synthetic_pair) -> None:
+    """A copy turned by 180 degrees: three landmarks give the frame (an affine fit), and
+    the map follows the warp."""
+    sk1 = synthetic_pair[0]
+    warp = make_warp(angle_deg=180.0, scale=1.2, amp=0.03)
+    sk2 = ac.Sketch([warp(s) for s in l_strokes(0.8, phase=0.02)])
+    marks = np.array([[5.0, 5.0], [95.0, 25.0], [5.0, 75.0]])
+    lm = np.stack([marks, warp(marks)], axis=1)
+    A = FP.fit_landmark_transform(lm, np.concatenate(sk1.strokes), np.concatenate(sk2.strokes))
+    assert np.allclose(marks @ A[:, :2].T + A[:, 2], warp(marks), atol=0.05 * sk2.bbox_diagonal)
+    r = F.fmap_sketches(sk1, sk2, n_alphas=2, landmarks=lm.reshape(-1, 4))
+    assert r.landmarks is not None and r.landmarks.shape == (3, 2, 2)
+    err = np.linalg.norm(warp(r.points1) - r.points2[r.correspondence], axis=1)
+    assert np.median(err) / sk2.bbox_diagonal < 0.03
+    with pytest.raises(ac.SketchError):
+        F.fmap_sketches(sk1, sk2, landmarks=[[1.0, 2.0, 3.0]])
+    with pytest.raises(ac.SketchError):
+        F.fmap_sketches(sk1, sk2, init="nope")
+
+
+def test_rotated_copy_is_aligned(synthetic_pair, pair_result) -> None:
+    """The 35-degree copy of the fixture: the frame prior finds the rotation (ICP on area
+    samples) and says so."""
+    r = pair_result
+    rot = [w for w in r.warnings if "rotated by" in w]
+    assert len(rot) == 1
+    angle = float(rot[0].split("rotated by ")[1].split(" ")[0])
+    assert abs(angle - 35.0) < 8.0, angle
+
+
+def test_degenerate_map_is_warned(synthetic_pair) -> None:
+    sk1 = synthetic_pair[0]
+    sk2, _ = _unrotated_copy(0.8, 0.03)
+    r = F.fmap_sketches(sk1, sk2, n_alphas=1, k=8, min_hit_share=1.0)
+    assert any(w.startswith("degenerate map") for w in r.warnings)
+    assert r.hit_share[0] < 1.0
+
+
+def test_corpus_pair_does_not_collapse(shared) -> None:
+    """Hummingbird_11 -> Hummingbird_112 with the defaults: it sent 5,830 samples onto 378
+    (hit share 6 %, median deviation 0.54 of the box) before pieces, relative energy and
+    the frame prior."""
+    d = shared / "sketches" / "alphacontours-paper"
+    r = F.fmap_sketches(ac.load(d / "Hummingbird_11.svg"), ac.load(d / "Hummingbird_112.svg"))
+    q = r.quality
+    assert q["median_deviation"] <= 0.10, q
+    assert q["hit_share"] >= 0.20, q

@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import json
-import math
 import os
 from typing import TYPE_CHECKING, Any, Union
 
@@ -19,9 +18,36 @@ if TYPE_CHECKING:
 
 PathLike = Union[str, "os.PathLike[str]"]
 
-__all__ = ["correspondence_colors", "correspondence_figure", "save_correspondence"]
+__all__ = ["correspondence_colors", "correspondence_figure", "save_correspondence", "save_figure"]
 
 
+def _atomic_target(name: str) -> str:
+    """A temporary file name next to ``name`` (same folder, so ``os.replace`` is atomic)."""
+    folder, base = os.path.split(os.path.abspath(name))
+    root, ext = os.path.splitext(base)
+    return os.path.join(folder, f".{root}.{os.getpid()}.tmp{ext}")
+
+
+def _commit(tmp: str, name: str) -> None:
+    try:
+        os.replace(tmp, name)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def save_figure(fig: Figure, path: PathLike, dpi: int = 110) -> None:
+    """Save a figure atomically (a temporary file in the same folder, then renamed)."""
+    name = os.fspath(path)
+    tmp = _atomic_target(name)
+    try:
+        fig.savefig(tmp, dpi=dpi, facecolor="white", format=os.path.splitext(name)[1][1:].lower())
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    _commit(tmp, name)
 
 
 def save_correspondence(result: FmapResult, path: PathLike) -> None:
@@ -29,30 +55,48 @@ def save_correspondence(result: FmapResult, path: PathLike) -> None:
     (the same keys as arrays; ``alphas`` ``(n, 2)``, ``energies`` with NaN)."""
     name = os.fspath(path)
     suffix = os.path.splitext(name)[1].lower()
-    if suffix == ".json":
-        with open(name, "w", encoding="utf-8") as f:
-            json.dump(result.to_dict(), f, allow_nan=False)
-    elif suffix == ".npz":
-        np.savez_compressed(
-            name,
-            alpha=np.asarray(result.alpha, dtype=np.float64),
-            factor=np.float64(np.nan if result.factor is None else result.factor),
-            automatic_alpha=np.asarray(result.automatic_alpha, dtype=np.float64),
-            k=np.int64(result.k),
-            alphas=np.asarray(result.alphas, dtype=np.float64).reshape(-1, 2),
-            energies=np.asarray(result.energy, dtype=np.float64),
-            points1=result.points1,
-            points2=result.points2,
-            stroke_offsets1=result.stroke_offsets1,
-            stroke_offsets2=result.stroke_offsets2,
-            correspondence=result.correspondence,
-            correspondence21=result.correspondence21,
-            C=result.C,
-        )
-    else:
+    if suffix not in (".json", ".npz"):
         raise SketchError(
             f"{name}: unknown correspondence format {suffix!r} (expected .json or .npz)"
         )
+    tmp = _atomic_target(name)
+    try:
+        _write_correspondence(result, tmp, suffix)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    _commit(tmp, name)
+
+
+def _write_correspondence(result: FmapResult, name: str, suffix: str) -> None:
+    if suffix == ".json":
+        with open(name, "w", encoding="utf-8") as f:
+            json.dump(result.to_dict(), f, allow_nan=False)
+    else:
+        with open(name, "wb") as f:
+            _write_npz(result, f)
+
+
+def _write_npz(result: FmapResult, f: Any) -> None:
+    np.savez_compressed(
+        f,
+        alpha=np.asarray(result.alpha, dtype=np.float64),
+        factor=np.float64(np.nan if result.factor is None else result.factor),
+        automatic_alpha=np.asarray(result.automatic_alpha, dtype=np.float64),
+        k=np.int64(result.k),
+        alphas=np.asarray(result.alphas, dtype=np.float64).reshape(-1, 2),
+        energies=np.asarray(result.energy, dtype=np.float64),
+        points1=result.points1,
+        points2=result.points2,
+        stroke_offsets1=result.stroke_offsets1,
+        stroke_offsets2=result.stroke_offsets2,
+        correspondence=result.correspondence,
+        correspondence21=result.correspondence21,
+        C=result.C,
+        relative_energies=np.asarray(result.relative_energy, dtype=np.float64),
+        hit_shares=np.asarray(result.hit_share, dtype=np.float64),
+    )
 
 
 def correspondence_colors(points: np.ndarray) -> np.ndarray:

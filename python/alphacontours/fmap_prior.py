@@ -171,8 +171,8 @@ def fit_landmark_transform(
     """
     lm = parse_landmarks(landmarks)
     x1, x2 = lm[:, 0], lm[:, 1]
-    lo1, ext1 = _bbox(samples1)
-    lo2, ext2 = _bbox(samples2)
+    ext1 = _bbox(samples1)[1]
+    ext2 = _bbox(samples2)[1]
     if len(lm) >= 3:
         X = np.hstack([x1, np.ones((len(x1), 1))])
         if np.linalg.matrix_rank(X - X.mean(axis=0) * [1, 1, 0], tol=1e-9 * ext1.max()) >= 3:

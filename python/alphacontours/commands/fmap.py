@@ -4,19 +4,24 @@
 ::
 
     alphacontours fmap A B [-o MAP.png] [--out-correspondence CORR.json|CORR.npz]
-                       [--k K] [--n-alphas N | --alphas A1,A2,...] [--unidirectional]
+                       [-k K] [--n-alphas N | --alphas A1,A2,... | --alpha A[,A2]]
+                       [--step H] [--landmark X1,Y1,X2,Y2 ...] [--init frame|signs]
+                       [--prior-weight W] [--min-piece-share S] [--unidirectional]
 
 The alpha line search samples ``[alpha', 2 alpha']`` (``alpha'``: each sketch's automatic
-alpha) and keeps the alpha with the smallest Laplacian-commutativity energy; see
-:func:`alphacontours.fmaps.fmap_sketches`. ``-o`` draws corresponding samples in the same
-colour side by side; ``--out-correspondence`` writes, for every stroke sample of A, the
-index of its stroke sample of B (and the samples, the map, the energies).
+alpha) and keeps the alpha with the smallest relative Laplacian-commutativity energy
+among the maps that are not degenerate; see :func:`alphacontours.fmaps.fmap_sketches`.
+``-o`` draws corresponding samples in the same colour side by side;
+``--out-correspondence`` writes, for every stroke sample of A, the index of its stroke
+sample of B (``points1``, ``points2``, ``correspondence``; and the map, the energies, the
+quality numbers). A warning (standard error) says when the map hits few of B's samples.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -35,6 +40,33 @@ def _alphas(text: str) -> list[float]:
     return vals
 
 
+def _alpha_pair(text: str) -> list[float]:
+    vals = _alphas(text)
+    if len(vals) > 2:
+        raise argparse.ArgumentTypeError(f"expected A or A1,A2, got {text!r}")
+    return vals
+
+
+def _share(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        v = float("nan")
+    if not (0.0 <= v <= 1.0):
+        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {text!r}")
+    return v
+
+
+def _weight(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        v = float("nan")
+    if not (math.isfinite(v) and v >= 0):
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}")
+    return v
+
+
 def register(subparsers: Any) -> None:
     p = subparsers.add_parser(
         "fmap",
@@ -49,7 +81,15 @@ def register(subparsers: Any) -> None:
         metavar="CORR",
         help="write the correspondence: .json or .npz",
     )
-    p.add_argument("--k", type=_positive_int, default=None, help="size of the map (default 20)")
+    p.add_argument(
+        "-k",
+        "--k",
+        dest="k",
+        type=_positive_int,
+        default=None,
+        metavar="K",
+        help="size of the functional map (default 30)",
+    )
     g = p.add_mutually_exclusive_group()
     g.add_argument(
         "--n-alphas",
@@ -64,6 +104,49 @@ def register(subparsers: Any) -> None:
         metavar="A1,A2,...",
         help="absolute alphas to try (both sketches), instead of the line search",
     )
+    g.add_argument(
+        "--alpha",
+        type=_alpha_pair,
+        default=None,
+        metavar="A[,A2]",
+        help="one alpha (both sketches) or one per sketch: no line search",
+    )
+    p.add_argument(
+        "--step",
+        type=_alphas,
+        default=None,
+        metavar="H[,H2]",
+        help="resampling step in sketch units, one or one per sketch "
+        "(default: 0.5%% of each bbox diagonal)",
+    )
+    p.add_argument(
+        "--landmark",
+        action="append",
+        default=None,
+        metavar="X1,Y1,X2,Y2",
+        help="a point of A and its image on B (file coordinates); repeat for more. "
+        "They set the common frame of the sketches",
+    )
+    p.add_argument(
+        "--init",
+        choices=("frame", "signs"),
+        default="frame",
+        help="start from the sketches' common frame (default) or the intrinsic sign search",
+    )
+    p.add_argument(
+        "--prior-weight",
+        type=_weight,
+        default=None,
+        metavar="W",
+        help="weight of the frame positions in the pointwise maps (default 1; 0: start only)",
+    )
+    p.add_argument(
+        "--min-piece-share",
+        type=_share,
+        default=None,
+        metavar="S",
+        help="leave out pieces under this share of the area (default 0.01; 0 keeps all)",
+    )
     p.add_argument(
         "--unidirectional",
         action="store_true",
@@ -73,32 +156,51 @@ def register(subparsers: Any) -> None:
     p.set_defaults(func=run)
 
 
+def _check_output(path: str, inputs: list[str], suffixes: tuple[str, ...], what: str) -> None:
+    if Path(path).suffix.lower() not in suffixes:
+        raise SketchError(f"{path}: unknown {what} format (expected {' or '.join(suffixes)})")
+    for i in inputs:
+        if os.path.exists(path) and os.path.samefile(path, i):
+            raise SketchError(f"{path}: refusing to write over the input sketch")
+
+
 def run(args: argparse.Namespace) -> int:
-    from ..fmaps import correspondence_figure, fmap_sketches, save_correspondence
+    from ..fmap_prior import landmark_rows
+    from ..fmaps import correspondence_figure, fmap_sketches, save_correspondence, save_figure
     from ..io import load
 
-    outs = []
+    inputs = [args.sketch1, args.sketch2]
     if args.output:
-        if Path(args.output).suffix.lower() not in (".png", ".svg", ".pdf"):
-            raise SketchError(
-                f"{args.output}: unknown picture format (expected .png, .svg or .pdf)"
-            )
-        outs.append(args.output)
+        _check_output(args.output, inputs, (".png", ".svg", ".pdf"), "picture")
     if args.out_correspondence:
-        if Path(args.out_correspondence).suffix.lower() not in (".json", ".npz"):
-            raise SketchError(
-                f"{args.out_correspondence}: unknown correspondence format (expected .json or .npz)"
-            )
+        _check_output(args.out_correspondence, inputs, (".json", ".npz"), "correspondence")
     if not args.output and not args.out_correspondence:
         raise SketchError("nothing to write: give -o MAP.png and/or --out-correspondence FILE")
     sk1, sk2 = load(args.sketch1), load(args.sketch2)
-    kw: dict[str, Any] = {"verbose": not args.quiet, "bijective": not args.unidirectional}
+    kw: dict[str, Any] = {
+        "verbose": not args.quiet,
+        "bijective": not args.unidirectional,
+        "init": args.init,
+    }
     if args.k is not None:
         kw["k"] = args.k
     if args.alphas is not None:
         kw["alphas"] = args.alphas
+    elif args.alpha is not None:
+        a = args.alpha
+        kw["alphas"] = [(a[0], a[-1])]
     elif args.n_alphas is not None:
         kw["n_alphas"] = args.n_alphas
+    if args.step is not None:
+        if len(args.step) > 2:
+            raise SketchError(f"--step: expected H or H1,H2, got {len(args.step)} numbers")
+        kw["sketch_step"] = (args.step[0], args.step[-1])
+    if args.landmark:
+        kw["landmarks"] = landmark_rows(args.landmark)
+    if args.prior_weight is not None:
+        kw["prior_weight"] = args.prior_weight
+    if args.min_piece_share is not None:
+        kw["min_piece_share"] = args.min_piece_share
     res = fmap_sketches(sk1, sk2, **kw)
     for w in res.warnings[:5]:
         print(f"alphacontours: warning: {' '.join(w.split())}", file=sys.stderr)
@@ -107,18 +209,20 @@ def run(args: argparse.Namespace) -> int:
             fig = correspondence_figure(
                 res, titles=(Path(args.sketch1).name, Path(args.sketch2).name)
             )
-            fig.savefig(args.output, dpi=110, facecolor="white")
+            save_figure(fig, args.output, dpi=110)
         if args.out_correspondence:
             save_correspondence(res, args.out_correspondence)
     except OSError as e:
         raise SketchError(f"cannot write: {e.strerror or e} ({e.filename})") from None
     f = "" if res.factor is None else f" ({res.factor:g} x automatic)"
+    q = res.quality
     print(
-        f"alpha {res.alpha[0]:.6g} / {res.alpha[1]:.6g}{f}, energy "
-        f"{res.energy[res.best_index]:.6g}, k {res.k}, {len(res.correspondence)} -> "
-        f"{len(res.points2)} samples, {res.timings['total']:.2f} s"
+        f"alpha {res.alpha[0]:.6g} / {res.alpha[1]:.6g}{f}, relative energy "
+        f"{res.relative_energy[res.best_index]:.4g}, k {res.k}, {len(res.correspondence)} -> "
+        f"{len(res.points2)} samples, hits {100 * q['hit_share']:.1f} %, median deviation "
+        f"{q['median_deviation']:.3f} of the box, {res.timings['total']:.2f} s"
     )
-    for p in [*outs, args.out_correspondence]:
+    for p in [args.output, args.out_correspondence]:
         if p:
             print(f"wrote {p}")
     return 0
