@@ -136,3 +136,54 @@ def test_cli_gallery(tmp_path: Path) -> None:
         [*cmd, str(tmp_path / "x"), "--figures", "7"], capture_output=True, text=True, timeout=120
     )
     assert r.returncode == 2 and r.stderr.startswith("alphacontours: error: ")
+
+
+def _ring_sketch() -> ac.Sketch:
+    """A thick ring drawn with hatching: a shape with one hole."""
+    t = np.linspace(0, 2 * np.pi, 240)
+    outer = np.stack([50 * np.cos(t), 50 * np.sin(t)], axis=1)
+    inner = np.stack([25 * np.cos(t), 25 * np.sin(t)], axis=1)
+    hatch = [
+        np.stack([np.linspace(26, 49, 24) * np.cos(a), np.linspace(26, 49, 24) * np.sin(a)], 1)
+        for a in np.linspace(0, 2 * np.pi, 90, endpoint=False)
+    ]
+    return ac.Sketch([outer, inner, *hatch])
+
+
+def _check_fig12_fig13(res: gallery.GalleryResult, name: str) -> None:
+    by_name = {e.path.name: e for e in res.entries}
+    for stem in ("laplacian", "steklov"):
+        e = by_name[f"fig12_{name}_{stem}.png"]
+        ev = np.asarray(e.data["eigenvalues"])
+        assert len(ev) > 0
+        assert np.all(ev > 0), (stem, ev)  # no plotted eigenvalue is negative (or zero)
+        assert "filled, as in the paper" in e.caption, e.caption
+    assert "positive semi-definite" in by_name[f"fig12_{name}_steklov.png"].caption
+    assert "filled, as in the paper" in by_name[f"fig13_{name}_fiedler.png"].caption
+
+
+def test_fig12_fig13_paper_setup_on_a_shape_with_a_hole(tmp_path: Path) -> None:
+    sk = _ring_sketch()
+    shape = ac.alpha_contours(sk)
+    assert len(shape.interiors) == 1
+    item = gallery._Item("ring", sk)  # what Figs. 12 and 13 are drawn on: one boundary loop
+    assert not item.filled.interiors and len(item.filled_mesh.boundary_loops) == 1
+    outer = sum(c.signed_area for c in shape.exteriors)
+    assert item.filled_mesh.area == pytest.approx(outer, rel=1e-6)
+    res = gallery.run_gallery(
+        tmp_path, [sk], figures=["12", "13"], k=4, steklov_elements=600, dpi=30, verbose=False
+    )
+    assert not res.notes, res.notes
+    _check_fig12_fig13(res, "sketch1")
+    with pytest.raises(ac.SketchError):
+        gallery.run_gallery(tmp_path, [sk], figures=["12"], steklov="fem", verbose=False)
+
+
+def test_fig12_on_a_corpus_sketch_with_a_hole(tmp_path: Path, shared: Path) -> None:
+    f = shared / "sketches" / "alphacontours-paper" / "Letter_A.svg"
+    assert ac.alpha_contours(ac.load(f)).interiors
+    res = gallery.run_gallery(
+        tmp_path, [f], figures=["12", "13"], k=6, steklov_elements=1500, dpi=30, verbose=False
+    )
+    assert not res.notes, res.notes
+    _check_fig12_fig13(res, "Letter_A")

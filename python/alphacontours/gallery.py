@@ -3,9 +3,13 @@
 Figures (file names start with the figure number of the paper):
 
 * ``fig12_<name>_laplacian.png`` / ``fig12_<name>_steklov.png``: the first Laplacian
-  eigenfunctions restricted to the strokes, and the first Steklov eigenfunctions on the
-  boundary elements (paper Fig. 12);
-* ``fig13_<name>_fiedler.png``: the Fiedler vector on the mesh and on the strokes (13);
+  eigenfunctions restricted to the strokes, and the first Steklov eigenfunctions
+  harmonically extended to the strokes (paper Fig. 12; as in the paper, with every hole of
+  the shape filled; the Steklov operator is always the positive semi-definite
+  boundary-element one of :func:`~alphacontours.steklov.sketch_steklov`, and only
+  positive eigenvalues are drawn);
+* ``fig13_<name>_fiedler.png``: the Fiedler vector on the mesh and on the strokes (13;
+  holes filled as for Fig. 12);
 * ``fig14_<name>_alpha_shape.png``: the classical alpha shape vs ours at the same alpha (14);
 * ``fig18_<name>_robustness.png``: shapes at alpha, 1.25 alpha, 2 alpha, and at the
   resampling step h vs h / 4 (18);
@@ -47,18 +51,18 @@ __all__ = ["FIGURES", "GalleryEntry", "GalleryResult", "run_gallery"]
 FIGURES = ("12", "13", "14", "18", "19", "20", "21", "22")
 
 _FILL = "#a6cee3"
-#: Largest number of boundary vertices for the (dense) finite-element Steklov operator.
-_FEM_STEKLOV_MAX = 2500
 
 
 @dataclass
 class GalleryEntry:
-    """One picture: ``figure`` (paper figure number), ``path``, ``caption``, ``seconds``."""
+    """One picture: ``figure`` (paper figure number), ``path``, ``caption``, ``seconds``,
+    and ``data``: numbers drawn in it (e.g. ``"eigenvalues"`` for Figs. 12 and 13)."""
 
     figure: str
     path: Path
     caption: str
     seconds: float
+    data: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -95,6 +99,8 @@ class _Item:
         self.sketch = sketch
         self._shape: Any = None
         self._mesh: Any = None
+        self._filled: Any = None
+        self._filled_mesh: Any = None
 
     @property
     def shape(self) -> Any:
@@ -109,6 +115,29 @@ class _Item:
         if self._mesh is None:
             self._mesh = self.shape.triangulate(outside="nearest")
         return self._mesh
+
+    @property
+    def filled(self) -> Any:
+        """The shape with every hole filled (the setup of the paper's Figs. 12 and 13)."""
+        if self._filled is None:
+            shape = self.shape
+            if shape.interiors:
+                from .commands._args import filled_exteriors
+                from .mesh import shape_from_polygons
+
+                filled = shape_from_polygons(
+                    filled_exteriors(shape), strokes=shape.strokes, alpha=shape.alpha
+                )
+                filled.step = shape.step
+                shape = filled
+            self._filled = shape
+        return self._filled
+
+    @property
+    def filled_mesh(self) -> Any:
+        if self._filled_mesh is None:
+            self._filled_mesh = self.filled.triangulate(outside="nearest")
+        return self._filled_mesh
 
 
 def _new_figure(ncols: int, nrows: int = 1, panel: float = 4.0, aspect: float = 1.0) -> Any:
@@ -160,11 +189,11 @@ def _n_components(mesh: Any) -> int:
     return int(connected_components(g, directed=False)[0] - np.count_nonzero(~used))
 
 
-def _fig12_laplacian(item: _Item, k: int) -> tuple[Any, str]:
+def _fig12_laplacian(item: _Item, k: int) -> tuple[Any, str, dict[str, Any]]:
     from .fields_plot import eigenfunction_figure
     from .operators import eigenpairs
 
-    mesh = item.mesh
+    mesh = item.filled_mesh
     skip = _n_components(mesh)  # the zero modes: one constant per component
     kk = int(min(k + skip, mesh.n_vertices))
     evals, evecs = eigenpairs(mesh, kk)
@@ -173,11 +202,17 @@ def _fig12_laplacian(item: _Item, k: int) -> tuple[Any, str]:
     )
     for j, ax in enumerate(fig.axes[: kk - skip]):  # number them as in the full spectrum
         ax.set_title(f"$\\lambda_{{{j + skip}}}$ = {float(evals[j + skip]):.4g}", fontsize=9)
-    fig.suptitle(f"{item.name}: Laplacian eigenfunctions on the strokes")
-    return fig, (
+    fig.suptitle(f"{item.name}: Laplacian eigenfunctions on the strokes (holes filled)")
+    caption = (
         f"Laplacian eigenfunctions {skip}..{kk - 1} (Neumann, lumped mass; the {skip} zero "
-        "mode(s) left out) restricted to the strokes"
+        f"mode(s) left out) restricted to the strokes; {_holes_note(item)}"
     )
+    return fig, caption, {"eigenvalues": np.asarray(evals[skip:], dtype=np.float64)}
+
+
+def _holes_note(item: _Item) -> str:
+    n = len(item.shape.interiors)
+    return f"{n} hole(s) of the shape filled, as in the paper" if n else "the shape has no hole"
 
 
 def _boundary_function_grid(
@@ -209,54 +244,66 @@ def _boundary_function_grid(
     return fig
 
 
-def _fig12_steklov(item: _Item, k: int, method: str, max_elements: int) -> tuple[Any, str]:
-    skip = _n_components(item.mesh)
-    fallback = ""
-    if method == "fem" and len(item.mesh.boundary_vertices) > _FEM_STEKLOV_MAX:
-        # the finite-element Dirichlet-to-Neumann map is dense in the boundary vertices
-        method = "bem"
-        fallback = (
-            f"; {len(item.mesh.boundary_vertices)} boundary vertices > {_FEM_STEKLOV_MAX}: "
-            "boundary elements instead of finite elements"
-        )
-    if method == "fem":
-        from .steklov import fem_steklov_eigenpairs
+def _fig12_steklov(item: _Item, k: int, max_elements: int) -> tuple[Any, str, dict[str, Any]]:
+    """Steklov eigenfunctions harmonically extended to the strokes (Fig. 12, bottom), on
+    the filled shape, through :func:`~alphacontours.steklov.sketch_steklov` (regularized
+    and coarsened until the operator is positive semi-definite); the constants and any
+    eigenvalue that is not positive are not drawn."""
+    from .fields_plot import function_grid_figure
+    from .steklov import harmonic_extension, sketch_steklov, steklov_eigenpairs
 
-        mesh = item.mesh
-        evals, evecs, bverts = fem_steklov_eigenpairs(mesh, k + skip)
-        row = np.full(mesh.n_vertices, -1)
-        row[bverts] = np.arange(len(bverts))
-        edges = mesh.boundary_edges
-        segs = mesh.vertices[edges]
-        values = 0.5 * (evecs[row[edges[:, 0]]] + evecs[row[edges[:, 1]]])
-        what = f"finite elements, {len(bverts)} boundary vertices"
-        extra = ""
-    else:
-        from .steklov import steklov, steklov_eigenpairs
-
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            op = steklov(item.shape, max_elements=max_elements)
-            evals, values = steklov_eigenpairs(op, int(min(k + skip, op.n)))
-        el = op.elements
-        segs = np.stack([el.nodes, el.nodes[el.end]], axis=1)
-        what = f"boundary elements, {op.n} elements"
-        msgs = sorted({str(w.message).split(":")[0] for w in caught})
-        extra = " (warning: " + "; ".join(msgs) + ")" if msgs else ""
-    fig = _boundary_function_grid(item, segs, values[:, skip:], evals[skip:], "\\sigma", skip)
-    fig.suptitle(f"{item.name}: Steklov eigenfunctions on the boundary ({what})")
-    caption = (
-        f"Steklov (Dirichlet-to-Neumann) eigenfunctions {skip}..{len(evals) - 1} on the "
-        f"boundary ({what}; the {skip} zero mode(s) left out){fallback}{extra}"
+    shape = item.filled
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        built = sketch_steklov(shape, max_elements=max_elements)
+        op = built.operator
+        n_zero = op.kernel.shape[1]
+        k_solve = int(min(op.n, n_zero + k))
+        while True:
+            evals, evecs = steklov_eigenpairs(op, k_solve)
+            positive = np.flatnonzero(evals > 1e-9 * np.abs(evals).max())[:k]
+            if len(positive) == k or k_solve == op.n:
+                break
+            k_solve = int(min(op.n, 2 * k_solve))
+    if len(positive) == 0:
+        raise AlphaContoursError("the Steklov operator has no positive eigenvalue", stage="steklov")
+    pts = np.concatenate(shape.strokes)
+    diag = float(np.hypot(*np.ptp(op.elements.nodes, axis=0)))
+    btol = max(2.0 * built.tolerance, 1e-9 * diag)
+    vals = harmonic_extension(op, evecs[:, positive], pts, boundary_tol=btol, outside="nearest")
+    offs = np.cumsum([0] + [len(st) for st in shape.strokes])
+    panels = [
+        [vals[offs[i] : offs[i + 1], j] for i in range(len(shape.strokes))]
+        for j in range(len(positive))
+    ]
+    fig = function_grid_figure(
+        panels,
+        strokes=shape.strokes,
+        outline=[c.points for c in built.boundary.contours],
+        titles=[rf"$\sigma_{{{int(i)}}}$ = {float(evals[i]):.4g}" for i in positive],
+        suptitle=f"{item.name}: Steklov eigenfunctions, harmonic extension on the strokes",
+        ncols=4,
+        panel_size=3.0,
+        invert_y=True,
     )
-    return fig, caption
+    msgs = sorted({str(w.message).split(":")[0].split(" (")[0] for w in caught})
+    extra = " (notes: " + "; ".join(msgs) + ")" if msgs else ""
+    n_neg = int(np.count_nonzero(evals < -1e-9 * np.abs(evals).max()))
+    caption = (
+        f"Steklov (Dirichlet-to-Neumann) eigenfunctions {int(positive[0])}..{int(positive[-1])}"
+        f" harmonically extended to the strokes (boundary elements, {op.n} elements, positive "
+        f"semi-definite path; the {n_zero} constant mode(s) left out"
+        f"{f', {n_neg} negative mode(s) not drawn' if n_neg else ''}); {_holes_note(item)}"
+        f"{extra}"
+    )
+    return fig, caption, {"eigenvalues": np.asarray(evals[positive], dtype=np.float64)}
 
 
 def _fig13(item: _Item) -> tuple[Any, str]:
     from .fields_plot import draw_mesh_function, draw_stroke_function
     from .operators import fiedler_vector
 
-    mesh = item.mesh
+    mesh = item.filled_mesh
     f = fiedler_vector(mesh)
     fig = _new_figure(2, 1, panel=5.0, aspect=_aspect(item.shape))
     ax1, ax2 = fig.subplots(1, 2)
@@ -266,7 +313,10 @@ def _fig13(item: _Item) -> tuple[Any, str]:
     ax1.set_title("on the mesh", fontsize=9)
     ax2.set_title("on the strokes", fontsize=9)
     fig.suptitle(f"{item.name}: Fiedler vector")
-    return fig, "Fiedler vector (second Neumann eigenfunction) on the mesh and on the strokes"
+    return fig, (
+        "Fiedler vector (second Neumann eigenfunction) on the mesh and on the strokes; "
+        + _holes_note(item)
+    )
 
 
 def _local_alpha_shape(
@@ -516,7 +566,7 @@ def run_gallery(
     *,
     figures: Sequence[str] | None = None,
     k: int = 8,
-    steklov: str = "fem",
+    steklov: str = "bem",
     steklov_elements: int = 2000,
     fmap_k: int | None = None,
     n_alphas: int | None = None,
@@ -535,12 +585,12 @@ def run_gallery(
         Figure numbers to draw (default all of :data:`FIGURES`).
     k : int
         Number of Laplacian / Steklov eigenfunctions drawn (8).
-    steklov : {"fem", "bem"}
-        Steklov operator of Fig. 12: ``"fem"`` (the Dirichlet-to-Neumann map of the
-        cotangent Laplacian, :func:`~alphacontours.steklov.fem_steklov_eigenpairs`;
-        positive semi-definite by construction) or ``"bem"`` (the paper's boundary
-        elements, :func:`~alphacontours.steklov.steklov`; may show spurious negative
-        modes where contours nearly touch when the element budget binds).
+    steklov : {"bem"}
+        Steklov operator of Fig. 12: the paper's boundary elements through
+        :func:`~alphacontours.steklov.sketch_steklov` (regularized until positive
+        semi-definite). The only choice; kept for compatibility (``"fem"``, the
+        finite-element Dirichlet-to-Neumann map, is
+        :func:`~alphacontours.steklov.fem_steklov_eigenpairs`, not drawn here).
     steklov_elements : int
         Element budget of the boundary-element operator (its cost is cubic in it).
     fmap_k, n_alphas : int, optional
@@ -564,8 +614,11 @@ def run_gallery(
         raise SketchError(f"figures: unknown {bad} (expected some of {', '.join(FIGURES)})")
     if not isinstance(k, (int, np.integer)) or k < 1:
         raise SketchError(f"k must be a positive integer, got {k!r}")
-    if steklov not in ("fem", "bem"):
-        raise SketchError(f"steklov must be 'fem' or 'bem', got {steklov!r}")
+    if steklov != "bem":
+        raise SketchError(
+            f"steklov must be 'bem' (the positive semi-definite boundary-element path of "
+            f"sketch_steklov), got {steklov!r}"
+        )
     if sketches:
         items = _as_items(list(sketches))
     else:
@@ -580,7 +633,7 @@ def run_gallery(
             print(f"note: {text}")
 
     def emit(
-        fig_id: str, stem: str, make: Callable[[], tuple[Any, str] | None], missing: str = ""
+        fig_id: str, stem: str, make: Callable[[], tuple[Any, ...] | None], missing: str = ""
     ) -> None:
         t0 = time.perf_counter()
         try:
@@ -598,11 +651,12 @@ def run_gallery(
         if made is None:
             note(f"Fig. {fig_id} ({stem}) skipped: {missing} is not available")
             return
-        fig, caption = made
+        fig, caption = made[0], made[1]
+        data = made[2] if len(made) > 2 else {}
         path = out / f"{stem}.png"
         fig.savefig(path, dpi=dpi, facecolor="white")
         dt = time.perf_counter() - t0
-        result.entries.append(GalleryEntry(fig_id, path, caption, dt))
+        result.entries.append(GalleryEntry(fig_id, path, caption, dt, data))
         if verbose:
             print(f"wrote {path} ({dt:.1f} s)")
 
@@ -613,7 +667,7 @@ def run_gallery(
             emit(
                 "12",
                 f"fig12_{n}_steklov",
-                lambda it=it: _fig12_steklov(it, k, steklov, steklov_elements),
+                lambda it=it: _fig12_steklov(it, k, steklov_elements),
             )
         if "13" in wanted:
             emit("13", f"fig13_{n}_fiedler", lambda it=it: _fig13(it))

@@ -523,23 +523,33 @@ def steklov(
         ``O(N^2)`` memory (``~24 N^2`` bytes at the peak), ``O(N^3)`` time (see the module
         notes on cost).
     """
+    from ._progress import info as _info
+    from ._progress import stage
+
     t0 = time.perf_counter()
     el = boundary_elements(shape)
     info: dict[str, Any] = {"elements_before": el.n, "elements_after": el.n, "capped": False}
     if refine is not None:
-        el, info = refine_elements(el, gap_ratio=refine, max_elements=max_elements)
+        with stage("Steklov: refining near gaps"):
+            el, info = refine_elements(el, gap_ratio=refine, max_elements=max_elements)
     if normalize:
         center, scale = _frame(el)
     else:
         center, scale = np.zeros(2), 1.0
     local = BoundaryElements((el.nodes - center) * scale, el.end, el.contour)
-    V, K = layer_potentials(local, local.midpoints, self_targets=True)
+    with stage(f"Steklov: layer potentials ({el.n} elements)"):
+        V, K = layer_potentials(local, local.midpoints, self_targets=True)
     t1 = time.perf_counter()
     rhs = K  # I/2 + K, in place (Fortran-ordered, as dgetrs wants it)
     rhs[np.diag_indices_from(rhs)] += 0.5
     kernel = _component_constants(rhs, el)
-    S = _solve_in_place(V, rhs)  # V^{-1} (I/2 + K); V and rhs are overwritten
+    with stage(f"Steklov: solving V S = I/2 + K ({el.n} x {el.n})"):
+        S = _solve_in_place(V, rhs)  # V^{-1} (I/2 + K); V and rhs are overwritten
     del V, K, rhs
+    _info(
+        f"Steklov: {el.n} elements, potentials {t1 - t0:.1f} s, solve "
+        f"{time.perf_counter() - t1:.1f} s"
+    )
     S *= scale
     t2 = time.perf_counter()
     asym = _asymmetry(S, el.lengths)
@@ -1015,14 +1025,19 @@ def sketch_steklov(
     alpha = float(shape.alpha) if shape.alpha is not None else float("nan")
     if r > 0 and not (np.isfinite(alpha) and alpha > 0):
         raise SketchError(f"regularize > 0 needs a shape with a finite alpha, got {shape.alpha}")
+    from ._progress import info, stage
+
     radius = r * alpha if r > 0 else 0.0
     budget = int(0.6 * max_elements)
     attempts = 0
     while True:
         attempts += 1
-        domain = regularize_shape(shape, radius)
+        info(f"Steklov: build {attempts}, regularization radius {radius:.3g}")
+        with stage(f"Steklov: regularizing the shape (build {attempts})"):
+            domain = regularize_shape(shape, radius)
         n_raw = sum(len(c.points) for c in domain.contours)
-        coarse, tol = coarsen_boundary(domain, budget)
+        with stage("Steklov: coarsening the boundary"):
+            coarse, tol = coarsen_boundary(domain, budget)
         # coarsening by more than half the radius brings boundary parts closer than an
         # element again (an indefinite operator): regularize more coarsely instead
         if radius > 0 and tol > 0.5 * radius and attempts < _MAX_ATTEMPTS:
@@ -1033,7 +1048,11 @@ def sketch_steklov(
             op = steklov(coarse, max_elements=int(max_elements))
         # near-touching parts the element budget does not resolve make the operator
         # indefinite (spurious negative modes): regularize more coarsely until it is not
-        if radius == 0 or attempts >= _MAX_ATTEMPTS or _is_psd(op):
+        if radius == 0 or attempts >= _MAX_ATTEMPTS:
+            break
+        with stage("Steklov: positive semi-definite check"):
+            psd = _is_psd(op)
+        if psd:
             break
         radius *= 1.5
     for w in caught:

@@ -3,7 +3,7 @@
 ::
 
     alphacontours gallery OUTDIR [SKETCH ...] [--figures 12,13,...] [--k K]
-                          [--steklov fem|bem] [--fmap-k K] [--n-alphas N]
+                          [--steklov bem] [--fmap-k K] [--n-alphas N]
 
 Without sketches, the bundled demo sketch. Fig. 19 (functional maps) pairs the sketches
 in order (1st with 2nd, ...). ``OUTDIR/index.html`` and ``OUTDIR/README.md`` list the
@@ -36,8 +36,14 @@ def register(subparsers: Any) -> None:
         help=f"comma-separated figure numbers (default: {','.join(FIGURES)})",
     )
     p.add_argument("--k", type=_positive_int, default=8, help="eigenfunctions drawn (default 8)")
-    p.add_argument("--steklov", choices=("fem", "bem"), default="fem")
-    p.add_argument("--fmap-k", type=_positive_int, default=None, help="size of the maps (20)")
+    p.add_argument(
+        "--steklov",
+        choices=("bem",),
+        default="bem",
+        help="Steklov operator of Fig. 12: the positive semi-definite boundary elements "
+        "(the only choice)",
+    )
+    p.add_argument("--fmap-k", type=_positive_int, default=None, help="size of the maps (30)")
     p.add_argument(
         "--n-alphas", type=_positive_int, default=None, help="alphas of the fmap search (5)"
     )

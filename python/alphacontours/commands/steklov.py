@@ -89,6 +89,7 @@ def register(subparsers: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from .._progress import stage
     from ..fields_plot import _colorbar_label, function_grid_figure
     from ..steklov import harmonic_extension, sketch_steklov, steklov_eigenpairs
 
@@ -113,7 +114,8 @@ def run(args: argparse.Namespace) -> int:
                 f"-k {args.k}: the boundary has only {op.n} elements ({n_zero} constant modes)"
             )
         while True:
-            evals, evecs = steklov_eigenpairs(op, k_solve)
+            with stage(f"Steklov: {k_solve} eigenpairs"):
+                evals, evecs = steklov_eigenpairs(op, k_solve)
             # skip the constants (0) and, should the operator be indefinite (warned
             # about), the spurious negative modes
             positive = np.flatnonzero(evals > 1e-9 * np.abs(evals).max())
@@ -130,7 +132,8 @@ def run(args: argparse.Namespace) -> int:
     mesh = None
     if args.on == "mesh":
         mesh = shape.triangulate()
-        values = harmonic_extension(op, u, mesh.vertices, boundary_tol=btol, outside="nearest")
+        with stage(f"Steklov: harmonic extension ({mesh.n_vertices} vertices)"):
+            values = harmonic_extension(op, u, mesh.vertices, boundary_tol=btol, outside="nearest")
         panels: list[Any] = [values[:, j] for j in range(len(chosen))]
         stroke_values = (
             np.concatenate([values[np.asarray(ids)] for ids in mesh.stroke_vertices])
@@ -139,7 +142,8 @@ def run(args: argparse.Namespace) -> int:
         )
     else:
         pts = np.concatenate(shape.strokes) if shape.strokes else np.zeros((0, 2))
-        stroke_values = harmonic_extension(op, u, pts, boundary_tol=btol, outside="nearest")
+        with stage(f"Steklov: harmonic extension ({len(pts)} samples)"):
+            stroke_values = harmonic_extension(op, u, pts, boundary_tol=btol, outside="nearest")
         offs = np.cumsum([0] + [len(s) for s in shape.strokes])
         panels = [
             [stroke_values[offs[i] : offs[i + 1], j] for i in range(len(shape.strokes))]
