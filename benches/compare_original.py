@@ -84,52 +84,145 @@ def picture(name: str, ours, ref: dict, out: Path) -> None:
     fig.savefig(out, dpi=72, bbox_inches="tight")
 
 
-def conservativeness(path: Path, factors=(1.0, 1.25, 2.0)) -> tuple[int, list[float]]:
-    """Share of close same-cluster pairs on two strokes whose segment leaves the shape."""
+#: A chord that leaves the shape by at most this many alphas is a hairline separation.
+HAIRLINE = 0.05
+
+
+def close_pairs(pts: np.ndarray, curve: np.ndarray, cluster: np.ndarray, radius: float):
+    """Across-the-strip pairs (a proxy of the paper's isoline pairs): each sample with its
+    nearest sample on another curve of the same cluster, if within ``radius``."""
+    from scipy.spatial import cKDTree
+
+    pairs = []
+    for c in np.unique(cluster):
+        idx = np.flatnonzero(cluster == c)
+        if len(idx) < 2:
+            continue
+        k = min(16, len(idx))
+        d, nb = cKDTree(pts[idx]).query(pts[idx], k=k, distance_upper_bound=radius)
+        for j in range(1, k):
+            ok = np.isfinite(d[:, j])
+            other = np.where(ok, idx[np.minimum(nb[:, j], len(idx) - 1)], -1)
+            good = ok & (curve[np.maximum(other, 0)] != curve[idx])
+            d[good, 1:] = np.inf  # keep the first such neighbour only
+            pairs.extend(zip(idx[good], other[good]))
+    return np.unique(np.sort(np.array(pairs, dtype=int).reshape(-1, 2), axis=1), axis=0)
+
+
+def separation_depths(geom, a: np.ndarray, b: np.ndarray, n_probes: int = 15) -> np.ndarray:
+    """For each chord ``a[i] b[i]``, how far it leaves the polygon ``geom`` (sketch
+    units): the largest distance to ``geom`` over ``n_probes`` interior points (0: the
+    chord stays inside, up to the probes)."""
+    import shapely
+
+    if len(a) == 0:
+        return np.zeros(0)
+    w = np.linspace(0.0, 1.0, n_probes + 2)[1:-1][None, :, None]
+    probe = (a[:, None, :] * (1 - w) + b[:, None, :] * w).reshape(-1, 2)
+    shapely.prepare(geom)
+    inside = shapely.contains_xy(geom, probe[:, 0], probe[:, 1])
+    depth = np.zeros(len(probe))
+    out = np.flatnonzero(~inside)
+    if len(out):
+        depth[out] = shapely.distance(geom, shapely.points(probe[out]))
+    return depth.reshape(len(a), n_probes).max(axis=1)
+
+
+def conservativeness(ref: dict, scap: Path, factors=(1.0, 1.25, 2.0)) -> dict:
+    """Separated close pairs on the original's curves of a cluster drawing, for our shape
+    at ``factors`` x the original's alpha and for the original's shape at its alpha."""
     from scipy.spatial import cKDTree
 
     import alphacontours as ac
+    from alphacontours.metrics import geometry_of, original_geometry
 
-    sk = ac.load(path)
-    base = ac.alpha_contours(sk)
+    sk = ac.load(scap)
     raw = np.concatenate(sk.strokes)
     raw_cluster = np.concatenate([np.full(len(s), c) for s, c in zip(sk.strokes, sk.clusters)])
-    tree = cKDTree(raw)
-    out = []
-    n_pairs = 0
+    curves = [np.asarray(c, float) for c in ref["curves"]]
+    pts = np.concatenate(curves)
+    curve = np.concatenate([np.full(len(c), i) for i, c in enumerate(curves)])
+    cluster = raw_cluster[cKDTree(raw).query(pts)[1]]
+    alpha = float(ref["alpha"])
+    pairs = close_pairs(pts, curve, cluster, alpha)
+    a, b = pts[pairs[:, 0]], pts[pairs[:, 1]]
+    res: dict = {"pairs": len(pairs), "alpha": alpha, "ours": [], "a": a, "b": b}
     for f in factors:
-        shape = base if f == 1.0 else ac.alpha_contours(sk, alpha=f * base.alpha)
-        pts = np.concatenate(shape.strokes)
-        curve = np.concatenate([np.full(len(s), i) for i, s in enumerate(shape.strokes)])
-        cluster = raw_cluster[tree.query(pts)[1]]
-        # across-the-strip pairs (a proxy of the paper's isoline pairs): each sample with
-        # its nearest sample on another stroke of the same cluster, if within alpha
-        pairs = []
-        for c in np.unique(cluster):
-            idx = np.flatnonzero(cluster == c)
-            if len(idx) < 2:
+        shape = ac.alpha_contours(curves, alpha=f * alpha, preprocess=False)
+        res["ours"].append(separation_depths(geometry_of(shape), a, b))
+    res["original"] = (
+        separation_depths(original_geometry(ref["contours"]), a, b)
+        if ref["status"] == "ok"
+        else None
+    )
+    return res
+
+
+def _shares(depth: np.ndarray | None, alpha: float) -> str:
+    if depth is None:
+        return "—"
+    genuine = np.mean(depth > HAIRLINE * alpha)
+    hair = np.mean((depth > 0) & (depth <= HAIRLINE * alpha))
+    return f"{100 * genuine:.2f}% ({100 * hair:.2f}%)"
+
+
+def separation_picture(name: str, ref: dict, res: dict, out: Path) -> None:
+    """Ours at alpha | original at alpha, the genuinely separated chords in red."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.collections import LineCollection
+    from matplotlib.figure import Figure
+
+    import alphacontours as ac
+    from alphacontours.metrics import geometry_of, original_geometry
+
+    curves = [np.asarray(c, float) for c in ref["curves"]]
+    ours = geometry_of(ac.alpha_contours(curves, alpha=ref["alpha"], preprocess=False))
+    fig = Figure(figsize=(12, 6))
+    axs = fig.subplots(1, 2)
+    for ax, g, depth, title in (
+        (axs[0], ours, res["ours"][0], "ours at alpha"),
+        (axs[1], original_geometry(ref["contours"]), res["original"], "original at alpha"),
+    ):
+        for p in getattr(g, "geoms", [g]):
+            if p.is_empty:
                 continue
-            k = min(16, len(idx))
-            d, nb = cKDTree(pts[idx]).query(pts[idx], k=k, distance_upper_bound=base.alpha)
-            for j in range(1, k):
-                ok = np.isfinite(d[:, j])
-                other = np.where(ok, idx[np.minimum(nb[:, j], len(idx) - 1)], -1)
-                good = ok & (curve[np.maximum(other, 0)] != curve[idx])
-                d[good, 1:] = np.inf  # keep the first such neighbour only
-                pairs.extend(zip(idx[good], other[good]))
-        pairs = np.unique(np.sort(np.array(pairs, dtype=int).reshape(-1, 2), axis=1), axis=0)
-        if f == 1.0:
-            n_pairs = len(pairs)
-        if len(pairs) == 0:
-            out.append(0.0)
-            continue
-        ts = np.linspace(0.0, 1.0, 9)[1:-1]
-        a, b = pts[pairs[:, 0]], pts[pairs[:, 1]]
-        w = ts[None, :, None]
-        probe = (a[:, None, :] * (1 - w) + b[:, None, :] * w).reshape(-1, 2)
-        inside = shape.contains(probe).reshape(len(pairs), len(ts)).all(axis=1)
-        out.append(float(1.0 - inside.mean()))
-    return n_pairs, out
+            ax.fill(*p.exterior.xy, color="#9ecae1", lw=0)
+            for h in p.interiors:
+                ax.fill(*h.xy, color="white", lw=0)
+        for c in curves:
+            ax.plot(c[:, 0], c[:, 1], "k-", lw=0.4)
+        sel = depth > HAIRLINE * res["alpha"]
+        segs = np.stack([res["a"][sel], res["b"][sel]], axis=1)
+        ax.add_collection(LineCollection(list(segs), colors="#d62728", linewidths=1.2))
+        ax.set_aspect("equal")
+        ax.invert_yaxis()
+        ax.set_title(
+            f"{title}: {int(sel.sum())} of {len(sel)} pairs separated by > {HAIRLINE:g} alpha"
+        )
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.suptitle(name)
+    fig.savefig(out, dpi=72, bbox_inches="tight")
+
+
+PRETZEL_NOTE = (
+    "**The remaining genuine cases.** *pretzel* (and to a lesser degree *lady*, "
+    "*fairydenc*, *loop*): each loop of the pretzel is drawn as two or three long passes "
+    "that run within alpha of each other in the middle and fan out at their ends. Gap "
+    "segments start at stroke endpoints only, so nothing joins two passes along their "
+    "middle: the strip between them is one face of the arrangement together with the "
+    "fanned-out ends, and a face is kept or carved as a whole. Where the passes diverge "
+    "the face holds an empty alpha-ball, so the whole face is carved, including its "
+    "narrow part where the passes are closer than alpha, and the pairs across it are "
+    "separated by a deep cut, not a hairline. This is the definition at work, not a "
+    "numerical effect: the original's shape has the same cuts (more of them: its clearance "
+    "to vertices overestimates the empty balls). The picture shows ours (left) and the "
+    "original (right) at alpha, genuinely separated chords in red. At 1.25 alpha most of "
+    "these strips close (the paper's remark on tight clusters leading to an "
+    "underestimated radius)."
+)
 
 
 def main() -> int:
@@ -268,24 +361,79 @@ def main() -> int:
         "",
         "## 4. Conservativeness on the cluster drawings (cf. the paper's Table 1)",
         "",
-        "Pairs of preprocessed samples on two different strokes of the same cluster "
-        "(cluster of the nearest raw sample), within alpha (the automatic alpha) of each other; "
-        "share whose connecting segment leaves the shape (7 probes along it), for the shape at "
-        "alpha, 1.25 alpha and 2 alpha. The paper's pairs come from StrokeStrip isolines, so the "
-        "figures are comparable in spirit only (paper: 0.8%, 0.3%, 0.2% on average).",
+        "On the original's own preprocessed curves of each cluster drawing (`curves` in "
+        "`reference/original_cpp/supplementary_sa_cluster/*.json`) and at its alpha, so that "
+        "ours and the original's shape are judged on the same pairs: each sample with its "
+        "nearest sample on another curve of the same cluster (cluster of the nearest raw "
+        "sample), if within alpha. A pair is *separated* when its chord leaves the shape; "
+        "we measure by how much (the largest distance to the shape over 15 points along "
+        f"the chord) and count a separation as **genuine** when the chord leaves the shape by "
+        f"more than {HAIRLINE:g} alpha, and as *hairline* (in brackets) when it leaves it by "
+        f"less (a chord grazing the contour where it is tight to the strokes). Ours: default "
+        "options at alpha, 1.25 alpha and 2 alpha; the original: its shape at alpha (it was "
+        "run at the automatic alpha only; — where it crashed). The paper's pairs come from "
+        "StrokeStrip isolines, so the figures are comparable in spirit only (paper: 0.8%, "
+        "0.3%, 0.2% on average).",
         "",
-        "| sketch | pairs | alpha | 1.25 alpha | 2 alpha |",
-        "|---|---|---|---|---|",
+        "| sketch | pairs | ours alpha | ours 1.25 alpha | ours 2 alpha | original alpha | "
+        "median depth, ours at alpha (alpha) |",
+        "|---|---|---|---|---|---|---|",
     ]
-    shares = []
-    for p in sorted(SHARED.glob("sketches/*/*_SA_cluster.scap")):
-        n, s = conservativeness(p)
-        shares.append(s)
-        lines.append(f"| {p.stem} | {n} | " + " | ".join(f"{100 * v:.2f}%" for v in s) + " |")
+    rows = []
+    for f in sorted((REF / "supplementary_sa_cluster").glob("*.json")):
+        ref = json.loads(f.read_text())
+        stem = ref["stem"]
+        scap = next(iter(sorted(SHARED.glob(f"sketches/*/{stem}.scap"))), None)
+        if scap is None:
+            continue
+        res = conservativeness(ref, scap)
+        al = res["alpha"]
+        d0 = res["ours"][0]
+        sep = d0[d0 > 0]
+        med = f"{np.median(sep) / al:.3f}" if len(sep) else "—"
+        lines.append(
+            f"| {stem} | {res['pairs']} | "
+            + " | ".join(_shares(d, al) for d in res["ours"])
+            + f" | {_shares(res['original'], al)} | {med} |"
+        )
+        rows.append(res)
         print(lines[-1], flush=True)
-    if shares:
-        m = np.mean(shares, axis=0)
-        lines.append("| **mean** | | " + " | ".join(f"**{100 * v:.2f}%**" for v in m) + " |")
+        if stem == "pretzel_SA_cluster" and res["original"] is not None:
+            separation_picture(stem, ref, res, PICS / "separations_pretzel.png")
+    if rows:
+
+        def mean_share(get, hair=False):
+            vals = []
+            for r in rows:
+                d = get(r)
+                if d is None:
+                    continue
+                t = HAIRLINE * r["alpha"]
+                vals.append(np.mean((d > 0) & (d <= t)) if hair else np.mean(d > t))
+            return 100 * np.mean(vals), len(vals)
+
+        cells = []
+        for i in range(3):
+            g, _ = mean_share(lambda r, i=i: r["ours"][i])
+            h, _ = mean_share(lambda r, i=i: r["ours"][i], True)
+            cells.append(f"**{g:.2f}% ({h:.2f}%)**")
+        g, n = mean_share(lambda r: r["original"])
+        h, _ = mean_share(lambda r: r["original"], True)
+        lines.append(
+            f"| **mean** | | {' | '.join(cells)} | **{g:.2f}% ({h:.2f}%)** ({n} drawings) | |"
+        )
+        both = [r for r in rows if r["original"] is not None]
+        g1 = 100 * np.mean([np.mean(r["ours"][0] > HAIRLINE * r["alpha"]) for r in both])
+        g2 = 100 * np.mean([np.mean(r["original"] > HAIRLINE * r["alpha"]) for r in both])
+        lines += [
+            "",
+            f"On the {len(both)} drawings where the original ran: genuine separations at alpha "
+            f"{g1:.2f}% (ours) vs {g2:.2f}% (original).",
+            "",
+            PRETZEL_NOTE,
+            "",
+            "![pretzel: genuinely separated pairs](original_differences/separations_pretzel.png)",
+        ]
     # 5. robustness to alpha and to the sampling (Fig. 18)
     lines += [
         "",
