@@ -225,6 +225,84 @@ PRETZEL_NOTE = (
 )
 
 
+def connectivity_hops(ref: dict, shape) -> dict:
+    """The original's gap segments that ours (with all of the original's options) does not
+    make, classified by how their two ends are connected by the curves inside the
+    endpoint's alpha-ball: 0 along one curve piece, 1 through one intersection, 2+ through
+    more curves, "none" not connected (the definition's gap-segment candidates)."""
+    from collections import deque
+
+    import shapely
+    from scipy.spatial import cKDTree
+
+    alpha = float(ref["alpha"])
+    curves = [np.asarray(c, float) for c in ref["curves"]]
+    lines = [shapely.LineString(c) for c in curves if len(c) >= 2]
+    tree = shapely.STRtree(lines)
+    ours = shape.gap_segments.reshape(-1, 4)
+    theirs = np.asarray(ref["gap_segments"], float).reshape(-1, 4)
+    # the reference prints 6 significant digits: match within 1e-2 units
+    d = cKDTree(np.vstack([ours, ours[:, [2, 3, 0, 1]]])).query(theirs)[0]
+    missing = theirs[d >= 1e-2]
+    ends = cKDTree(np.array([c[0] for c in curves] + [c[-1] for c in curves]))
+
+    def hops(p: np.ndarray, q: np.ndarray) -> int:
+        disk = shapely.Point(p).buffer(alpha * (1 + 1e-9), quad_segs=64)
+        pieces = []
+        for i in tree.query(disk):
+            g = lines[i].intersection(disk)
+            pieces += [x for x in getattr(g, "geoms", [g]) if x.geom_type == "LineString"]
+        P, Q = shapely.Point(p), shapely.Point(q)
+        src = [k for k, g in enumerate(pieces) if g.distance(P) < 1e-3]
+        dst = {k for k, g in enumerate(pieces) if g.distance(Q) < 1e-3}
+        dist = dict.fromkeys(src, 0)
+        todo = deque(src)
+        while todo:
+            u = todo.popleft()
+            if u in dst:
+                return dist[u]
+            for v in range(len(pieces)):
+                if v not in dist and pieces[u].distance(pieces[v]) < 1e-9:
+                    dist[v] = dist[u] + 1
+                    todo.append(v)
+        return 99
+
+    counts = {"0": 0, "1": 0, "2+": 0, "none": 0}
+    for sg in missing:
+        a, b = sg[:2], sg[2:]
+        h = [hops(x, y) for x, y in ((a, b), (b, a)) if ends.query(x)[0] < 1e-2]
+        h = max(h) if h else 99
+        counts["none" if h == 99 else "2+" if h >= 2 else str(h)] += 1
+    return {"ours": len(ours), "original": len(theirs), "missing": len(missing), **counts}
+
+
+CONNECTIVITY_NOTE = (
+    "**Why all of the original's options still miss 0.95 there.** The original's extra "
+    "area is closed by gap segments we do not make: between an endpoint and a sample "
+    "that the curves already connect *inside the endpoint's alpha-ball*, which the "
+    "definition (paper Sec. 4.1) excludes and we exclude. The original's test "
+    "(`ballContainsShortestPathBetweenPoints` in `main.cpp`) accepts a connection only "
+    "along the same curve or through the first intersection point it lists between the "
+    "two curves; a path through a third curve (column 2+) does not count, and connections "
+    "through one intersection (column 1) are often missed as well: the intersection "
+    "points are inserted into `curves` before the gap loop, but the test still compares "
+    "their pre-insertion fractional `segmentIdx` with the post-insertion sample indices "
+    "(so the checked stretch of the curve is shifted by the number of earlier insertions), "
+    "and a first intersection whose path leaves the ball ends the search. Each such "
+    "segment is a wall that closes a face: the largest region the original keeps and we "
+    "carve is bounded by such segments on each of these drawings (tu-berlin/4: a 286 "
+    "units^2 face near (394, 362) closed by six segments of 0.01 to 7 units at a "
+    "junction). Nearly all of the segments we make and the original does not join "
+    "unconnected points (the candidates of both), so the rest of the difference is the "
+    'choice among candidates. Reproducing it would take a `connectivity="original"` '
+    "option in the gap-candidate stage of the Rust core (an endpoint p of curve i and a "
+    "sample q of curve j are connected iff i = j and every sample between them lies "
+    "within alpha of p, or the first listed intersection X of i and j within alpha of p "
+    "has every sample of i between p and X and of j between q and X within alpha of p, "
+    "with the stale indices if bug-compatibility is wanted); we keep the definition."
+)
+
+
 def main() -> int:
     if not REF.is_dir():
         print(f"no reference data at {REF}: nothing to do")
@@ -327,6 +405,33 @@ def main() -> int:
             f"![{ref['id']}](original_differences/{png.name})",
             "",
         ]
+    # 2b. the remaining differences with all of the original's options
+    missing = [(r, ious) for r, _, ious in low if ious["original"] < 0.95]
+    if missing:
+        lines += [
+            "### Remaining differences with all of the original's options (IoU original < 0.95)",
+            "",
+            "Gap segments of the original that ours (all of the original's options) does not "
+            "make, by how their ends are connected by the curves inside the endpoint's "
+            "alpha-ball (0: along one curve piece, 1: through one intersection, 2+: through "
+            "more curves, none: not connected).",
+            "",
+            "| sketch | IoU original | our segments | original's | original's not ours | "
+            "connected: 0 | 1 | 2+ | none |",
+            "|---|---|---|---|---|---|---|---|---|",
+        ]
+        for ref, ious in missing:
+            curves = [np.asarray(c, float) for c in ref["curves"]]
+            shape = ac.alpha_contours(
+                curves, alpha=ref["alpha"], preprocess=False, **CONFIGS["original"]
+            )
+            h = connectivity_hops(ref, shape)
+            lines.append(
+                f"| {ref['id']} | {ious['original']:.3f} | {h['ours']} | {h['original']} | "
+                f"{h['missing']} | {h['0']} | {h['1']} | {h['2+']} | {h['none']} |"
+            )
+            print(lines[-1], flush=True)
+        lines += ["", CONNECTIVITY_NOTE, ""]
     # 3. convergence
     lines += [
         "## 3. The sample rule converges to the continuous one",

@@ -59,13 +59,18 @@ MAX_DEV, MIN_HIT = 0.10, 0.20
 
 
 def deform(points: np.ndarray, lo: np.ndarray, diag: float, rng) -> np.ndarray:
-    """The deformed copy's warp of (n, 2) points: smooth bumps, rotation, scale, jitter."""
+    """The deformed copy's warp of (n, 2) points: smooth bumps, rotation, scale, and (with
+    ``rng``) a jitter of a fifth of the stroke's median point spacing (so that densely
+    sampled strokes do not turn into zig-zags)."""
     q = (points - lo) / diag
     q = q + 0.03 * np.stack([np.sin(4.0 * q[:, 1] + 0.3), np.sin(3.0 * q[:, 0] + 1.1)], axis=1)
     th = np.radians(20.0)
     R = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
     out = (q @ R.T) * 1.2 * diag + lo + 0.5 * diag
-    return out + rng.normal(scale=0.0005 * diag, size=out.shape) if rng is not None else out
+    if rng is None or len(out) < 2:
+        return out
+    spacing = float(np.median(np.linalg.norm(np.diff(out, axis=0), axis=1)))
+    return out + rng.normal(scale=0.2 * spacing, size=out.shape)
 
 
 def fmap_table(pairs, out: Path | None, n_alphas: int | None, k: int | None) -> None:

@@ -166,7 +166,13 @@ def correspondence_figure(
     t1, t2 = titles or ("sketch 1", "sketch 2")
     ax1.set_title(f"{t1} (alpha {result.alpha[0]:.4g})", fontsize=9)
     ax2.set_title(f"{t2} (alpha {result.alpha[1]:.4g})", fontsize=9)
-    e = result.energy[result.best_index]
+    i = result.best_index
     f = "" if result.factor is None else f", {result.factor:.3g} x automatic alpha"
-    fig.suptitle(f"functional map, k = {result.k}{f}, energy {e:.4g}", fontsize=10)
+    q = result.quality
+    hits = f", hits {100 * q['hit_share']:.0f} % of the samples" if q else ""
+    fig.suptitle(
+        f"functional map, k = {result.k}{f}, relative energy "
+        f"{result.relative_energy[i]:.3g}{hits}",
+        fontsize=10,
+    )
     return fig
