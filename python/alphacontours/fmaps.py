@@ -328,6 +328,21 @@ def _subsample(
     )
 
 
+def _single_thread_blas() -> Any:
+    """A context in which BLAS runs on one thread (``threadpoolctl``; a no-op without it).
+
+    ZoomOut's products are tiny (600 x 30); on a loaded machine waking BLAS threads for
+    each costs 10 to 40 ms, far more than the product (measured: 38 ms per
+    :func:`fmap_from_pointwise` call with 2 threads under a load of 10)."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - optional
+        import contextlib
+
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1, user_api="blas")
+
+
 def zoomout(
     basis1: SpectralBasis,
     basis2: SpectralBasis,
@@ -395,6 +410,23 @@ def zoomout(
         raise SketchError(f"zoomout: D0 must be {C.shape}, got {D.shape}")
     kc = C.shape[0]
     f1, f2 = s1.feat, s2.feat
+    with _single_thread_blas():
+        return _zoomout_loop(C, D, kc, k, step, bijective, return_c21, s1, s2, f1, f2)
+
+
+def _zoomout_loop(
+    C: np.ndarray,
+    D: np.ndarray,
+    kc: int,
+    k: int,
+    step: int,
+    bijective: bool,
+    return_c21: bool,
+    s1: _Sampled,
+    s2: _Sampled,
+    f1: np.ndarray | None,
+    f2: np.ndarray | None,
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     while True:
         kn = min(kc + step, k)
         if bijective:
