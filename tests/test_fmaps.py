@@ -227,7 +227,7 @@ def test_outputs(tmp_path: Path, pair_result) -> None:
     assert cols.shape == (len(r.points1), 3) and cols.min() >= 0 and cols.max() <= 1
 
 
-def test_cli_fmap(tmp_path: Path, synthetic_pair) -> None:
+def test_cli_fmap(tmp_path: Path, synthetic_pair, capsys) -> None:
     sk1, sk2, _ = synthetic_pair
     a, b = tmp_path / "a.json", tmp_path / "b.json"
     sk1.save_json(a)
@@ -273,7 +273,9 @@ def test_cli_fmap(tmp_path: Path, synthetic_pair) -> None:
     assert d["k"] == 6 and d["alpha"] == pytest.approx([a1, 1.5 * a1])
     assert d["landmarks"] == [[[0.0, 0.0], [300.0, -70.0]]]
     assert not list(tmp_path.glob(".*tmp*"))  # atomic writes leave no temporary file
-    for bad in (
+    from alphacontours.cli import main
+
+    for bad in (  # in process: each would otherwise pay a Python start-up
         ["-o", str(tmp_path / "x.txt")],
         ["--out-correspondence", str(tmp_path / "x.csv")],
         ["--out-correspondence", str(a)],
@@ -281,9 +283,12 @@ def test_cli_fmap(tmp_path: Path, synthetic_pair) -> None:
         ["-o", str(out), "--alpha", "1,2,3"],
         [],
     ):
-        r = subprocess.run([*cmd, *bad], capture_output=True, text=True, timeout=120)
-        assert r.returncode == 2, (bad, r.stderr)
-        assert r.stderr.startswith("alphacontours: error: ") and "Traceback" not in r.stderr
+        capsys.readouterr()
+        with pytest.raises(SystemExit) as exc:
+            main(["fmap", str(a), str(b), *bad])
+        assert exc.value.code == 2, bad
+        err = capsys.readouterr().err
+        assert err.startswith("alphacontours: error: ") and "Traceback" not in err, err
 
 
 # --------------------------------------------------------------------------------------

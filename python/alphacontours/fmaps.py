@@ -239,8 +239,8 @@ def nearest_rows(target: np.ndarray, query: np.ndarray, chunk: int = 2048) -> np
     A k-d tree in low dimensions; above 12 columns (spectral embeddings, where k-d trees
     degrade to a slow linear scan) a brute-force search: :func:`scipy.spatial.distance.cdist`
     for small sets (ZoomOut's working sets: no BLAS thread start-up), else blocked matrix
-    products ``|t|^2 - 2 q.t`` in float32 (the embeddings are O(1); float32 keeps the
-    nearest row unless two are within ~1e-6 of each other), ``chunk`` query rows at a time.
+    products ``|t|^2 - 2 q.t`` (float64: float32 misorders near ties, e.g. a shape's
+    self-map), ``chunk`` query rows at a time.
     """
     t = np.ascontiguousarray(target, dtype=np.float64)
     q = np.ascontiguousarray(query, dtype=np.float64)
@@ -250,12 +250,10 @@ def nearest_rows(target: np.ndarray, query: np.ndarray, chunk: int = 2048) -> np
         from scipy.spatial.distance import cdist
 
         return np.argmin(cdist(q, t, "sqeuclidean"), axis=1).astype(np.int64)
-    t32 = t.astype(np.float32)
-    q32 = q.astype(np.float32)
-    tn = np.einsum("ij,ij->i", t32, t32)
+    tn = np.einsum("ij,ij->i", t, t)
     out = np.empty(len(q), dtype=np.int64)
     for a in range(0, len(q), chunk):
-        d = tn[None, :] - 2.0 * (q32[a : a + chunk] @ t32.T)
+        d = tn[None, :] - 2.0 * (q[a : a + chunk] @ t.T)
         out[a : a + chunk] = np.argmin(d, axis=1)
     return out
 

@@ -176,6 +176,9 @@ def run(args: argparse.Namespace) -> int:
         _check_output(args.out_correspondence, inputs, (".json", ".npz"), "correspondence")
     if not args.output and not args.out_correspondence:
         raise SketchError("nothing to write: give -o MAP.png and/or --out-correspondence FILE")
+    landmarks = landmark_rows(args.landmark) if args.landmark else None
+    if args.step is not None and len(args.step) > 2:
+        raise SketchError(f"--step: expected H or H1,H2, got {len(args.step)} numbers")
     sk1, sk2 = load(args.sketch1), load(args.sketch2)
     kw: dict[str, Any] = {
         "verbose": not args.quiet,
@@ -192,11 +195,9 @@ def run(args: argparse.Namespace) -> int:
     elif args.n_alphas is not None:
         kw["n_alphas"] = args.n_alphas
     if args.step is not None:
-        if len(args.step) > 2:
-            raise SketchError(f"--step: expected H or H1,H2, got {len(args.step)} numbers")
         kw["sketch_step"] = (args.step[0], args.step[-1])
-    if args.landmark:
-        kw["landmarks"] = landmark_rows(args.landmark)
+    if landmarks is not None:
+        kw["landmarks"] = landmarks
     if args.prior_weight is not None:
         kw["prior_weight"] = args.prior_weight
     if args.min_piece_share is not None:
