@@ -291,7 +291,7 @@ CONNECTIVITY_NOTE = (
     "and a first intersection whose path leaves the ball ends the search. Each such "
     "segment is a wall that closes a face: the largest region the original keeps and we "
     "carve is bounded by such segments on each of these drawings (tu-berlin/4: a 286 "
-    "units^2 face near (394, 362) closed by six segments of 0.01 to 7 units at a "
+    "units^2 face near (394, 362) closed by six segments of 0.01 to 8 units at a "
     "junction). Nearly all of the segments we make and the original does not join "
     "unconnected points (the candidates of both), so the rest of the difference is the "
     'choice among candidates. Reproducing it would take a `connectivity="original"` '
