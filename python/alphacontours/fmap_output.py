@@ -171,8 +171,7 @@ def correspondence_figure(
     q = result.quality
     hits = f", hits {100 * q['hit_share']:.0f} % of the samples" if q else ""
     fig.suptitle(
-        f"functional map, k = {result.k}{f}, relative energy "
-        f"{result.relative_energy[i]:.3g}{hits}",
+        f"functional map, k = {result.k}{f}, relative energy {result.relative_energy[i]:.3g}{hits}",
         fontsize=10,
     )
     return fig
