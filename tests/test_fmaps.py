@@ -409,3 +409,25 @@ def test_corpus_pair_does_not_collapse(shared) -> None:
     q = r.quality
     assert q["median_deviation"] <= 0.10, q
     assert q["hit_share"] >= 0.20, q
+
+
+def test_interior_points_on_a_thin_shape_bound_the_grid(monkeypatch) -> None:
+    """An outline-only sketch: the shape is slivers around the strokes (area ~1 in a box of
+    ~1e4). The alignment's area samples once asked for 22 million containment tests here
+    (the viewer's fmap timed out)."""
+    t = np.linspace(0.0, 6.0, 80)
+    sk = ac.Sketch([np.c_[100 + 60 * np.cos(t), 100 + 40 * np.sin(t)]])
+    shape = ac.alpha_contours(sk)
+    x0, y0, x1, y1 = shape.bbox
+    assert shape.area < 1e-2 * (x1 - x0) * (y1 - y0)
+    asked = []
+    real = type(shape).contains
+
+    def counting(self, points, **kw):
+        asked.append(len(points))
+        return real(self, points, **kw)
+
+    monkeypatch.setattr(type(shape), "contains", counting)
+    pts = FP.interior_points(shape, n=2500)
+    assert sum(asked) <= 40 * 2500
+    assert len(pts) >= len(np.concatenate(shape.strokes))  # the stroke samples were added

@@ -272,23 +272,28 @@ def align_frames(
     return best, {"rotation_deg": best_rot, "chamfer": best_score, "box_chamfer": box_score}
 
 
-def interior_points(shape: Any, n: int = 2500) -> np.ndarray:
+def interior_points(shape: Any, n: int = 2500, max_grid: int = 40) -> np.ndarray:
     """About ``n`` points of a square grid inside ``shape`` (holes excluded): the area
     that :func:`align_frames` lays onto each other. Hatching and overdrawn strokes weigh
-    by the area they cover, not by their number of samples."""
+    by the area they cover, not by their number of samples.
+
+    The grid has at most ``max_grid * n`` nodes over the bounding box, so that a thin
+    shape (strokes with slivers around them, a tiny area in a large box) does not ask for
+    millions of containment tests; when fewer than ``n / 4`` nodes fall inside, the
+    stroke samples are added."""
     x0, y0, x1, y1 = shape.bbox
     area = float(shape.area)
+    box = max((x1 - x0) * (y1 - y0), 0.0)
     if not (area > 0):
         raise SketchError("interior_points: the shape has no area")
-    h = math.sqrt(area / max(int(n), 1))
+    h = max(math.sqrt(area / max(int(n), 1)), math.sqrt(box / (max_grid * max(int(n), 1))))
     xs = np.arange(x0 + 0.5 * h, x1, h)
     ys = np.arange(y0 + 0.5 * h, y1, h)
     grid = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
-    inside = np.asarray(shape.contains(grid), dtype=bool)
-    pts = grid[inside]
-    if len(pts) < 3:
-        pts = np.concatenate(shape.strokes) if shape.strokes else grid
-    return pts
+    pts = grid[np.asarray(shape.contains(grid), dtype=bool)] if len(grid) else grid
+    if len(pts) < max(3, n // 4) and shape.strokes:
+        pts = np.concatenate([pts, *shape.strokes])
+    return pts if len(pts) >= 3 else grid
 
 
 def frame_features(
