@@ -21,12 +21,11 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
-import sys
 from pathlib import Path
 from typing import Any
 
 from ..errors import SketchError
+from ._args import output_path, report_warnings
 from ._args import positive_int as _positive_int
 
 
@@ -41,6 +40,8 @@ def _alphas(text: str) -> list[float]:
 
 
 def _alpha_pair(text: str) -> list[float]:
+    if text.strip() == "auto":
+        return []  # each sketch's automatic alpha
     vals = _alphas(text)
     if len(vals) > 2:
         raise argparse.ArgumentTypeError(f"expected A or A1,A2, got {text!r}")
@@ -108,8 +109,9 @@ def register(subparsers: Any) -> None:
         "--alpha",
         type=_alpha_pair,
         default=None,
-        metavar="A[,A2]",
-        help="one alpha (both sketches) or one per sketch: no line search",
+        metavar="auto|A[,A2]",
+        help="one alpha (both sketches) or one per sketch, or auto (each sketch's "
+        "automatic alpha): no line search",
     )
     p.add_argument(
         "--step",
@@ -152,36 +154,36 @@ def register(subparsers: Any) -> None:
         action="store_true",
         help="plain one-directional ZoomOut (default: bidirectional with bijectivity)",
     )
-    p.add_argument("--quiet", action="store_true", help="no per-alpha lines")
+    p.add_argument(
+        "--quiet",
+        action="store_true",
+        help="no per-alpha lines (they are shown at -v; kept for compatibility)",
+    )
     p.set_defaults(func=run)
 
 
-def _check_output(path: str, inputs: list[str], suffixes: tuple[str, ...], what: str) -> None:
-    if Path(path).suffix.lower() not in suffixes:
-        raise SketchError(f"{path}: unknown {what} format (expected {' or '.join(suffixes)})")
-    for i in inputs:
-        if os.path.exists(path) and os.path.samefile(path, i):
-            raise SketchError(f"{path}: refusing to write over the input sketch")
-
-
 def run(args: argparse.Namespace) -> int:
+    from .._progress import stage, verbosity
     from ..fmap_prior import landmark_rows
     from ..fmaps import correspondence_figure, fmap_sketches, save_correspondence, save_figure
     from ..io import load
 
-    inputs = [args.sketch1, args.sketch2]
-    if args.output:
-        _check_output(args.output, inputs, (".png", ".svg", ".pdf"), "picture")
-    if args.out_correspondence:
-        _check_output(args.out_correspondence, inputs, (".json", ".npz"), "correspondence")
     if not args.output and not args.out_correspondence:
         raise SketchError("nothing to write: give -o MAP.png and/or --out-correspondence FILE")
+    inputs = (args.sketch1, args.sketch2)
+    if args.output:
+        output_path(args.output, (".png", ".svg", ".pdf"), inputs=inputs, what="picture format")
+    if args.out_correspondence:
+        output_path(
+            args.out_correspondence, (".json", ".npz"), option="--out-correspondence",
+            inputs=inputs, what="correspondence format",
+        )  # fmt: skip
     landmarks = landmark_rows(args.landmark) if args.landmark else None
     if args.step is not None and len(args.step) > 2:
         raise SketchError(f"--step: expected H or H1,H2, got {len(args.step)} numbers")
     sk1, sk2 = load(args.sketch1), load(args.sketch2)
     kw: dict[str, Any] = {
-        "verbose": not args.quiet,
+        "verbose": not args.quiet and verbosity() >= 2,  # per-alpha lines at -v
         "bijective": not args.unidirectional,
         "init": args.init,
     }
@@ -191,6 +193,9 @@ def run(args: argparse.Namespace) -> int:
         kw["alphas"] = args.alphas
     elif args.alpha is not None:
         a = args.alpha
+        if not a:  # auto
+            st = args.step or [None]
+            a = [sk1.automatic_alpha(st[0]), sk2.automatic_alpha(st[-1])]
         kw["alphas"] = [(a[0], a[-1])]
     elif args.n_alphas is not None:
         kw["n_alphas"] = args.n_alphas
@@ -202,9 +207,9 @@ def run(args: argparse.Namespace) -> int:
         kw["prior_weight"] = args.prior_weight
     if args.min_piece_share is not None:
         kw["min_piece_share"] = args.min_piece_share
-    res = fmap_sketches(sk1, sk2, **kw)
-    for w in res.warnings[:5]:
-        print(f"alphacontours: warning: {' '.join(w.split())}", file=sys.stderr)
+    with stage("fmap: alpha line search and ZoomOut"):
+        res = fmap_sketches(sk1, sk2, **kw)
+    report_warnings(res.warnings)
     try:
         if args.output:
             fig = correspondence_figure(

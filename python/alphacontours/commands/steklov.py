@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from .._progress import stage
 from ..errors import SketchError
 from ._args import load_shape, positive_int
 from .eigs import (
@@ -89,7 +90,6 @@ def register(subparsers: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .._progress import stage
     from ..fields_plot import _colorbar_label, function_grid_figure
     from ..steklov import harmonic_extension, sketch_steklov, steklov_eigenpairs
 
@@ -104,7 +104,10 @@ def run(args: argparse.Namespace) -> int:
     shape = load_shape(args)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        built = sketch_steklov(shape, regularize=args.regularize, max_elements=args.max_elements)
+        with stage("steklov: boundary-element operator"):
+            built = sketch_steklov(
+                shape, regularize=args.regularize, max_elements=args.max_elements
+            )
         op, domain, coarse = built.operator, built.domain, built.boundary
         radius, tol = built.radius, built.tolerance
         n_zero = op.kernel.shape[1]
@@ -114,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
                 f"-k {args.k}: the boundary has only {op.n} elements ({n_zero} constant modes)"
             )
         while True:
-            with stage(f"Steklov: {k_solve} eigenpairs"):
+            with stage(f"steklov: {k_solve} eigenpairs of {op.n} elements"):
                 evals, evecs = steklov_eigenpairs(op, k_solve)
             # skip the constants (0) and, should the operator be indefinite (warned
             # about), the spurious negative modes
@@ -132,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
     mesh = None
     if args.on == "mesh":
         mesh = shape.triangulate()
-        with stage(f"Steklov: harmonic extension ({mesh.n_vertices} vertices)"):
+        with stage(f"steklov: harmonic extension to {mesh.n_vertices} vertices"):
             values = harmonic_extension(op, u, mesh.vertices, boundary_tol=btol, outside="nearest")
         panels: list[Any] = [values[:, j] for j in range(len(chosen))]
         stroke_values = (
@@ -142,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
         )
     else:
         pts = np.concatenate(shape.strokes) if shape.strokes else np.zeros((0, 2))
-        with stage(f"Steklov: harmonic extension ({len(pts)} samples)"):
+        with stage(f"steklov: harmonic extension to {len(pts)} samples"):
             stroke_values = harmonic_extension(op, u, pts, boundary_tol=btol, outside="nearest")
         offs = np.cumsum([0] + [len(s) for s in shape.strokes])
         panels = [
@@ -164,7 +167,7 @@ def run(args: argparse.Namespace) -> int:
     titles = [rf"$\lambda_{{{int(i)}}}$ = {float(evals[i]):.4g}" for i in chosen]
     if out is not None:
         outline = [c.points for c in coarse.contours] if mesh is None else None
-        fig = function_grid_figure(
+        fig = function_grid_figure(  # drawing takes ~1 s
             panels,
             strokes=shape.strokes,
             mesh=mesh,
