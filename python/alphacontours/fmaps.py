@@ -50,25 +50,18 @@ in stroke order: :attr:`FmapResult.points1` / ``points2``), which are mesh verti
 from __future__ import annotations
 
 import itertools
-import json
 import math
 import os
-import time
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Union
 
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ._files import atomic_open, atomic_write
 from .errors import AlphaContoursError, SketchError
 
 if TYPE_CHECKING:
-    from matplotlib.figure import Figure
-
     from .mesh import SketchMesh
-    from .sketch import Sketch
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -82,15 +75,22 @@ __all__ = [
     "fmap_from_pointwise",
     "fmap_sketches",
     "functional_map",
+    "nearest_rows",
     "pointwise_map",
+    "relative_commutativity_energy",
     "save_correspondence",
+    "save_figure",
     "sign_candidates",
     "spectral_basis",
     "zoomout",
 ]
 
 #: Default number of eigenfunctions of the final map.
-DEFAULT_K = 20
+DEFAULT_K = 30
+#: Default weight of the frame prior in the pointwise maps (see :func:`fmap_sketches`).
+DEFAULT_PRIOR_WEIGHT = 1.0
+#: A map hitting a smaller share of the target's samples is degenerate.
+DEFAULT_MIN_HIT_SHARE = 0.2
 #: Default number of alphas of the line search over [alpha', 2 alpha'].
 DEFAULT_N_ALPHAS = 5
 
@@ -185,6 +185,8 @@ def pointwise_map(
     phi1: np.ndarray,
     phi2: np.ndarray,
     C21: np.ndarray | None = None,
+    feat1: np.ndarray | None = None,
+    feat2: np.ndarray | None = None,
 ) -> np.ndarray:
     """The pointwise map ``T21`` encoded by a functional map ``C12``.
 
@@ -200,6 +202,9 @@ def pointwise_map(
         The map from 2 to 1. When given, the map is also asked to invert the pointwise
         map of ``C21`` (bijectivity, Ren et al. 2021): ``T21[j]`` minimises
         ``|Phi1[i] - Phi2[j] C12|^2 + |Phi1[i] C21 - Phi2[j]|^2``.
+    feat1, feat2 : (n1, d), (n2, d) arrays, optional
+        Features of the rows (already weighted; e.g. the frame prior's positions times
+        its weight): the term ``|feat1[i] - feat2[j]|^2`` is added to the distance.
 
     Returns
     -------
@@ -225,8 +230,35 @@ def pointwise_map(
             raise SketchError(f"pointwise_map: C21 must be {(k1, k2)}, got {D.shape}")
         target = np.hstack([target, target @ D])
         query = np.hstack([query, p2[:, :k2]])
-    _, idx = cKDTree(target).query(query)
-    return np.asarray(idx, dtype=np.int64)
+    if feat1 is not None and feat2 is not None:
+        target = np.hstack([target, np.asarray(feat1, dtype=np.float64)])
+        query = np.hstack([query, np.asarray(feat2, dtype=np.float64)])
+    return nearest_rows(target, query)
+
+
+def nearest_rows(target: np.ndarray, query: np.ndarray, chunk: int = 2048) -> np.ndarray:
+    """For each row of ``query`` the index of the nearest row of ``target`` (Euclidean).
+
+    A k-d tree in low dimensions; above 12 columns (spectral embeddings, where k-d trees
+    degrade to a slow linear scan) a brute-force search: :func:`scipy.spatial.distance.cdist`
+    for small sets (ZoomOut's working sets: no BLAS thread start-up), else blocked matrix
+    products ``|t|^2 - 2 q.t`` (float64: float32 misorders near ties, e.g. a shape's
+    self-map), ``chunk`` query rows at a time.
+    """
+    t = np.ascontiguousarray(target, dtype=np.float64)
+    q = np.ascontiguousarray(query, dtype=np.float64)
+    if t.shape[1] <= 12:
+        return np.asarray(cKDTree(t).query(q)[1], dtype=np.int64)
+    if len(t) * len(q) <= 2_000_000:
+        from scipy.spatial.distance import cdist
+
+        return np.argmin(cdist(q, t, "sqeuclidean"), axis=1).astype(np.int64)
+    tn = np.einsum("ij,ij->i", t, t)
+    out = np.empty(len(q), dtype=np.int64)
+    for a in range(0, len(q), chunk):
+        d = tn[None, :] - 2.0 * (q[a : a + chunk] @ t.T)
+        out[a : a + chunk] = np.argmin(d, axis=1)
+    return out
 
 
 def fmap_from_pointwise(
@@ -278,9 +310,12 @@ class _Sampled:
     idx: np.ndarray  # vertex indices
     phi: np.ndarray  # evecs[idx]
     weights: np.ndarray  # unit-area mass gathered at each sample
+    feat: np.ndarray | None = None  # weighted prior features at the samples
 
 
-def _subsample(basis: SpectralBasis, n_samples: int | None) -> _Sampled:
+def _subsample(
+    basis: SpectralBasis, n_samples: int | None, feat: np.ndarray | None = None
+) -> _Sampled:
     v = np.asarray(basis.mesh.vertices, dtype=np.float64)
     if n_samples is None or n_samples >= len(v):
         idx = np.arange(len(v))
@@ -289,7 +324,24 @@ def _subsample(basis: SpectralBasis, n_samples: int | None) -> _Sampled:
         idx = _farthest_points(v, int(n_samples))
         _, owner = cKDTree(v[idx]).query(v)
         w = np.bincount(owner, weights=basis.mass, minlength=len(idx))
-    return _Sampled(idx=idx, phi=basis.evecs[idx], weights=w)
+    return _Sampled(
+        idx=idx, phi=basis.evecs[idx], weights=w, feat=None if feat is None else feat[idx]
+    )
+
+
+def _single_thread_blas() -> Any:
+    """A context in which BLAS runs on one thread (``threadpoolctl``; a no-op without it).
+
+    ZoomOut's products are tiny (600 x 30); on a loaded machine waking BLAS threads for
+    each costs 10 to 40 ms, far more than the product (measured: 38 ms per
+    :func:`fmap_from_pointwise` call with 2 threads under a load of 10)."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - optional
+        import contextlib
+
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 def zoomout(
@@ -302,6 +354,7 @@ def zoomout(
     n_samples: int | None = 600,
     bijective: bool = True,
     return_c21: bool = False,
+    D0: np.ndarray | None = None,
     _samples: tuple[_Sampled, _Sampled] | None = None,
 ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """ZoomOut refinement (Melzi et al. 2019) of an initial functional map.
@@ -329,6 +382,8 @@ def zoomout(
         (``C21`` is then the adjoint ``C12.T``).
     return_c21 : bool
         Also return ``C21``.
+    D0 : (k0, k0) array, optional
+        Initial map from 2 to 1 (default ``C0.T``).
 
     Returns
     -------
@@ -351,19 +406,39 @@ def zoomout(
             _subsample(basis2, n_samples),
         )
     )
-    D = C.T.copy()
+    D = C.T.copy() if D0 is None else np.asarray(D0, dtype=np.float64)
+    if D.shape != C.shape:
+        raise SketchError(f"zoomout: D0 must be {C.shape}, got {D.shape}")
     kc = C.shape[0]
+    f1, f2 = s1.feat, s2.feat
+    with _single_thread_blas():
+        return _zoomout_loop(C, D, kc, k, step, bijective, return_c21, s1, s2, f1, f2)
+
+
+def _zoomout_loop(
+    C: np.ndarray,
+    D: np.ndarray,
+    kc: int,
+    k: int,
+    step: int,
+    bijective: bool,
+    return_c21: bool,
+    s1: _Sampled,
+    s2: _Sampled,
+    f1: np.ndarray | None,
+    f2: np.ndarray | None,
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     while True:
         kn = min(kc + step, k)
         if bijective:
-            T21 = pointwise_map(C, s1.phi, s2.phi, D)
-            T12 = pointwise_map(D, s2.phi, s1.phi, C)
+            T21 = pointwise_map(C, s1.phi, s2.phi, D, f1, f2)
+            T12 = pointwise_map(D, s2.phi, s1.phi, C, f2, f1)
             C, D = (
                 fmap_from_pointwise(T21, s1.phi, s2.phi, s2.weights, kn, kn),
                 fmap_from_pointwise(T12, s2.phi, s1.phi, s1.weights, kn, kn),
             )
         else:
-            T21 = pointwise_map(C, s1.phi, s2.phi)
+            T21 = pointwise_map(C, s1.phi, s2.phi, None, f1, f2)
             C = fmap_from_pointwise(T21, s1.phi, s2.phi, s2.weights, kn, kn)
             D = C.T.copy()
         if kc >= k:
@@ -417,9 +492,12 @@ class FunctionalMap:
         Laplacian-commutativity energy of ``C`` (unit-area eigenvalues, Eq. 1).
     basis1, basis2 : SpectralBasis
     candidates : list of dict
-        Each initial sign pattern: ``{"signs", "screen_energy", "energy"}`` (``energy``
-        only for those refined up to ``k``).
+        Each initial map: ``{"signs", "screen_energy", "energy"}`` (``energy`` only for
+        those refined up to ``k``; ``signs`` is ``"prior"`` for the frame prior's map).
     bijective : bool
+    feat1, feat2 : (V_i, d) float64 or None
+        The prior's features of every vertex, already multiplied by its weight (see
+        :func:`functional_map`); they take part in the pointwise maps.
     """
 
     C: np.ndarray
@@ -429,11 +507,27 @@ class FunctionalMap:
     basis2: SpectralBasis
     candidates: list[dict[str, Any]] = field(default_factory=list)
     bijective: bool = True
+    feat1: np.ndarray | None = None
+    feat2: np.ndarray | None = None
 
     @property
     def k(self) -> int:
         """Size of the map."""
         return int(self.C.shape[0])
+
+    @property
+    def relative_energy(self) -> float:
+        """:func:`relative_commutativity_energy` of ``C`` (dimensionless, 0 to 2)."""
+        return relative_commutativity_energy(self.C, self.basis1.evals, self.basis2.evals)
+
+    def _feats(
+        self, idx1: np.ndarray | None, idx2: np.ndarray | None
+    ) -> tuple[np.ndarray | None, np.ndarray | None]:
+        if self.feat1 is None or self.feat2 is None:
+            return None, None
+        f1 = self.feat1 if idx1 is None else self.feat1[idx1]
+        f2 = self.feat2 if idx2 is None else self.feat2[idx2]
+        return f1, f2
 
     def pointwise21(
         self, idx1: np.ndarray | None = None, idx2: np.ndarray | None = None
@@ -442,7 +536,8 @@ class FunctionalMap:
         every vertex)."""
         p1 = self.basis1.evecs if idx1 is None else self.basis1.evecs[idx1]
         p2 = self.basis2.evecs if idx2 is None else self.basis2.evecs[idx2]
-        return pointwise_map(self.C, p1, p2, self.C21 if self.bijective else None)
+        f1, f2 = self._feats(idx1, idx2)
+        return pointwise_map(self.C, p1, p2, self.C21 if self.bijective else None, f1, f2)
 
     def pointwise12(
         self, idx1: np.ndarray | None = None, idx2: np.ndarray | None = None
@@ -451,7 +546,26 @@ class FunctionalMap:
         every vertex)."""
         p1 = self.basis1.evecs if idx1 is None else self.basis1.evecs[idx1]
         p2 = self.basis2.evecs if idx2 is None else self.basis2.evecs[idx2]
-        return pointwise_map(self.C21, p2, p1, self.C if self.bijective else None)
+        f1, f2 = self._feats(idx1, idx2)
+        return pointwise_map(self.C21, p2, p1, self.C if self.bijective else None, f2, f1)
+
+
+def relative_commutativity_energy(C12: np.ndarray, evals1: np.ndarray, evals2: np.ndarray) -> float:
+    """Eq. 1 relative to the spectra: ``||C L1 - L2 C||^2 / (||C L1||^2 + ||L2 C||^2)``.
+
+    Dimensionless, in ``[0, 2]`` (0: ``C`` commutes with the Laplacians; about 1: no
+    relation). Unlike :func:`commutativity_energy` it does not grow with the eigenvalues,
+    which grow with alpha and with the number of thin parts, so it compares maps at
+    different alphas; and extra (near-)zero eigenvalues of pieces do not make it small.
+    """
+    C = np.asarray(C12, dtype=np.float64)
+    k2, k1 = C.shape
+    l1 = np.asarray(evals1, dtype=np.float64)[:k1]
+    l2 = np.asarray(evals2, dtype=np.float64)[:k2]
+    a = C * l1[None, :]
+    b = l2[:, None] * C
+    den = float(np.sum(a**2) + np.sum(b**2))
+    return float(np.sum((a - b) ** 2) / den) if den > 0 else 0.0
 
 
 def _as_basis(obj: Any, k: int) -> SpectralBasis:
@@ -473,18 +587,30 @@ def functional_map(
     bijective: bool = True,
     signs: str = "auto",
     sign_ratio: float = 0.8,
+    prior: tuple[np.ndarray, np.ndarray] | None = None,
+    prior_weight: float = 1.0,
 ) -> FunctionalMap:
     """A functional map between two meshes without descriptors.
 
-    Candidate initial maps are ``diag(s)`` on the first ``k0`` eigenfunctions, ``s`` a
-    sign pattern (the constant first function keeps its sign): with ``signs="auto"``
-    those allowed by :func:`sign_candidates` (a sign is fixed when the value
-    distributions clearly say which), with ``signs="all"`` all ``2 ** (k0 - 1)``. Each
-    is refined by :func:`zoomout` up to ``k_screen``; the ``n_keep`` with the smallest
-    commutativity energy are refined on up to ``k``, and the one with the smallest final
-    energy is returned. (The energy alone cannot pick signs: it is the same for every
-    ``diag(s)``, and after refinement it often prefers a map that swaps the ends of the
-    shape; hence the sign criterion.)
+    Two ways to start:
+
+    * ``prior`` given (what :func:`fmap_sketches` does): features of every vertex of both
+      meshes in a common space, e.g. their positions in a common frame
+      (:func:`~alphacontours.fmap_prior.frame_features`). The initial pointwise maps are
+      the nearest neighbours in that space, their functional maps (size ``k0``) are
+      refined by :func:`zoomout`, and every pointwise step of the refinement (and of
+      :meth:`FunctionalMap.pointwise12`) adds ``prior_weight^2 |f1 - f2|^2`` to the
+      spectral distance. ``prior_weight = 0`` uses the prior for the start only.
+    * no prior: candidate initial maps ``diag(s)`` on the first ``k0`` eigenfunctions,
+      ``s`` a sign pattern (the constant first function keeps its sign): with
+      ``signs="auto"`` those allowed by :func:`sign_candidates` (a sign is fixed when the
+      value distributions clearly say which), with ``signs="all"`` all ``2 ** (k0 - 1)``.
+      Each is refined by :func:`zoomout` up to ``k_screen``; the ``n_keep`` with the
+      smallest commutativity energy are refined on up to ``k``, and the one with the
+      smallest final energy is returned. (The energy alone cannot pick signs: it is the
+      same for every ``diag(s)``, and after refinement it often prefers a map that swaps
+      the ends of the shape; hence the sign criterion. On the paper's fox pair the
+      smallest-energy candidate swaps head and tail.)
 
     Parameters
     ----------
@@ -497,6 +623,10 @@ def functional_map(
     signs : {"auto", "all"}
     sign_ratio : float
         See :func:`sign_candidates`.
+    prior : ((V1, d), (V2, d)) arrays, optional
+    prior_weight : float
+        Weight of the prior's features in the pointwise maps (>= 0; features in units of
+        the bounding box against eigenfunctions of unit RMS).
     """
     if signs not in ("auto", "all"):
         raise SketchError(f"signs must be 'auto' or 'all', got {signs!r}")
@@ -504,6 +634,8 @@ def functional_map(
     k = int(min(k, b1.k, b2.k))
     k0 = int(max(1, min(k0, k)))
     k_screen = int(max(k0, min(k_screen, k)))
+    if prior is not None:
+        return _prior_map(b1, b2, k, k0, step, n_samples, bijective, prior, prior_weight)
     samples = (_subsample(b1, n_samples), _subsample(b2, n_samples))
     if signs == "auto":
         patterns = sign_candidates(b1, b2, k0, sign_ratio)
@@ -542,395 +674,57 @@ def functional_map(
     )
 
 
-# --------------------------------------------------------------------------------------
-# Sketches
-# --------------------------------------------------------------------------------------
-
-
-@dataclass
-class FmapResult:
-    """Result of :func:`fmap_sketches`.
-
-    Attributes
-    ----------
-    alpha : (float, float)
-        The chosen alphas of sketch 1 and sketch 2 (sketch units).
-    factor : float or None
-        The chosen alpha as a multiple of the automatic alphas (None when absolute alphas
-        were given).
-    alphas : list of (float, float)
-        Every alpha pair of the line search.
-    energy : (n_alphas,) float64
-        Commutativity energy per alpha pair (NaN where the shapes could not be built).
-    C : (k, k) float64
-        Functional map from sketch 1 to sketch 2 at the chosen alpha.
-    correspondence : (N1,) int64
-        For each stroke sample of sketch 1 (``points1``), the index of a stroke sample of
-        sketch 2 (into ``points2``).
-    correspondence21 : (N2,) int64
-        For each stroke sample of sketch 2, the index of a stroke sample of sketch 1.
-    points1, points2 : (N_i, 2) float64
-        The (preprocessed) stroke samples, flattened in stroke order.
-    stroke_offsets1, stroke_offsets2 : (n_i + 1,) int64
-        Stroke ``s`` of sketch ``i`` is ``points_i[offsets[s]:offsets[s + 1]]``.
-    shape1, shape2 : SketchShape
-    fmap : FunctionalMap
-        The map at the chosen alpha (bases, candidates).
-    automatic_alpha : (float, float)
-    k : int
-    timings : dict of str to float
-        Seconds: ``"shapes"``, ``"meshes"``, ``"bases"``, ``"maps"``, ``"correspondence"``,
-        ``"total"``.
-    warnings : list of str
-    """
-
-    alpha: tuple[float, float]
-    factor: float | None
-    alphas: list[tuple[float, float]]
-    energy: np.ndarray
-    C: np.ndarray
-    correspondence: np.ndarray
-    correspondence21: np.ndarray
-    points1: np.ndarray
-    points2: np.ndarray
-    stroke_offsets1: np.ndarray
-    stroke_offsets2: np.ndarray
-    shape1: Any
-    shape2: Any
-    fmap: FunctionalMap
-    automatic_alpha: tuple[float, float]
-    k: int
-    timings: dict[str, float] = field(default_factory=dict)
-    warnings: list[str] = field(default_factory=list)
-
-    @property
-    def best_index(self) -> int:
-        """Index of the chosen alpha in :attr:`alphas`."""
-        return int(np.nanargmin(self.energy))
-
-    def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready dict (see :func:`save_correspondence`)."""
-
-        def num(v: float) -> float | None:
-            v = float(v)
-            return v if math.isfinite(v) else None
-
-        return {
-            "alpha": [float(a) for a in self.alpha],
-            "factor": None if self.factor is None else float(self.factor),
-            "automatic_alpha": [float(a) for a in self.automatic_alpha],
-            "k": int(self.k),
-            "alphas": [[float(a), float(b)] for a, b in self.alphas],
-            "energies": [num(e) for e in self.energy],
-            "energy": num(self.energy[self.best_index]),
-            "points1": self.points1.tolist(),
-            "points2": self.points2.tolist(),
-            "stroke_offsets1": self.stroke_offsets1.tolist(),
-            "stroke_offsets2": self.stroke_offsets2.tolist(),
-            "correspondence": self.correspondence.tolist(),
-            "correspondence21": self.correspondence21.tolist(),
-            "C": self.C.tolist(),
-            "timings": {k: float(v) for k, v in self.timings.items()},
-        }
-
-
-def _flatten(strokes: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-    sizes = [len(s) for s in strokes]
-    pts = (
-        np.concatenate([np.asarray(s, dtype=np.float64) for s in strokes])
-        if strokes
-        else (np.zeros((0, 2)))
-    )
-    return pts, np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-
-
-def _alpha_pairs(
-    alphas: int | Sequence[float] | Sequence[Sequence[float]] | None,
-    n_alphas: int,
-    auto: tuple[float, float],
-) -> tuple[list[tuple[float, float]], list[float] | None]:
-    if alphas is None or isinstance(alphas, (int, np.integer)):
-        n = int(n_alphas if alphas is None else alphas)
-        if n < 1:
-            raise SketchError(f"n_alphas must be >= 1, got {n}")
-        factors = [1.0] if n == 1 else np.linspace(1.0, 2.0, n).tolist()
-        return [(f * auto[0], f * auto[1]) for f in factors], factors
-    pairs = []
-    for a in alphas:
-        if np.ndim(a) == 0:
-            pair = (float(a), float(a))
-        else:
-            vals = [float(x) for x in a]
-            if len(vals) != 2:
-                raise SketchError(f"alphas: expected numbers or pairs, got {a!r}")
-            pair = (vals[0], vals[1])
-        if not all(math.isfinite(x) and x > 0 for x in pair):
-            raise SketchError(f"alphas: expected positive numbers, got {a!r}")
-        pairs.append(pair)
-    if not pairs:
-        raise SketchError("alphas: empty list")
-    return pairs, None
-
-
-def fmap_sketches(
-    sketch1: Sketch | Sequence[object],
-    sketch2: Sketch | Sequence[object],
-    alphas: int | Sequence[float] | Sequence[Sequence[float]] | None = None,
-    *,
-    n_alphas: int = DEFAULT_N_ALPHAS,
-    k: int = DEFAULT_K,
-    k0: int = 4,
-    k_screen: int = 10,
-    n_keep: int = 2,
-    step: int = 1,
-    n_samples: int | None = 600,
-    bijective: bool = True,
-    signs: str = "auto",
-    sketch_step: float | tuple[float | None, float | None] | None = None,
-    verbose: bool = False,
-) -> FmapResult:
-    """Functional map and stroke-sample correspondence between two sketches, with the
-    paper's alpha line search (Sec. 7, Eq. 1).
-
-    Parameters
-    ----------
-    sketch1, sketch2 : Sketch or sequences of (n_i, 2) arrays
-    alphas : None, int, sequence of floats, or sequence of (alpha1, alpha2) pairs
-        ``None`` / an int ``n``: ``n_alphas`` / ``n`` factors evenly spaced in ``[1, 2]``
-        times each sketch's own automatic alpha (the paper's ``[alpha', 2 alpha']``;
-        per-sketch, so the search does not depend on the sketches' units). A sequence of
-        floats: those absolute alphas, used for both sketches; of pairs: one alpha per
-        sketch.
-    n_alphas : int
-        Number of alphas when ``alphas`` is None (5).
-    k : int
-        Size of the functional map (20).
-    k0, k_screen, n_keep, step, n_samples, bijective, signs
-        See :func:`functional_map` and :func:`zoomout`.
-    sketch_step : float or pair, optional
-        Resampling step(s) of the sketches in sketch units (default: 0.5 % of each
-        bounding-box diagonal).
-    verbose : bool
-        Print one line per alpha.
-
-    Returns
-    -------
-    FmapResult
-        ``.alpha`` (the chosen pair), ``.C``, ``.correspondence`` (for each stroke sample
-        of sketch 1 the index of a stroke sample of sketch 2), ``.energy`` (per alpha).
-
-    Raises
-    ------
-    SketchError
-        Bad input.
-    AlphaContoursError
-        No alpha of the search gave two usable shapes.
-    """
-    from .sketch import _as_sketch, alpha_contours
-
-    t_start = time.perf_counter()
-    sk1, sk2 = _as_sketch(sketch1), _as_sketch(sketch2)
-    if not isinstance(k, (int, np.integer)) or k < 1:
-        raise SketchError(f"k must be a positive integer, got {k!r}")
-    steps = sketch_step if isinstance(sketch_step, tuple) else (sketch_step, sketch_step)
-    auto = (sk1.automatic_alpha(steps[0]), sk2.automatic_alpha(steps[1]))
-    pairs, factors = _alpha_pairs(alphas, n_alphas, auto)
-    timings = dict.fromkeys(("shapes", "meshes", "bases", "maps"), 0.0)
-    warnings: list[str] = []
-    energies = np.full(len(pairs), np.nan)
-    best: dict[str, Any] | None = None
-    for i, (a1, a2) in enumerate(pairs):
-        try:
-            t0 = time.perf_counter()
-            shapes = [
-                alpha_contours(sk, alpha=a, step=st)
-                for sk, a, st in ((sk1, a1, steps[0]), (sk2, a2, steps[1]))
-            ]
-            t1 = time.perf_counter()
-            meshes = [s.triangulate(outside="nearest") for s in shapes]
-            t2 = time.perf_counter()
-            bases = [spectral_basis(m, k) for m in meshes]
-            t3 = time.perf_counter()
-            fm = functional_map(
-                bases[0],
-                bases[1],
-                k,
-                k0=k0,
-                k_screen=k_screen,
-                n_keep=n_keep,
-                step=step,
-                n_samples=n_samples,
-                bijective=bijective,
-                signs=signs,
-            )
-            t4 = time.perf_counter()
-        except AlphaContoursError as e:
-            warnings.append(f"alpha ({a1:.6g}, {a2:.6g}): skipped ({e})")
-            continue
-        timings["shapes"] += t1 - t0
-        timings["meshes"] += t2 - t1
-        timings["bases"] += t3 - t2
-        timings["maps"] += t4 - t3
-        for j, m in enumerate(meshes):
-            n_out = m.info.get("outside_samples", 0)
-            if n_out:
-                warnings.append(
-                    f"alpha ({a1:.6g}, {a2:.6g}): {n_out} stroke sample(s) of sketch {j + 1} "
-                    "outside the meshed shape, snapped to the nearest vertex"
-                )
-        energies[i] = fm.energy
-        if verbose:
-            f = "" if factors is None else f" (x{factors[i]:.3g})"
-            print(
-                f"alpha {a1:.6g} / {a2:.6g}{f}: energy {fm.energy:.6g}, "
-                f"{meshes[0].n_vertices} / {meshes[1].n_vertices} vertices, {t4 - t0:.2f} s"
-            )
-        if best is None or fm.energy < best["fmap"].energy:
-            best = {"i": i, "shapes": shapes, "meshes": meshes, "fmap": fm}
-    if best is None:
-        raise AlphaContoursError(
-            "fmap_sketches: no alpha gave two usable shapes: " + "; ".join(warnings),
-            stage="fmap",
-        )
-    t0 = time.perf_counter()
-    fm = best["fmap"]
-    shape1, shape2 = best["shapes"]
-    mesh1, mesh2 = best["meshes"]
-    p1, off1 = _flatten(shape1.strokes)
-    p2, off2 = _flatten(shape2.strokes)
-    v1 = np.concatenate(mesh1.stroke_vertices).astype(np.int64)
-    v2 = np.concatenate(mesh2.stroke_vertices).astype(np.int64)
-    corr12 = fm.pointwise12(v1, v2)
-    corr21 = fm.pointwise21(v1, v2)
-    timings["correspondence"] = time.perf_counter() - t0
-    timings["total"] = time.perf_counter() - t_start
-    i = best["i"]
-    return FmapResult(
-        alpha=pairs[i],
-        factor=None if factors is None else float(factors[i]),
-        alphas=pairs,
-        energy=energies,
-        C=fm.C,
-        correspondence=corr12,
-        correspondence21=corr21,
-        points1=p1,
-        points2=p2,
-        stroke_offsets1=off1,
-        stroke_offsets2=off2,
-        shape1=shape1,
-        shape2=shape2,
-        fmap=fm,
-        automatic_alpha=(float(auto[0]), float(auto[1])),
-        k=int(fm.C.shape[0]),
-        timings=timings,
-        warnings=warnings,
-    )
-
-
-# --------------------------------------------------------------------------------------
-# Output
-# --------------------------------------------------------------------------------------
-
-
-def save_correspondence(result: FmapResult, path: PathLike) -> None:
-    """Write the correspondence: ``.json`` (see :meth:`FmapResult.to_dict`) or ``.npz``
-    (the same keys as arrays; ``alphas`` ``(n, 2)``, ``energies`` with NaN)."""
-    name = os.fspath(path)
-    suffix = os.path.splitext(name)[1].lower()
-    if suffix == ".json":
-        atomic_write(name, json.dumps(result.to_dict(), allow_nan=False))
-    elif suffix == ".npz":
-        with atomic_open(name, "wb") as f:
-            np.savez_compressed(
-                f,
-                alpha=np.asarray(result.alpha, dtype=np.float64),
-                factor=np.float64(np.nan if result.factor is None else result.factor),
-                automatic_alpha=np.asarray(result.automatic_alpha, dtype=np.float64),
-                k=np.int64(result.k),
-                alphas=np.asarray(result.alphas, dtype=np.float64).reshape(-1, 2),
-                energies=np.asarray(result.energy, dtype=np.float64),
-                points1=result.points1,
-                points2=result.points2,
-                stroke_offsets1=result.stroke_offsets1,
-                stroke_offsets2=result.stroke_offsets2,
-                correspondence=result.correspondence,
-                correspondence21=result.correspondence21,
-                C=result.C,
-            )
-    else:
+def _prior_map(
+    b1: SpectralBasis,
+    b2: SpectralBasis,
+    k: int,
+    k0: int,
+    step: int,
+    n_samples: int | None,
+    bijective: bool,
+    prior: tuple[np.ndarray, np.ndarray],
+    prior_weight: float,
+) -> FunctionalMap:
+    """:func:`functional_map` started from the nearest neighbours of a prior."""
+    w = float(prior_weight)
+    if not (math.isfinite(w) and w >= 0):
+        raise SketchError(f"prior_weight must be a finite number >= 0, got {prior_weight}")
+    g1, g2 = (np.asarray(p, dtype=np.float64) for p in prior)
+    if g1.ndim != 2 or g2.ndim != 2 or g1.shape[1] != g2.shape[1]:
+        raise SketchError(f"prior: expected (V1, d) and (V2, d) arrays, got {g1.shape}, {g2.shape}")
+    if len(g1) != len(b1.evecs) or len(g2) != len(b2.evecs):
         raise SketchError(
-            f"{name}: unknown correspondence format {suffix!r} (expected .json or .npz)"
+            f"prior: {len(g1)} / {len(g2)} rows for meshes of {len(b1.evecs)} / "
+            f"{len(b2.evecs)} vertices"
         )
+    s1, s2 = _subsample(b1, n_samples, w * g1), _subsample(b2, n_samples, w * g2)
+    T21 = cKDTree(g1[s1.idx]).query(g2[s2.idx])[1]
+    T12 = cKDTree(g2[s2.idx]).query(g1[s1.idx])[1]
+    C0 = fmap_from_pointwise(T21, s1.phi, s2.phi, s2.weights, k0, k0)
+    D0 = fmap_from_pointwise(T12, s2.phi, s1.phi, s1.weights, k0, k0)
+    if not bijective:
+        D0 = C0.T.copy()
+    C, D = zoomout(
+        b1, b2, C0, k, step=step, bijective=bijective, return_c21=True, D0=D0, _samples=(s1, s2)
+    )
+    e = commutativity_energy(C, b1.evals, b2.evals)
+    return FunctionalMap(
+        C=C,
+        C21=D,
+        energy=e,
+        basis1=b1,
+        basis2=b2,
+        candidates=[{"signs": "prior", "screen_energy": float("nan"), "energy": e}],
+        bijective=bool(bijective),
+        feat1=w * g1,
+        feat2=w * g2,
+    )
 
 
-def correspondence_colors(points: np.ndarray) -> np.ndarray:
-    """RGB colours ``(N, 3)`` that vary smoothly with position: hue from the normalised x
-    coordinate, value from the normalised y coordinate (HSV)."""
-    from matplotlib.colors import hsv_to_rgb
-
-    p = np.asarray(points, dtype=np.float64)
-    lo, hi = p.min(axis=0), p.max(axis=0)
-    u = (p - lo) / np.where(hi > lo, hi - lo, 1.0)
-    hsv = np.stack([0.85 * u[:, 0], np.full(len(p), 0.9), 0.35 + 0.65 * u[:, 1]], axis=1)
-    return hsv_to_rgb(hsv)
-
-
-def _draw_colored(
-    ax: Any,
-    shape: Any,
-    points: np.ndarray,
-    offsets: np.ndarray,
-    colors: np.ndarray,
-    y_down: bool,
-    lw: float,
-) -> None:
-    from matplotlib.collections import LineCollection
-
-    from .render import draw
-
-    draw(ax, shape, strokes=[], y_down=y_down, fill="#eeeeee", outline="#bbbbbb")
-    segs, cols = [], []
-    for s in range(len(offsets) - 1):
-        a, b = int(offsets[s]), int(offsets[s + 1])
-        if b - a >= 2:
-            segs.append(np.stack([points[a : b - 1], points[a + 1 : b]], axis=1))
-            cols.append(0.5 * (colors[a : b - 1] + colors[a + 1 : b]))
-    if segs:
-        ax.add_collection(
-            LineCollection(
-                list(np.concatenate(segs)),
-                colors=np.concatenate(cols),
-                linewidths=lw,
-                capstyle="round",
-                zorder=3,
-            )
-        )
-
-
-def correspondence_figure(
-    result: FmapResult,
-    *,
-    titles: tuple[str, str] | None = None,
-    y_down: bool = True,
-    panel_size: float = 5.0,
-    linewidth: float = 1.6,
-) -> Figure:
-    """Side-by-side picture of a correspondence (paper Figs. 1, 19): sketch 1 coloured by a
-    smooth function of position (:func:`correspondence_colors`), sketch 2 coloured by the
-    colour of its corresponding sample of sketch 1 (``correspondence21``). The sketches'
-    shapes are drawn in light grey underneath. ``y_down``: y axis pointing down (SVG)."""
-    from matplotlib.figure import Figure
-
-    c1 = correspondence_colors(result.points1)
-    c2 = c1[result.correspondence21]
-    fig = Figure(figsize=(2 * panel_size, panel_size + 0.5), layout="constrained")
-    ax1, ax2 = fig.subplots(1, 2)
-    _draw_colored(ax1, result.shape1, result.points1, result.stroke_offsets1, c1, y_down, linewidth)
-    _draw_colored(ax2, result.shape2, result.points2, result.stroke_offsets2, c2, y_down, linewidth)
-    t1, t2 = titles or ("sketch 1", "sketch 2")
-    ax1.set_title(f"{t1} (alpha {result.alpha[0]:.4g})", fontsize=9)
-    ax2.set_title(f"{t2} (alpha {result.alpha[1]:.4g})", fontsize=9)
-    e = result.energy[result.best_index]
-    f = "" if result.factor is None else f", {result.factor:.3g} x automatic alpha"
-    fig.suptitle(f"functional map, k = {result.k}{f}, energy {e:.4g}", fontsize=10)
-    return fig
+from .fmap_output import (  # noqa: E402  (re-exported)
+    correspondence_colors,
+    correspondence_figure,
+    save_correspondence,
+    save_figure,
+)
+from .fmap_search import FmapResult, fmap_sketches  # noqa: E402  (re-exported)

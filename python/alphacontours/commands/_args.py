@@ -250,8 +250,6 @@ def output_folder(folder: str | os.PathLike[str], *, option: str = "-o") -> Path
     return d
 
 
-
-
 # -- pieces and holes (shared by every command that builds a mesh) -----------------------
 
 

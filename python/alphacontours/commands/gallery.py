@@ -3,7 +3,7 @@
 ::
 
     alphacontours gallery OUTDIR [SKETCH ...] [--figures 12,13,...] [-k K]
-                          [--steklov fem|bem] [--fmap-k K] [--n-alphas N]
+                          [--steklov bem] [--fmap-k K] [--n-alphas N]
 
 Without sketches, the bundled demo sketch. Fig. 19 (functional maps) pairs the sketches
 in order (1st with 2nd, ...). ``OUTDIR/index.html`` and ``OUTDIR/README.md`` list the
@@ -41,13 +41,13 @@ def register(subparsers: Any) -> None:
     )  # fmt: skip
     p.add_argument(
         "--steklov",
-        choices=("fem", "bem"),
-        default="fem",
-        help="Steklov eigenfunctions by finite elements on the mesh (default, fast) or by "
-        "boundary elements (the steklov command's method)",
+        choices=("bem",),
+        default="bem",
+        help="Steklov operator of Fig. 12: the positive semi-definite boundary elements "
+        "of the steklov command (the only choice)",
     )
     p.add_argument(
-        "--fmap-k", type=_positive_int, default=None, metavar="K", help="size of the maps (20)"
+        "--fmap-k", type=_positive_int, default=None, metavar="K", help="size of the maps (30)"
     )
     p.add_argument(
         "--n-alphas",

@@ -137,9 +137,7 @@ def run(args: argparse.Namespace) -> int:
     if args.on == "mesh":
         mesh = shape.triangulate()
         with stage(f"steklov: harmonic extension to {mesh.n_vertices} vertices"):
-            values = harmonic_extension(
-                op, u, mesh.vertices, boundary_tol=btol, outside="nearest"
-            )
+            values = harmonic_extension(op, u, mesh.vertices, boundary_tol=btol, outside="nearest")
         panels: list[Any] = [values[:, j] for j in range(len(chosen))]
         stroke_values = (
             np.concatenate([values[np.asarray(ids)] for ids in mesh.stroke_vertices])
