@@ -28,8 +28,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 sys.path.insert(0, str(ROOT / "tests"))
 
-from alphacontours.mesh import shape_from_polygons, triangulate_shape  # noqa: E402
+from alphacontours.mesh import triangulate_shape  # noqa: E402
 from alphacontours.operators import cotan_laplacian, eigenpairs  # noqa: E402
+from alphacontours.shape import shape_from_polygons  # noqa: E402
 from alphacontours.steklov import (  # noqa: E402
     fem_steklov_eigenpairs,
     harmonic_extension,

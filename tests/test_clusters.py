@@ -90,7 +90,7 @@ def test_pieces_touching_at_a_point_are_fixed() -> None:
     """Two squares touching at one corner, and a ring whose hole touches its outer boundary
     at a point after the union: with eps = 0 the union is not a valid sketch shape, with
     the buffer it is, and the area barely changes."""
-    from alphacontours.mesh import shape_from_polygons
+    from alphacontours.shape import shape_from_polygons
 
     sq = np.array([[0, 0], [10, 0], [10, 10], [0, 10]], dtype=float)
     pieces = [

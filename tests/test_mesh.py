@@ -10,8 +10,8 @@ import pytest
 import shapely
 
 from alphacontours.errors import AlphaContoursError, SketchError
-from alphacontours.mesh import SketchMesh, shape_from_polygons, triangulate_shape
-from alphacontours.shape import Contour, SketchShape
+from alphacontours.mesh import SketchMesh, triangulate_shape
+from alphacontours.shape import Contour, SketchShape, shape_from_polygons
 
 REFERENCE = Path(__file__).resolve().parents[1] / ".." / "shared" / "reference" / "original_cpp"
 

@@ -9,7 +9,7 @@ from scipy.optimize import brentq
 from scipy.special import jn_zeros, jnp_zeros, jvp, yvp
 
 from alphacontours.errors import SketchError
-from alphacontours.mesh import SketchMesh, shape_from_polygons, triangulate_shape
+from alphacontours.mesh import SketchMesh, triangulate_shape
 from alphacontours.operators import (
     cotan_laplacian,
     eigenpairs,
@@ -17,6 +17,7 @@ from alphacontours.operators import (
     mass_matrix,
     restrict_to_strokes,
 )
+from alphacontours.shape import shape_from_polygons
 from test_mesh import circle, sliver_shape
 
 

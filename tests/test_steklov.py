@@ -9,8 +9,8 @@ import pytest
 import scipy.linalg as sla
 
 from alphacontours.errors import SketchError
-from alphacontours.mesh import shape_from_polygons, triangulate_shape
-from alphacontours.shape import Contour, SketchShape
+from alphacontours.mesh import triangulate_shape
+from alphacontours.shape import Contour, SketchShape, shape_from_polygons
 from alphacontours.steklov import (
     BoundaryElements,
     SteklovOperator,

@@ -47,10 +47,12 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
+from ._checks import mesh_arrays as _mesh_arrays
+from ._linalg import factorise_spd as _factorise
+from ._linalg import graph_components as _components
 from .errors import SketchError
-from .heat import _factorise
-from .mesh import SketchMesh, shape_from_polygons
-from .shape import Contour, SketchShape
+from .mesh import SketchMesh
+from .shape import Contour, SketchShape, shape_from_polygons
 
 __all__ = [
     "ArapData",
@@ -110,23 +112,6 @@ class ArapData:
         return np.concatenate([self.constrained, self.pinned])
 
 
-def _mesh_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
-    try:
-        v = np.asarray(mesh.vertices, dtype=np.float64)
-        t = np.asarray(mesh.triangles)
-    except AttributeError:
-        raise SketchError(
-            f"expected a mesh with .vertices and .triangles, got {type(mesh).__name__}"
-        ) from None
-    if v.ndim != 2 or v.shape[1] != 2 or t.ndim != 2 or t.shape[1] != 3:
-        raise SketchError(
-            f"mesh: expected vertices (V, 2) and triangles (F, 3), got {v.shape} and {t.shape}"
-        )
-    if not np.issubdtype(t.dtype, np.integer) or (t.size and (t.min() < 0 or t.max() >= len(v))):
-        raise SketchError("mesh.triangles: expected vertex indices in range")
-    return v, t.astype(np.int64)
-
-
 def _cotan_weights(v: np.ndarray, t: np.ndarray) -> np.ndarray:
     """``(F, 3)``: half the cotangent of the angle at corner k (opposite edge k+1, k+2)."""
     out = np.empty((len(t), 3))
@@ -163,7 +148,6 @@ def arap_precompute(mesh: Any, constrained_vertices: Any, *, energy: str = "spok
     ArapData
         With ``L_ff`` factorised.
     """
-    from .harmonic import _components
     from .operators import cotan_laplacian
 
     t0 = time.perf_counter()

@@ -80,8 +80,9 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Callable
 
+from ._checks import check_positive
+from ._typing import PathLike
 from .errors import AlphaContoursError, SketchError
-from .sketch import PathLike, _check_positive
 
 __all__ = ["BASE_COLUMNS", "DEFAULT_PATTERNS", "BatchResult", "batch"]
 
@@ -969,10 +970,10 @@ def batch(
     if alpha is None or (isinstance(alpha, str) and alpha == "auto"):
         alpha_v = None
     else:
-        alpha_v = _check_positive("alpha", alpha)
+        alpha_v = check_positive("alpha", alpha)
     opts = _Options(
         alpha=alpha_v,
-        step=None if step is None else _check_positive("step", step),
+        step=None if step is None else check_positive("step", step),
         gap_rule=str(gap_rule),
         ball_distance=str(ball_distance),
         operators=_check_count("operators", operators, minimum=0),

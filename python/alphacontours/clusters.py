@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import check_positive
 from .errors import AlphaContoursError, SketchError
 from .shape import Contour, SketchShape
 from .sketch import (
@@ -29,9 +30,8 @@ from .sketch import (
     _GAP_RULES,
     DEFAULT_STEP_FRACTION,
     Sketch,
-    _as_sketch,
-    _check_positive,
     alpha_contours,
+    as_sketch,
 )
 
 __all__ = ["cluster_groups", "clustered_shape", "union_of_shapes"]
@@ -193,7 +193,7 @@ def clustered_shape(
     """
     _shapely()
     t_start = time.perf_counter()
-    sk = _as_sketch(sketch)
+    sk = as_sketch(sketch)
     if clusters is not None:
         sk = Sketch(sk.strokes, closed=sk.closed, clusters=clusters, source=sk.source)
     eps = float(eps)
@@ -202,8 +202,8 @@ def clustered_shape(
     diag = sk.bbox_diagonal
     if not (math.isfinite(diag) and diag > 0):
         raise SketchError(f"{sk.source or 'sketch'}: the bounding box is degenerate")
-    step_v = DEFAULT_STEP_FRACTION * diag if step is None else _check_positive("step", step)
-    alpha_v = sk.automatic_alpha(step_v) if alpha is None else _check_positive("alpha", alpha)
+    step_v = DEFAULT_STEP_FRACTION * diag if step is None else check_positive("step", step)
+    alpha_v = sk.automatic_alpha(step_v) if alpha is None else check_positive("alpha", alpha)
     manifold_eps = float(options.pop("manifold_eps", 1e-5))
     if not (math.isfinite(manifold_eps) and manifold_eps >= 0):
         raise SketchError(f"manifold_eps: expected a number >= 0, got {manifold_eps!r}")

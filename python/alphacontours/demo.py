@@ -17,8 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ._typing import PathLike
 from .errors import AlphaContoursError
-from .sketch import PathLike, Sketch
+from .sketch import Sketch
 
 #: The shipped copy of the demo sketch (written by :func:`write_demo_svg`).
 DEMO_SVG = Path(__file__).with_name("data") / "demo_sketch.svg"

@@ -56,11 +56,12 @@ import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Union
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ._typing import PathLike
 from .errors import AlphaContoursError, SketchError
 
 if TYPE_CHECKING:
@@ -68,8 +69,6 @@ if TYPE_CHECKING:
 
     from .mesh import SketchMesh
     from .sketch import Sketch
-
-PathLike = Union[str, "os.PathLike[str]"]
 
 __all__ = [
     "FmapResult",
@@ -722,7 +721,8 @@ def fmap_sketches(
     AlphaContoursError
         No alpha of the search gave two usable shapes.
     """
-    from .sketch import _as_sketch, alpha_contours
+    from .sketch import alpha_contours
+    from .sketch import as_sketch as _as_sketch
 
     t_start = time.perf_counter()
     sk1, sk2 = _as_sketch(sketch1), _as_sketch(sketch2)

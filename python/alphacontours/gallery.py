@@ -33,13 +33,12 @@ import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Union
+from typing import Any
 
 import numpy as np
 
+from ._typing import PathLike
 from .errors import AlphaContoursError, SketchError
-
-PathLike = Union[str, "os.PathLike[str]"]
 
 __all__ = ["FIGURES", "GalleryEntry", "GalleryResult", "run_gallery"]
 

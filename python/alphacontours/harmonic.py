@@ -25,11 +25,12 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 
+from ._linalg import factorise_spd as _factorise
+from ._linalg import graph_components as _components
 from .baselines import LaplacianDomain, as_domain
 from .errors import SketchError
-from .heat import _factorise, resolve_vertex
+from .heat import resolve_vertex
 
 __all__ = [
     "HarmonicInterpolator",
@@ -37,13 +38,6 @@ __all__ = [
     "harmonic_figure",
     "harmonic_interpolation",
 ]
-
-
-def _components(L: sp.spmatrix) -> tuple[int, np.ndarray]:
-    A = sp.csr_matrix(L, copy=True)
-    A.data = np.abs(A.data)
-    A.eliminate_zeros()
-    return connected_components(A, directed=False)
 
 
 class HarmonicInterpolator:

@@ -31,8 +31,8 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
+from ._linalg import factorise_spd as _factorise
 from .baselines import LaplacianDomain, as_domain
 from .errors import SketchError
 
@@ -53,16 +53,6 @@ def resolve_vertex(domain: LaplacianDomain, source: Any, what: str = "source") -
             f"{what}: expected a vertex index or a finite point (x, y), got {source!r}"
         )
     return int(domain.nearest_vertex(p)[0])
-
-
-def _factorise(A: sp.spmatrix) -> Any:
-    """A solver for ``A x = b`` with ``A`` sparse symmetric positive definite."""
-    return spla.splu(
-        sp.csc_matrix(A),
-        permc_spec="MMD_AT_PLUS_A",
-        diag_pivot_thresh=0.0,
-        options={"SymmetricMode": True},
-    ).solve
 
 
 class HeatSolver:

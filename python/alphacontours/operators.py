@@ -18,6 +18,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.sparse.csgraph import connected_components
 
+from ._checks import mesh_arrays as _mesh_arrays
 from .errors import AlphaContoursError, SketchError
 from .mesh import SketchMesh
 
@@ -86,30 +87,6 @@ class _SingleThreadedBlas:
             self._tp.restore_original_limits()
         for put, n in self._saved:
             put(n)
-
-
-def _mesh_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
-    """Validated ``(vertices (V, 2) float64, triangles (F, 3) int64)`` of a mesh."""
-    try:
-        v = np.asarray(mesh.vertices, dtype=np.float64)
-        t = np.asarray(mesh.triangles)
-    except AttributeError as exc:
-        raise SketchError(
-            f"expected a SketchMesh (with .vertices and .triangles), got {type(mesh).__name__}"
-        ) from exc
-    if v.ndim != 2 or v.shape[1] != 2:
-        raise SketchError(f"mesh.vertices: expected shape (V, 2), got {v.shape}")
-    if t.ndim != 2 or t.shape[1] != 3:
-        raise SketchError(f"mesh.triangles: expected shape (F, 3), got {t.shape}")
-    if not np.issubdtype(t.dtype, np.integer):
-        raise SketchError(f"mesh.triangles: expected integer indices, got dtype {t.dtype}")
-    if t.size and (t.min() < 0 or t.max() >= len(v)):
-        raise SketchError(
-            f"mesh.triangles: indices must be in [0, {len(v)}), got [{t.min()}, {t.max()}]"
-        )
-    if not np.all(np.isfinite(v)):
-        raise SketchError("mesh.vertices: contains NaN or infinite coordinates")
-    return v, t.astype(np.int64)
 
 
 def _double_areas(v: np.ndarray, t: np.ndarray) -> np.ndarray:

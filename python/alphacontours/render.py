@@ -10,14 +10,11 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any, Union
+from typing import Any
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from .shape import SketchShape
-
-PathLike = Union[str, "os.PathLike[str]"]
+from ._typing import PathLike, ShapeLike
 
 #: Default colours.
 FILL = "#a6cee3"
@@ -104,7 +101,7 @@ def _svg(
 
 
 def shape_svg(
-    shape: SketchShape,
+    shape: ShapeLike,
     *,
     strokes: bool = True,
     gaps: bool = False,
@@ -175,7 +172,7 @@ def strokes_svg(
 
 def draw(
     ax: Any,
-    shape: SketchShape | None = None,
+    shape: ShapeLike | None = None,
     strokes: Sequence[np.ndarray] | None = None,
     *,
     gaps: bool = False,
@@ -238,7 +235,7 @@ def draw(
 
 def save_png(
     path: PathLike,
-    shape: SketchShape | None = None,
+    shape: ShapeLike | None = None,
     strokes: Sequence[np.ndarray] | None = None,
     *,
     title: str | None = None,

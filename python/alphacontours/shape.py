@@ -14,18 +14,19 @@ import json
 import math
 import os
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Union
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from . import _core
+from ._checks import as_points as _as_points
+from ._typing import PathLike
 from .errors import AlphaContoursError, SketchError
 
 if TYPE_CHECKING:
     from .mesh import SketchMesh
-
-PathLike = Union[str, "os.PathLike[str]"]
 
 
 @dataclass(frozen=True)
@@ -384,6 +385,114 @@ class SketchShape:
         from .mesh import triangulate_shape
 
         return triangulate_shape(self, **kw)
+
+
+# -- polygons -> SketchShape ----------------------------------------------------------------
+
+
+def _as_ring(obj: Any, what: str) -> np.ndarray:
+    """An ``(n, 2)`` float array of a closed ring, the repeated last point removed."""
+    coords = getattr(obj, "coords", obj)
+    try:
+        arr = np.asarray(coords, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise SketchError(f"{what}: expected an (n, 2) array of floats ({exc})") from exc
+    if arr.ndim != 2 or arr.shape[1] < 2:
+        raise SketchError(f"{what}: expected an (n, 2) array, got shape {arr.shape}")
+    arr = np.ascontiguousarray(arr[:, :2])
+    if not np.all(np.isfinite(arr)):
+        raise SketchError(f"{what}: contains NaN or infinite coordinates")
+    if len(arr) >= 2 and np.array_equal(arr[0], arr[-1]):
+        arr = arr[:-1]
+    if len(arr) < 3:
+        raise SketchError(f"{what}: a ring needs at least 3 distinct points, got {len(arr)}")
+    return arr
+
+
+def _is_polygon_like(obj: Any) -> bool:
+    return hasattr(obj, "exterior") and hasattr(obj, "interiors")
+
+
+def shape_from_polygons(
+    exteriors: Any,
+    holes: Sequence[Any] | None = None,
+    *,
+    strokes: Sequence[Any] | None = None,
+    alpha: float = float("nan"),
+) -> SketchShape:
+    """Build a :class:`SketchShape` from any polygon-with-holes domain.
+
+    Parameters
+    ----------
+    exteriors : array, sequence of arrays, or shapely-like polygon(s)
+        One ``(n, 2)`` ring, a sequence of rings, or objects with ``.exterior`` and
+        ``.interiors`` (shapely ``Polygon``), or with ``.geoms`` (``MultiPolygon``); the
+        interiors of such polygons become holes. A repeated closing point is dropped.
+    holes : sequence of arrays, or of sequences of arrays, optional
+        Hole rings (flat, or grouped per exterior; the grouping is not needed because a
+        sketch shape is a flat list of contours).
+    strokes : sequence of (n_i, 2) arrays, optional
+        Polylines to attach as ``shape.strokes`` (their samples become mesh vertices);
+        default none.
+    alpha : float, optional
+        Stored as ``shape.alpha`` (NaN by default: not an alpha-contours result).
+
+    Returns
+    -------
+    SketchShape
+        Exterior contours counter-clockwise, holes clockwise (orientation normalised
+        whatever the input orientation).
+
+    Raises
+    ------
+    SketchError
+        Malformed rings (wrong shape, NaN, fewer than 3 points, zero area).
+    """
+    ext_rings: list[np.ndarray] = []
+    hole_rings: list[np.ndarray] = []
+
+    def add_polygon(poly: Any, label: str) -> None:
+        ext_rings.append(_as_ring(poly.exterior, f"{label}.exterior"))
+        for j, ring in enumerate(poly.interiors):
+            hole_rings.append(_as_ring(ring, f"{label}.interiors[{j}]"))
+
+    if hasattr(exteriors, "geoms"):
+        exteriors = list(exteriors.geoms)
+    if _is_polygon_like(exteriors):
+        add_polygon(exteriors, "polygon")
+    elif isinstance(exteriors, np.ndarray) and exteriors.ndim == 2:
+        ext_rings.append(_as_ring(exteriors, "exterior"))
+    else:
+        items = list(exteriors)
+        if items and not _is_polygon_like(items[0]) and np.ndim(items[0]) == 1:
+            ext_rings.append(_as_ring(items, "exterior"))  # a single ring given as a list
+        else:
+            for i, item in enumerate(items):
+                if _is_polygon_like(item):
+                    add_polygon(item, f"polygons[{i}]")
+                else:
+                    ext_rings.append(_as_ring(item, f"exteriors[{i}]"))
+    for i, h in enumerate(holes or []):
+        if (isinstance(h, np.ndarray) and h.ndim == 2) or (len(h) and np.ndim(h[0]) == 1):
+            hole_rings.append(_as_ring(h, f"holes[{i}]"))
+        else:
+            for j, hh in enumerate(h):
+                hole_rings.append(_as_ring(hh, f"holes[{i}][{j}]"))
+    if not ext_rings:
+        raise SketchError("shape_from_polygons: no exterior ring given")
+
+    contours = []
+    for kind, rings in (("exterior", ext_rings), ("interior", hole_rings)):
+        for ring in rings:
+            c = Contour(kind, ring)
+            a = c.signed_area
+            if a == 0.0:
+                raise SketchError(f"shape_from_polygons: an {kind} ring has zero area")
+            if (a < 0) == (kind == "exterior"):
+                c = Contour(kind, np.ascontiguousarray(ring[::-1]))
+            contours.append(c)
+    stroke_list = [_as_points(s, f"strokes[{i}]") for i, s in enumerate(strokes or [])]
+    return SketchShape(alpha=float(alpha), contours=contours, strokes=stroke_list)
 
 
 # -- helpers ------------------------------------------------------------------------------

@@ -13,17 +13,18 @@ import math
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, TypeVar, Union
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
-from . import _core
+from . import _core, _sketch_files
+from ._checks import check_positive as _check_positive
+from ._typing import PathLike
 from .errors import SketchError
 
 if TYPE_CHECKING:
     from .shape import SketchShape
 
-PathLike = Union[str, "os.PathLike[str]"]
 T = TypeVar("T")
 
 #: Default resampling step, as a fraction of the bounding-box diagonal (the paper's 0.5 %).
@@ -125,16 +126,6 @@ def _check_finite(strokes: list[np.ndarray], source: str | None) -> None:
                 f"{_prefix(source)}stroke {i}: non-finite coordinate (NaN or infinity) at "
                 f"sample {bad}: {a[bad].tolist()}"
             )
-
-
-def _check_positive(name: str, value: float) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise SketchError(f"{name}: expected a positive number, got {value!r}") from None
-    if not (math.isfinite(v) and v > 0):
-        raise SketchError(f"{name}: expected a positive number, got {value!r}")
-    return v
 
 
 def _corner_angle(value: object) -> float | None:
@@ -369,20 +360,22 @@ class Sketch:
         """Write the sketch as ``.npz``: ``points`` (N, 2) float64, ``offsets`` (n+1,) int64
         (stroke ``i`` is ``points[offsets[i]:offsets[i+1]]``), ``closed`` (n,) bool,
         ``clusters`` (n,) int64. :func:`alphacontours.load` reads it back."""
-        from .io import write_npz
-
-        write_npz(self, path)
+        _sketch_files.write_npz(path, self.strokes, self.closed, self.clusters)
 
     def save_json(self, path: PathLike) -> None:
         """Write the sketch as JSON ``{"strokes": [[[x, y], ...], ...], "closed": [...],
         "clusters": [...]}``; :func:`alphacontours.load` reads it back."""
-        from .io import write_json
-
-        write_json(self, path)
+        _sketch_files.write_json(path, self.strokes, self.closed, self.clusters)
 
 
-def _as_sketch(sketch: Sketch | Sequence[object]) -> Sketch:
+def as_sketch(sketch: Sketch | Sequence[object]) -> Sketch:
+    """``sketch`` itself if it is a :class:`Sketch`, else :meth:`Sketch.from_polylines` of
+    it (a sequence of ``(n_i, 2)`` arrays); what every function that takes a sketch
+    accepts."""
     return sketch if isinstance(sketch, Sketch) else Sketch.from_polylines(sketch)
+
+
+_as_sketch = as_sketch  # the name alpha_contours' body uses
 
 
 def alpha_contours(

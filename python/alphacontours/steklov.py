@@ -892,7 +892,7 @@ def regularize_shape(shape: SketchShape, radius: float) -> SketchShape:
     """
     import shapely
 
-    from .mesh import shape_from_polygons
+    from .shape import shape_from_polygons
 
     r = float(radius)
     if not (np.isfinite(r) and r >= 0):
@@ -1077,7 +1077,7 @@ def coarsen_boundary(shape: SketchShape, max_vertices: int) -> tuple[SketchShape
     """
     import shapely
 
-    from .mesh import shape_from_polygons
+    from .shape import shape_from_polygons
 
     n0 = sum(len(c.points) for c in shape.contours)
     if n0 <= max_vertices:

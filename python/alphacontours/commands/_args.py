@@ -71,7 +71,7 @@ def load_shape(args: argparse.Namespace) -> Any:
     ``args.fill_holes`` every hole is filled (:func:`filled_exteriors`), the resampling
     step kept."""
     from ..io import load
-    from ..mesh import shape_from_polygons
+    from ..shape import shape_from_polygons
     from ..sketch import alpha_contours
 
     shape = alpha_contours(load(args.sketch), alpha=args.alpha, step=args.step)
