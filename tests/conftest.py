@@ -60,19 +60,6 @@ def shared() -> Path:
     return SHARED
 
 
-def pipeline_or_skip(run, *args, **kwargs):
-    """Call ``run(*args, **kwargs)``; skip the test while the core reports a stage as "not
-    implemented yet" (so such tests start running by themselves once it lands)."""
-    from alphacontours import AlphaContoursError
-
-    try:
-        return run(*args, **kwargs)
-    except AlphaContoursError as e:
-        if "not implemented yet" in str(e):
-            pytest.skip(f"core stage not implemented yet: {e}")
-        raise
-
-
 @pytest.fixture
 def square_with_hole():
     """A hand-made SketchShape: the square [0, 10]^2 with the square hole [3, 7]^2, and a

@@ -25,11 +25,6 @@ def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
     )
 
 
-def skip_if_not_implemented(r: subprocess.CompletedProcess) -> None:
-    if r.returncode == 1 and "not implemented yet" in r.stderr:
-        pytest.skip(f"core stage not implemented yet: {r.stderr.strip()}")
-
-
 def assert_one_line_error(r: subprocess.CompletedProcess, status: int, *needles: str) -> None:
     assert r.returncode == status, (r.returncode, r.stdout, r.stderr)
     lines = r.stderr.splitlines()
@@ -68,7 +63,6 @@ def test_help_lists_the_commands() -> None:
 
 def test_info(sketch_json: Path) -> None:
     r = run("info", sketch_json)
-    skip_if_not_implemented(r)
     assert r.returncode == 0, r.stderr
     for word in ("strokes:", "bounding box:", "preprocessed:", "automatic alpha:", "time:"):
         assert word in r.stdout
@@ -76,7 +70,6 @@ def test_info(sketch_json: Path) -> None:
 
 def test_info_json(sketch_json: Path) -> None:
     r = run("info", sketch_json, "--json", "--step", "2")
-    skip_if_not_implemented(r)
     assert r.returncode == 0, r.stderr
     info = json.loads(r.stdout)
     assert info["strokes"] == 11 and info["closed_strokes"] == 1
@@ -89,7 +82,6 @@ def test_info_json(sketch_json: Path) -> None:
 @pytest.mark.shared
 def test_info_on_a_corpus_svg(shared: Path) -> None:
     r = run("info", shared / "sketches/alphacontours-paper/Letter_A.svg", "--json")
-    skip_if_not_implemented(r)
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["strokes"] > 0
 
@@ -97,7 +89,6 @@ def test_info_on_a_corpus_svg(shared: Path) -> None:
 def test_shape_json_has_the_contract_keys(sketch_json: Path, tmp_path: Path) -> None:
     out = tmp_path / "x.json"
     r = run("shape", sketch_json, "--alpha", "8", "-o", out)
-    skip_if_not_implemented(r)
     assert r.returncode == 0, r.stderr
     d = json.loads(out.read_text())
     assert set(d) == CONTRACT_KEYS
@@ -114,7 +105,6 @@ def test_shape_json_has_the_contract_keys(sketch_json: Path, tmp_path: Path) -> 
 def test_shape_other_formats(sketch_json: Path, tmp_path: Path, suffix: str) -> None:
     out = tmp_path / f"x{suffix}"
     r = run("shape", sketch_json, "--alpha", "auto", "--step", "2", "-o", out)
-    skip_if_not_implemented(r)
     assert r.returncode == 0, r.stderr
     data = out.read_bytes()
     if suffix == ".png":
@@ -131,7 +121,6 @@ def test_shape_on_a_corpus_file(shared: Path, tmp_path: Path) -> None:
     r = run(
         "shape", shared / "sketches/alphacontours-paper/Letter_A_curves.m", "--step", "4", "-o", out
     )
-    skip_if_not_implemented(r)
     assert r.returncode == 0, r.stderr
     assert set(json.loads(out.read_text())) == CONTRACT_KEYS
 
@@ -173,6 +162,7 @@ def test_demo(tmp_path: Path) -> None:
     png, svg = tmp_path / "demo/demo_shape.png", tmp_path / "demo/demo_shape.svg"
     assert png.read_bytes().startswith(b"\x89PNG")
     assert b"<svg" in svg.read_bytes()
+    assert b'<path id="shape"' in svg.read_bytes()  # the filled shape, not only the strokes
     assert str(png) in r.stdout and str(svg) in r.stdout
 
 
@@ -213,7 +203,6 @@ def test_unknown_output_suffix(sketch_json: Path, tmp_path: Path) -> None:
 def test_unwritable_output(sketch_json: Path, tmp_path: Path) -> None:
     out = tmp_path / "no/such/dir/x.json"
     r = run("shape", sketch_json, "--alpha", "8", "-o", out)
-    skip_if_not_implemented(r)
     assert_one_line_error(r, 2, str(out))
 
 

@@ -8,7 +8,7 @@ import scipy.sparse as sp
 from scipy.optimize import brentq
 from scipy.special import jn_zeros, jnp_zeros, jvp, yvp
 
-from alphacontours.errors import SketchError
+from alphacontours.errors import AlphaContoursError, SketchError
 from alphacontours.mesh import SketchMesh, triangulate_shape
 from alphacontours.operators import (
     cotan_laplacian,
@@ -236,8 +236,9 @@ def test_eigenpairs_validation():
     with pytest.raises(SketchError, match=r"expected shape \(F, 3\)"):
         cotan_laplacian(bad)
     flipped = SketchMesh(mesh.vertices, mesh.triangles[:, ::-1].copy())
-    with pytest.raises(Exception, match="non-positive"):
+    with pytest.raises(AlphaContoursError, match="non-positive signed area") as info:
         cotan_laplacian(flipped)
+    assert info.value.stage == "operators" and not isinstance(info.value, SketchError)
 
 
 def test_eigenfunction_pictures(tmp_path):

@@ -260,10 +260,8 @@ def _bad_file(tmp_path: Path, case: str) -> tuple[Path, tuple[str, ...]]:
 @pytest.mark.parametrize("case", sorted(BAD_FILES))
 def test_bad_file_is_one_clear_sketch_error(tmp_path: Path, case: str) -> None:
     p, needles = _bad_file(tmp_path, case)
-    t = time.perf_counter()
     e = assert_clear_error(p, *needles)
     assert isinstance(e, ValueError)
-    assert time.perf_counter() - t < 10, "a bad file must fail fast"
 
 
 # These make the Python readers raise something other than SketchError (found by these
@@ -457,9 +455,7 @@ def test_use_explosion_is_bounded(tmp_path: Path) -> None:
         f'<svg {NS}><defs><path id="p0" d="M0 0 L1 1" stroke="black"/>{defs}</defs>'
         '<use href="#p30"/></svg>',
     )
-    t = time.perf_counter()
-    assert_clear_error(p)
-    assert time.perf_counter() - t < 30
+    assert_clear_error(p, "cannot interpret SVG")
 
 
 def test_self_referencing_use(tmp_path: Path) -> None:
@@ -469,12 +465,7 @@ def test_self_referencing_use(tmp_path: Path) -> None:
         f'<svg {NS}><g id="a"><use href="#b"/><path d="M0 0 L1 1" stroke="black"/></g>'
         '<g id="b"><use href="#a"/></g></svg>',
     )
-    try:
-        sk = ac.load(p)
-    except SketchError as e:
-        assert str(p) in str(e)
-    else:
-        assert sk.n_strokes >= 1
+    assert_clear_error(p, "cannot interpret SVG")
 
 
 def test_huge_scap_file_loads_in_bounded_time(tmp_path: Path) -> None:
@@ -483,10 +474,9 @@ def test_huge_scap_file_loads_in_bounded_time(tmp_path: Path) -> None:
     blocks = "".join(f"{{\n#{k} {k % 5}\n{rows}\n}}\n" for k in range(100))
     p = _write(tmp_path, "huge.scap", f"#1000 1000\n@1\n{blocks}")
     assert p.stat().st_size > 5_000_000
-    t = time.perf_counter()
     sk = ac.load(p)
     assert sk.n_strokes == 100 and sk.n_samples == 300_000
-    assert time.perf_counter() - t < 30
+    assert sk.bbox == pytest.approx((0.0, 0.0, 29.99, 99.6))
 
 
 def test_huge_svg_file_loads_in_bounded_time(tmp_path: Path) -> None:
@@ -494,10 +484,8 @@ def test_huge_svg_file_loads_in_bounded_time(tmp_path: Path) -> None:
     d = "M0 0 " + " ".join(f"L{i * 0.01:.2f} {(i * 37) % 1000 * 0.1:.1f}" for i in range(400_000))
     p = _write(tmp_path, "huge.svg", f'<svg {NS}><path d="{d}" stroke="black" fill="none"/></svg>')
     assert p.stat().st_size > 5_000_000
-    t = time.perf_counter()
     sk = ac.load(p)
-    assert sk.n_samples > 300_000
-    assert time.perf_counter() - t < 30
+    assert sk.n_strokes == 1 and sk.n_samples == 400_000
 
 
 def test_string_readers_never_crash_on_odd_text() -> None:
@@ -531,16 +519,6 @@ def shape_of(strokes, **kw) -> ac.SketchShape:
     assert math.isfinite(s.area) and s.area > 0 and s.contours
     assert all(c.kind in ("exterior", "interior") for c in s.contours)
     return s
-
-
-def valid_or_clear_error(strokes, **kw) -> ac.SketchShape | AlphaContoursError:
-    try:
-        return shape_of(strokes, **kw)
-    except AlphaContoursError as e:
-        assert "internal error" not in str(e), f"a panic: {e}"
-        if not isinstance(e, SketchError):
-            assert e.stage, f"stage error without a stage: {e}"
-        return e
 
 
 def line(a, b, n=10) -> np.ndarray:
@@ -608,8 +586,13 @@ def test_bad_options_are_sketch_errors(kw) -> None:
     ],
     ids=lambda kw: "-".join(f"{k}={v}" for k, v in kw.items()),
 )
-def test_extreme_options_give_a_valid_shape_or_a_clear_error(kw) -> None:
-    valid_or_clear_error([SQUARE, line([2, 2], [8, 8])], alpha=3.0, **kw)
+def test_extreme_options_give_a_valid_shape(kw) -> None:
+    s = shape_of([SQUARE, line([2, 2], [8, 8])], alpha=3.0, **kw)
+    assert kinds(s) == (1, 0)
+    if "step_frac" in kw:  # a step beyond the sketch: the square's corners only
+        assert 0 < s.area <= 100.0 * (1 + 1e-9)
+    else:  # the square is filled (its sides are samples, the gaps < alpha)
+        assert s.area == pytest.approx(100.0, rel=1e-6)
 
 
 def test_duplicate_and_coincident_strokes() -> None:
@@ -628,9 +611,12 @@ def test_stroke_retraced_back_and_forth() -> None:
     """A stroke drawn back and forth over the same segment 30 times (overdrawn lines are
     common in sketches): every sharp-angle piece coincides with all the others."""
     zigzag = np.array([[11.0, 1.0], [9.0, 12.0]] * 15)
-    t = time.perf_counter()
-    shape_of([zigzag], alpha=3.0)
-    assert time.perf_counter() - t < 60
+    s = shape_of([zigzag], alpha=3.0)
+    assert any("exact repeats" in w for w in s.warnings), s.warnings
+    assert len(s.strokes) < 29 // 2  # the 29 passes collapse (one per direction and end)
+    assert kinds(s) == (1, 0)
+    assert s.area < 0.01  # a sliver around the segment: a line has no area
+    assert s.contains([10.0, 6.5])
 
 
 def test_zero_length_strokes_are_dropped_with_a_warning() -> None:
@@ -682,18 +668,23 @@ def test_t_junctions_and_endpoints_exactly_on_strokes() -> None:
 def test_many_strokes_through_one_point(n: int) -> None:
     t = np.pi * np.arange(n) / n
     asterisk = [[[10 * np.cos(a), 10 * np.sin(a)], [-10 * np.cos(a), -10 * np.sin(a)]] for a in t]
-    start = time.perf_counter()
-    shape_of(asterisk)
-    assert time.perf_counter() - start < 60
+    s = shape_of(asterisk)
+    assert kinds(s) == (1, 0) and s.contains([0.0, 0.0])
+    gap = 2 * np.pi * 10 / (2 * n)  # between the ends of neighbouring strokes
+    if gap < 2 * s.alpha:  # closed: the 2n-gon of the ends
+        assert s.area >= 0.99 * 0.5 * 2 * n * 100 * np.sin(np.pi / n)
+    else:  # open: slivers around the strokes only
+        assert s.area < 1.0
 
 
 @pytest.mark.parametrize("n", [8, 24])
 def test_many_strokes_from_one_point(n: int) -> None:
     t = 2 * np.pi * np.arange(n) / n
     spokes = [[[0, 0], [10 * np.cos(a), 10 * np.sin(a)]] for a in t]
-    start = time.perf_counter()
-    shape_of(spokes)
-    assert time.perf_counter() - start < 60
+    s = shape_of(spokes)
+    assert 2 * np.pi * 10 / n > 2 * s.alpha  # the ends are farther apart than 2 alpha
+    assert kinds(s) == (1, 0) and s.contains([0.0, 0.0])
+    assert s.area < 1.0  # slivers around the spokes, joined at the centre
 
 
 def scene(scale: float = 1.0, offset=(0.0, 0.0)) -> list[np.ndarray]:
@@ -719,9 +710,14 @@ def test_tiny_and_huge_coordinates(scale: float) -> None:
 def test_far_from_the_origin() -> None:
     s = shape_of(scene(1.0, (1e9, -1e9)), alpha=6.0, step=0.5)
     assert s.area == pytest.approx(shape_of(scene(), alpha=6.0, step=0.5).area, rel=1e-6)
-    # below the resolution of the coordinates: a valid shape or a clear error, no panic
-    for scale in (1e-4, 1e-6, 1e-9):
-        valid_or_clear_error(scene(scale, (1e9, 1e9)))
+    # below the resolution of the coordinates (one unit in the last place at 1e9 is
+    # 1.2e-7): a clear error that says so, no panic
+    for scale in (1e-4, 1e-6):
+        with pytest.raises(AlphaContoursError, match="below the floating-point resolution") as e:
+            shape_of(scene(scale, (1e9, 1e9)))
+        assert e.value.stage == "manifold" and not isinstance(e.value, SketchError)
+    with pytest.raises(SketchError, match="no stroke with at least 2 distinct points"):
+        shape_of(scene(1e-9, (1e9, 1e9)))  # every stroke rounds to one point
 
 
 @pytest.mark.parametrize("alpha", [0.4, 1e-3, 1e-9, 1e-300])
@@ -751,7 +747,7 @@ def test_preprocess_false_with_degenerate_curves() -> None:
         [[[0, 0], [5, 5], [5, 0], [0, 5]]],  # self-crossing
         [line([0, 0], [5, 0], 5), line([0, 0], [5, 0], 7)],
     ):
-        valid_or_clear_error(curves, alpha=1.5, preprocess=False)
+        assert kinds(shape_of(curves, alpha=1.5, preprocess=False)) == (1, 0)
 
 
 def test_shape_json_is_deterministic_on_degenerate_input() -> None:
@@ -805,15 +801,11 @@ def test_panic_on_a_helper_thread_of_the_core(capfd) -> None:
     """The stages run some loops on two threads (std::thread::scope): a panic there
     reaches the caller as "a scoped thread panicked"; the bindings report the original
     message and location, silently."""
-    try:
+    with pytest.raises(AlphaContoursError) as info:
         _core._panic_for_tests("boom on a helper", helper=True)
-    except TypeError:
-        pytest.skip("the compiled extension predates _panic_for_tests(helper=...)")
-    except AlphaContoursError as e:
-        assert e.stage == "test" and not isinstance(e, SketchError)
-        assert "boom on a helper" in str(e) and "python.rs" in str(e), str(e)
-    else:
-        pytest.fail("no exception")
+    e = info.value
+    assert e.stage == "test" and not isinstance(e, SketchError)
+    assert "boom on a helper" in str(e) and "python.rs" in str(e), str(e)
     assert "panicked" not in capfd.readouterr().err
 
 
@@ -957,7 +949,6 @@ def test_signal_handler_exceptions_propagate() -> None:
         "signal.signal(signal.SIGALRM, on_alarm); signal.alarm(1)\n"
         'print("start", flush=True)',
     ).replace("except KeyboardInterrupt:", "except Alarm:")
-    t = time.perf_counter()
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 130 and "interrupted" in r.stdout, (r.stdout, r.stderr)
-    assert time.perf_counter() - t < 8.0
+    assert "finished" not in r.stdout

@@ -14,7 +14,6 @@ from hypothesis import strategies as st
 
 import alphacontours as ac
 from alphacontours import AlphaContoursError, Contour, SketchError, SketchShape, _core
-from conftest import pipeline_or_skip
 
 CONTRACT_KEYS = {"alpha", "step", "strokes", "contours", "gap_segments", "area", "timings"}
 
@@ -252,7 +251,7 @@ def _check_real_shape(shape: SketchShape) -> None:
 
 def test_pipeline_on_hand_made_strokes() -> None:
     sk = ac.Sketch.from_polylines(_ring_with_hatching())
-    shape = pipeline_or_skip(ac.alpha_contours, sk, alpha=6.0)
+    shape = ac.alpha_contours(sk, alpha=6.0)
     _check_real_shape(shape)
     # Hatching 4 apart fills the disc at alpha 6: no hole, about the disc's area.
     assert len(shape.exteriors) == 1 and not shape.interiors
@@ -265,7 +264,7 @@ def test_pipeline_on_hand_made_strokes() -> None:
 def test_pipeline_makes_a_hole_of_an_empty_loop() -> None:
     t = np.linspace(0, 2 * np.pi, 100, endpoint=False)
     loop = np.stack([40 * np.cos(t), 40 * np.sin(t)], axis=1)
-    shape = pipeline_or_skip(ac.alpha_contours, [loop], alpha=5.0, step=2.0)
+    shape = ac.alpha_contours([loop], alpha=5.0, step=2.0)
     _check_real_shape(shape)
     assert len(shape.interiors) == 1  # a thin ring around the empty disc
     assert not shape.contains([0.0, 0.0])
@@ -273,10 +272,8 @@ def test_pipeline_makes_a_hole_of_an_empty_loop() -> None:
 
 def test_automatic_alpha() -> None:
     sk = ac.Sketch.from_polylines(_ring_with_hatching())
-    alpha = pipeline_or_skip(sk.automatic_alpha)
-    if math.isnan(alpha):
-        pytest.skip("the core's automatic alpha is not implemented yet (NaN)")
-    assert 0 < alpha < sk.bbox_diagonal
+    alpha = sk.automatic_alpha()
+    assert math.isfinite(alpha) and 0 < alpha < sk.bbox_diagonal
     shape = ac.alpha_contours(sk)
     assert shape.alpha == pytest.approx(alpha)
     _check_real_shape(shape)
@@ -286,7 +283,7 @@ def test_demo_sketch_shape() -> None:
     from alphacontours.demo import demo_sketch
 
     sk = demo_sketch()
-    shape = pipeline_or_skip(ac.alpha_contours, sk, alpha=10.0)
+    shape = ac.alpha_contours(sk, alpha=10.0)
     _check_real_shape(shape)
     # The house is one piece; two windows, the attic window and the door are holes.
     assert len(shape.exteriors) == 1 and len(shape.interiors) == 4
@@ -311,17 +308,18 @@ def test_pipeline_on_reference_sketches(
     # goes to 0; on Flower_fig4 the gap segments of petal ends whose tangent ray meets the
     # centre circle then reduce to one segment each, and one petal is no longer joined to
     # the centre (2 exteriors, 4 holes; docs/sampling.md)
-    shape = pipeline_or_skip(ac.alpha_contours, sk, alpha=alpha, step=4.0, gap_targets="samples")
+    shape = ac.alpha_contours(sk, alpha=alpha, step=4.0, gap_targets="samples")
     _check_real_shape(shape)
     assert (len(shape.exteriors), len(shape.interiors)) == (n_ext, n_int)
     assert shape.area == pytest.approx(area, rel=0.03)
 
 
 def test_triangulate_calls_the_mesher(square_with_hole: SketchShape) -> None:
-    pytest.importorskip("alphacontours.mesh")
     mesh = square_with_hole.triangulate()
     assert mesh.vertices.shape[1] == 2 and mesh.triangles.shape[1] == 3
-    assert len(mesh.triangles) > 0
+    assert mesh.area == pytest.approx(square_with_hole.area, rel=1e-12)  # 10^2 - 4^2
+    for stroke, ids in zip(square_with_hole.strokes, mesh.stroke_vertices):
+        np.testing.assert_array_equal(mesh.vertices[ids], stroke)
 
 
 def _circle(r: float, n: int) -> np.ndarray:

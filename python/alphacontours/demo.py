@@ -18,7 +18,6 @@ from pathlib import Path
 import numpy as np
 
 from ._typing import PathLike
-from .errors import AlphaContoursError
 from .sketch import Sketch
 
 #: The shipped copy of the demo sketch (written by :func:`write_demo_svg`).
@@ -247,9 +246,9 @@ def write_demo_svg(path: PathLike = DEMO_SVG) -> Path:
 
 
 def run_demo(out_dir: PathLike = "out") -> list[Path]:
-    """Compute the demo sketch's shape and write ``demo_shape.png`` and ``demo_shape.svg``
-    into ``out_dir``; returns the paths. If the core pipeline is not available yet, the
-    preprocessed (or raw) strokes are drawn instead and a note is printed."""
+    """Compute the demo sketch's shape and write ``demo_shape.png`` (strokes over the
+    filled shape) and ``demo_shape.svg`` into ``out_dir`` (created if missing); returns
+    the two paths."""
     from . import render
     from .sketch import alpha_contours
 
@@ -257,19 +256,7 @@ def run_demo(out_dir: PathLike = "out") -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     sketch = demo_sketch()
     png, svg = out / "demo_shape.png", out / "demo_shape.svg"
-    try:
-        shape = alpha_contours(sketch)
-    except AlphaContoursError as e:
-        if "not implemented" not in str(e):
-            raise
-        print(f"note: the shape is not available yet ({e}); drawing the strokes only")
-        try:
-            strokes = sketch.preprocess().curves
-        except AlphaContoursError:
-            strokes = sketch.strokes
-        render.save_png(png, strokes=strokes, title="demo sketch (strokes only)")
-        svg.write_text(render.strokes_svg(strokes), encoding="utf-8")
-        return [png, svg]
+    shape = alpha_contours(sketch)
     title = (
         f"{sketch.n_strokes} strokes, alpha = {shape.alpha:.3g}: "
         f"{len(shape.exteriors)} exterior / {len(shape.interiors)} interior contours"
