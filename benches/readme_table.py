@@ -1,4 +1,4 @@
-"""The README's per-sketch table, from the benchmark outputs.
+"""The per-sketch table of docs/benchmarks.md, from the benchmark outputs.
 
 Run (from the repository root) after ``benches/table2.py --json docs/table2.json`` and
 ``benches/compare_original.py`` (which writes docs/original_differences.md)::
@@ -6,7 +6,7 @@ Run (from the repository root) after ``benches/table2.py --json docs/table2.json
     python benches/readme_table.py
 
 Rewrites the block between ``<!-- corpus-table:start -->`` and ``<!-- corpus-table:end -->``
-in README.md: per corpus sketch, strokes, samples, alpha and time of the default pipeline
+in docs/benchmarks.md: per corpus sketch, strokes, samples, alpha and time of the default pipeline
 (table2), the like-for-like time and speed-up over the original, our area over the
 classical alpha shape's and the IoU with the original's shape (section 1 of
 original_differences.md), and IoU(h, h/4) (section 5).
@@ -69,10 +69,10 @@ def main() -> int:
             f"| {one[6] if one else '–'} | {f'{one[3]} / {one[5]}' if one else '–'} "
             f"| {five[4] if five else '–'} |"
         )
-    readme = ROOT / "README.md"
+    readme = ROOT / "docs" / "benchmarks.md"
     text = readme.read_text()
     if START not in text or END not in text:
-        print(f"readme_table: README.md has no {START} ... {END} block", file=sys.stderr)
+        print(f"readme_table: {readme} has no {START} ... {END} block", file=sys.stderr)
         return 2
     block = f"{START}\n" + "\n".join(lines) + f"\n{END}"
     text = re.sub(re.escape(START) + ".*?" + re.escape(END), lambda _: block, text, flags=re.S)

@@ -226,3 +226,33 @@ def test_shape_from_polygons_old_location_warns():
         assert ac.shape_from_polygons is shape_from_polygons
     with pytest.warns(DeprecationWarning, match="moved to alphacontours.shape"):
         assert mesh_module.shape_from_polygons is shape_from_polygons
+
+
+def _documented_layers() -> list[set[str]]:
+    """The rows of the layer table in docs/architecture.md, top row first: module names
+    before a ``#`` comment (``commands/*`` stands for the CLI's subcommand modules)."""
+    doc = (PACKAGE.parents[1] / "docs" / "architecture.md").read_text(encoding="utf-8")
+    block = doc.split("Each row imports only rows below it", 1)[1].split("```")[1]
+    rows = [line.split("#")[0].split() for line in block.splitlines()]
+    return [{n for n in row if n != "commands/*"} for row in rows if row]
+
+
+def test_the_layer_table_of_the_architecture_doc_holds():
+    modules = _modules()
+    names = set(modules) | {"alphacontours._core"}
+    rows = _documented_layers()
+    level = {f"alphacontours.{n}": i for i, row in enumerate(rows) for n in row}
+    undocumented = sorted(
+        m
+        for m in modules
+        if m not in level and m != "alphacontours" and not m.startswith("alphacontours.commands")
+    )
+    assert not undocumented, f"modules missing from docs/architecture.md's table: {undocumented}"
+    wrong = [
+        f"{m.split('.', 1)[1]} -> {d.split('.', 1)[1]}"
+        for m, p in modules.items()
+        if m in level
+        for d in sorted(_imports(m, p, names))
+        if d in level and level[d] <= level[m]
+    ]
+    assert not wrong, f"imports of a module in the same or a higher row: {wrong}"
