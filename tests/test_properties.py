@@ -124,6 +124,13 @@ def _known(message: str) -> bool:
     return any(k in message for k in KNOWN_FINDINGS)
 
 
+#: The SketchError messages of a sketch with nothing to draw (every stroke one point).
+NOTHING_TO_DRAW = (
+    "no stroke with at least 2 distinct points",
+    "no stroke with two or more samples",
+    "the sketch has no strokes",
+)
+
 #: Returned by :func:`shape_or_none` for a known stage failure.
 KNOWN = "known stage failure"
 
@@ -135,8 +142,9 @@ def shape_or_none(strokes, closed, alpha, step) -> SketchShape | str | None:
         sk = ac.Sketch(strokes, closed=closed)
         shape = ac.alpha_contours(sk, alpha=alpha, step=step)
     except SketchError as e:
-        if "non-finite" in str(e):  # the inputs are finite: an internal NaN is a bug
-            pytest.fail(f"finite input reported as non-finite: {e}")
+        # the only bad input a generated sketch can be: no stroke longer than a point
+        if not any(m in str(e) for m in NOTHING_TO_DRAW):
+            pytest.fail(f"valid input reported as bad input: {e}")
         return None
     except AlphaContoursError as e:  # a stage failure or a panic: a bug
         if _known(str(e)):

@@ -39,7 +39,11 @@ def test_python_tour_runs_on_the_demo_sketch(tmp_path: Path, monkeypatch: pytest
     assert "import alphacontours as ac" in code
     exec(compile(code, "README.md", "exec"), namespace)
     shape, res = namespace["shape"], namespace["res"]
-    assert shape.area > 0 and len(res.strokes) == len(shape.strokes)
+    assert namespace["sk"].source == "sketch.svg" and namespace["drawn"].n_strokes == 2
+    # the demo house: one piece, with the two windows, the attic window and the door as holes
+    assert (len(shape.exteriors), len(shape.interiors)) == (1, 4)
+    assert bool(shape.contains([[200.0, 250.0]])[0])  # the tour's heat source is inside
+    assert len(res.strokes) == len(shape.strokes) and res.u.max() > 0
     assert (tmp_path / "shape.json").is_file() and (tmp_path / "heat.png").is_file()
 
 

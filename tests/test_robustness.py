@@ -436,12 +436,11 @@ def test_deeply_nested_groups(tmp_path: Path) -> None:
             + "</svg>"
         )
         p = _write(tmp_path, f"deep{depth}.svg", svg)
-        try:
+        if depth <= 1000:
             sk = ac.load(p)
-        except SketchError as e:
-            assert str(p) in str(e)
-        else:
-            assert sk.n_strokes == 1
+            assert sk.n_strokes == 1 and sk.strokes[0].tolist() == [[0.0, 0.0], [1.0, 1.0]]
+        else:  # beyond the XML parser's nesting limit: one clear error
+            assert_clear_error(p, "cannot interpret SVG")
 
 
 def test_use_explosion_is_bounded(tmp_path: Path) -> None:
