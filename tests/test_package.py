@@ -179,6 +179,18 @@ def test_public_names():
         if name != "__version__":
             assert getattr(value, "__name__", name) == name, name
     assert set(dir(ac)) >= set(ac.__all__)
+    # what static checkers see: the TYPE_CHECKING imports at the end of __init__.py
+    tree = ast.parse((PACKAGE / "__init__.py").read_text(encoding="utf-8"))
+    block = next(
+        n for n in tree.body if isinstance(n, ast.If) and ast.unparse(n.test) == "TYPE_CHECKING"
+    )
+    typed = {
+        (node.module, a.name)
+        for node in ast.walk(block)
+        if isinstance(node, ast.ImportFrom)
+        for a in node.names
+    }
+    assert typed == {(module, name) for name, module in _PUBLIC.items()}
 
 
 def test_function_named_like_its_module_stays_the_function():

@@ -31,6 +31,8 @@ from ._core import __version__
 from .errors import AlphaContoursError, SketchError
 
 #: The public names, each with the submodule that defines it (loaded on first access).
+#: A new public name goes here, into ``__all__`` and into the ``TYPE_CHECKING`` imports
+#: at the end; tests/test_package.py checks that the three agree.
 _PUBLIC: dict[str, str] = {
     # input, the shape, its mesh
     "Sketch": "sketch",
