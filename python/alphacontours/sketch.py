@@ -9,6 +9,7 @@ use their own pixel coordinates. Nothing is rescaled or flipped.
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from collections.abc import Callable, Sequence
@@ -17,7 +18,7 @@ from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
-from . import _core, _sketch_files
+from . import _core
 from ._checks import check_positive as _check_positive
 from ._typing import PathLike
 from .errors import SketchError
@@ -360,12 +361,27 @@ class Sketch:
         """Write the sketch as ``.npz``: ``points`` (N, 2) float64, ``offsets`` (n+1,) int64
         (stroke ``i`` is ``points[offsets[i]:offsets[i+1]]``), ``closed`` (n,) bool,
         ``clusters`` (n,) int64. :func:`alphacontours.load` reads it back."""
-        _sketch_files.write_npz(path, self.strokes, self.closed, self.clusters)
+        lengths = [len(s) for s in self.strokes]
+        offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
+        with open(path, "wb") as f:  # numpy does not append .npz to an open file
+            np.savez_compressed(
+                f,
+                points=np.concatenate(self.strokes).reshape(-1, 2),
+                offsets=offsets,
+                closed=np.asarray(self.closed, dtype=bool),
+                clusters=np.asarray(self.clusters, dtype=np.int64),
+            )
 
     def save_json(self, path: PathLike) -> None:
         """Write the sketch as JSON ``{"strokes": [[[x, y], ...], ...], "closed": [...],
         "clusters": [...]}``; :func:`alphacontours.load` reads it back."""
-        _sketch_files.write_json(path, self.strokes, self.closed, self.clusters)
+        data = {
+            "strokes": [s.tolist() for s in self.strokes],
+            "closed": list(self.closed),
+            "clusters": list(self.clusters),
+        }
+        with open(path, "w", encoding="utf-8") as f:
+            json.dump(data, f)
 
 
 def as_sketch(sketch: Sketch | Sequence[object]) -> Sketch:
