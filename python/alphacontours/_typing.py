@@ -7,7 +7,8 @@ can use these names without depending on another alphacontours module.
 and meshing (:mod:`alphacontours.mesh`) modules read from a shape: they take a
 :class:`~alphacontours.SketchShape`, or anything with the same attributes, without
 importing :mod:`alphacontours.shape` (which calls them: ``shape.to_svg()``,
-``shape.triangulate()``).
+``shape.triangulate()``). ``MeshLike`` does the same for modules that a
+:class:`~alphacontours.SketchMesh` method calls (exporters, pictures).
 """
 
 from __future__ import annotations
@@ -46,4 +47,19 @@ class ShapeLike(Protocol):
     def gap_segments(self) -> np.ndarray: ...
 
 
-__all__ = ["ContourLike", "PathLike", "ShapeLike"]
+class MeshLike(Protocol):
+    """What exporters and drawing read from a triangle mesh (:class:`SketchMesh` is one):
+    ``vertices`` ``(V, 2)`` and counter-clockwise ``triangles`` ``(F, 3)``, and for each
+    stroke the mesh vertex of each of its samples."""
+
+    @property
+    def vertices(self) -> np.ndarray: ...
+
+    @property
+    def triangles(self) -> np.ndarray: ...
+
+    @property
+    def stroke_vertices(self) -> Sequence[np.ndarray]: ...
+
+
+__all__ = ["ContourLike", "MeshLike", "PathLike", "ShapeLike"]
