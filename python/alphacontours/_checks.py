@@ -3,7 +3,9 @@ with a message that names the argument and says what was expected."""
 
 from __future__ import annotations
 
+import decimal
 import math
+import numbers
 from typing import Any
 
 import numpy as np
@@ -11,8 +13,21 @@ import numpy as np
 from .errors import SketchError
 
 
+def is_real_number_type(t: type) -> bool:
+    """Whether values of type ``t`` are real numbers: ``int``, ``float``, numpy numbers,
+    ``Fraction``, ``Decimal``; not ``bool`` (nor ``str``, ``None``, ...)."""
+    if t is float or t is int:
+        return True
+    if issubclass(t, (bool, np.bool_)):
+        return False
+    return issubclass(t, (numbers.Real, decimal.Decimal))
+
+
 def check_positive(name: str, value: object) -> float:
-    """``value`` as a finite float > 0, or a :class:`SketchError` naming ``name``."""
+    """``value`` as a finite float > 0, or a :class:`SketchError` naming ``name``
+    (``True``, ``"1"`` and ``None`` are not numbers)."""
+    if not is_real_number_type(type(value)):
+        raise SketchError(f"{name}: expected a positive number, got {value!r}")
     try:
         v = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
@@ -82,4 +97,4 @@ def mesh_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
     return v, t.astype(np.int64)
 
 
-__all__ = ["as_points", "check_positive", "mesh_arrays"]
+__all__ = ["as_points", "check_positive", "is_real_number_type", "mesh_arrays"]
