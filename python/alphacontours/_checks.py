@@ -37,21 +37,36 @@ def check_positive(name: str, value: object) -> float:
     return v
 
 
-def as_points(obj: Any, what: str, min_points: int = 1) -> np.ndarray:
-    """``obj`` as an ``(n, 2)`` float64 array of finite points (at least ``min_points``),
-    or a :class:`SketchError` that starts with ``what`` and says what is wrong."""
-    try:
-        arr = np.asarray(obj, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise SketchError(f"{what}: expected an (n, 2) array of floats ({exc})") from exc
-    if arr.ndim != 2 or arr.shape[1] != 2:
-        raise SketchError(f"{what}: expected an (n, 2) array, got shape {arr.shape}")
-    if len(arr) < min_points:
-        raise SketchError(f"{what}: expected at least {min_points} points, got {len(arr)}")
-    if not np.all(np.isfinite(arr)):
+def as_points(obj: Any, what: str, min_points: int = 1, check_finite: bool = True) -> np.ndarray:
+    """``obj`` as a C-contiguous ``(n, 2)`` float64 array (no copy when it is one) of at
+    least ``min_points`` points, finite unless ``check_finite=False``; otherwise a
+    :class:`SketchError` that starts with ``what`` and says what is wrong."""
+    if not (
+        isinstance(obj, np.ndarray)
+        and obj.dtype == np.float64
+        and obj.ndim == 2
+        and obj.shape[1] == 2
+        and obj.flags.c_contiguous
+    ):
+        try:
+            obj = np.ascontiguousarray(obj, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise SketchError(f"{what}: expected an (n, 2) array of floats ({exc})") from exc
+        if obj.ndim != 2 or obj.shape[1] != 2:
+            raise SketchError(f"{what}: expected an (n, 2) array, got shape {obj.shape}")
+    if len(obj) < min_points:
+        raise SketchError(f"{what}: expected at least {min_points} points, got {len(obj)}")
+    if check_finite:
+        check_finite_points(obj, what)
+    return obj
+
+
+def check_finite_points(arr: np.ndarray, what: str) -> None:
+    """A :class:`SketchError` naming ``what`` and the first point of ``arr`` ``(n, 2)``
+    with a NaN or infinite coordinate."""
+    if not np.isfinite(arr).all():
         bad = int(np.flatnonzero(~np.all(np.isfinite(arr), axis=1))[0])
         raise SketchError(f"{what}: point {bad} is NaN or infinite ({arr[bad].tolist()})")
-    return arr
 
 
 def mesh_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -97,4 +112,10 @@ def mesh_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
     return v, t.astype(np.int64)
 
 
-__all__ = ["as_points", "check_positive", "is_real_number_type", "mesh_arrays"]
+__all__ = [
+    "as_points",
+    "check_finite_points",
+    "check_positive",
+    "is_real_number_type",
+    "mesh_arrays",
+]
