@@ -9,7 +9,8 @@ Example::
     shape = ac.alpha_contours(sk)       # automatic alpha, default resampling
     inside = shape.contains([[10.0, 20.0]])
     mesh = shape.triangulate()
-    L, M = ac.cotan_laplacian(mesh), ac.mass_matrix(mesh)
+    V, F = mesh                         # vertices (V, 2) and triangles (F, 3)
+    L, M = ac.laplacian(mesh)           # stiffness (PSD, L = -igl.cotmatrix) and mass
 
 Coordinates are the sketch's own (SVG: y down). Errors: :class:`SketchError` (bad
 input, also a ``ValueError``) and :class:`AlphaContoursError` (everything else).
@@ -49,6 +50,12 @@ _PUBLIC: dict[str, str] = {
     "eigenpairs": "operators",
     "fiedler_vector": "operators",
     "restrict_to_strokes": "operators",
+    "laplacian": "operators",
+    # interoperability and pictures
+    "to_meshio": "interop",
+    "to_trimesh": "interop",
+    "write_mesh": "interop",
+    "plot_field": "fields_plot",
     # applications
     "heat": "heat",
     "harmonic_interpolation": "harmonic",
@@ -106,14 +113,19 @@ __all__ = [
     "fmap_sketches",
     "harmonic_interpolation",
     "heat",
+    "laplacian",
     "load",
     "mass_matrix",
+    "plot_field",
     "restrict_to_strokes",
     "shape_from_polygons",
     "sketch_steklov",
     "steklov",
     "steklov_eigenpairs",
+    "to_meshio",
+    "to_trimesh",
     "triangulate_shape",
+    "write_mesh",
 ]
 
 
@@ -166,15 +178,18 @@ if TYPE_CHECKING:  # what static checkers and IDEs see; nothing is imported at r
     from .arap import deform_sketch
     from .batch import batch
     from .clusters import clustered_shape
+    from .fields_plot import plot_field
     from .fmaps import fmap_sketches
     from .harmonic import harmonic_interpolation
     from .heat import heat
+    from .interop import to_meshio, to_trimesh, write_mesh
     from .io import load
     from .mesh import SketchMesh, triangulate_shape
     from .operators import (
         cotan_laplacian,
         eigenpairs,
         fiedler_vector,
+        laplacian,
         mass_matrix,
         restrict_to_strokes,
     )

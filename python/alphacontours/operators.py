@@ -2,8 +2,10 @@
 
 Sign convention: :func:`cotan_laplacian` returns the *stiffness* matrix ``L``, positive
 semi-definite, ``L @ 1 = 0``, ``f @ L @ f = integral of |grad f|^2`` for piecewise-linear
-``f``. The Laplace operator is ``Delta ~ -M^{-1} L``; eigenpairs solve the generalised
-problem ``L phi = lambda M phi`` with ``lambda >= 0`` (Neumann boundary by default).
+``f``: ``L = -igl.cotmatrix(V, F)``, the sign of ``robust_laplacian.mesh_laplacian``
+(:func:`alphacontours.laplacian` returns ``(L, M)`` as that does). The Laplace operator
+is ``Delta ~ -M^{-1} L``; eigenpairs solve the generalised problem
+``L phi = lambda M phi`` with ``lambda >= 0`` (Neumann boundary by default).
 Units: ``L`` is dimensionless, ``M`` is in sketch units squared, ``lambda`` in 1 / sketch
 units squared.
 """
@@ -26,6 +28,7 @@ __all__ = [
     "cotan_laplacian",
     "eigenpairs",
     "fiedler_vector",
+    "laplacian",
     "mass_matrix",
     "restrict_to_strokes",
 ]
@@ -545,3 +548,25 @@ def restrict_to_strokes(mesh: SketchMesh, f: np.ndarray) -> list[np.ndarray]:
             f"restrict_to_strokes: expected f of shape ({n},) or ({n}, m), got {f.shape}"
         )
     return [f[np.asarray(ids)] for ids in mesh.stroke_vertices]
+
+
+def laplacian(mesh: SketchMesh, *, mass: str = "lumped") -> tuple[sp.csr_matrix, sp.csr_matrix]:
+    """The stiffness and mass matrices ``(L, M)`` of a mesh, like
+    ``robust_laplacian.mesh_laplacian(V, F)``.
+
+    Parameters
+    ----------
+    mesh : SketchMesh
+    mass : {"lumped", "full"}
+        Lumped (diagonal, Voronoi/barycentric areas) or consistent mass matrix.
+
+    Returns
+    -------
+    L : scipy.sparse.csr_matrix (V, V)
+        The cotangent stiffness matrix of :func:`alphacontours.cotan_laplacian`: symmetric
+        positive semi-definite, ``L @ 1 = 0``, dimensionless. Sign: ``L = -igl.cotmatrix``,
+        the same as robust_laplacian's; the Laplace operator is ``-M^{-1} L``.
+    M : scipy.sparse.csr_matrix (V, V)
+        The mass matrix of :func:`alphacontours.mass_matrix`, sketch units squared.
+    """
+    return cotan_laplacian(mesh), mass_matrix(mesh, mass)
