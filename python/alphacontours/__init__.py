@@ -10,7 +10,10 @@ Example::
     inside = shape.contains([[10.0, 20.0]])
     mesh = shape.triangulate()
     V, F = mesh                         # vertices (V, 2) and triangles (F, 3)
-    L, M = ac.laplacian(mesh)           # stiffness (PSD, L = -igl.cotmatrix) and mass
+    L, M = ac.laplacian(mesh)           # stiffness (PSD, L = -igl.cotmatrix) and mass:
+                                        # the default, well-conditioned Laplacian
+    L0 = ac.cotan_laplacian(mesh)       # the plain cotangent one
+    main = ac.select_pieces(shape, keep="largest", fill_holes=True)
 
 Coordinates are the sketch's own (SVG: y down). Errors: :class:`SketchError` (bad
 input, also a ``ValueError``) and :class:`AlphaContoursError` (everything else).
@@ -51,6 +54,8 @@ _PUBLIC: dict[str, str] = {
     "fiedler_vector": "operators",
     "restrict_to_strokes": "operators",
     "laplacian": "operators",
+    "laplacian_matrix": "operators",
+    "select_pieces": "pieces",
     # interoperability and pictures
     "to_meshio": "interop",
     "to_trimesh": "interop",
@@ -114,10 +119,12 @@ __all__ = [
     "harmonic_interpolation",
     "heat",
     "laplacian",
+    "laplacian_matrix",
     "load",
     "mass_matrix",
     "plot_field",
     "restrict_to_strokes",
+    "select_pieces",
     "shape_from_polygons",
     "sketch_steklov",
     "steklov",
@@ -190,9 +197,11 @@ if TYPE_CHECKING:  # what static checkers and IDEs see; nothing is imported at r
         eigenpairs,
         fiedler_vector,
         laplacian,
+        laplacian_matrix,
         mass_matrix,
         restrict_to_strokes,
     )
+    from .pieces import select_pieces
     from .shape import Contour, SketchShape, shape_from_polygons
     from .sketch import Sketch, alpha_contours
     from .steklov import (

@@ -25,10 +25,18 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.spatial import cKDTree
 
 from ._linalg import factorise_spd as _factorise
 from ._linalg import graph_components as _components
-from .baselines import LaplacianDomain, as_domain
+from .domain import (
+    LaplacianDomain,
+    _in_triangles,
+    as_domain,
+    snap_distance,
+    snap_points,
+    warn_moved,
+)
 from .errors import SketchError
 from .heat import resolve_vertex
 
@@ -124,11 +132,17 @@ class HarmonicResult:
         The harmonic function at every node (NaN on components without a constraint).
     strokes : list of (n_i,) float64 arrays
         ``u`` at every stroke sample.
-    vertices : (k,) int64 array
-        The constrained nodes (the points, snapped).
-    values : (k,) float64 array
+    vertices : (c,) int64 array
+        The constrained nodes (every node of every region).
+    values : (c,) float64 array
+        The value at each constrained node.
     domain : LaplacianDomain
     seconds : dict of str to float
+    regions : list of int64 arrays
+        The constrained nodes of each prescribed value, in the order given.
+    centres, radii, region_values : arrays
+        Centre (sketch units), radius and value of each region (radius 0 for nodes).
+    region : {"disc", "circle", "node"}
     """
 
     u: np.ndarray
@@ -137,6 +151,11 @@ class HarmonicResult:
     values: np.ndarray
     domain: LaplacianDomain
     seconds: dict[str, float] = field(default_factory=dict)
+    regions: list[np.ndarray] = field(default_factory=list)
+    centres: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    radii: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    region_values: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    region: str = "disc"
 
     @property
     def mesh(self) -> Any:
@@ -147,7 +166,9 @@ class HarmonicResult:
 def snap_constraints(domain: LaplacianDomain, points: Any, values: Any) -> tuple:
     """Snap points (or take node indices) and merge duplicates: ``(nodes, values)``.
 
-    Two points that snap to the same node must carry the same value.
+    Two points that snap to the same node must carry the same value. Points follow the
+    rules of :func:`~alphacontours.domain.snap_points` (an error outside the bounding box,
+    a warning when moved farther than alpha).
     """
     if isinstance(points, np.ndarray) and points.ndim == 2:
         items = list(points.astype(np.float64))  # points, even with integer coordinates
@@ -167,7 +188,7 @@ def snap_constraints(domain: LaplacianDomain, points: Any, values: Any) -> tuple
     if not np.all(np.isfinite(vals)):
         raise SketchError("values: contains NaN or infinite numbers")
     nodes = np.array(
-        [resolve_vertex(domain, p, f"points[{i}]") for i, p in enumerate(items)], dtype=np.int64
+        [resolve_vertex(domain, p, f"value {i}") for i, p in enumerate(items)], dtype=np.int64
     )
     uniq, first, inv = np.unique(nodes, return_index=True, return_inverse=True)
     for j in range(len(uniq)):
@@ -180,30 +201,154 @@ def snap_constraints(domain: LaplacianDomain, points: Any, values: Any) -> tuple
     return uniq, vals[first]
 
 
+def _node_spacing(domain: LaplacianDomain) -> float:
+    """Median distance between a node and its nearest other node (sketch units)."""
+    v = domain.vertices
+    if len(v) < 2:
+        return 0.0
+    d = cKDTree(v).query(v, k=2)[0][:, 1]
+    d = d[d > 0]
+    return float(np.median(d)) if len(d) else 0.0
+
+
+def region_constraints(
+    domain: LaplacianDomain,
+    centres: Any,
+    values: Any,
+    radius: Any,
+    *,
+    region: str = "disc",
+) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], np.ndarray]:
+    """The nodes of discs (or circles) with prescribed values (paper Fig. 21).
+
+    Parameters
+    ----------
+    domain : LaplacianDomain
+    centres : (k, 2) array
+        Sketch coordinates; each must lie in the bounding box of the nodes.
+    values : (k,) array
+    radius : float or (k,) array
+        Sketch units, >= 0. 0: the nearest node only.
+    region : {"disc", "circle"}
+        ``"disc"``: every node within ``radius`` of the centre; ``"circle"``: the nodes
+        within half the node spacing of the circle of that radius (its crossings with
+        the strokes and the mesh).
+
+    Returns
+    -------
+    nodes : (m,) int64 array
+    node_values : (m,) float64 array
+    regions : list of k int64 arrays
+        The nodes of each region. A node claimed by several regions goes to the one
+        whose centre is nearest. A region that catches no node (a centre in a hole) is
+        centred on the node nearest to its centre instead (with the warning of
+        :func:`~alphacontours.domain.snap_points` when that is farther than alpha).
+    used_centres : (k, 2) float64 array
+        The centres used (moved to the node where a region had to be re-centred).
+    """
+    if region not in ("disc", "circle"):
+        raise SketchError(f"region must be 'disc' or 'circle', got {region!r}")
+    c = np.array(centres, dtype=np.float64).reshape(-1, 2)
+    vals = np.asarray(values, dtype=np.float64).ravel()
+    k = len(c)
+    if vals.shape != (k,):
+        raise SketchError(f"expected one value per centre: {k} centres, {vals.size} values")
+    if not np.all(np.isfinite(vals)):
+        raise SketchError("values: contains NaN or infinite numbers")
+    r = np.broadcast_to(np.asarray(radius, dtype=np.float64), (k,)).copy()
+    if not np.all(np.isfinite(r) & (r >= 0)):
+        raise SketchError(f"radius: expected numbers >= 0, got {np.asarray(radius).tolist()}")
+    alpha = snap_distance(domain)
+    v = domain.vertices
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    outside = np.any((c < lo - alpha) | (c > hi + alpha), axis=1)
+    if outside.any():  # the bounding-box rule of snap_points
+        snap_points(domain, c[outside][:1], f"value {int(np.flatnonzero(outside)[0])}")
+    gap, nearest = cKDTree(v).query(c)
+    tree = cKDTree(domain.vertices)
+    band = 0.5 * _node_spacing(domain)
+    claims: list[np.ndarray] = []
+    inside = np.zeros(k, dtype=bool)
+    if domain.triangles is not None and len(domain.triangles):
+        inside = _in_triangles(v, domain.triangles, c)
+    for i in range(k):
+        ids = np.array([nearest[i]])
+        if ids.size and gap[i] > max(alpha, r[i]) and not inside[i]:
+            warn_moved(f"value {i}", c[i], v[nearest[i]], gap[i], alpha)  # an empty region
+        if r[i] > 0:
+            for centre in (c[i], v[nearest[i]]):  # the point, else the node it snaps to
+                got = np.asarray(tree.query_ball_point(centre, r[i] + band), dtype=np.int64)
+                d = np.hypot(*(v[got] - centre).T) if len(got) else np.zeros(0)
+                got = got[np.abs(d - r[i]) <= band] if region == "circle" else got[d <= r[i]]
+                if len(got):
+                    ids = got
+                    c[i] = centre
+                    break
+        claims.append(ids.astype(np.int64))
+    allv = np.concatenate(claims)
+    owner = np.concatenate([np.full(len(x), i) for i, x in enumerate(claims)])
+    dist = np.hypot(*(domain.vertices[allv] - c[owner]).T)
+    order = np.lexsort((dist, allv))  # by node, nearest centre first
+    allv, owner = allv[order], owner[order]
+    first = np.r_[True, allv[1:] != allv[:-1]]
+    nodes, owner = allv[first], owner[first]
+    regions = [nodes[owner == i] for i in range(k)]
+    return nodes, vals[owner], regions, c
+
+
 def harmonic_interpolation(
-    mesh_or_shape: Any, points: Any, values: Any, *, mesh_kw: dict | None = None
+    mesh_or_shape: Any,
+    points: Any,
+    values: Any,
+    *,
+    radius: Any = None,
+    region: str = "disc",
+    mesh_kw: dict | None = None,
+    laplacian: str = "intrinsic",
 ) -> HarmonicResult:
-    """Harmonic interpolation of values prescribed at points (paper Fig. 21).
+    """Harmonic interpolation of values prescribed on discs, circles or nodes (Fig. 21).
 
     Parameters
     ----------
     mesh_or_shape : SketchMesh, SketchShape or LaplacianDomain
         A shape is triangulated (``mesh_kw``: options of
         :func:`~alphacontours.mesh.triangulate_shape`).
-    points : (k, 2) array of points, or sequence of node indices
-        Each point is snapped to the nearest node (mesh vertex); integers are node
-        indices. Points snapping to the same node must carry the same value.
-    values : (k,) or (k, m) array
+    points : (k, 2) array of centres, or sequence of node indices
+        Sketch coordinates of the centres of the regions with prescribed values (each in
+        the sketch's bounding box, else a :class:`SketchError`), or integer node indices
+        (one node each, no region).
+    values : (k,) array, or (k, m) for node indices
         The Dirichlet values.
+    radius : float or (k,) array, optional
+        Sketch units; default the shape's alpha (:func:`~alphacontours.domain.snap_distance`),
+        so that a value covers a visible part of the drawing. 0: the nearest node only
+        (a single node has almost no influence on a 2D Laplace solution: the values
+        elsewhere tend to a constant).
+    region : {"disc", "circle"}
+        See :func:`region_constraints`.
+    laplacian : {"intrinsic", "cotan"}
+        For a mesh or a shape (:func:`~alphacontours.domain.as_domain`).
 
     Returns
     -------
     HarmonicResult
-        ``u`` per node (the prescribed values exactly at the constrained nodes, NaN on
-        components with no constraint), ``strokes`` per stroke sample.
+        ``u`` per node (the prescribed values exactly on the regions, NaN on components
+        with no constraint), ``strokes`` per stroke sample, ``regions`` the nodes of each
+        region.
     """
-    domain = as_domain(mesh_or_shape, mesh_kw=mesh_kw)
-    nodes, vals = snap_constraints(domain, points, values)
+    domain = as_domain(mesh_or_shape, mesh_kw=mesh_kw, laplacian=laplacian)
+    node_input = not (isinstance(points, np.ndarray) and points.ndim == 2) and all(
+        isinstance(p, (int, np.integer)) for p in points
+    )
+    if node_input:
+        nodes, vals = snap_constraints(domain, points, values)
+        regions = [np.array([n]) for n in nodes]
+        centres, radii, given = domain.vertices[nodes], np.zeros(len(nodes)), vals
+    else:
+        r = snap_distance(domain) if radius is None else radius
+        nodes, vals, regions, centres = region_constraints(domain, points, values, r, region=region)
+        radii = np.broadcast_to(np.asarray(r, dtype=np.float64), (len(regions),)).copy()
+        given = np.asarray(values, dtype=np.float64).ravel()
     interp = HarmonicInterpolator(domain, nodes)
     t0 = time.perf_counter()
     u = interp.solve(vals)
@@ -214,91 +359,16 @@ def harmonic_interpolation(
         values=vals,
         domain=domain,
         seconds={"factor": interp.factor_seconds, "solve": time.perf_counter() - t0},
+        regions=regions,
+        centres=centres,
+        radii=radii,
+        region_values=given,
+        region=region if not node_input else "node",
     )
 
 
-def harmonic_figure(
-    result: HarmonicResult,
-    *,
-    strokes: list[np.ndarray] | None = None,
-    title: str | None = None,
-    invert_y: bool = True,
-    width: float = 6.0,
-    cmap: str = "viridis",
-    linewidth: float = 1.8,
-) -> Any:
-    """A picture of a harmonic interpolation: the function on the domain (faint) and on
-    the strokes, the constrained points as labelled dots; undetermined parts are grey.
+def harmonic_figure(result: HarmonicResult, **kw: Any) -> Any:
+    """See :func:`alphacontours.fields_plot.harmonic_figure`."""
+    from .fields_plot import harmonic_figure as figure
 
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    from matplotlib import colormaps
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.collections import LineCollection
-    from matplotlib.colors import Normalize
-    from matplotlib.figure import Figure
-
-    from .heat import draw_domain_function
-
-    dom = result.domain
-    u = result.u
-    if u.ndim != 1:
-        raise SketchError("harmonic_figure draws one function: u must be (V,)")
-    lo_v, hi_v = float(np.min(result.values)), float(np.max(result.values))
-    if hi_v <= lo_v:
-        hi_v = lo_v + 1.0
-    norm = Normalize(lo_v, hi_v)
-    base = colormaps[cmap].with_extremes(bad="0.8")
-    v = dom.vertices
-    lo, hi = v.min(axis=0), v.max(axis=0)
-    aspect = float((hi[1] - lo[1]) / max(hi[0] - lo[0], 1e-300))
-    fig = Figure(figsize=(width, max(2.0, width * min(aspect, 2.0)) + 0.4), layout="constrained")
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
-    shown = np.where(np.isfinite(u), u, lo_v - 1e9 * (hi_v - lo_v))
-    draw_domain_function(dom, shown, ax, cmap=base.with_extremes(under="0.9"), norm=norm, alpha=0.4)
-    if strokes is None:
-        strokes = [v[np.asarray(ids)] for ids in dom.stroke_vertices]
-    segs, vals = [], []
-    for s, f in zip(strokes, result.strokes):
-        s = np.asarray(s)
-        if len(s) < 2:
-            continue
-        segs.append(np.stack([s[:-1], s[1:]], axis=1))
-        vals.append(0.5 * (f[:-1] + f[1:]))
-    if segs:
-        lc = LineCollection(
-            list(np.concatenate(segs)),
-            cmap=base,
-            norm=norm,
-            linewidths=linewidth,
-            capstyle="round",
-        )
-        lc.set_array(np.ma.masked_invalid(np.concatenate(vals)))
-        ax.add_collection(lc)
-        fig.colorbar(lc, ax=ax, shrink=0.7, label="u")
-    pts = v[result.vertices]
-    ax.scatter(
-        pts[:, 0],
-        pts[:, 1],
-        c=result.values,
-        cmap=base,
-        norm=norm,
-        s=60,
-        edgecolors="k",
-        linewidths=1.0,
-        zorder=5,
-    )
-    for p, val in zip(pts, result.values):
-        ax.annotate(f"{val:g}", p, xytext=(5, 5), textcoords="offset points", fontsize=8)
-    ax.set_aspect("equal")
-    ax.autoscale_view()
-    if invert_y:
-        ax.invert_yaxis()
-    ax.set_axis_off()
-    ax.set_title(
-        title or f"harmonic interpolation of {len(result.values)} values ({dom.kind})", fontsize=9
-    )
-    return fig
+    return figure(result, **kw)
