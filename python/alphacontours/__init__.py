@@ -40,6 +40,7 @@ from .errors import AlphaContoursError, SketchError
 _PUBLIC: dict[str, str] = {
     # input, the shape, its mesh
     "Sketch": "sketch",
+    "ShapeOptions": "options",
     "load": "io",
     "alpha_contours": "sketch",
     "SketchShape": "shape",
@@ -102,6 +103,7 @@ _FUNCTION_OVER_MODULE = frozenset(n for n, m in _PUBLIC.items() if n == m)
 __all__ = [
     "AlphaContoursError",
     "Contour",
+    "ShapeOptions",
     "Sketch",
     "SketchError",
     "SketchMesh",
@@ -201,6 +203,7 @@ if TYPE_CHECKING:  # what static checkers and IDEs see; nothing is imported at r
         mass_matrix,
         restrict_to_strokes,
     )
+    from .options import ShapeOptions
     from .pieces import select_pieces
     from .shape import Contour, SketchShape, shape_from_polygons
     from .sketch import Sketch, alpha_contours
