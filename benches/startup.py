@@ -1,89 +1,83 @@
-"""Start-up time of the command line against its reference, measured in the same run.
+"""Start-up time of the package and the command line, against importing numpy and
+scipy.sparse, measured in the same run (issue 15, item 6: ``import alphacontours``,
+``alphacontours --version`` and ``alphacontours info`` no slower than
+``python -c "import numpy, scipy.sparse"``).
 
-::
+Each command runs in a fresh interpreter; the runs are interleaved (one of each per
+round, so a phase of slow running on a shared machine hits all of them) and the best of
+``--repeat`` rounds is reported with the ratio to the reference. Exit status 1 when a
+ratio is above ``--max-ratio`` (default 1.0), so the script can gate CI.
 
-    python benches/startup.py [--repeat 7]
+    python benches/startup.py [--repeat 9] [--max-ratio 1.0]
 
-Times, in fresh interpreters (best of ``--repeat`` runs, wall clock):
-
-- the reference ``python -c "import numpy, scipy.sparse"``;
-- ``python -m alphacontours.cli --version`` and ``python -m alphacontours.cli info DEMO``;
-- ``python -c "import alphacontours"``.
-
-and prints each one's ratio to the reference. The target of issue 15: ``--version`` and
-``info`` no slower than the reference (ratio <= 1.0). It also lists which heavy modules
-(matplotlib, scipy.sparse.linalg, shapely, the applications) ``--version`` imports.
-Exit status 0 always (a benchmark, not a test); ``--check`` exits 1 when a ratio of
-``--version`` or ``info`` is above ``--limit`` (default 1.0).
+For what a command imports: ``python -X importtime -c "import alphacontours"``.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-DEMO = Path(__file__).resolve().parents[1] / "python" / "alphacontours" / "data" / "demo_sketch.svg"
-HEAVY = (
-    "matplotlib",
-    "scipy.sparse.linalg",
-    "scipy.spatial",
-    "shapely",
-    "triangle",
-    "alphacontours.steklov",
-    "alphacontours.fmaps",
-    "alphacontours.gallery",
-    "alphacontours.commands.eigs",
-)
+ROOT = Path(__file__).resolve().parents[1]
+DEMO = ROOT / "python" / "alphacontours" / "data" / "demo_sketch.svg"
+CLI = "import sys; from alphacontours.cli import main; sys.exit(main(sys.argv[1:]))"
+
+COMMANDS: dict[str, list[str]] = {
+    "reference: import numpy, scipy.sparse": ["-c", "import numpy, scipy.sparse"],
+    "import alphacontours": ["-c", "import alphacontours"],
+    "alphacontours --version": ["-c", CLI, "--version"],
+    "alphacontours info demo_sketch.svg": ["-c", CLI, "info", str(DEMO)],
+}
 
 
-def best_of(cmd: list[str], repeat: int) -> float:
-    best = float("inf")
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        best = min(best, time.perf_counter() - t0)
-    return best
-
-
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--repeat", type=int, default=7)
-    ap.add_argument("--check", action="store_true")
-    ap.add_argument("--limit", type=float, default=1.0)
-    args = ap.parse_args()
-    py = sys.executable
-    cases = {
-        "reference: import numpy, scipy.sparse": [py, "-c", "import numpy, scipy.sparse"],
-        "alphacontours --version": [py, "-m", "alphacontours.cli", "--version"],
-        "alphacontours info DEMO": [py, "-m", "alphacontours.cli", "info", str(DEMO)],
-        "import alphacontours": [py, "-c", "import alphacontours"],
-    }
-    times = {name: best_of(cmd, args.repeat) for name, cmd in cases.items()}
-    ref = times["reference: import numpy, scipy.sparse"]
-    print(f"best of {args.repeat} runs each, {py}")
-    for name, t in times.items():
-        print(f"{name:40s} {t * 1000:8.1f} ms   ratio {t / ref:5.2f}")
-    probe = (
-        "import sys, runpy\n"
-        "sys.argv = ['alphacontours', '--version']\n"
-        "try:\n    runpy.run_module('alphacontours.cli', run_name='__main__')\n"
-        "except SystemExit:\n    pass\n"
-        f"print(' '.join(m for m in {HEAVY!r} if m in sys.modules))\n"
+def _run_once(args: list[str], env: dict[str, str]) -> float:
+    t0 = time.perf_counter()
+    subprocess.run(
+        [sys.executable, *args],
+        env=env,
+        check=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
     )
-    r = subprocess.run([py, "-c", probe], capture_output=True, text=True)
-    heavy = r.stdout.strip().splitlines()[-1] if r.stdout.strip() else ""
-    # the version line is printed first; the module list is the last line
-    if heavy.startswith("alphacontours "):
-        heavy = ""
-    print(f"heavy modules imported by --version: {heavy or 'none'}")
-    worst = max(times["alphacontours --version"], times["alphacontours info DEMO"]) / ref
-    if args.check and worst > args.limit:
-        print(f"FAIL: ratio {worst:.2f} > {args.limit}")
-        return 1
-    return 0
+    return time.perf_counter() - t0
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--repeat", type=int, default=9, help="rounds (best of; default 9)")
+    p.add_argument(
+        "--max-ratio", type=float, default=1.0, help="fail above this ratio (default 1.0)"
+    )
+    args = p.parse_args(argv)
+
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(
+        [str(ROOT / "python"), *filter(None, [env.get("PYTHONPATH")])]
+    )
+    env.setdefault("PYTHONDONTWRITEBYTECODE", "1")
+    for cmd in COMMANDS.values():  # warm the file cache and the bytecode caches
+        _run_once(cmd, env)
+    best = {name: float("inf") for name in COMMANDS}
+    for _ in range(args.repeat):
+        for name, cmd in COMMANDS.items():
+            best[name] = min(best[name], _run_once(cmd, env))
+
+    ref_name = next(iter(COMMANDS))
+    ref = best[ref_name]
+    width = max(map(len, COMMANDS))
+    print(f"best of {args.repeat} interleaved rounds, {sys.executable}")
+    failed = False
+    for name, t in best.items():
+        ratio = t / ref
+        flag = ""
+        if name != ref_name and ratio > args.max_ratio:
+            flag, failed = f"  > {args.max_ratio:g}", True
+        print(f"{name:<{width}}  {t * 1e3:7.1f} ms  ratio {ratio:4.2f}{flag}")
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

@@ -9,8 +9,8 @@ import pytest
 import shapely
 
 from alphacontours.errors import AlphaContoursError, SketchError
-from alphacontours.mesh import SketchMesh, shape_from_polygons, triangulate_shape
-from alphacontours.shape import Contour, SketchShape
+from alphacontours.mesh import SketchMesh, triangulate_shape
+from alphacontours.shape import Contour, SketchShape, shape_from_polygons
 from conftest import SHARED
 
 REFERENCE = SHARED / "reference" / "original_cpp"

@@ -67,8 +67,10 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
+from ._checks import mesh_arrays as _mesh_arrays
+from ._linalg import factorise_spd as _factorise
+from ._linalg import graph_components as _components
 from .errors import SketchError
-from .heat import _factorise
 from .mesh import SketchMesh
 from .pieces import select_pieces
 from .shape import Contour, SketchShape
@@ -139,23 +141,6 @@ class ArapData:
         return self.constrained
 
 
-def _mesh_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
-    try:
-        v = np.asarray(mesh.vertices, dtype=np.float64)
-        t = np.asarray(mesh.triangles)
-    except AttributeError:
-        raise SketchError(
-            f"expected a mesh with .vertices and .triangles, got {type(mesh).__name__}"
-        ) from None
-    if v.ndim != 2 or v.shape[1] != 2 or t.ndim != 2 or t.shape[1] != 3:
-        raise SketchError(
-            f"mesh: expected vertices (V, 2) and triangles (F, 3), got {v.shape} and {t.shape}"
-        )
-    if not np.issubdtype(t.dtype, np.integer) or (t.size and (t.min() < 0 or t.max() >= len(v))):
-        raise SketchError("mesh.triangles: expected vertex indices in range")
-    return v, t.astype(np.int64)
-
-
 def _gradients(v: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(grad (F, 3, 2), area (F,))``: the gradient of each corner's hat function on
     its triangle (``perp(opposite edge) / (2 area)``) and the triangle areas."""
@@ -202,7 +187,6 @@ def arap_precompute(
     ArapData
         With ``L_ff`` factorised.
     """
-    from .harmonic import _components
     from .operators import LAPLACIAN_KINDS, cotan_laplacian, laplacian_matrix
 
     t0 = time.perf_counter()

@@ -82,13 +82,14 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Callable
 
+from ._checks import check_positive
+from ._typing import PathLike
 from .batch_summary import BASE_COLUMNS, STAGES, SUMMARY_CSV, SUMMARY_PARQUET
 from .batch_summary import columns as _summary_columns
 from .batch_summary import have_pyarrow as _have_pyarrow
 from .batch_summary import write_atomic as _write_atomic
 from .batch_summary import write_summary as _write_summary
 from .errors import AlphaContoursError, SketchError, escape_controls
-from .sketch import PathLike, _check_positive
 
 __all__ = [
     "BASE_COLUMNS",
@@ -986,10 +987,10 @@ def batch(
     if alpha is None or (isinstance(alpha, str) and alpha == "auto"):
         alpha_v = None
     else:
-        alpha_v = _check_positive("alpha", alpha)
+        alpha_v = check_positive("alpha", alpha)
     opts = _Options(
         alpha=alpha_v,
-        step=None if step is None else _check_positive("step", step),
+        step=None if step is None else check_positive("step", step),
         gap_rule=str(gap_rule),
         ball_distance=str(ball_distance),
         operators=_check_count("operators", operators, minimum=0),

@@ -24,10 +24,10 @@ from matplotlib.tri import Triangulation
 from .errors import SketchError
 
 if TYPE_CHECKING:
-    from .arap import DeformResult
     from .domain import LaplacianDomain
-    from .harmonic import HarmonicResult
-    from .heat import HeatResult
+
+    # The results' .figure() methods call this module: no import back (no cycle).
+    DeformResult = HarmonicResult = HeatResult = Any
 
 __all__ = [
     "deform_figure",

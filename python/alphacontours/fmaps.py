@@ -51,9 +51,8 @@ from __future__ import annotations
 
 import itertools
 import math
-import os
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Union
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -62,8 +61,6 @@ from .errors import AlphaContoursError, SketchError
 
 if TYPE_CHECKING:
     from .mesh import SketchMesh
-
-PathLike = Union[str, "os.PathLike[str]"]
 
 __all__ = [
     "FmapResult",

@@ -38,15 +38,14 @@ import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Union
+from typing import Any
 
 import numpy as np
 
 from ._files import atomic_write, save_figure
+from ._typing import PathLike
 from .errors import AlphaContoursError, SketchError
 from .render import literal_text
-
-PathLike = Union[str, "os.PathLike[str]"]
 
 __all__ = ["FIGURES", "GalleryEntry", "GalleryResult", "run_gallery"]
 

@@ -25,9 +25,10 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from ._linalg import factorise_spd as _factorise
+from ._linalg import graph_components as _components
 from .domain import (
     LaplacianDomain,
     _in_triangles,
@@ -37,7 +38,7 @@ from .domain import (
     warn_moved,
 )
 from .errors import SketchError
-from .heat import _factorise, resolve_vertex
+from .heat import resolve_vertex
 
 __all__ = [
     "HarmonicInterpolator",
@@ -45,13 +46,6 @@ __all__ = [
     "harmonic_figure",
     "harmonic_interpolation",
 ]
-
-
-def _components(L: sp.spmatrix) -> tuple[int, np.ndarray]:
-    A = sp.csr_matrix(L, copy=True)
-    A.data = np.abs(A.data)
-    A.eliminate_zeros()
-    return connected_components(A, directed=False)
 
 
 class HarmonicInterpolator:

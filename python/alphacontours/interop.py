@@ -41,7 +41,7 @@ from .errors import SketchError
 
 if TYPE_CHECKING:
 
-    from .mesh import SketchMesh
+    from ._typing import MeshLike
 
 __all__ = ["MESH_SUFFIXES", "to_meshio", "to_trimesh", "write_mesh"]
 
@@ -71,7 +71,7 @@ def frame_note(sketch_frame: bool) -> str:
 
 
 def exported_arrays(
-    mesh: SketchMesh, *, sketch_frame: bool = False
+    mesh: MeshLike, *, sketch_frame: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
     """Vertices ``(V, 3)`` and triangles ``(F, 3)`` in the export frame (see the module
     docstring): upright ``(x, -y, 0)`` with the vertex order of each triangle reversed,
@@ -87,7 +87,7 @@ def exported_arrays(
     return pts, t[:, ::-1].copy()
 
 
-def to_meshio(mesh: SketchMesh, *, sketch_frame: bool = False) -> Any:
+def to_meshio(mesh: MeshLike, *, sketch_frame: bool = False) -> Any:
     """The mesh as a :class:`meshio.Mesh` (triangles; point data ``on_stroke`` and
     ``boundary``), upright unless ``sketch_frame`` (see the module docstring).
 
@@ -116,7 +116,7 @@ def to_meshio(mesh: SketchMesh, *, sketch_frame: bool = False) -> Any:
     )
 
 
-def to_trimesh(mesh: SketchMesh, *, sketch_frame: bool = False) -> Any:
+def to_trimesh(mesh: MeshLike, *, sketch_frame: bool = False) -> Any:
     """The mesh as a :class:`trimesh.Trimesh` (``process=False``: vertices and faces as
     they are), upright unless ``sketch_frame`` (see the module docstring).
 
@@ -163,7 +163,7 @@ def _suppress() -> Iterator[None]:
 
 
 def write_mesh(
-    mesh: SketchMesh, path: str | os.PathLike[str], *, sketch_frame: bool = False
+    mesh: MeshLike, path: str | os.PathLike[str], *, sketch_frame: bool = False
 ) -> None:
     """Write the mesh; the suffix of ``path`` picks the format (:data:`MESH_SUFFIXES`).
 
@@ -196,7 +196,7 @@ def write_mesh(
         raise SketchError(f"{path}: cannot write: {e.strerror or e}") from None
 
 
-def _write_obj(mesh: SketchMesh, path: Path, sketch_frame: bool) -> None:
+def _write_obj(mesh: MeshLike, path: Path, sketch_frame: bool) -> None:
     pts, tri = exported_arrays(mesh, sketch_frame=sketch_frame)
     lines = [f"# {frame_note(sketch_frame)}", "# l records: the strokes, as mesh vertex polylines"]
     lines += [f"v {x:.17g} {y:.17g} 0" for x, y, _ in pts]
@@ -207,7 +207,7 @@ def _write_obj(mesh: SketchMesh, path: Path, sketch_frame: bool) -> None:
     atomic_write(path, "\n".join(lines) + "\n", encoding="ascii")
 
 
-def _write_meshio(mesh: SketchMesh, path: Path, suffix: str, sketch_frame: bool) -> None:
+def _write_meshio(mesh: MeshLike, path: Path, suffix: str, sketch_frame: bool) -> None:
     import warnings
 
     m = to_meshio(mesh, sketch_frame=sketch_frame)
@@ -239,7 +239,7 @@ def _insert_comment(path: Path, suffix: str, sketch_frame: bool) -> None:
     atomic_write(path, text, encoding="ascii")
 
 
-def _write_npz(mesh: SketchMesh, path: Path) -> None:
+def _write_npz(mesh: MeshLike, path: Path) -> None:
     def ragged(arrs: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         sizes = [len(a) for a in arrs]
         flat = np.concatenate(arrs) if arrs else np.zeros(0, dtype=np.int64)

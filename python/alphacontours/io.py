@@ -40,9 +40,9 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
-from ._files import atomic_open, atomic_write
+from ._typing import PathLike
 from .errors import SketchError
-from .sketch import PathLike, Sketch
+from .sketch import Sketch
 
 #: Suffixes handled by the Rust readers.
 RUST_SUFFIXES = (".svg", ".scap", ".m")
@@ -167,13 +167,9 @@ def _read_json(p: Path, name: str) -> tuple[list, Sequence[object] | None, Seque
 
 
 def write_json(sketch: Sketch, path: PathLike) -> None:
-    """Write ``sketch`` as ``{"strokes": [...], "closed": [...], "clusters": [...]}``."""
-    data = {
-        "strokes": [s.tolist() for s in sketch.strokes],
-        "closed": list(sketch.closed),
-        "clusters": list(sketch.clusters),
-    }
-    atomic_write(path, json.dumps(data))
+    """Write ``sketch`` as ``{"strokes": [...], "closed": [...], "clusters": [...]}``
+    (:meth:`Sketch.save_json`)."""
+    sketch.save_json(path)
 
 
 # -- NPZ ----------------------------------------------------------------------------------
@@ -312,15 +308,5 @@ def _read_npz(
 
 def write_npz(sketch: Sketch, path: PathLike) -> None:
     """Write ``sketch`` as ``.npz`` with ``points``, ``offsets``, ``closed``, ``clusters``
-    (compressed). ``path`` is used as given (numpy does not append ``.npz`` to an open
-    file)."""
-    lengths = [len(s) for s in sketch.strokes]
-    offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
-    with atomic_open(path, "wb") as f:
-        np.savez_compressed(
-            f,
-            points=np.concatenate(sketch.strokes).reshape(-1, 2),
-            offsets=offsets,
-            closed=np.asarray(sketch.closed, dtype=bool),
-            clusters=np.asarray(sketch.clusters, dtype=np.int64),
-        )
+    (:meth:`Sketch.save_npz`)."""
+    sketch.save_npz(path)

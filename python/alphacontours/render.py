@@ -8,18 +8,13 @@ screen-captured strokes are), so they look like the input drawing.
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any, Union
+from typing import Any
 
 import numpy as np
 
 from ._files import save_figure
-
-if TYPE_CHECKING:
-    from .shape import SketchShape
-
-PathLike = Union[str, "os.PathLike[str]"]
+from ._typing import PathLike, ShapeLike
 
 #: Default colours.
 FILL = "#a6cee3"
@@ -106,7 +101,7 @@ def _svg(
 
 
 def shape_svg(
-    shape: SketchShape,
+    shape: ShapeLike,
     *,
     strokes: bool = True,
     gaps: bool = False,
@@ -224,7 +219,7 @@ def mesh_svg(
 
 def draw(
     ax: Any,
-    shape: SketchShape | None = None,
+    shape: ShapeLike | None = None,
     strokes: Sequence[np.ndarray] | None = None,
     *,
     gaps: bool = False,
@@ -294,7 +289,7 @@ def literal_text(text: str) -> str:
 
 def save_png(
     path: PathLike,
-    shape: SketchShape | None = None,
+    shape: ShapeLike | None = None,
     strokes: Sequence[np.ndarray] | None = None,
     *,
     title: str | None = None,

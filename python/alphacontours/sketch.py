@@ -11,23 +11,25 @@ from __future__ import annotations
 
 import decimal
 import itertools
+import json
 import math
 import numbers
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, TypeVar, Union
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 
 from . import _core
+from ._checks import check_positive as _check_positive
+from ._typing import PathLike
 from .errors import SketchError
 
 if TYPE_CHECKING:
     from .options import ShapeOptions
     from .shape import SketchShape
 
-PathLike = Union[str, "os.PathLike[str]"]
 T = TypeVar("T")
 
 #: Default resampling step, as a fraction of the bounding-box diagonal (the paper's 0.5 %).
@@ -196,18 +198,6 @@ def _check_finite(strokes: list[np.ndarray], source: str | None) -> None:
                 f"{_prefix(source)}stroke {i}: non-finite coordinate (NaN or infinity) at "
                 f"sample {bad}: {a[bad].tolist()}"
             )
-
-
-def _check_positive(name: str, value: float) -> float:
-    if not _is_coordinate_type(type(value)):  # True, "1", None, ...: not a number
-        raise SketchError(f"{name}: expected a positive number, got {value!r}")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise SketchError(f"{name}: expected a positive number, got {value!r}") from None
-    if not (math.isfinite(v) and v > 0):
-        raise SketchError(f"{name}: expected a positive number, got {value!r}")
-    return v
 
 
 def _corner_angle(value: object) -> float | None:
@@ -427,20 +417,40 @@ class Sketch:
         """Write the sketch as ``.npz``: ``points`` (N, 2) float64, ``offsets`` (n+1,) int64
         (stroke ``i`` is ``points[offsets[i]:offsets[i+1]]``), ``closed`` (n,) bool,
         ``clusters`` (n,) int64. :func:`alphacontours.load` reads it back."""
-        from .io import write_npz
+        lengths = [len(s) for s in self.strokes]
+        offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
+        from ._files import atomic_open
 
-        write_npz(self, path)
+        with atomic_open(path, "wb") as f:  # numpy does not append .npz to an open file
+            np.savez_compressed(
+                f,
+                points=np.concatenate(self.strokes).reshape(-1, 2),
+                offsets=offsets,
+                closed=np.asarray(self.closed, dtype=bool),
+                clusters=np.asarray(self.clusters, dtype=np.int64),
+            )
 
     def save_json(self, path: PathLike) -> None:
         """Write the sketch as JSON ``{"strokes": [[[x, y], ...], ...], "closed": [...],
         "clusters": [...]}``; :func:`alphacontours.load` reads it back."""
-        from .io import write_json
+        data = {
+            "strokes": [s.tolist() for s in self.strokes],
+            "closed": list(self.closed),
+            "clusters": list(self.clusters),
+        }
+        from ._files import atomic_write
 
-        write_json(self, path)
+        atomic_write(path, json.dumps(data))
 
 
-def _as_sketch(sketch: Sketch | Sequence[object]) -> Sketch:
+def as_sketch(sketch: Sketch | Sequence[object]) -> Sketch:
+    """``sketch`` itself if it is a :class:`Sketch`, else :meth:`Sketch.from_polylines` of
+    it (a sequence of ``(n_i, 2)`` arrays); what every function that takes a sketch
+    accepts."""
     return sketch if isinstance(sketch, Sketch) else Sketch.from_polylines(sketch)
+
+
+_as_sketch = as_sketch  # the name alpha_contours' body uses
 
 
 def alpha_contours(
