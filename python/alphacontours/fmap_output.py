@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any, Union
 
 import numpy as np
 
+from . import _files
 from .errors import SketchError
 
 if TYPE_CHECKING:
@@ -21,60 +22,25 @@ PathLike = Union[str, "os.PathLike[str]"]
 __all__ = ["correspondence_colors", "correspondence_figure", "save_correspondence", "save_figure"]
 
 
-def _atomic_target(name: str) -> str:
-    """A temporary file name next to ``name`` (same folder, so ``os.replace`` is atomic)."""
-    folder, base = os.path.split(os.path.abspath(name))
-    root, ext = os.path.splitext(base)
-    return os.path.join(folder, f".{root}.{os.getpid()}.tmp{ext}")
-
-
-def _commit(tmp: str, name: str) -> None:
-    try:
-        os.replace(tmp, name)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def save_figure(fig: Figure, path: PathLike, dpi: int = 110) -> None:
-    """Save a figure atomically (a temporary file in the same folder, then renamed)."""
-    name = os.fspath(path)
-    tmp = _atomic_target(name)
-    try:
-        fig.savefig(tmp, dpi=dpi, facecolor="white", format=os.path.splitext(name)[1][1:].lower())
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    _commit(tmp, name)
+    """Save a figure atomically (:func:`alphacontours._files.save_figure`), white
+    background."""
+    _files.save_figure(fig, path, dpi=dpi, facecolor="white")
 
 
 def save_correspondence(result: FmapResult, path: PathLike) -> None:
-    """Write the correspondence: ``.json`` (see :meth:`FmapResult.to_dict`) or ``.npz``
-    (the same keys as arrays; ``alphas`` ``(n, 2)``, ``energies`` with NaN)."""
+    """Write the correspondence atomically: ``.json`` (see :meth:`FmapResult.to_dict`) or
+    ``.npz`` (the same keys as arrays; ``alphas`` ``(n, 2)``, ``energies`` with NaN)."""
     name = os.fspath(path)
     suffix = os.path.splitext(name)[1].lower()
     if suffix not in (".json", ".npz"):
         raise SketchError(
             f"{name}: unknown correspondence format {suffix!r} (expected .json or .npz)"
         )
-    tmp = _atomic_target(name)
-    try:
-        _write_correspondence(result, tmp, suffix)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    _commit(tmp, name)
-
-
-def _write_correspondence(result: FmapResult, name: str, suffix: str) -> None:
     if suffix == ".json":
-        with open(name, "w", encoding="utf-8") as f:
-            json.dump(result.to_dict(), f, allow_nan=False)
+        _files.atomic_write(name, json.dumps(result.to_dict(), allow_nan=False))
     else:
-        with open(name, "wb") as f:
+        with _files.atomic_open(name, "wb") as f:
             _write_npz(result, f)
 
 
