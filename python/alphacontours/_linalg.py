@@ -4,7 +4,7 @@ routine, so that every module solves and splits systems the same way."""
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 import scipy.sparse as sp
@@ -43,3 +43,16 @@ def graph_components(L: sp.spmatrix) -> tuple[int, np.ndarray]:
 
 
 __all__ = ["factorise_spd", "graph_components"]
+
+
+def single_threaded_blas() -> Any:
+    """A context in which BLAS runs on one thread (``threadpoolctl``), restored after.
+
+    For work made of many tiny dense products or one-vector triangular solves (ZoomOut,
+    the Steklov extension), where waking BLAS threads costs more than the work on a busy
+    machine (measured: 38 ms per ``fmap_from_pointwise`` call with 2 threads under a load
+    of 10). No thread count is assumed anywhere else: BLAS keeps its own default.
+    """
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=1, user_api="blas")

@@ -15,7 +15,7 @@ from .errors import SketchError
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from .fmaps import FmapResult
+    from .fmap_search import FmapResult
 
 PathLike = Union[str, "os.PathLike[str]"]
 

@@ -57,26 +57,21 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ._linalg import single_threaded_blas
 from .errors import AlphaContoursError, SketchError
 
 if TYPE_CHECKING:
     from .mesh import SketchMesh
 
 __all__ = [
-    "FmapResult",
     "FunctionalMap",
     "SpectralBasis",
     "commutativity_energy",
-    "correspondence_colors",
-    "correspondence_figure",
     "fmap_from_pointwise",
-    "fmap_sketches",
     "functional_map",
     "nearest_rows",
     "pointwise_map",
     "relative_commutativity_energy",
-    "save_correspondence",
-    "save_figure",
     "sign_candidates",
     "spectral_basis",
     "zoomout",
@@ -326,21 +321,6 @@ def _subsample(
     )
 
 
-def _single_thread_blas() -> Any:
-    """A context in which BLAS runs on one thread (``threadpoolctl``; a no-op without it).
-
-    ZoomOut's products are tiny (600 x 30); on a loaded machine waking BLAS threads for
-    each costs 10 to 40 ms, far more than the product (measured: 38 ms per
-    :func:`fmap_from_pointwise` call with 2 threads under a load of 10)."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - optional
-        import contextlib
-
-        return contextlib.nullcontext()
-    return threadpool_limits(limits=1, user_api="blas")
-
-
 def zoomout(
     basis1: SpectralBasis,
     basis2: SpectralBasis,
@@ -408,7 +388,7 @@ def zoomout(
         raise SketchError(f"zoomout: D0 must be {C.shape}, got {D.shape}")
     kc = C.shape[0]
     f1, f2 = s1.feat, s2.feat
-    with _single_thread_blas():
+    with single_threaded_blas():
         return _zoomout_loop(C, D, kc, k, step, bijective, return_c21, s1, s2, f1, f2)
 
 
@@ -718,10 +698,22 @@ def _prior_map(
     )
 
 
-from .fmap_output import (  # noqa: E402  (re-exported)
-    correspondence_colors,
-    correspondence_figure,
-    save_correspondence,
-    save_figure,
-)
-from .fmap_search import FmapResult, fmap_sketches  # noqa: E402  (re-exported)
+#: Names defined in the sketch-level modules and reachable here too (loaded on first use,
+#: so that those modules can import this one without a cycle).
+_FORWARDED = {
+    "correspondence_colors": "fmap_output",
+    "correspondence_figure": "fmap_output",
+    "save_correspondence": "fmap_output",
+    "save_figure": "fmap_output",
+    "FmapResult": "fmap_search",
+    "fmap_sketches": "fmap_search",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _FORWARDED.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import importlib
+
+    return getattr(importlib.import_module(f".{module}", __package__), name)

@@ -28,8 +28,6 @@ units squared.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
@@ -37,6 +35,7 @@ import scipy.sparse.linalg as spla
 from scipy.sparse.csgraph import connected_components
 
 from ._checks import mesh_arrays as _mesh_arrays
+from ._linalg import single_threaded_blas
 from .errors import AlphaContoursError, SketchError
 from .mesh import SketchMesh
 
@@ -58,64 +57,6 @@ LAPLACIAN_KINDS = ("intrinsic", "cotan")
 #: the largest diagonal entry is ~0.6 / factor times the median on the corpus meshes
 #: (1e-5, the package's default, leaves 2e4 to 6e4; 1e-3 gives 130 to 800).
 DEFAULT_MOLLIFY_FACTOR = 1e-3
-
-
-class _SingleThreadedBlas:
-    """Context manager: run OpenBLAS single-threaded (restored afterwards).
-
-    The eigen solves work on many small dense blocks and on sparse factorisations,
-    where OpenBLAS's threads bring nothing; on a loaded machine their busy-waiting makes
-    a 300 x 300 Cholesky 10 to 100 times slower. Uses ``threadpoolctl`` when installed,
-    otherwise the OpenBLAS libraries mapped into the process (Linux); a no-op elsewhere.
-    """
-
-    _libs: list[tuple[Any, Any]] | None = None
-
-    @classmethod
-    def _openblas(cls) -> list[tuple[Any, Any]]:
-        if cls._libs is None:
-            cls._libs = []
-            try:
-                import ctypes
-
-                with open("/proc/self/maps") as f:
-                    paths = sorted({ln.split()[-1] for ln in f if "openblas" in ln.lower()})
-                for path in paths:
-                    lib = ctypes.CDLL(path)
-                    for suffix in ("", "64_"):
-                        for prefix in ("scipy_openblas", "openblas"):
-                            get = getattr(lib, f"{prefix}_get_num_threads{suffix}", None)
-                            put = getattr(lib, f"{prefix}_set_num_threads{suffix}", None)
-                            if get is not None and put is not None:
-                                put.argtypes = [ctypes.c_int]
-                                cls._libs.append((get, put))
-            except Exception:  # pragma: no cover - not Linux, or an unusual BLAS
-                cls._libs = []
-        return cls._libs
-
-    def __enter__(self) -> _SingleThreadedBlas:
-        self._saved: list[tuple[Any, int]] = []
-        self._tp = None
-        try:
-            from threadpoolctl import threadpool_limits
-
-            self._tp = threadpool_limits(1, user_api="blas")
-            return self
-        except ImportError:
-            pass
-        for get, put in self._openblas():
-            try:
-                self._saved.append((put, int(get())))
-                put(1)
-            except Exception:  # pragma: no cover
-                pass
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        if self._tp is not None:
-            self._tp.restore_original_limits()
-        for put, n in self._saved:
-            put(n)
 
 
 def _double_areas(v: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -632,7 +573,7 @@ def eigenpairs(
     block_order = np.argsort(-sizes, kind="stable")
     wanted = k - n_comp + 1 if neumann else k  # per block, the zero included
     blocks = []
-    with _SingleThreadedBlas():  # small dense blocks and sparse solves
+    with single_threaded_blas():  # small dense blocks and sparse solves
         for c in progress(block_order, desc="eigenpairs per piece", total=len(block_order)):
             b0, b1 = int(bounds[c]), int(bounds[c + 1])
             wc, xc = _smallest_pairs(

@@ -699,9 +699,9 @@ def steklov_eigenpairs(
         )
         # shift-invert mode only applies OPinv; the matrix itself is never multiplied
         unused = spla.LinearOperator((n, n), matvec=_never, dtype=np.float64)
-        from .operators import _SingleThreadedBlas
+        from ._linalg import single_threaded_blas
 
-        with _SingleThreadedBlas():  # one-vector triangular solves: threads only contend
+        with single_threaded_blas():  # one-vector triangular solves: threads only contend
             lam, y = spla.eigsh(unused, k=k, sigma=sigma, which="LM", OPinv=op_inv)
     del B, chol
     order = np.argsort(lam)
