@@ -24,10 +24,9 @@ import numpy as np
 
 from ._checks import check_positive
 from .errors import AlphaContoursError, SketchError
+from .options import BALL_DISTANCES, GAP_RULES
 from .shape import Contour, SketchShape
 from .sketch import (
-    _BALL_DISTANCES,
-    _GAP_RULES,
     DEFAULT_STEP_FRACTION,
     Sketch,
     alpha_contours,
@@ -208,8 +207,8 @@ def clustered_shape(
     if not (math.isfinite(manifold_eps) and manifold_eps >= 0):
         raise SketchError(f"manifold_eps: expected a number >= 0, got {manifold_eps!r}")
     for name, allowed in (
-        ("gap_rule", _GAP_RULES),
-        ("ball_distance", _BALL_DISTANCES),
+        ("gap_rule", GAP_RULES),
+        ("ball_distance", BALL_DISTANCES),
         ("gap_targets", ("continuous", "samples")),
     ):
         if name in options and options[name] not in allowed:

@@ -208,7 +208,7 @@ class _Pslg:
     info: dict[str, Any]
 
 
-def _clean_pslg(contours: list[np.ndarray], strokes: list[np.ndarray], tol: float) -> _Pslg:
+def clean_pslg(contours: list[np.ndarray], strokes: list[np.ndarray], tol: float) -> _Pslg:
     """The cleaned planar straight-line graph of ``contours`` (rings) and the stroke
     samples at tolerance ``tol`` (sketch units), built by the Rust core (step 1 of
     :func:`triangulate_shape`): contour crossings inserted, points closer than ``tol``
@@ -321,7 +321,7 @@ def triangulate_shape(
     -----
     Steps (all in the Rust core, ``alphacontours._core.triangulate_shape``, exact
     predicates, nothing printed): the planar straight-line graph of the contours and the
-    stroke samples is cleaned (:func:`_clean_pslg`); its constrained Delaunay
+    stroke samples is cleaned (:func:`clean_pslg`); its constrained Delaunay
     triangulation (spade) is labelled inside/outside by the even-odd rule,
     combinatorially (the parity flips across every contour edge, starting from 0 outside
     the convex hull: no point-in-polygon test, no hole seeds); the conforming feet are

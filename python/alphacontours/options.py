@@ -198,6 +198,12 @@ class ShapeOptions:
         return cls(**{g: _GROUPS[g](**v) for g, v in groups.items()})
 
 
+#: The allowed values of ``gaps.rule`` and ``ball.distance`` (for early checks of callers
+#: that run the core several times, e.g. :func:`alphacontours.clusters.clustered_shape`).
+GAP_RULES: tuple[str, ...] = ("paper", "original")
+BALL_DISTANCES: tuple[str, ...] = ("segments", "vertices")
+
+
 @cache
 def _preset(name: str) -> ShapeOptions:
     return ShapeOptions.from_dict(_core.shape_options_preset(name))

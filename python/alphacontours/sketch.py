@@ -35,10 +35,6 @@ T = TypeVar("T")
 #: Default resampling step, as a fraction of the bounding-box diagonal (the paper's 0.5 %).
 DEFAULT_STEP_FRACTION = 0.005
 
-_GAP_RULES = ("paper", "original")
-_BALL_DISTANCES = ("segments", "vertices")
-
-
 def _prefix(source: str | None) -> str:
     return f"{source}: " if source else ""
 

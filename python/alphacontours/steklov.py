@@ -182,7 +182,7 @@ def boundary_elements(shape: SketchShape, *, merge_tol: float = 1e-6) -> Boundar
         No contours, NaN/inf coordinates, a contour with fewer than 3 distinct points,
         nothing left after the clean-up.
     """
-    from .mesh import _clean_pslg
+    from .mesh import clean_pslg
 
     if not isinstance(shape, SketchShape):
         raise SketchError(f"expected a SketchShape, got {type(shape).__name__}")
@@ -207,7 +207,7 @@ def boundary_elements(shape: SketchShape, *, merge_tol: float = 1e-6) -> Boundar
         pts.append(p)
     P = np.concatenate(pts)
     tol = merge_tol * float(np.hypot(*np.ptp(P, axis=0)))
-    pslg = _clean_pslg(pts, [], tol)  # merged, split at touching vertices, pairs cancelled
+    pslg = clean_pslg(pts, [], tol)  # merged, split at touching vertices, pairs cancelled
     points, segs = pslg.points, pslg.segments
     start_of = np.full(len(points), -1, dtype=np.int64)
     start_of[segs[:, 0]] = np.arange(len(segs))
