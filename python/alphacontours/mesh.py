@@ -412,7 +412,7 @@ def triangulate_shape(
         out = triangle_mesh_arrays(
             contours,
             strokes,
-            tol=max(float(merge_tol) * diag, 1e3 * np.finfo(np.float64).eps * scale),
+            tol=_core.mesh_tolerance(diag, scale, float(merge_tol)),
             min_angle=None if quality is None else float(quality),
             max_area=None if max_area is None else float(max_area),
             max_vertices=budget,

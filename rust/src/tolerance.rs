@@ -34,7 +34,7 @@ pub const VALIDATION: f64 = 1e-9;
 /// ... but at least this many units in the last place of the largest coordinate.
 pub const VALIDATION_ULPS: f64 = 8.0;
 
-/// The Python mesher's default point-merging tolerance, as a fraction of the diagonal ...
+/// The mesher's default point-merging tolerance (`crate::mesh`, both backends), as a fraction of the diagonal ...
 pub const MESH_MERGE: f64 = 1e-12;
 /// ... but at least this many units in the last place of the largest coordinate.
 pub const MESH_ULPS: f64 = 1e3;

@@ -58,7 +58,7 @@ pub struct MeshOptions {
 impl Default for MeshOptions {
     fn default() -> Self {
         MeshOptions {
-            merge_tol: 1e-12,
+            merge_tol: crate::tolerance::MESH_MERGE,
             conforming: true,
             max_conforming_rounds: 12,
             min_angle: None,
@@ -112,7 +112,7 @@ pub fn mesh_tolerance(contours: &[Polyline], merge_tol: f64) -> f64 {
         .iter()
         .flatten()
         .fold(0.0f64, |m, p| m.max(p[0].abs()).max(p[1].abs()));
-    (merge_tol * diag).max(1e3 * f64::EPSILON * scale)
+    crate::tolerance::mesh_tolerance(diag, scale, merge_tol)
 }
 
 /// Triangulate the region bounded by `contours` (even-odd) with every sample of
