@@ -82,6 +82,13 @@ use usvg::tiny_skia_path::{self, PathSegment};
 use crate::geom::{Point, Stroke};
 use crate::{Error, Result};
 
+mod affine;
+mod encoding;
+
+use affine::Affine;
+
+pub use encoding::decode_svg;
+
 /// Maximum distance (sketch units) between a flattened Bézier and its polyline.
 pub const MAX_DEVIATION: f64 = 0.01;
 /// Maximum length (sketch units) of a polyline edge produced by flattening a Bézier.
@@ -110,93 +117,6 @@ pub fn read_svg(path: &Path) -> Result<Vec<Stroke>> {
     }
     let text = decode_svg(bytes, &file)?;
     read_svg_str(&text, &file)
-}
-
-/// The text of an SVG file: UTF-8 (with or without a byte-order mark), UTF-16 (with a
-/// byte-order mark, or without one when the file starts with `<?`), or ISO-8859-1 /
-/// windows-1252 / US-ASCII when the XML declaration says so (`<?xml version="1.0"
-/// encoding="ISO-8859-1"?>`). Anything else that is not UTF-8 is an input error.
-pub fn decode_svg(bytes: Vec<u8>, file: &str) -> Result<String> {
-    let utf16 = |body: &[u8], big_endian: bool| -> Result<String> {
-        if body.len() % 2 != 0 {
-            return Err(Error::input_in(
-                file,
-                "not UTF-16 text (odd number of bytes after the byte-order mark)",
-            ));
-        }
-        let units: Vec<u16> = body
-            .chunks_exact(2)
-            .map(|c| {
-                if big_endian {
-                    u16::from_be_bytes([c[0], c[1]])
-                } else {
-                    u16::from_le_bytes([c[0], c[1]])
-                }
-            })
-            .collect();
-        String::from_utf16(&units)
-            .map_err(|_| Error::input_in(file, "not UTF-16 text (an unpaired surrogate)"))
-    };
-    match bytes.as_slice() {
-        [0xef, 0xbb, 0xbf, ..] => {}
-        [0xff, 0xfe, rest @ ..] => return utf16(rest, false),
-        [0xfe, 0xff, rest @ ..] => return utf16(rest, true),
-        [b'<', 0, b'?', 0, ..] => return utf16(&bytes, false),
-        [0, b'<', 0, b'?', ..] => return utf16(&bytes, true),
-        _ => {}
-    }
-    let declared = declared_encoding(&bytes).map(|e| e.to_ascii_lowercase());
-    let single_byte = |table: &dyn Fn(u8) -> char| bytes.iter().map(|&b| table(b)).collect();
-    match declared.as_deref() {
-        Some("iso-8859-1" | "iso8859-1" | "iso_8859-1" | "latin1" | "latin-1" | "l1") => {
-            return Ok(single_byte(&|b| b as char));
-        }
-        Some("windows-1252" | "cp1252") => return Ok(single_byte(&windows_1252)),
-        _ => {}
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        let at = e.utf8_error().valid_up_to();
-        let why = match declared.as_deref() {
-            None | Some("utf-8" | "utf8") => format!(
-                "not UTF-8 text (invalid byte at offset {at}); SVG files must be UTF-8, \
-                 UTF-16 or declare their encoding (ISO-8859-1, windows-1252)"
-            ),
-            Some(enc) => format!(
-                "the declared encoding '{}' is not supported and the file is not UTF-8 \
-                 (invalid byte at offset {at}); supported: UTF-8, UTF-16, ISO-8859-1, \
-                 windows-1252, US-ASCII",
-                enc.escape_default()
-            ),
-        };
-        Error::input_in(file, why)
-    })
-}
-
-/// The `encoding` of an XML declaration at the start of `bytes` (ASCII-compatible
-/// encodings only), e.g. `ISO-8859-1` from `<?xml version="1.0" encoding="ISO-8859-1"?>`.
-fn declared_encoding(bytes: &[u8]) -> Option<&str> {
-    let bytes = bytes.strip_prefix(&[0xef, 0xbb, 0xbf]).unwrap_or(bytes);
-    let head = bytes.strip_prefix(b"<?xml")?;
-    let end = head.iter().take(256).position(|&b| b == b'>')?;
-    let decl = std::str::from_utf8(&head[..end]).ok()?;
-    let at = decl.find("encoding")? + "encoding".len();
-    let rest = decl[at..].trim_start().strip_prefix('=')?.trim_start();
-    let quote = rest.chars().next().filter(|c| *c == '"' || *c == '\'')?;
-    let rest = &rest[1..];
-    Some(&rest[..rest.find(quote)?])
-}
-
-/// windows-1252: ISO-8859-1 except 0x80..0x9F (the five undefined bytes map to U+FFFD).
-fn windows_1252(b: u8) -> char {
-    const HIGH: [char; 32] = [
-        '€', '\u{fffd}', '‚', 'ƒ', '„', '…', '†', '‡', 'ˆ', '‰', 'Š', '‹', 'Œ', '\u{fffd}', 'Ž',
-        '\u{fffd}', '\u{fffd}', '‘', '’', '“', '”', '•', '–', '—', '˜', '™', 'š', '›', 'œ',
-        '\u{fffd}', 'ž', 'Ÿ',
-    ];
-    match b {
-        0x80..=0x9f => HIGH[(b - 0x80) as usize],
-        _ => b as char,
-    }
 }
 
 /// Read the strokes of SVG text. `file` is only used in error messages (may be empty).
@@ -457,79 +377,6 @@ fn root_transform(root: roxmltree::Node, opt: &usvg::Options) -> Affine {
         .and_then(|t| first_path(t.root()))
         .map(Affine::from_usvg)
         .unwrap_or(Affine::IDENTITY)
-}
-
-/// A 2D affine map in `f64`: `x' = a x + c y + e`, `y' = b x + d y + f`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Affine {
-    a: f64,
-    b: f64,
-    c: f64,
-    d: f64,
-    e: f64,
-    f: f64,
-}
-
-impl Affine {
-    const IDENTITY: Affine = Affine {
-        a: 1.0,
-        b: 0.0,
-        c: 0.0,
-        d: 1.0,
-        e: 0.0,
-        f: 0.0,
-    };
-
-    fn from_usvg(t: usvg::Transform) -> Affine {
-        Affine {
-            a: t.sx as f64,
-            b: t.ky as f64,
-            c: t.kx as f64,
-            d: t.sy as f64,
-            e: t.tx as f64,
-            f: t.ty as f64,
-        }
-    }
-
-    /// `self ∘ other` (apply `other` first).
-    fn compose(&self, other: &Affine) -> Affine {
-        Affine {
-            a: self.a * other.a + self.c * other.b,
-            b: self.b * other.a + self.d * other.b,
-            c: self.a * other.c + self.c * other.d,
-            d: self.b * other.c + self.d * other.d,
-            e: self.a * other.e + self.c * other.f + self.e,
-            f: self.b * other.e + self.d * other.f + self.f,
-        }
-    }
-
-    fn invert(&self) -> Option<Affine> {
-        if *self == Affine::IDENTITY {
-            return Some(*self);
-        }
-        let det = self.a * self.d - self.b * self.c;
-        if det == 0.0 || !det.is_finite() {
-            return None;
-        }
-        let (a, b, c, d) = (self.d / det, -self.b / det, -self.c / det, self.a / det);
-        Some(Affine {
-            a,
-            b,
-            c,
-            d,
-            e: -(a * self.e + c * self.f),
-            f: -(b * self.e + d * self.f),
-        })
-    }
-
-    #[inline]
-    fn apply(&self, p: tiny_skia_path::Point) -> Point {
-        let (x, y) = (p.x as f64, p.y as f64);
-        [
-            self.a * x + self.c * y + self.e,
-            self.b * x + self.d * y + self.f,
-        ]
-    }
 }
 
 struct Reader<'a> {
