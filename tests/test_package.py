@@ -243,7 +243,9 @@ def test_shape_from_polygons_old_location_warns():
 def _documented_layers() -> list[set[str]]:
     """The rows of the layer table in docs/architecture.md, top row first: module names
     before a ``#`` comment (``commands/*`` stands for the CLI's subcommand modules)."""
-    doc = (PACKAGE.parents[1] / "docs" / "architecture.md").read_text(encoding="utf-8")
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "architecture.md").read_text(
+        encoding="utf-8"
+    )
     block = doc.split("Each row imports only rows below it", 1)[1].split("```")[1]
     rows = [line.split("#")[0].split() for line in block.splitlines()]
     return [{n for n in row if n != "commands/*"} for row in rows if row]

@@ -47,7 +47,8 @@ def test_one_thread_and_many_give_the_same_shape(shared: Path, tmp_path: Path) -
     )
     out = tmp_path / "one.npz"
     env = dict(os.environ, ALPHACONTOURS_THREADS="1")
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT / "python"), env.get("PYTHONPATH", "")])
+    pkg_parent = str(Path(ac.__file__).resolve().parents[1])  # installed or in the checkout
+    env["PYTHONPATH"] = os.pathsep.join([pkg_parent, env.get("PYTHONPATH", "")])
     subprocess.run([sys.executable, "-c", CHILD, str(ref), str(out)], env=env, check=True)
     one = np.load(out)
     assert float(one["area"]) == many.area

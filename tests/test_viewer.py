@@ -310,7 +310,8 @@ def test_the_page_needs_nothing_from_the_network():
 
 def _env() -> dict[str, str]:
     env = dict(os.environ)
-    env["PYTHONPATH"] = str(ROOT / "python") + os.pathsep + env.get("PYTHONPATH", "")
+    pkg_parent = str(Path(ac.__file__).resolve().parents[1])  # installed or in the checkout
+    env["PYTHONPATH"] = pkg_parent + os.pathsep + env.get("PYTHONPATH", "")
     return env
 
 
