@@ -552,6 +552,42 @@ def test_no_timings_makes_the_json_byte_identical(tmp_path: Path, square_svg: Pa
     assert json.loads(c.read_text())["timings"]["total"] > 0
 
 
+def test_batch_no_timings_writes_byte_identical_outputs(tmp_path: Path) -> None:
+    inp = tmp_path / "in"
+    (inp / "sub").mkdir(parents=True)
+    (inp / "a.svg").write_text(SQUARE)
+    (inp / "sub" / "b.svg").write_text(SQUARE.replace("L40 40", "L30 50"))
+    (inp / "bad.svg").write_text("<svg")  # an error row too
+    runs = []
+    for name in ("r1", "r2"):
+        out = tmp_path / name
+        r = cli("batch", inp, "-o", out, "-j", "1", "--no-timings", "--operators", "3")
+        assert r.returncode == 3, r.stderr
+        files = sorted(p.relative_to(out) for p in out.rglob("*") if p.is_file())
+        runs.append({f: (out / f).read_bytes() for f in files})
+    assert runs[0].keys() == runs[1].keys()
+    assert {"a.json", "sub/b.json", "summary.csv"} <= {str(f) for f in runs[0]}
+    for f in runs[0]:
+        assert runs[0][f] == runs[1][f], f
+    doc = json.loads(runs[0][Path("a.json")])
+    assert doc["timings"] == {"total": 0.0}
+    assert doc["operators"]["timings"] == {"mesh": 0.0, "eigenpairs": 0.0}
+    header, *rows = runs[0][Path("summary.csv")].decode().splitlines()
+    cols = header.split(",")
+    timed = [i for i, c in enumerate(cols) if c.startswith("t_") or c == "wall_time"]
+    assert len(timed) >= 5 and len(rows) == 3
+    for row in rows:
+        cells = row.split(",")
+        assert all(cells[i] == "" for i in timed), row
+    # resumed (all cached) and with timings: the same options give the same files again,
+    # timed runs do not match untimed outputs (they are recomputed)
+    again = cli("batch", inp, "-o", tmp_path / "r1", "-j", "1", "--no-timings", "--operators", "3")
+    assert "2 ok (2 cached)" in again.stdout
+    timed_run = cli("batch", inp, "-o", tmp_path / "r1", "-j", "1", "--operators", "3")
+    assert "2 ok (0 cached)" in timed_run.stdout
+    assert json.loads((tmp_path / "r1" / "a.json").read_text())["timings"]["total"] > 0
+
+
 # -- 10. batch workers die with the batch; Ctrl-C ends with the summary ---------------------
 
 

@@ -51,8 +51,8 @@ Parallelism
     (``dask.distributed.Client(scheduler)``; install ``alphacontours[dask]``): the
     sketch files are read here and sent to the workers, which return the JSON text, so the
     workers need alphacontours but no access to the folders. Outputs are the same either
-    way (up to the timings; Laplacian eigenvalues up to round-off, ARPACK starts from a
-    random vector).
+    way (up to the timings; ``timings=False`` / ``--no-timings`` leaves them out, and then
+    two runs write byte-identical files: ARPACK starts from a fixed vector).
 
 Scripts that call :func:`batch` with ``jobs > 1`` must guard their entry point with
 ``if __name__ == "__main__":`` (the ``spawn`` start method imports the main module).
@@ -100,6 +100,7 @@ from .batch_worker import (
     _Task,
     _timing_fields,
     _worker_init,
+    without_timings,
 )
 from .errors import SketchError
 
@@ -672,6 +673,7 @@ def batch(
     force: bool = False,
     progress: bool = False,
     preprocess: str = "paper",
+    timings: bool = True,
 ) -> BatchResult:
     """The sketch shape of every sketch under ``input_dir``, written to ``out_dir``.
 
@@ -716,6 +718,11 @@ def batch(
         The stroke preprocessing: ``preprocessing="paper"`` / ``"original"`` of
         :func:`alphacontours.alpha_contours`, or ``"none"`` (``preprocess=False``: the
         strokes are already preprocessed curves).
+    timings : bool
+        ``False``: no measured times anywhere, so that the outputs of two runs are
+        byte-identical: each JSON has ``"timings": {"total": 0.0}`` (and the operators'
+        ``{"mesh": 0.0, "eigenpairs": 0.0}``), the summary's ``t_*`` and ``wall_time``
+        cells are empty. Part of the options a cached output must match.
 
     Returns
     -------
@@ -750,6 +757,7 @@ def batch(
         fill_holes=bool(fill_holes),
         keep=str(keep),
         **_min_area_fields(min_area),
+        timings=bool(timings),
     )
     if opts.preprocess not in ("paper", "original", "none"):
         raise SketchError(
@@ -808,6 +816,8 @@ def batch(
     journal_path = out / JOURNAL
     journal = {} if force else _read_journal(journal_path)
     signature = asdict(opts)
+    if opts.timings:  # the journals of earlier versions (always timed) stay valid
+        del signature["timings"]
     rows: dict[int, dict[str, Any]] = {}
     todo: list[_Task] = []
     digests: dict[str, Any] = {}  # journal: size and SHA-256 of each output written
@@ -831,7 +841,7 @@ def batch(
         if row is None:
             todo.append(t)
         else:
-            rows[t.index] = row
+            rows[t.index] = row if opts.timings else without_timings(row)
     todo.sort(key=lambda t: (-t.size, t.index))  # largest first: better load balance
 
     bar = _Progress(len(tasks), len(rows), progress)
@@ -848,6 +858,8 @@ def batch(
         return json.dumps(entry, allow_nan=False) + "\n"
 
     def on_row(row: dict[str, Any]) -> None:
+        if not opts.timings:
+            row = without_timings(row)
         rows[index_of[row["file"]]] = row
         if row["status"] == "ok":
             digests[row["file"]] = _file_digest(out_of[row["file"]])

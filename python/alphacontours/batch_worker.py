@@ -39,6 +39,8 @@ class _Options:
     keep: str = "all"
     min_area: float = 0.0
     min_area_share: float = 0.0
+    # False: no measured times in the JSONs and the summary (byte-identical outputs)
+    timings: bool = True
 
     def pieces(self) -> dict[str, Any]:
         return {
@@ -146,12 +148,14 @@ def _compute(path: str, task: _Task, opts: _Options) -> tuple[dict[str, Any], st
             "pieces": opts.pieces(),
             "timings": {"mesh": t2 - t1, "eigenpairs": t3 - t2},
         }
-        doc = shape.to_dict()
+        if not opts.timings:
+            ops["timings"] = {"mesh": 0.0, "eigenpairs": 0.0}
+        doc = shape.to_dict(timings=opts.timings)
         doc["operators"] = ops
         text = json.dumps(doc, allow_nan=False)
         row.update(_operator_fields(ops))
     else:
-        text = shape.to_json()
+        text = shape.to_json(timings=opts.timings)
     return row, text
 
 
@@ -175,6 +179,11 @@ def _timing_fields(timings: dict[str, Any]) -> dict[str, Any]:
         total = sum(v for v in timings.values() if v is not None)
     out["t_total"] = _num(total)
     return out
+
+
+def without_timings(row: dict[str, Any]) -> dict[str, Any]:
+    """``row`` with its measured times (``t_*``, ``wall_time``) blanked (``None``)."""
+    return {k: None if k.startswith("t_") or k == "wall_time" else v for k, v in row.items()}
 
 
 def _operator_fields(ops: dict[str, Any]) -> dict[str, Any]:

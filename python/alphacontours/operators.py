@@ -350,6 +350,9 @@ def _sparse_block(
         options={"SymmetricMode": True},
     )
     ncv = min(n, max(2 * k + 1, 20))
+    # a fixed start vector (ARPACK's default is random): the same eigenvalues to the last
+    # bit on every run, so that batch --no-timings outputs are byte-identical
+    v0 = np.random.default_rng(0).standard_normal(n)
     if lumped:
         # standard symmetric form: y = M^1/2 x, operator M^1/2 (L - sigma M)^-1 M^1/2
         s = np.sqrt(M.diagonal())
@@ -365,7 +368,9 @@ def _sparse_block(
             return z
 
         op = spla.LinearOperator((n, n), matvec=matvec, dtype=np.float64)
-        mu, y = spla.eigsh(op, k=k, which="LA", ncv=ncv, tol=tol)
+        if u is not None:
+            v0 -= u * (u @ v0)
+        mu, y = spla.eigsh(op, k=k, which="LA", ncv=ncv, tol=tol, v0=v0)
         return sigma + 1.0 / mu, y / s[:, None]
     # consistent mass: ARPACK's generalised shift-invert mode, OP = P (L - sigma M)^-1 M
     # with P the M-orthogonal projection off the constant
@@ -380,7 +385,9 @@ def _sparse_block(
         return z
 
     opinv = spla.LinearOperator((n, n), matvec=solve, dtype=np.float64)
-    w, x = spla.eigsh(L.tocsc(), k=k, M=Mc, sigma=sigma, which="LM", OPinv=opinv, ncv=ncv, tol=tol)
+    w, x = spla.eigsh(
+        L.tocsc(), k=k, M=Mc, sigma=sigma, which="LM", OPinv=opinv, ncv=ncv, tol=tol, v0=v0
+    )
     return w, x
 
 

@@ -4,7 +4,7 @@
 
     alphacontours batch INPUT_DIR -o OUT_DIR [--jobs N] [--alpha auto|FLOAT] [--step FLOAT]
         [--operators K] [--pattern GLOB ...] [--scheduler ADDRESS]
-        [--summary-format auto|csv|parquet] [--force] [--no-progress]
+        [--summary-format auto|csv|parquet] [--force] [--no-progress] [--no-timings]
 
 One contract JSON per sketch (mirroring the folders of INPUT_DIR) and ``summary.csv``
 (+ ``summary.parquet``) in OUT_DIR; see :mod:`alphacontours.batch`. Exit status: 0 when
@@ -112,6 +112,12 @@ def register(subparsers: Any) -> None:
         "pyarrow is installed, parquet requires it",
     )
     p.add_argument("--force", action="store_true", help="recompute every sketch (no resume)")
+    p.add_argument(
+        "--no-timings",
+        action="store_true",
+        help="no measured times in the JSONs and the summary, so that two runs write "
+        "byte-identical files",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar (as -q)")
     p.set_defaults(func=run)
 
@@ -137,6 +143,7 @@ def run(args: argparse.Namespace) -> int:
         summary_format=args.summary_format,
         force=args.force,
         progress=not args.no_progress,
+        timings=not args.no_timings,
     )
     n_new = len(result) - result.n_cached
     rate = n_new / result.elapsed if result.elapsed > 0 else 0.0
