@@ -37,6 +37,7 @@ class ShapeDict(TypedDict):
     area: float
     timings: dict[str, float]  # seconds per stage, "total" last
     warnings: list[str]
+    work: dict[str, float]  # "alpha_used" (float) and the gap stage's counts (int)
 
 def read_sketch(path: str | PathLike[str]) -> _StrokeLists:
     """Read ``.svg``, ``.scap``, ``.m`` or ``_curves.m``: (strokes, closed, clusters)."""

@@ -76,6 +76,14 @@ class SketchShape:
         Seconds per stage, ``"total"`` included.
     warnings : list of str
         Notes from preprocessing (dropped strokes, ...).
+    work : dict of str to int or float
+        Diagnostics of the computation, independent of the machine's load (not in the
+        JSON): ``alpha_used``, the radius the stages ran at (``alpha``, or the cap of
+        ``2 (diagonal + deviation)`` beyond which the shape no longer changes, sketch
+        units), and the gap stage's counts: ``gap_endpoints``, ``gap_ball_vertices``
+        (vertices within alpha of an endpoint, summed), ``gap_candidates``,
+        ``gap_visibility_tests``, ``gap_segments_examined`` (stroke segments tested by
+        them). Empty for shapes read from JSON.
     """
 
     alpha: float
@@ -85,6 +93,7 @@ class SketchShape:
     step: float = float("nan")
     timings: dict[str, float] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
+    work: dict[str, Any] = field(default_factory=dict)
 
     # -- construction -------------------------------------------------------------------
 
@@ -101,6 +110,7 @@ class SketchShape:
             step=float(d["step"]),
             timings={str(k): float(v) for k, v in d["timings"].items()},
             warnings=[str(w) for w in d.get("warnings", [])],
+            work=dict(d.get("work", {})),
         )
 
     @classmethod

@@ -192,7 +192,8 @@ impl Target {
 /// gap across the whole sketch (a large alpha) looks at the stroke segments near it, not
 /// at every segment of its bounding box. The pieces' boxes cover the segment and its
 /// `tol`-neighbourhood, and the test of each stroke segment is exact, so the answer is
-/// the same as with one box.
+/// the same as with one box. `examined` counts the stroke segments tested.
+#[allow(clippy::too_many_arguments)]
 fn meets_sketch(
     segs: &SegQuery,
     g: &SketchGraph,
@@ -201,6 +202,7 @@ fn meets_sketch(
     tol: f64,
     chunk_len: f64,
     blocker: &mut Option<(u32, u32)>,
+    examined: &mut u64,
 ) -> bool {
     let p = g.points[vp as usize];
     let q = target.point(g);
@@ -214,7 +216,8 @@ fn meets_sketch(
     let d = sub(q, p);
     let tol2 = tol * tol;
     // `meets(a, b)`: the gap meets stroke segment a b (vertex ids)
-    let meets = |a: u32, b: u32| -> bool {
+    let meets = |a: u32, b: u32, examined: &mut u64| -> bool {
+        *examined += 1;
         let (pa, pb) = (g.points[a as usize], g.points[b as usize]);
         for (v, pv) in [(a, pa), (b, pb)] {
             if v != vp && v != vq && in_box(pv) && point_segment_dist2(pv, p, q) < tol2 {
@@ -253,12 +256,12 @@ fn meets_sketch(
     // The stroke segment that blocked the previous candidate (the next one in angle) is
     // likely to block this one too: tested first, exactly like any other.
     if let Some((a, b)) = *blocker {
-        if meets(a, b) {
+        if meets(a, b, examined) {
             return true;
         }
     }
     let mut found = |a: u32, b: u32| -> bool {
-        if meets(a, b) {
+        if meets(a, b, examined) {
             *blocker = Some((a, b));
             return false; // stop the query
         }
@@ -294,6 +297,43 @@ const MAX_GAP_CHUNKS: usize = 4096;
 /// Endpoints below which the gap segments are computed on one thread.
 const PARALLEL_MIN_ENDPOINTS: usize = 512;
 
+/// How much work [`gap_segments_counted`] did: load-independent counts, which grow with
+/// alpha until the ball of every endpoint holds the whole sketch.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct GapWork {
+    /// Stroke endpoints (the centres of the balls).
+    pub endpoints: u64,
+    /// Sketch vertices within alpha of an endpoint, summed over the endpoints.
+    pub ball_vertices: u64,
+    /// Candidate targets (vertices and points on segments) sorted by angle.
+    pub candidates: u64,
+    /// Visibility tests (candidate segments tested against the sketch).
+    pub visibility_tests: u64,
+    /// Stroke segments examined by those tests.
+    pub segments_examined: u64,
+}
+
+impl GapWork {
+    fn add(&mut self, o: &GapWork) {
+        self.endpoints += o.endpoints;
+        self.ball_vertices += o.ball_vertices;
+        self.candidates += o.candidates;
+        self.visibility_tests += o.visibility_tests;
+        self.segments_examined += o.segments_examined;
+    }
+
+    /// The counts as `(name, value)` pairs (the keys of `SketchShape::work`).
+    pub fn entries(&self) -> [(&'static str, u64); 5] {
+        [
+            ("gap_endpoints", self.endpoints),
+            ("gap_ball_vertices", self.ball_vertices),
+            ("gap_candidates", self.candidates),
+            ("gap_visibility_tests", self.visibility_tests),
+            ("gap_segments_examined", self.segments_examined),
+        ]
+    }
+}
+
 /// Compute the gap segments of `curves` (preprocessed, with their intersection points
 /// inserted so that crossing strokes share vertices) at radius `alpha`.
 pub fn gap_segments(
@@ -302,9 +342,19 @@ pub fn gap_segments(
     rule: GapRule,
     targets: GapTargets,
 ) -> Vec<[Point; 2]> {
+    gap_segments_counted(curves, alpha, rule, targets).0
+}
+
+/// [`gap_segments`] and the work it took.
+pub fn gap_segments_counted(
+    curves: &[Polyline],
+    alpha: f64,
+    rule: GapRule,
+    targets: GapTargets,
+) -> (Vec<[Point; 2]>, GapWork) {
     let g = SketchGraph::new(curves);
     if g.len() < 2 || alpha.is_nan() || alpha <= 0.0 {
-        return Vec::new();
+        return (Vec::new(), GapWork::default());
     }
     // the two spatial indexes, at the same time on large sketches: an R-tree of the
     // vertices (the candidates) and a grid of the stroke segments (the crossing tests: box
@@ -370,11 +420,20 @@ pub fn gap_segments(
         chunk_len,
     };
     let threads = worker_threads(endpoints.len(), PARALLEL_MIN_ENDPOINTS);
+    let mut work = GapWork::default();
     let mut out = if threads >= 2 {
         let bounds = chunk_bounds(endpoints.len(), threads, |i| i);
-        map_chunks(&bounds, |range| ctx.run(&endpoints[range])).concat()
+        let parts = map_chunks(&bounds, |range| ctx.run(&endpoints[range]));
+        let mut out = Vec::new();
+        for (segs, w) in parts {
+            out.extend(segs);
+            work.add(&w);
+        }
+        out
     } else {
-        ctx.run(&endpoints)
+        let (out, w) = ctx.run(&endpoints);
+        work = w;
+        out
     };
     // The same segment may come from both of its ends.
     let key = |p: Point| ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits());
@@ -385,7 +444,7 @@ pub fn gap_segments(
     }
     out.sort_unstable_by_key(|s| (key(s[0]), key(s[1])));
     out.dedup();
-    out
+    (out, work)
 }
 
 /// What the per-endpoint work of [`gap_segments`] reads.
@@ -405,7 +464,7 @@ struct GapContext<'a> {
 
 impl GapContext<'_> {
     /// The gap segments from `endpoints` (vertex, outward tangent), in order.
-    fn run(&self, endpoints: &[(u32, Point)]) -> Vec<[Point; 2]> {
+    fn run(&self, endpoints: &[(u32, Point)]) -> (Vec<[Point; 2]>, GapWork) {
         let GapContext {
             g,
             points,
@@ -418,6 +477,10 @@ impl GapContext<'_> {
         } = *self;
         let alpha2 = alpha * alpha;
         let mut out: Vec<[Point; 2]> = Vec::new();
+        let mut work = GapWork {
+            endpoints: endpoints.len() as u64,
+            ..GapWork::default()
+        };
         // where strokes leave the ball: slightly inside the circle, so "within alpha" holds
         let r_clip = alpha * (1.0 - 1e-9);
         // Scratch space reused across endpoints: component label per vertex (u32::MAX = none).
@@ -434,6 +497,7 @@ impl GapContext<'_> {
                 .map(|o| o.data)
                 .collect();
             ball.sort_unstable();
+            work.ball_vertices += ball.len() as u64;
             for &v in &ball {
                 in_ball[v as usize] = true;
             }
@@ -569,6 +633,7 @@ impl GapContext<'_> {
             label[vp as usize] = u32::MAX;
             in_ball[vp as usize] = false;
 
+            work.candidates += cands.len() as u64;
             cands.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
             let mut i = 0;
             while i < cands.len() {
@@ -578,9 +643,11 @@ impl GapContext<'_> {
                 }
                 let grp = &cands[i..j];
                 let mut blocker = None;
+                let (mut tests, mut examined) = (0u64, 0u64);
                 let mut free = |c: &(u32, f64, u32)| {
                     let t = tgts[c.2 as usize];
-                    !meets_sketch(segs, g, vp, t, tol, chunk_len, &mut blocker)
+                    tests += 1;
+                    !meets_sketch(segs, g, vp, t, tol, chunk_len, &mut blocker, &mut examined)
                 };
                 // minimal angle: first candidate whose segment does not meet the sketch
                 if let Some(lo) = grp.iter().position(&mut free) {
@@ -589,10 +656,12 @@ impl GapContext<'_> {
                         out.push([p, tgts[grp[lo + 1 + hi].2 as usize].point(g)]);
                     }
                 }
+                work.visibility_tests += tests;
+                work.segments_examined += examined;
                 i = j;
             }
         }
-        out
+        (out, work)
     }
 }
 
@@ -662,9 +731,10 @@ mod tests {
                     continue;
                 }
                 let t = Target::Vertex(vq);
-                let one = meets_sketch(&segs, &g, vp, t, 1e-9, 0.0, &mut None);
-                let pieces = meets_sketch(&segs, &g, vp, t, 1e-9, 0.5, &mut None);
-                let cached = meets_sketch(&segs, &g, vp, t, 1e-9, 0.5, &mut cache);
+                let n = &mut 0;
+                let one = meets_sketch(&segs, &g, vp, t, 1e-9, 0.0, &mut None, n);
+                let pieces = meets_sketch(&segs, &g, vp, t, 1e-9, 0.5, &mut None, n);
+                let cached = meets_sketch(&segs, &g, vp, t, 1e-9, 0.5, &mut cache, n);
                 assert_eq!(one, pieces, "{vp} {vq}");
                 assert_eq!(one, cached, "{vp} {vq}");
                 same += 1;

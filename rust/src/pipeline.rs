@@ -9,7 +9,7 @@ use crate::arrangement::Arrangement;
 use crate::ball::{empty_ball_test, empty_ball_test_with_input, DeviationGrid, InputGeometry};
 use crate::contours::boundary_cycles;
 use crate::frame::{curves_in_local_frame, strokes_in_local_frame};
-use crate::gaps::gap_segments;
+use crate::gaps::gap_segments_counted;
 use crate::geom::{bbox_diagonal, dist, signed_area, Polyline, Stroke};
 #[cfg(test)]
 use crate::intersections::insert_intersections;
@@ -183,7 +183,8 @@ fn shape_of_curves(
     let mut clock = Clock::new();
     if !(alpha.is_finite() && alpha > 0.0) {
         return Err(Error::input(format!(
-            "alpha must be a positive finite number, got {alpha}"
+            "alpha must be a positive finite number, got {}",
+            short_number(alpha)
         )));
     }
     if curves.iter().all(|c| c.len() < 2) {
@@ -201,12 +202,24 @@ fn shape_of_curves(
         .fold(0.0f64, f64::max);
     if alpha <= max_spacing {
         warnings.push(format!(
-            "alpha = {alpha} is not larger than the largest sample spacing {max_spacing}: consecutive samples of a stroke are \
-             not alpha-connected, so gaps are closed less than the method intends (the shape is still valid)"
+            "alpha = {} is not larger than the largest sample spacing {}: consecutive samples of a stroke are \
+             not alpha-connected, so gaps are closed less than the method intends (the shape is still valid)",
+            short_number(alpha),
+            short_number(max_spacing)
         ));
     }
+    // Beyond the cap nothing changes (docs/robustness.md, "A large alpha"): every vertex
+    // is within alpha of every endpoint, no stroke leaves a ball, and no bounded face
+    // holds a disc of radius alpha. The stages run at the cap, so that the shape is the
+    // same to the last bit for every larger alpha (the points where an endpoint's tangent
+    // ray crosses a stroke would otherwise move in the last place with alpha), and so that
+    // alpha * alpha cannot overflow (1e308 gave other gap segments).
+    let deviation = input.as_ref().map_or(0.0, |i| i.deviation);
+    let cap = alpha_cap(diag, deviation);
+    let requested = alpha;
+    let alpha = if cap > 0.0 { alpha.min(cap) } else { alpha };
     Stage::Gaps.enter();
-    let gaps = gap_segments(&curves, alpha, opts.gaps.rule, opts.gaps.targets);
+    let (gaps, gap_work) = gap_segments_counted(&curves, alpha, opts.gaps.rule, opts.gaps.targets);
     clock.lap(Stage::Gaps);
     Stage::Arrangement.enter();
     let arr = Arrangement::build_noded(&curves, &gaps, snap_tolerance(opts.snap_tol, diag))?;
@@ -257,8 +270,10 @@ fn shape_of_curves(
     let area = contours.iter().map(|c| signed_area(&c.points)).sum();
     let mut timings = clock.laps;
     timings.push(("total", t0.elapsed().as_secs_f64()));
+    let mut work = gap_work.entries().to_vec();
+    work.push(("alpha_used_bits", alpha.to_bits()));
     Ok(SketchShape {
-        alpha,
+        alpha: requested,
         step: f64::NAN,
         strokes: curves,
         contours,
@@ -266,7 +281,39 @@ fn shape_of_curves(
         area,
         timings,
         warnings,
+        work,
     })
+}
+
+/// `x` as the shortest decimal that reads back as `x`, with an exponent when it is
+/// below 1e-4 or from 1e16 on (as Python's `repr`; Rust's `{}` writes the 300 zeros of
+/// `1e-300`).
+fn short_number(x: f64) -> String {
+    let a = x.abs();
+    if x.is_finite() && a != 0.0 && !(1e-4..1e16).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// The largest alpha that makes a difference for curves whose bounding box has diagonal
+/// `diag` (sketch units), whose resampling strays at most `deviation` from the input:
+/// `2 (diag + deviation)` (0 when that is not a positive finite number: no cap).
+///
+/// Above `diag` every sketch vertex is within alpha of every endpoint and every stroke
+/// segment lies in every ball (no crossing with a circle); a bounded face of the
+/// arrangement lies in the bounding box, so its area is below `diag^2 / 2 < pi (alpha -
+/// deviation)^2` and it is not exterior (the empty-ball test's area rule), also on the
+/// input geometry, whose clearances differ by at most `deviation`. Twice that leaves a
+/// margin far above the rounding of the distances (and of the snapping, 1e-9 `diag`).
+pub fn alpha_cap(diag: f64, deviation: f64) -> f64 {
+    let cap = 2.0 * (diag + deviation.max(0.0));
+    if cap.is_finite() && cap > 0.0 {
+        cap
+    } else {
+        0.0
+    }
 }
 
 #[cfg(test)]
@@ -544,5 +591,56 @@ mod tests {
             let e = alpha_contours_curves(c.clone(), a, &ShapeOptions::default()).unwrap_err();
             assert!(e.is_input());
         }
+    }
+
+    #[test]
+    fn beyond_the_cap_the_shape_is_the_same_to_the_last_bit() {
+        // strokes with ends facing several others (gaps from every end at a large alpha)
+        let c = vec![
+            line([0., 0.], [10., 0.], 10),
+            line([12., 1.], [12., 9.], 8),
+            line([10., 10.], [0., 11.], 10),
+            arc(5.0, 5.0, 2.0, 0.3, 4.0, 12),
+            line([-3., 2.], [-1., 8.], 6),
+        ];
+        let cap = alpha_cap(bbox_diagonal(&c), 0.0);
+        let used = |s: &SketchShape| {
+            let bits = s.work.iter().find(|w| w.0 == "alpha_used_bits").unwrap().1;
+            f64::from_bits(bits)
+        };
+        let at_cap = run(c.clone(), cap);
+        assert_eq!(used(&at_cap), cap);
+        assert!(!at_cap.gap_segments.is_empty());
+        for alpha in [1.0001 * cap, 1e3 * cap, 1e12, 1e300, f64::MAX] {
+            let s = run(c.clone(), alpha);
+            assert_eq!(s.alpha, alpha, "the requested alpha is reported");
+            assert_eq!(used(&s), cap, "alpha {alpha}");
+            assert_eq!(s.gap_segments, at_cap.gap_segments, "alpha {alpha}");
+            assert_eq!(s.contours, at_cap.contours, "alpha {alpha}");
+            assert_eq!(s.work, at_cap.work, "alpha {alpha}");
+        }
+        // the claim behind the cap: from the diagonal on, only rounding changes (the points
+        // where tangent rays cross strokes, computed from the ray's far end)
+        let below = run(c.clone(), 0.51 * cap);
+        assert_eq!(below.gap_segments.len(), at_cap.gap_segments.len());
+        assert_eq!(below.contours.len(), at_cap.contours.len());
+        for (a, b) in below.gap_segments.iter().zip(&at_cap.gap_segments) {
+            for k in 0..2 {
+                assert!(dist(a[k], b[k]) < 1e-12 * cap, "{a:?} {b:?}");
+            }
+        }
+        assert!((below.area - at_cap.area).abs() < 1e-9 * at_cap.area);
+    }
+
+    #[test]
+    fn the_cap_is_twice_the_diagonal_and_deviation() {
+        assert_eq!(alpha_cap(10.0, 0.5), 21.0);
+        assert_eq!(alpha_cap(10.0, -1.0), 20.0);
+        for bad in [0.0, f64::NAN, f64::INFINITY, f64::MAX] {
+            assert_eq!(alpha_cap(bad, 0.0), 0.0, "{bad}");
+        }
+        assert_eq!(short_number(1e-300), "1e-300");
+        assert_eq!(short_number(2.5), "2.5");
+        assert_eq!(short_number(1e308), "1e308");
     }
 }

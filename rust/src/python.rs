@@ -442,6 +442,15 @@ fn py_alpha_contours<'py>(
     }
     out.set_item("timings", timings)?;
     out.set_item("warnings", shape.warnings)?;
+    let work = PyDict::new(py);
+    for (name, count) in shape.work {
+        if name == "alpha_used_bits" {
+            work.set_item("alpha_used", f64::from_bits(count))?;
+        } else {
+            work.set_item(name, count)?;
+        }
+    }
+    out.set_item("work", work)?;
     Ok(out)
 }
 

@@ -32,6 +32,9 @@ pub struct SketchShape {
     pub timings: Vec<(&'static str, f64)>,
     /// Notes from preprocessing (dropped strokes, ...).
     pub warnings: Vec<String>,
+    /// Load-independent work counts (named; [`crate::gaps::GapWork::entries`] and
+    /// `alpha_used_bits`, the radius the stages ran at as `f64::to_bits`).
+    pub work: Vec<(&'static str, u64)>,
 }
 
 impl SketchShape {
