@@ -10,7 +10,6 @@ import pytest
 
 import alphacontours as ac
 from alphacontours import SketchError
-
 from conftest import SKETCHES, corpus_files
 
 #: Corpus sketches quick to shape at a large alpha (0.02 to 0.65 s each here).
