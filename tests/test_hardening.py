@@ -734,3 +734,60 @@ def test_beyond_the_diagonal_nothing_changes() -> None:
         s = ac.alpha_contours(sk, alpha=alpha)
         assert np.array_equal(s.gap_segments, ref.gap_segments), alpha
         assert [c.points.tolist() for c in s.contours] == [c.points.tolist() for c in ref.contours]
+
+
+# -- Ctrl-C while the command starts (imports) ------------------------------------------------
+
+WRAPPER = """#!{python}
+# -*- coding: utf-8 -*-
+import re
+import sys
+from alphacontours._entry import main
+if __name__ == '__main__':
+    sys.argv[0] = re.sub(r'(-script\\.pyw|\\.exe)?$', '', sys.argv[0])
+    sys.exit(main())
+"""
+
+
+def test_ctrl_c_during_start_up_is_one_line_and_status_130(tmp_path: Path) -> None:
+    # the console script exactly as pip writes it, run on the package imported here
+    script = tmp_path / "bin" / "alphacontours"
+    script.parent.mkdir()
+    script.write_text(WRAPPER.format(python=sys.executable))
+    script.chmod(0o755)
+    env = dict(os.environ, PYTHONPATH=str(Path(ac.__file__).parents[1]))
+    demo = Path(ac.__file__).with_name("data") / "demo_sketch.svg"
+    # Python's own start-up (site, the wrapper's `import re`) comes before any code of the
+    # package and can print its own traceback: the delays count from its end
+    starts = []
+    for _ in range(3):
+        t = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import re, sys"], env=env, check=True)
+        starts.append(time.perf_counter() - t)
+    offset = 2 * sorted(starts)[1]
+    codes = []
+    for delay in (0.0, 0.05, 0.1, 0.2, 0.4):
+        p = subprocess.Popen(
+            [str(script), "info", str(demo)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            env=env,
+            text=True,
+        )
+        time.sleep(offset + delay)
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=60)
+        assert "Traceback" not in err, (delay, err)
+        if p.returncode != 0:  # (0: the command was done before the signal)
+            assert (p.returncode, err) == (130, "alphacontours: interrupted\n"), (delay, err)
+        codes.append(p.returncode)
+    assert codes[:3] == [130, 130, 130], codes
+    # without a signal the same script runs the command
+    r = subprocess.run([str(script), "info", str(demo)], capture_output=True, text=True, env=env)
+    assert r.returncode == 0 and "alpha" in r.stdout, r.stderr
+
+
+def test_the_command_line_in_process_keeps_the_callers_sigint_handler(square_svg: Path) -> None:
+    before = signal.getsignal(signal.SIGINT)
+    assert cli("info", square_svg).returncode == 0
+    assert signal.getsignal(signal.SIGINT) is before

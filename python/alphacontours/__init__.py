@@ -27,6 +27,15 @@ needed). Everything else lives in the submodules (``alphacontours.baselines``,
 
 from __future__ import annotations
 
+import sys as _sys
+
+if _sys.argv and _sys.argv[0].endswith(("alphacontours", "alphacontours.exe", "-script.py")):
+    # started as the ``alphacontours`` command: a Ctrl-C from now on ends it with one
+    # line and status 130, also during the imports below (see alphacontours._signals)
+    from ._signals import early as _early
+
+    _early()
+
 import importlib
 import types
 from typing import TYPE_CHECKING, Any

@@ -42,7 +42,7 @@ import time
 from pathlib import Path
 from typing import Any, NoReturn
 
-from . import _progress
+from . import _progress, _signals
 from ._core import __version__
 from .commands._args import (
     add_gap_arguments,
@@ -357,8 +357,10 @@ def main(argv: list[str] | None = None) -> int:
     before = _progress.verbosity()
     _progress.set_verbosity(0 if args.quiet else 2 if args.verbose else 1)
     try:
+        _signals.interruptible()  # a Ctrl-C is a KeyboardInterrupt while the command runs
         return _run(args)
     finally:
+        _signals.quiet()
         _progress.set_verbosity(before)
 
 
@@ -373,8 +375,9 @@ def _run(args: argparse.Namespace) -> int:
     except AlphaContoursError as e:
         _fail(1, e, internal=True)
     except KeyboardInterrupt:
-        print("alphacontours: interrupted", file=sys.stderr)
-        return 130
+        _signals.quiet()  # one line, even if a second Ctrl-C follows
+        print(_signals.INTERRUPTED, file=sys.stderr)
+        return _signals.EXIT_INTERRUPTED
     except Exception as e:  # never a traceback
         _fail(1, f"{type(e).__name__}: {e}", internal=True)
 
