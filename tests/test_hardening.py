@@ -776,7 +776,7 @@ def test_ctrl_c_during_start_up_is_one_line_and_status_130(tmp_path: Path) -> No
         )
         time.sleep(offset + delay)
         p.send_signal(signal.SIGINT)
-        out, err = p.communicate(timeout=60)
+        _, err = p.communicate(timeout=60)
         assert "Traceback" not in err, (delay, err)
         if p.returncode != 0:  # (0: the command was done before the signal)
             assert (p.returncode, err) == (130, "alphacontours: interrupted\n"), (delay, err)
