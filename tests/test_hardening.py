@@ -254,6 +254,28 @@ def test_batch_resume_recomputes_a_damaged_output(tmp_path: Path, damage: str) -
     assert json.loads((out / "a.json").read_bytes())["area"] == json.loads(good)["area"]
 
 
+@pytest.mark.parametrize(
+    "junk",
+    [b"\x00\xff not UTF-8\n", bytes(range(256)), b'[1, 2]\n"x"\n5\n', b'{"row": 5}\n',
+     b'{"row": {"file": ["a.svg"]}}\n', b'{"row": {"file": "b.svg"}, "options": 7}\n'],
+)  # fmt: skip
+def test_batch_resume_survives_a_damaged_journal(tmp_path: Path, junk: bytes) -> None:
+    # a journal damaged anywhere (disk errors, a kill in the middle of a line, an edit):
+    # its bad lines are ignored, never an internal error (it was a UnicodeDecodeError)
+    inp, out = tmp_path / "in", tmp_path / "out"
+    inp.mkdir()
+    (inp / "a.svg").write_text(SQUARE)
+    (inp / "b.svg").write_text(SQUARE.replace("40", "30"))
+    ac.batch(inp, out, jobs=1)
+    journal = out / ".alphacontours-batch.jsonl"
+    good = journal.read_bytes()
+    journal.write_bytes(junk + good[: len(good) // 2] + junk)
+    r = cli("batch", inp, "-o", out, "-j", "1")
+    assert r.returncode == 0 and "2 ok" in r.stdout, r.stderr
+    rows = {r["file"]: r for r in ac.batch(inp, out, jobs=1)}
+    assert all(row["cached"] and row["status"] == "ok" for row in rows.values()), rows
+
+
 # -- 7. control bytes in messages --------------------------------------------------------------
 
 

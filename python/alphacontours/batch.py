@@ -251,13 +251,14 @@ def _output_names(rels: Sequence[str]) -> list[str]:
 def _read_journal(path: Path) -> dict[str, dict[str, Any]]:
     entries: dict[str, dict[str, Any]] = {}
     try:
-        with open(path, encoding="utf-8") as f:
+        with open(path, "rb") as f:  # bytes: a damaged line must not spoil the others
             for line in f:
                 try:
-                    e = json.loads(line)
-                    entries[e["row"]["file"]] = e
+                    e = json.loads(line.decode("utf-8"))
+                    if isinstance(e, dict) and isinstance(e["row"], dict):
+                        entries[e["row"]["file"]] = e
                 except (ValueError, KeyError, TypeError):
-                    continue  # a line cut short by a kill
+                    continue  # a line cut short by a kill, or not UTF-8 / JSON at all
     except OSError:
         pass
     return entries
