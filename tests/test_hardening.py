@@ -302,6 +302,29 @@ def test_bidi_override_in_a_file_name_is_escaped(tmp_path: Path) -> None:
     assert "\u202e" not in line and "\\u202e" in line
 
 
+def test_control_bytes_in_result_lines_are_escaped(tmp_path: Path) -> None:
+    # the errors were escaped, the lines of a success were not: the output name, `info`'s
+    # sketch line, batch's error lines (the file name before the message)
+    evil = "e\x1b]0;pwn\x07x\u202e.svg"
+    (tmp_path / evil).write_text(SQUARE)
+    folder = tmp_path / "in"
+    folder.mkdir()
+    (folder / evil).write_text(SQUARE)
+    (folder / "bad\x1b[2J.svg").write_text("<svg")
+    runs = [
+        cli("shape", tmp_path / evil, "-o", tmp_path / f"{evil}.json"),
+        cli("info", tmp_path / evil),
+        cli("mesh", tmp_path / evil, "-o", tmp_path / f"{evil}.obj"),
+        cli("batch", folder, "-o", tmp_path / "out", "-j", "1"),
+    ]
+    assert [r.returncode for r in runs] == [0, 0, 0, 3], [r.stderr for r in runs]
+    for r in runs:
+        for c in ("\x1b", "\x07", "\u202e"):
+            assert c not in r.stdout and c not in r.stderr, (repr(r.stdout), repr(r.stderr))
+    assert "\\x1b]0;pwn\\x07x\\u202e.svg" in runs[0].stdout
+    assert (tmp_path / f"{evil}.json").exists()  # the files keep their names
+
+
 # -- 9. bad input reported as internal errors ----------------------------------------------
 
 

@@ -358,10 +358,31 @@ def main(argv: list[str] | None = None) -> int:
     _progress.set_verbosity(0 if args.quiet else 2 if args.verbose else 1)
     try:
         _signals.interruptible()  # a Ctrl-C is a KeyboardInterrupt while the command runs
-        return _run(args)
+        out = sys.stdout
+        sys.stdout = _EscapedText(out)  # result lines quote file names
+        try:
+            return _run(args)
+        finally:
+            sys.stdout = out
     finally:
         _signals.quiet()
         _progress.set_verbosity(before)
+
+
+class _EscapedText:
+    """A text stream that passes on what is written with the control and format
+    characters of each line escaped (:func:`~alphacontours.errors.escape_controls`):
+    file names in result lines cannot rewrite the terminal."""
+
+    def __init__(self, stream: Any) -> None:
+        self._stream = stream
+
+    def write(self, text: str) -> int:
+        self._stream.write("\n".join(escape_controls(t) for t in text.split("\n")))
+        return len(text)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._stream, name)
 
 
 def _run(args: argparse.Namespace) -> int:

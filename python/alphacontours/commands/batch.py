@@ -124,6 +124,7 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..batch import batch
+    from ..errors import escape_controls
 
     result = batch(
         args.input_dir,
@@ -154,7 +155,8 @@ def run(args: argparse.Namespace) -> int:
         f"summary: {summary}"
     )
     for r in result.errors[:5]:
-        where = "" if r["file"] in r["error"] else f"{r['file']}: "
+        name = escape_controls(r["file"])
+        where = "" if name in r["error"] else f"{name}: "
         print(f"alphacontours: error: {where}{r['error']}", file=sys.stderr)
     if result.n_error > 5:
         print(
