@@ -15,6 +15,8 @@ import sys
 import threading
 import time
 import zipfile
+from decimal import Decimal
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -581,6 +583,18 @@ def test_option_values_must_be_numbers(value) -> None:
             continue  # None means automatic
         with pytest.raises(SketchError, match=f"{name}: expected a positive number"):
             ac.alpha_contours(sk, **{name: value})
+
+
+@pytest.mark.parametrize("value", [10**400, -(10**400), Fraction(10**400, 3), Decimal("1e400")])
+def test_option_values_beyond_the_floats_are_input_errors(value) -> None:
+    # 10**400 was an OverflowError (an internal error in the CLI's terms)
+    sk = [[[0, 0], [10, 0], [10, 10], [0, 10]]]
+    for name in ("alpha", "step"):
+        with pytest.raises(SketchError, match=f"{name}: expected a positive number") as e:
+            ac.alpha_contours(sk, **{name: value})
+        assert len(str(e.value)) < 150
+    with pytest.raises(SketchError, match=r"step_frac|step fraction"):
+        ac.alpha_contours(sk, step_frac=value)
 
 
 # -- Smaller: JSON timings ---------------------------------------------------------------------

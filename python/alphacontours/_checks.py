@@ -32,8 +32,13 @@ def check_positive(name: str, value: object) -> float:
         v = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
         raise SketchError(f"{name}: expected a positive number, got {value!r}") from None
+    except OverflowError:  # an int or Fraction beyond the floats (10**400)
+        v = math.inf
     if not (math.isfinite(v) and v > 0):
-        raise SketchError(f"{name}: expected a positive number, got {value!r}")
+        shown = repr(value)
+        shown = shown if len(shown) <= 40 else f"{shown[:20]}...({len(shown)} characters)"
+        beyond = " (beyond the largest float)" if v == math.inf else ""
+        raise SketchError(f"{name}: expected a positive number, got {shown}{beyond}")
     return v
 
 
