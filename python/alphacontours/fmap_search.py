@@ -32,10 +32,45 @@ from .fmaps import (
     spectral_basis,
 )
 
+from .pieces import resolve_min_area, select_pieces
+
 if TYPE_CHECKING:
     from .sketch import Sketch
 
-__all__ = ["FmapResult", "fmap_sketches"]
+__all__ = ["FmapResult", "automatic_alpha", "fmap_sketches"]
+
+
+def automatic_alpha(
+    sketch: Sketch, step: float | None = None, preprocess: bool | str = True
+) -> float:
+    """The automatic alpha of ``sketch`` with the preprocessing ``preprocess`` (as for
+    :func:`~alphacontours.alpha_contours`): that of the curves the shape is built on.
+
+    Parameters
+    ----------
+    sketch : Sketch
+    step : float, optional
+        Resampling step in sketch units (ignored with ``preprocess="none"``).
+    preprocess : bool or {"paper", "original", "none"}
+
+    Returns
+    -------
+    float
+        Sketch units.
+    """
+    from . import _core
+    from .sketch import alpha_contours
+
+    if preprocess is True or preprocess == "paper":
+        return float(sketch.automatic_alpha(step))
+    if preprocess == "original":
+        pre = sketch.preprocess(step, preprocessing="original", insert_intersections=False)
+        return float(_core.automatic_alpha(pre.curves))
+    if preprocess is False or preprocess == "none":  # the core's own choice on the curves
+        return float(alpha_contours(sketch, preprocess=False).alpha)
+    raise SketchError(
+        f"preprocess: expected True, False, 'paper', 'original' or 'none', got {preprocess!r}"
+    )
 
 
 @dataclass
@@ -58,7 +93,8 @@ class FmapResult:
         :func:`relative_commutativity_energy` per alpha pair: what ranks the alphas.
     hit_share : (n_alphas,) float64
         Per alpha pair, the share of sketch 2's stroke samples that are the image of some
-        sample of sketch 1 (see :func:`~alphacontours.fmap_prior.map_quality`).
+        sample of sketch 1 (see :func:`~alphacontours.fmap_prior.map_quality`); NaN for
+        the alphas ranked after the chosen one (their correspondence is not computed).
     chosen : int
         Index of the chosen alpha pair.
     C : (k, k) float64
@@ -81,7 +117,10 @@ class FmapResult:
         :func:`~alphacontours.fmap_prior.map_quality` of ``correspondence``
         (``"hit_share"``, ``"median_deviation"``, ``"p90_deviation"``).
     pieces : list of dict
-        Per alpha pair and sketch, ``{"pieces", "kept", "dropped_area_share"}``.
+        Per alpha pair and sketch, ``{"pieces", "kept", "dropped_area_share", "holes",
+        "area"}``: the mesh's pieces, those kept for the basis, the share of the area
+        left out, the shape's holes (after ``fill_holes``), the kept mesh's area (sketch
+        units squared).
     landmarks : (m, 2, 2) float64 or None
     timings : dict of str to float
         Seconds: ``"shapes"``, ``"meshes"``, ``"bases"``, ``"maps"``, ``"correspondence"``,
@@ -135,6 +174,7 @@ class FmapResult:
             "energies": [num(e) for e in self.energy],
             "relative_energies": [num(e) for e in self.relative_energy],
             "hit_shares": [num(e) for e in self.hit_share],
+            "pieces": [[dict(d) for d in row] for row in self.pieces],
             "energy": num(self.energy[self.best_index]),
             "quality": {k: num(v) for k, v in self.quality.items()},
             "landmarks": None if self.landmarks is None else self.landmarks.tolist(),
@@ -208,19 +248,27 @@ def fmap_sketches(
     min_piece_share: float = DEFAULT_MIN_PIECE_SHARE,
     min_hit_share: float = DEFAULT_MIN_HIT_SHARE,
     sketch_step: float | tuple[float | None, float | None] | None = None,
+    preprocess: bool | str = True,
+    fill_holes: bool = False,
+    keep: str = "all",
+    min_area: float | str = 0.0,
     verbose: bool = False,
 ) -> FmapResult:
     """Functional map and stroke-sample correspondence between two sketches, with the
     paper's alpha line search (Sec. 7, Eq. 1).
 
-    For every alpha pair: both shapes, their meshes, the pieces kept
+    For every alpha pair: both shapes (with the pieces chosen by ``fill_holes``,
+    ``keep`` and ``min_area``, :func:`~alphacontours.pieces.select_pieces`, as the other
+    applications), their meshes, the pieces kept for the basis
     (:func:`~alphacontours.fmap_prior.main_pieces`: pieces under ``min_piece_share`` of
     the area are dropped, their samples follow the nearest kept vertex), the spectral
-    bases, the map (:func:`functional_map`), and the stroke correspondence. The alphas
-    are ranked by :func:`relative_commutativity_energy` (Eq. 1 relative to the spectra,
-    comparable across alphas and shapes), among the maps that hit at least
-    ``min_hit_share`` of sketch 2's samples when there are any; a warning says when the
-    chosen map is below it (a collapsed map).
+    bases and the map (:func:`functional_map`). The alphas are ranked by
+    :func:`relative_commutativity_energy` (Eq. 1 relative to the spectra, comparable
+    across alphas and shapes), among the maps that hit at least ``min_hit_share`` of
+    sketch 2's samples when there are any; a warning says when the chosen map is below
+    it (a collapsed map). The stroke correspondence (a nearest-neighbour search over
+    every stroke sample, the costly step) is computed only for the alphas this ranking
+    reaches: in increasing relative energy until one hits enough samples.
 
     Parameters
     ----------
@@ -262,6 +310,18 @@ def fmap_sketches(
     sketch_step : float or pair, optional
         Resampling step(s) of the sketches in sketch units (default: 0.5 % of each
         bounding-box diagonal).
+    preprocess : bool or {"paper", "original", "none"}
+        Stroke preprocessing, as for :func:`~alphacontours.alpha_contours` (``True``: the
+        paper's; ``"none"`` / ``False``: the strokes are already preprocessed curves).
+        The automatic alphas are those of the preprocessed curves.
+    fill_holes : bool
+        Fill every hole of both shapes before meshing (default False).
+    keep : {"all", "largest"}
+        Keep every piece of each shape (default) or only its largest one.
+    min_area : float or str
+        Drop the pieces of each shape smaller than this (sketch units squared of that
+        sketch; ``"P%"``: P percent of the shape's area). Default 0. The strokes of
+        dropped pieces are dropped with them (:func:`~alphacontours.pieces.select_pieces`).
     verbose : bool
         Print one line per alpha.
 
@@ -270,7 +330,9 @@ def fmap_sketches(
     FmapResult
         ``.alpha`` (the chosen pair), ``.C``, ``.correspondence`` (for each stroke sample
         of sketch 1 the index of a stroke sample of sketch 2), ``.energy`` /
-        ``.relative_energy`` / ``.hit_share`` (per alpha), ``.quality``.
+        ``.relative_energy`` / ``.hit_share`` (per alpha; ``hit_share`` is NaN for the
+        alphas ranked after the chosen one, whose correspondence was not needed),
+        ``.quality``.
 
     Raises
     ------
@@ -294,8 +356,15 @@ def fmap_sketches(
         k0 = 10 if use_prior else 4
     if not (0.0 <= float(min_hit_share) <= 1.0):
         raise SketchError(f"min_hit_share must be in [0, 1], got {min_hit_share}")
+    if keep not in ("all", "largest"):
+        raise SketchError(f"keep must be 'all' or 'largest', got {keep!r}")
+    resolve_min_area(min_area, 1.0)  # bad values fail before any work
+    pieces_kw = {"fill_holes": bool(fill_holes), "keep": keep, "min_area": min_area}
     steps = sketch_step if isinstance(sketch_step, tuple) else (sketch_step, sketch_step)
-    auto = (sk1.automatic_alpha(steps[0]), sk2.automatic_alpha(steps[1]))
+    auto = (
+        automatic_alpha(sk1, steps[0], preprocess),
+        automatic_alpha(sk2, steps[1], preprocess),
+    )
     pairs, factors = _alpha_pairs(alphas, n_alphas, auto)
     timings = dict.fromkeys(("shapes", "meshes", "bases", "maps", "correspondence"), 0.0)
     warnings: list[str] = []
@@ -310,7 +379,9 @@ def fmap_sketches(
         try:
             t0 = time.perf_counter()
             shapes = [
-                alpha_contours(sk, alpha=a, step=st)
+                select_pieces(
+                    alpha_contours(sk, alpha=a, step=st, preprocess=preprocess), **pieces_kw
+                )
                 for sk, a, st in ((sk1, a1, steps[0]), (sk2, a2, steps[1]))
             ]
             t1 = time.perf_counter()
@@ -347,8 +418,6 @@ def fmap_sketches(
                 prior_weight=prior_weight,
             )
             t4 = time.perf_counter()
-            corr12 = fm.pointwise12(sv[0], sv[1])
-            t5 = time.perf_counter()
         except AlphaContoursError as e:
             warnings.append(f"alpha ({a1:.6g}, {a2:.6g}): skipped ({e})")
             continue
@@ -356,8 +425,7 @@ def fmap_sketches(
         timings["meshes"] += t2 - t1
         timings["bases"] += t3 - t2
         timings["maps"] += t4 - t3
-        timings["correspondence"] += t5 - t4
-        for j, (m, pc) in enumerate(zip(meshes, kept)):
+        for j, (m, pc, sh) in enumerate(zip(meshes, kept, shapes)):
             n_out = m.info.get("outside_samples", 0)
             if n_out:
                 warnings.append(
@@ -369,39 +437,53 @@ def fmap_sketches(
                     "pieces": pc.n_pieces,
                     "kept": pc.n_kept,
                     "dropped_area_share": pc.dropped_area_share,
+                    "holes": len(sh.interiors),
+                    "area": float(pc.mesh.area),
                 }
             )
         energies[i] = fm.energy
         rel[i] = fm.relative_energy
-        hits[i] = len(np.unique(corr12)) / max(len(sv[1]), 1)
         if verbose:
             f = "" if factors is None else f" (x{factors[i]:.3g})"
             pc = " / ".join(f"{p.n_kept} of {p.n_pieces}" for p in kept)
             print(
                 f"alpha {a1:.6g} / {a2:.6g}{f}: relative energy {rel[i]:.4g} (Eq. 1 "
-                f"{fm.energy:.4g}), hits {100 * hits[i]:.0f} % of the samples, pieces {pc}, "
-                f"{t5 - t0:.2f} s"
+                f"{fm.energy:.4g}), pieces {pc}, {t4 - t0:.2f} s"
             )
-        runs[i] = {"shapes": shapes, "kept": kept, "fmap": fm, "sv": sv, "corr12": corr12}
+        runs[i] = {"shapes": shapes, "kept": kept, "fmap": fm, "sv": sv}
     if not runs:
         raise AlphaContoursError(
             "fmap_sketches: no alpha gave two usable shapes: " + "; ".join(warnings),
             stage="fmap",
         )
-    ok = [i for i in runs if hits[i] >= min_hit_share]
-    chosen = min(ok or list(runs), key=lambda i: rel[i])
-    run = runs[chosen]
+    # the stroke correspondence of the alphas in increasing relative energy, until one
+    # hits enough of sketch 2's samples: the same choice as the smallest energy among
+    # the non-degenerate maps (else among all), without the correspondence of the rest
+    ranked = sorted(runs, key=lambda i: (rel[i], i))
+    chosen = ranked[0]
     t0 = time.perf_counter()
+    for i in ranked:
+        fm_i, sv_i = runs[i]["fmap"], runs[i]["sv"]
+        runs[i]["corr12"], runs[i]["corr21"] = fm_i.pointwise_both(sv_i[0], sv_i[1])
+        hits[i] = len(np.unique(runs[i]["corr12"])) / max(len(sv_i[1]), 1)
+        if verbose:
+            a1, a2 = pairs[i]
+            print(f"alpha {a1:.6g} / {a2:.6g}: hits {100 * hits[i]:.0f} % of the samples")
+        if hits[i] >= min_hit_share:
+            chosen = i
+            break
+    run = runs[chosen]
     fm = run["fmap"]
     shape1, shape2 = run["shapes"]
     sv1, sv2 = run["sv"]
     p1, off1 = _flatten(shape1.strokes)
     p2, off2 = _flatten(shape2.strokes)
-    corr12 = run["corr12"]
-    corr21 = fm.pointwise21(sv1, sv2)
+    corr12, corr21 = run["corr12"], run["corr21"]
     timings["correspondence"] += time.perf_counter() - t0
     timings["total"] = time.perf_counter() - t_start
     quality = map_quality(p1, p2, corr12)
+    for j, sh in enumerate((shape1, shape2)):
+        warnings += [f"sketch {j + 1}: {w}" for w in sh.warnings if w.startswith("pieces:")]
     if align_info.get("rotation_deg", 0.0) != 0.0:
         warnings.append(
             f"the sketches' frames differ: sketch 1 is laid onto sketch 2 rotated by "

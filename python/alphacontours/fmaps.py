@@ -69,6 +69,7 @@ __all__ = [
     "commutativity_energy",
     "fmap_from_pointwise",
     "functional_map",
+    "nearest_both_ways",
     "nearest_rows",
     "pointwise_map",
     "relative_commutativity_energy",
@@ -134,12 +135,14 @@ def spectral_basis(mesh: SketchMesh, k: int = DEFAULT_K) -> SpectralBasis:
     k_eff = int(min(k, n))
     if k_eff < 1:
         raise SketchError("spectral_basis: the mesh has no vertices")
-    evals, evecs = eigenpairs(mesh, k_eff)
     area = float(mesh.area)
     if not (math.isfinite(area) and area > 0):
         raise AlphaContoursError(f"mesh area is {area}", stage="fmap")
-    # the mass the eigenvectors are orthonormal in (the default Laplacian's, intrinsic)
-    mass = np.asarray(laplacian(mesh)[1].diagonal(), dtype=np.float64)
+    # the default Laplacian (intrinsic) and the mass the eigenvectors are orthonormal
+    # in, built once (eigenpairs would otherwise build them a second time)
+    L, M = laplacian(mesh)
+    evals, evecs = eigenpairs(mesh, k_eff, _operators=(L, M))
+    mass = np.asarray(M.diagonal(), dtype=np.float64)
     area = float(mass.sum())
     mass = mass / area
     return SpectralBasis(
@@ -245,12 +248,93 @@ def nearest_rows(target: np.ndarray, query: np.ndarray, chunk: int = 2048) -> np
         from scipy.spatial.distance import cdist
 
         return np.argmin(cdist(q, t, "sqeuclidean"), axis=1).astype(np.int64)
-    tn = np.einsum("ij,ij->i", t, t)
+    # |t|^2 - 2 q.t = [-2 q, 1] . [t, |t|^2]: one matrix product per block, in place
+    qa = np.hstack([-2.0 * q, np.ones((len(q), 1))])
+    tt = np.ascontiguousarray(np.hstack([t, np.einsum("ij,ij->i", t, t)[:, None]]).T)
     out = np.empty(len(q), dtype=np.int64)
+    buf = np.empty((min(chunk, len(q)), len(t)))
     for a in range(0, len(q), chunk):
-        d = tn[None, :] - 2.0 * (q[a : a + chunk] @ t.T)
+        d = buf[: len(qa[a : a + chunk])]
+        np.matmul(qa[a : a + chunk], tt, out=d)
         out[a : a + chunk] = np.argmin(d, axis=1)
     return out
+
+
+def nearest_both_ways(
+    a: np.ndarray, b: np.ndarray, chunk: int = 2048
+) -> tuple[np.ndarray, np.ndarray]:
+    """For each row of ``a`` the nearest row of ``b``, and for each row of ``b`` the
+    nearest row of ``a`` (Euclidean), from one distance computation.
+
+    The bijective pointwise maps of both directions compare the same pairs: ``T12`` and
+    ``T21`` of :func:`pointwise_map` with ``C21`` are the row and column minima of one
+    distance matrix between ``a = [Phi1 C21, Phi1, f1]`` and ``b = [Phi2, Phi2 C12, f2]``
+    (the terms of the two directions are the same, in another order). k-d trees up to
+    12 columns, else blocked matrix products (``chunk`` rows of ``a`` at a time; twice as
+    fast as :func:`scipy.spatial.distance.cdist` on ZoomOut's 600-sample sets); ties go
+    to the first index.
+
+    Returns
+    -------
+    (len(a),) int64, (len(b),) int64
+    """
+    x = np.ascontiguousarray(a, dtype=np.float64)
+    y = np.ascontiguousarray(b, dtype=np.float64)
+    if x.shape[1] != y.shape[1]:
+        raise SketchError(f"nearest_both_ways: {x.shape[1]} and {y.shape[1]} columns")
+    if x.shape[1] <= 12:
+        return (
+            np.asarray(cKDTree(y).query(x)[1], dtype=np.int64),
+            np.asarray(cKDTree(x).query(y)[1], dtype=np.int64),
+        )
+    # |x - y|^2 = [-2 x, |x|^2, 1] . [y, 1, |y|^2]: one matrix product per block, no
+    # element-wise passes over the (chunk, len(y)) block
+    ones_x, ones_y = np.ones((len(x), 1)), np.ones((len(y), 1))
+    xa = np.hstack([-2.0 * x, np.einsum("ij,ij->i", x, x)[:, None], ones_x])
+    yt = np.ascontiguousarray(np.hstack([y, ones_y, np.einsum("ij,ij->i", y, y)[:, None]]).T)
+    to_b = np.empty(len(x), dtype=np.int64)
+    to_a = np.zeros(len(y), dtype=np.int64)
+    best = np.full(len(y), np.inf)
+    if len(x) <= chunk:  # one block (ZoomOut's sets): plain minima both ways
+        d = xa @ yt
+        return np.argmin(d, axis=1).astype(np.int64), np.argmin(d, axis=0).astype(np.int64)
+    buf = np.empty((chunk, len(y)))
+    for s in range(0, len(x), chunk):
+        xs = xa[s : s + chunk]
+        d = buf[: len(xs)]
+        np.matmul(xs, yt, out=d)
+        to_b[s : s + len(xs)] = np.argmin(d, axis=1)
+        # column minima; their first row from the positions equal to the minimum (an
+        # argmin along axis 0 copies the block transposed, several times slower)
+        m = d.min(axis=0)
+        better = m < best
+        if better.any():
+            r, c = np.nonzero(d == m)  # row-major: the first row of a column comes first
+            keep = better[c]
+            r, c = r[keep], c[keep]
+            to_a[c[::-1]] = r[::-1] + s  # the last assignment (the first row) wins
+            best[better] = m[better]
+    return to_b, to_a
+
+
+def _bijective_embeddings(
+    C12: np.ndarray,
+    C21: np.ndarray,
+    phi1: np.ndarray,
+    phi2: np.ndarray,
+    feat1: np.ndarray | None,
+    feat2: np.ndarray | None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``[Phi1 C21, Phi1, f1]`` and ``[Phi2, Phi2 C12, f2]``: the rows whose distances
+    are those of both bijective pointwise maps (:func:`nearest_both_ways`)."""
+    k2, k1 = C12.shape
+    p1, p2 = phi1[:, :k1], phi2[:, :k2]
+    a = [p1 @ C21, p1]
+    b = [p2, p2 @ C12]
+    if feat1 is not None and feat2 is not None:
+        a.append(np.asarray(feat1, dtype=np.float64))
+        b.append(np.asarray(feat2, dtype=np.float64))
+    return np.hstack(a), np.hstack(b)
 
 
 def fmap_from_pointwise(
@@ -284,14 +368,24 @@ def _farthest_points(points: np.ndarray, n: int) -> np.ndarray:
     if n >= m:
         return np.arange(m)
     pts = np.asarray(points, dtype=np.float64)
-    first = int(np.argmax(np.sum((pts - pts.mean(axis=0)) ** 2, axis=1)))
+    # one contiguous array per coordinate and preallocated buffers: a reduction over the
+    # (m, 2) rows per chosen point cost ~0.4 s per mesh (5 alphas x 2 meshes per search)
+    x, y = np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1])
+    cx, cy = x.mean(), y.mean()
+    first = int(np.argmax((x - cx) ** 2 + (y - cy) ** 2))
     chosen = np.empty(n, dtype=np.int64)
     chosen[0] = first
-    d = np.sum((pts - pts[first]) ** 2, axis=1)
+    d = (x - x[first]) ** 2 + (y - y[first]) ** 2
+    dx, dy = np.empty_like(x), np.empty_like(y)
     for i in range(1, n):
         j = int(np.argmax(d))
         chosen[i] = j
-        np.minimum(d, np.sum((pts - pts[j]) ** 2, axis=1), out=d)
+        np.subtract(x, x[j], out=dx)
+        np.multiply(dx, dx, out=dx)
+        np.subtract(y, y[j], out=dy)
+        np.multiply(dy, dy, out=dy)
+        dx += dy
+        np.minimum(d, dx, out=d)
     return chosen
 
 
@@ -407,9 +501,8 @@ def _zoomout_loop(
 ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     while True:
         kn = min(kc + step, k)
-        if bijective:
-            T21 = pointwise_map(C, s1.phi, s2.phi, D, f1, f2)
-            T12 = pointwise_map(D, s2.phi, s1.phi, C, f2, f1)
+        if bijective:  # both directions from one distance matrix
+            T12, T21 = nearest_both_ways(*_bijective_embeddings(C, D, s1.phi, s2.phi, f1, f2))
             C, D = (
                 fmap_from_pointwise(T21, s1.phi, s2.phi, s2.weights, kn, kn),
                 fmap_from_pointwise(T12, s2.phi, s1.phi, s1.weights, kn, kn),
@@ -525,6 +618,28 @@ class FunctionalMap:
         p2 = self.basis2.evecs if idx2 is None else self.basis2.evecs[idx2]
         f1, f2 = self._feats(idx1, idx2)
         return pointwise_map(self.C21, p2, p1, self.C if self.bijective else None, f2, f1)
+
+
+    def pointwise_both(
+        self, idx1: np.ndarray | None = None, idx2: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(T12, T21)`` of :meth:`pointwise12` and :meth:`pointwise21`; for a bijective
+        map from one distance computation (:func:`nearest_both_ways`)."""
+        if not self.bijective:
+            return self.pointwise12(idx1, idx2), self.pointwise21(idx1, idx2)
+        n1, n2 = len(self.basis1.evecs), len(self.basis2.evecs)
+        i1 = np.arange(n1) if idx1 is None else np.asarray(idx1, dtype=np.int64)
+        i2 = np.arange(n2) if idx2 is None else np.asarray(idx2, dtype=np.int64)
+        # stroke samples share vertices (crossings, overdrawn strokes): search each vertex
+        # once; a repeated vertex answers, and is answered by, its first position
+        u1, first1, inv1 = np.unique(i1, return_index=True, return_inverse=True)
+        u2, first2, inv2 = np.unique(i2, return_index=True, return_inverse=True)
+        f1, f2 = self._feats(u1, u2)
+        a, b = _bijective_embeddings(
+            self.C, self.C21, self.basis1.evecs[u1], self.basis2.evecs[u2], f1, f2
+        )
+        t12, t21 = nearest_both_ways(a, b)
+        return first2[t12][inv1.ravel()], first1[t21][inv2.ravel()]
 
 
 def relative_commutativity_energy(C12: np.ndarray, evals1: np.ndarray, evals2: np.ndarray) -> float:

@@ -473,6 +473,7 @@ def eigenpairs(
     laplacian: str = "intrinsic",
     mollify_factor: float = DEFAULT_MOLLIFY_FACTOR,
     necks: str | None = None,
+    _operators: tuple[sp.spmatrix, sp.spmatrix] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Smallest eigenpairs of the Laplacian, ``L phi = lambda M phi``.
 
@@ -500,6 +501,9 @@ def eigenpairs(
         See :func:`laplacian`.
     necks : {"widen", "keep"}, optional
         See :func:`laplacian` (default: widen with the intrinsic Laplacian).
+    _operators : (L, M), optional
+        Private: :func:`laplacian` of ``mesh`` with these options, when the caller has
+        built it already (:func:`alphacontours.fmaps.spectral_basis` needs ``M`` too).
 
     Returns
     -------
@@ -533,10 +537,13 @@ def eigenpairs(
         raise SketchError(f"boundary must be 'neumann' or 'dirichlet', got {boundary!r}")
     from ._progress import progress, stage
 
-    with stage(f"Laplacian ({laplacian})"):
-        L, M = _laplacian_and_mass(
-            mesh, laplacian, mass, mollify_factor=mollify_factor, necks=necks
-        )
+    if _operators is not None:  # (L, M) of these options, already built by the caller
+        L, M = _operators
+    else:
+        with stage(f"Laplacian ({laplacian})"):
+            L, M = _laplacian_and_mass(
+                mesh, laplacian, mass, mollify_factor=mollify_factor, necks=necks
+            )
     n = L.shape[0]
     if boundary == "dirichlet":
         free = ~_boundary_vertex_mask(mesh, n)

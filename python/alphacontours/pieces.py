@@ -31,7 +31,7 @@ import numpy as np
 from .errors import SketchError
 from .shape import Contour, SketchShape
 
-__all__ = ["Piece", "describe_pieces", "pieces", "select_pieces"]
+__all__ = ["Piece", "describe_pieces", "pieces", "resolve_min_area", "select_pieces"]
 
 _KEEP = ("all", "largest")
 
@@ -113,12 +113,42 @@ def filled_exteriors(shape: SketchShape) -> list:
     return filled
 
 
+def resolve_min_area(min_area: float | str, area: float) -> float:
+    """``min_area`` in sketch units squared: a number as it is, a string ``"P%"`` as
+    ``P`` percent of ``area`` (the shape's area; ``0 <= P <= 100``).
+
+    Raises
+    ------
+    SketchError
+        Not a number >= 0 or a percentage.
+    """
+    if isinstance(min_area, str):
+        t = min_area.strip()
+        share = t.endswith("%")
+        try:
+            v = float(t[:-1] if share else t)
+        except ValueError:
+            v = float("nan")
+        if not (np.isfinite(v) and v >= 0 and (not share or v <= 100)):
+            raise SketchError(
+                f"min_area: expected a number >= 0 or a percentage like '1%', got {min_area!r}"
+            )
+        return v / 100.0 * max(float(area), 0.0) if share else v
+    try:
+        v = float(min_area)
+    except (TypeError, ValueError):
+        v = float("nan")
+    if not (np.isfinite(v) and v >= 0):
+        raise SketchError(f"min_area must be a number >= 0, got {min_area!r}")
+    return v
+
+
 def select_pieces(
     shape: SketchShape,
     *,
     fill_holes: bool = False,
     keep: str = "all",
-    min_area: float = 0.0,
+    min_area: float | str = 0.0,
 ) -> SketchShape:
     """The shape restricted to the chosen pieces, optionally with its holes filled.
 
@@ -130,9 +160,10 @@ def select_pieces(
         "solid" setting of Fig. 22).
     keep : {"all", "largest"}, default "all"
         Keep every piece, or only the one of largest area.
-    min_area : float, default 0
-        Drop the pieces whose area is below this (sketch units squared). The largest
-        piece is always kept, so the result is never empty.
+    min_area : float or str, default 0
+        Drop the pieces whose area is below this (sketch units squared; a string
+        ``"P%"``: ``P`` percent of the shape's area). The largest piece is always kept,
+        so the result is never empty.
 
     Returns
     -------
@@ -151,9 +182,7 @@ def select_pieces(
     """
     if keep not in _KEEP:
         raise SketchError(f"keep must be one of {_KEEP}, got {keep!r}")
-    min_area = float(min_area)
-    if not (np.isfinite(min_area) and min_area >= 0):
-        raise SketchError(f"min_area must be a number >= 0, got {min_area!r}")
+    min_area = resolve_min_area(min_area, shape.area if isinstance(min_area, str) else 0.0)
     if not fill_holes and keep == "all" and min_area == 0.0:
         return shape
     if fill_holes and not shape.interiors and keep == "all" and min_area == 0.0:
