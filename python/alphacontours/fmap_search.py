@@ -31,7 +31,6 @@ from .fmaps import (
     functional_map,
     spectral_basis,
 )
-
 from .pieces import resolve_min_area, select_pieces
 
 if TYPE_CHECKING:
@@ -475,7 +474,6 @@ def fmap_sketches(
     run = runs[chosen]
     fm = run["fmap"]
     shape1, shape2 = run["shapes"]
-    sv1, sv2 = run["sv"]
     p1, off1 = _flatten(shape1.strokes)
     p2, off2 = _flatten(shape2.strokes)
     corr12, corr21 = run["corr12"], run["corr21"]

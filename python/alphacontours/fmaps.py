@@ -619,7 +619,6 @@ class FunctionalMap:
         f1, f2 = self._feats(idx1, idx2)
         return pointwise_map(self.C21, p2, p1, self.C if self.bijective else None, f2, f1)
 
-
     def pointwise_both(
         self, idx1: np.ndarray | None = None, idx2: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray]:
