@@ -94,22 +94,43 @@ def _optional(module: str, name: str) -> Callable[..., Any] | None:
 
 
 class _Item:
-    """A sketch of the gallery with its lazily computed shape, mesh and step."""
+    """A sketch of the gallery with its lazily computed shape, mesh and step, and the
+    piece options (see :func:`run_gallery`)."""
 
-    def __init__(self, name: str, sketch: Any) -> None:
+    def __init__(
+        self,
+        name: str,
+        sketch: Any,
+        *,
+        fill_holes: bool | None = None,
+        keep: str = "all",
+        min_area: float | str = 0.0,
+    ) -> None:
         self.name = name
         self.sketch = sketch
+        self.fill_holes = fill_holes
+        self.keep = keep
+        self.min_area = min_area
         self._shape: Any = None
         self._mesh: Any = None
         self._filled: Any = None
         self._filled_mesh: Any = None
+
+    def select(self, shape: Any) -> Any:
+        """``shape`` with the item's ``keep`` and ``min_area`` (and its holes filled when
+        ``fill_holes`` is True): :func:`~alphacontours.pieces.select_pieces`."""
+        from .pieces import select_pieces
+
+        return select_pieces(
+            shape, fill_holes=self.fill_holes is True, keep=self.keep, min_area=self.min_area
+        )
 
     @property
     def shape(self) -> Any:
         if self._shape is None:
             from .sketch import alpha_contours
 
-            self._shape = alpha_contours(self.sketch)
+            self._shape = self.select(alpha_contours(self.sketch))
         return self._shape
 
     @property
@@ -120,18 +141,14 @@ class _Item:
 
     @property
     def filled(self) -> Any:
-        """The shape with every hole filled (the setup of the paper's Figs. 12 and 13)."""
+        """The shape of Figs. 12 and 13: every hole filled (the paper's setup), unless
+        ``fill_holes`` is False (then :attr:`shape`, holes kept)."""
         if self._filled is None:
             shape = self.shape
-            if shape.interiors:
-                from .commands._args import filled_exteriors
-                from .mesh import shape_from_polygons
+            if shape.interiors and self.fill_holes is not False:
+                from .pieces import select_pieces
 
-                filled = shape_from_polygons(
-                    filled_exteriors(shape), strokes=shape.strokes, alpha=shape.alpha
-                )
-                filled.step = shape.step
-                shape = filled
+                shape = select_pieces(shape, fill_holes=True)
             self._filled = shape
         return self._filled
 
@@ -205,7 +222,8 @@ def _fig12_laplacian(item: _Item, k: int) -> tuple[Any, str, dict[str, Any]]:
     for j, ax in enumerate(fig.axes[: kk - skip]):  # number them as in the full spectrum
         ax.set_title(f"$\\lambda_{{{j + skip}}}$ = {float(evals[j + skip]):.4g}", fontsize=9)
     name = literal_text(item.name)
-    fig.suptitle(f"{name}: Laplacian eigenfunctions on the strokes (holes filled)")
+    holes = "holes kept" if item.fill_holes is False else "holes filled"
+    fig.suptitle(f"{name}: Laplacian eigenfunctions on the strokes ({holes})")
     caption = (
         f"Laplacian eigenfunctions {skip}..{kk - 1} (Neumann, lumped mass; the {skip} zero "
         f"mode(s) left out) restricted to the strokes; {_holes_note(item)}"
@@ -215,6 +233,10 @@ def _fig12_laplacian(item: _Item, k: int) -> tuple[Any, str, dict[str, Any]]:
 
 def _holes_note(item: _Item) -> str:
     n = len(item.shape.interiors)
+    if item.fill_holes is False:
+        return f"{n} hole(s) of the shape kept (not the paper's setup)" if n else "no hole"
+    if item.fill_holes is True:
+        return "every hole of the shape filled"
     return f"{n} hole(s) of the shape filled, as in the paper" if n else "the shape has no hole"
 
 
@@ -303,11 +325,17 @@ def _fig12_steklov(item: _Item, k: int, max_elements: int) -> tuple[Any, str, di
     return fig, caption, {"eigenvalues": np.asarray(evals[positive], dtype=np.float64)}
 
 
-def _fig13(item: _Item) -> tuple[Any, str]:
+def _fig13(item: _Item) -> tuple[Any, str, dict[str, Any]]:
     from .fields_plot import draw_mesh_function, draw_stroke_function
     from .operators import fiedler_vector
 
     mesh = item.filled_mesh
+    n_pieces = _n_components(mesh)
+    data = {
+        "pieces": n_pieces,
+        "holes": max(len(mesh.boundary_loops) - n_pieces, 0),
+        "area": float(mesh.area),
+    }
     f = fiedler_vector(mesh)
     fig = _new_figure(2, 1, panel=5.0, aspect=_aspect(item.shape))
     ax1, ax2 = fig.subplots(1, 2)
@@ -317,9 +345,11 @@ def _fig13(item: _Item) -> tuple[Any, str]:
     ax1.set_title("on the mesh", fontsize=9)
     ax2.set_title("on the strokes", fontsize=9)
     fig.suptitle(f"{literal_text(item.name)}: Fiedler vector")
-    return fig, (
+    return (
+        fig,
         "Fiedler vector (second Neumann eigenfunction) on the mesh and on the strokes; "
-        + _holes_note(item)
+        f"{_holes_note(item)}; the mesh has {n_pieces} piece(s)",
+        data,
     )
 
 
@@ -394,14 +424,14 @@ def _fig18(item: _Item) -> tuple[Any, str]:
     axes = fig.subplots(2, 3)
     areas = []
     for ax, f in zip(axes[0], (1.0, 1.25, 2.0)):
-        s = base if f == 1.0 else alpha_contours(item.sketch, alpha=f * a, step=h)
+        s = base if f == 1.0 else item.select(alpha_contours(item.sketch, alpha=f * a, step=h))
         draw(ax, s)
         areas.append(s.area)
         ax.set_title(
             f"{f:g} alpha = {f * a:.4g}: {len(s.exteriors)} / {len(s.interiors)} contours",
             fontsize=8,
         )
-    fine = alpha_contours(item.sketch, alpha=a, step=h / 4)
+    fine = item.select(alpha_contours(item.sketch, alpha=a, step=h / 4))
     draw(axes[1][0], base)
     axes[1][0].set_title(f"step h = {h:.3g}", fontsize=8)
     draw(axes[1][1], fine)
@@ -516,7 +546,8 @@ def _fig22(item: _Item) -> tuple[Any, str] | None:
 def _fig19(a: _Item, b: _Item, k: int | None, n_alphas: int | None) -> tuple[Any, str]:
     from .fmaps import correspondence_figure, fmap_sketches
 
-    kw: dict[str, Any] = {}
+    kw: dict[str, Any] = {"fill_holes": a.fill_holes is True, "keep": a.keep}
+    kw["min_area"] = a.min_area
     if k is not None:
         kw["k"] = k
     if n_alphas is not None:
@@ -539,7 +570,7 @@ def _fig19(a: _Item, b: _Item, k: int | None, n_alphas: int | None) -> tuple[Any
 # --------------------------------------------------------------------------------------
 
 
-def _as_items(sketches: Sequence[Any]) -> list[_Item]:
+def _as_items(sketches: Sequence[Any], **pieces: Any) -> list[_Item]:
     from .io import load
     from .sketch import Sketch
 
@@ -562,7 +593,7 @@ def _as_items(sketches: Sequence[Any]) -> list[_Item]:
             name = f"{name}-{used[name]}"
         else:
             used[name] = 1
-        items.append(_Item(name, sk))
+        items.append(_Item(name, sk, **pieces))
     return items
 
 
@@ -576,6 +607,9 @@ def run_gallery(
     steklov_elements: int = 2000,
     fmap_k: int | None = None,
     n_alphas: int | None = None,
+    fill_holes: bool | None = None,
+    keep: str = "all",
+    min_area: float | str = 0.0,
     dpi: int = 110,
     verbose: bool = True,
 ) -> GalleryResult:
@@ -601,6 +635,15 @@ def run_gallery(
         Element budget of the boundary-element operator (its cost is cubic in it).
     fmap_k, n_alphas : int, optional
         Options of :func:`~alphacontours.fmaps.fmap_sketches` for Fig. 19.
+    fill_holes : bool or None
+        ``None`` (default): the paper's setup, every hole filled for Figs. 12 and 13 and
+        the shape as computed for the others. ``True``: every hole filled in every
+        figure. ``False``: the holes kept everywhere, Figs. 12 and 13 included.
+    keep : {"all", "largest"}
+        Every piece of each shape (default) or only the largest, in every figure.
+    min_area : float or str
+        Drop the pieces smaller than this (sketch units squared; ``"P%"``: a share of
+        the shape's area), in every figure (:func:`~alphacontours.pieces.select_pieces`).
     dpi : int
     verbose : bool
         Print a line per picture and the notes.
@@ -625,12 +668,20 @@ def run_gallery(
             f"steklov must be 'bem' (the positive semi-definite boundary-element path of "
             f"sketch_steklov), got {steklov!r}"
         )
+    if fill_holes not in (None, True, False):
+        raise SketchError(f"fill_holes must be None, True or False, got {fill_holes!r}")
+    if keep not in ("all", "largest"):
+        raise SketchError(f"keep must be 'all' or 'largest', got {keep!r}")
+    from .pieces import resolve_min_area
+
+    resolve_min_area(min_area, 1.0)  # a bad value fails before any figure
+    pieces = {"fill_holes": fill_holes, "keep": keep, "min_area": min_area}
     if sketches:
-        items = _as_items(list(sketches))
+        items = _as_items(list(sketches), **pieces)
     else:
         from .demo import demo_sketch
 
-        items = [_Item("demo", demo_sketch())]
+        items = [_Item("demo", demo_sketch(), **pieces)]
     result = GalleryResult(out_dir=out)
     per_item = {"12": 2, "13": 1, "14": 1, "18": 1, "20": 1, "21": 1, "22": 1}
     planned = sum(per_item.get(f, 0) for f in wanted) * len(items)

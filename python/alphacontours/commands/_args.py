@@ -269,15 +269,38 @@ def min_area_value(text: str) -> tuple[str, float]:
     return ("share", v / 100.0) if share else ("abs", v)
 
 
-def add_piece_arguments(p: argparse.ArgumentParser) -> None:
+def add_piece_arguments(p: argparse.ArgumentParser, *, paper_holes: bool = False) -> None:
     """``--fill-holes``, ``--keep all|largest``, ``--min-area A|P%``: which pieces of the
-    shape the command works on (:func:`alphacontours.pieces.select_pieces`)."""
+    shape the command works on (:func:`alphacontours.pieces.select_pieces`).
+
+    With ``paper_holes`` (``gallery``: the paper's setup fills the holes of some figures)
+    ``args.fill_holes`` is ``None`` by default, ``True`` with ``--fill-holes`` and
+    ``False`` with ``--no-fill-holes``."""
     g = p.add_argument_group("pieces and holes")
-    g.add_argument(
-        "--fill-holes",
-        action="store_true",
-        help="fill every hole: the outer contours only (as in the paper's Fig. 12)",
-    )
+    if paper_holes:
+        h = g.add_mutually_exclusive_group()
+        h.add_argument(
+            "--fill-holes",
+            dest="fill_holes",
+            action="store_const",
+            const=True,
+            default=None,
+            help="fill every hole in every figure (default: the paper's setup, holes "
+            "filled in Figs. 12 and 13)",
+        )
+        h.add_argument(
+            "--no-fill-holes",
+            dest="fill_holes",
+            action="store_const",
+            const=False,
+            help="keep the holes in every figure, Figs. 12 and 13 included",
+        )
+    else:
+        g.add_argument(
+            "--fill-holes",
+            action="store_true",
+            help="fill every hole: the outer contours only (as in the paper's Fig. 12)",
+        )
     g.add_argument(
         "--keep",
         choices=("all", "largest"),

@@ -7,6 +7,8 @@
                        [-k K] [--n-alphas N | --alphas A1,A2,... | --alpha A[,A2]]
                        [--step H] [--landmark X1,Y1,X2,Y2 ...] [--init frame|signs]
                        [--prior-weight W] [--min-piece-share S] [--unidirectional]
+                       [--preprocess paper|original|none]
+                       [--fill-holes] [--keep all|largest] [--min-area A|P%]
 
 The alpha line search samples ``[alpha', 2 alpha']`` (``alpha'``: each sketch's automatic
 alpha) and keeps the alpha with the smallest relative Laplacian-commutativity energy
@@ -15,6 +17,9 @@ among the maps that are not degenerate; see :func:`alphacontours.fmaps.fmap_sket
 ``--out-correspondence`` writes, for every stroke sample of A, the index of its stroke
 sample of B (``points1``, ``points2``, ``correspondence``; and the map, the energies, the
 quality numbers). A warning (standard error) says when the map hits few of B's samples.
+``--fill-holes``, ``--keep`` and ``--min-area`` choose the pieces of both shapes at every
+alpha, as for the other commands (``--min-area`` in each sketch's own units, or a share
+of each shape's area); ``--preprocess`` the stroke preprocessing of both sketches.
 """
 
 from __future__ import annotations
@@ -27,7 +32,12 @@ from typing import Any
 from .._files import save_figure
 from ..errors import SketchError
 from ..render import literal_text
-from ._args import output_path, report_warnings
+from ._args import (
+    add_piece_arguments,
+    add_preprocess_argument,
+    output_path,
+    report_warnings,
+)
 from ._args import positive_int as _positive_int
 
 
@@ -161,6 +171,8 @@ def register(subparsers: Any) -> None:
         action="store_true",
         help="no per-alpha lines (they are shown at -v; kept for compatibility)",
     )
+    add_preprocess_argument(p)
+    add_piece_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -184,10 +196,15 @@ def run(args: argparse.Namespace) -> int:
     if args.step is not None and len(args.step) > 2:
         raise SketchError(f"--step: expected H or H1,H2, got {len(args.step)} numbers")
     sk1, sk2 = load(args.sketch1), load(args.sketch2)
+    kind, value = args.min_area
     kw: dict[str, Any] = {
         "verbose": not args.quiet and verbosity() >= 2,  # per-alpha lines at -v
         "bijective": not args.unidirectional,
         "init": args.init,
+        "preprocess": args.preprocess,
+        "fill_holes": args.fill_holes,
+        "keep": args.keep,
+        "min_area": f"{100 * value!r}%" if kind == "share" else value,
     }
     if args.k is not None:
         kw["k"] = args.k
@@ -195,10 +212,8 @@ def run(args: argparse.Namespace) -> int:
         kw["alphas"] = args.alphas
     elif args.alpha is not None:
         a = args.alpha
-        if not a:  # auto
-            st = args.step or [None]
-            a = [sk1.automatic_alpha(st[0]), sk2.automatic_alpha(st[-1])]
-        kw["alphas"] = [(a[0], a[-1])]
+        # auto: one alpha pair, 1 x each sketch's automatic alpha (of its preprocessing)
+        kw["alphas"] = 1 if not a else [(a[0], a[-1])]
     elif args.n_alphas is not None:
         kw["n_alphas"] = args.n_alphas
     if args.step is not None:

@@ -4,10 +4,15 @@
 
     alphacontours gallery OUTDIR [SKETCH ...] [--figures 12,13,...] [-k K]
                           [--steklov bem] [--fmap-k K] [--n-alphas N]
+                          [--fill-holes | --no-fill-holes] [--keep all|largest]
+                          [--min-area A|P%]
 
 Without sketches, the bundled demo sketch. Fig. 19 (functional maps) pairs the sketches
 in order (1st with 2nd, ...). ``OUTDIR/index.html`` and ``OUTDIR/README.md`` list the
-pictures; figures whose module is missing are skipped with a note.
+pictures; figures whose module is missing are skipped with a note. As in the paper,
+Figs. 12 and 13 are drawn with every hole filled; ``--fill-holes`` fills them in every
+figure, ``--no-fill-holes`` keeps them everywhere; ``--keep`` and ``--min-area`` choose
+the pieces of every figure, as for the other commands.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ import argparse
 from typing import Any
 
 from ..errors import SketchError
+from ._args import add_piece_arguments
 from ._args import positive_int as _positive_int
 
 
@@ -56,6 +62,7 @@ def register(subparsers: Any) -> None:
         metavar="N",
         help="alphas of the fmap search (5)",
     )
+    add_piece_arguments(p, paper_holes=True)
     p.set_defaults(func=run)
 
 
@@ -75,6 +82,9 @@ def run(args: argparse.Namespace) -> int:
         steklov=args.steklov,
         fmap_k=args.fmap_k,
         n_alphas=args.n_alphas,
+        fill_holes=args.fill_holes,
+        keep=args.keep,
+        min_area=args.min_area[1] if args.min_area[0] == "abs" else f"{100 * args.min_area[1]!r}%",
     )
     print(f"wrote {res.index_html} and {res.readme}: {len(res.entries)} pictures")
     return 0

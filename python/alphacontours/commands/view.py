@@ -3,6 +3,7 @@
 ::
 
     alphacontours view SKETCH [SKETCH_B] [--port N] [--no-browser]
+                       [--preprocess paper|original|none]
 
 Serves the page on http://127.0.0.1:PORT/ until Ctrl-C (one line on stderr when it
 starts, one when it stops). With two sketches the page also shows their functional-map
@@ -13,6 +14,8 @@ from __future__ import annotations
 
 import argparse
 from typing import Any
+
+from ._args import add_preprocess_argument
 
 
 def _port(text: str) -> int:
@@ -45,6 +48,7 @@ def register(subparsers: Any) -> None:
         help="TCP port on 127.0.0.1 (default 8770, or a free one when taken; 0: any free)",
     )
     p.add_argument("--no-browser", action="store_true", help="do not open a browser")
+    add_preprocess_argument(p)
     p.set_defaults(func=run)
 
 
@@ -52,4 +56,6 @@ def run(args: argparse.Namespace) -> int:
     from ..viewer import serve
 
     paths = [args.sketch] + ([args.sketch_b] if args.sketch_b else [])
-    return serve(paths, port=args.port, open_browser=not args.no_browser)
+    return serve(
+        paths, port=args.port, open_browser=not args.no_browser, preprocess=args.preprocess
+    )

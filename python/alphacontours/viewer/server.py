@@ -362,6 +362,7 @@ def serve(
     open_browser: bool = True,
     *,
     ready: threading.Event | None = None,
+    preprocess: str = "paper",
 ) -> int:
     """Serve the viewer on 127.0.0.1 until SIGINT (Ctrl-C) or SIGTERM, which print one
     line; returns the exit status (0).
@@ -375,8 +376,10 @@ def serve(
         port.
     open_browser : bool
         Open the page in the default browser.
+    preprocess : {"paper", "original", "none"}
+        The stroke preprocessing of every shape (:class:`SketchSession`).
     """
-    sessions = [SketchSession(p, i) for i, p in enumerate(paths)]
+    sessions = [SketchSession(p, i, preprocess=preprocess) for i, p in enumerate(paths)]
     try:
         server = ViewerServer(sessions, 8770 if port is None else port)
     except OSError as e:

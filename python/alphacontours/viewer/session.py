@@ -138,17 +138,26 @@ class SketchSession:
         The sketch file (any format :func:`alphacontours.load` reads).
     index : int
         Its position on the command line (0 or 1).
+    preprocess : {"paper", "original", "none"}
+        The stroke preprocessing of every shape (:func:`alpha_contours`); with ``"none"``
+        the strokes are taken as preprocessed curves and the step is not used.
     """
 
-    def __init__(self, path: str | Path, index: int) -> None:
+    def __init__(self, path: str | Path, index: int, preprocess: str = "paper") -> None:
+        if preprocess not in ("paper", "original", "none"):
+            raise SketchError(
+                f"preprocess: expected 'paper', 'original' or 'none', got {preprocess!r}"
+            )
         self.path = Path(path)
         self.index = index
+        self.preprocess = preprocess
         self.sketch = load(self.path)
         self.name = self.path.name
         self.raw = self.path.read_bytes()
         self.bbox = tuple(float(v) for v in self.sketch.bbox)
         self.diagonal = float(self.sketch.bbox_diagonal) or 1.0
-        self.default_step = float(self.sketch.preprocess(None).step)
+        pre = "paper" if preprocess == "none" else preprocess  # "none": a nominal step
+        self.default_step = float(self.sketch.preprocess(None, preprocessing=pre).step)
         self._auto = LRU(16)
         self._strokes = LRU(16)
         self._shapes = LRU(48)
@@ -212,12 +221,17 @@ class SketchSession:
     # -- computations -------------------------------------------------------------------
 
     def automatic_alpha(self, step: float) -> float:
-        return self._auto.get(step, lambda: float(self.sketch.automatic_alpha(step)))
+        from ..fmap_search import automatic_alpha
+
+        return self._auto.get(
+            step, lambda: automatic_alpha(self.sketch, step, preprocess=self.preprocess)
+        )
 
     def shape(self, step: float, alpha: float) -> SketchShape:
-        """The sketch shape at ``alpha`` (cached)."""
+        """The sketch shape at ``alpha`` (cached), with the session's preprocessing."""
         return self._shapes.get(
-            (step, alpha), lambda: alpha_contours(self.sketch, alpha=alpha, step=step)
+            (step, alpha),
+            lambda: alpha_contours(self.sketch, alpha=alpha, step=step, preprocess=self.preprocess),
         )
 
     def strokes(self, step: float) -> list[np.ndarray]:
@@ -509,19 +523,25 @@ def fmap_doc(
 
     At the given alphas (:func:`fmap_sketches` with that one alpha pair), or, with
     ``search``, at the pair chosen by the paper's line search (factors 1 to 2 of each
-    sketch's automatic alpha, least commutativity energy); ``alpha`` in the answer is the
-    pair used."""
+    sketch's automatic alpha, least relative commutativity energy among the maps that
+    are not degenerate); ``alpha`` in the answer is the pair used, ``energy`` the relative
+    energy of that pair (what the search ranks by), ``eq1_energy`` its Eq. 1 energy,
+    ``hit_share`` the share of B's samples its correspondence hits. Both sketches use
+    ``a``'s preprocessing."""
     from ..fmaps import correspondence_colors, fmap_sketches
 
     t0 = time.perf_counter()
     steps = (step_a, step_b)
     alphas = None if search else [(alpha_a, alpha_b)]
-    r = fmap_sketches(a.sketch, b.sketch, alphas=alphas, sketch_step=steps)
+    r = fmap_sketches(a.sketch, b.sketch, alphas=alphas, sketch_step=steps, preprocess=a.preprocess)
     c1 = correspondence_colors(r.points1)
     c2 = c1[r.correspondence21]
+    best = r.best_index
     return {
         "alpha": [float(r.alpha[0]), float(r.alpha[1])],
-        "energy": float(np.nanmin(r.energy)),
+        "energy": float(r.relative_energy[best]),
+        "eq1_energy": float(r.energy[best]),
+        "hit_share": float(r.quality.get("hit_share", float("nan"))),
         "strokes": [
             packed_ragged(np.split(r.points1, r.stroke_offsets1[1:-1])),
             packed_ragged(np.split(r.points2, r.stroke_offsets2[1:-1])),

@@ -320,7 +320,8 @@
       S.opts.corr = true; $("#opt-corr").checked = true;
       drawAll();
       status(`functional map at α = ${fmt(doc.alpha[0])}, ${fmt(doc.alpha[1])}: ` +
-             `${((performance.now() - t0) / 1000).toFixed(2)} s, energy ${fmt(doc.energy, 3)}`);
+             `${((performance.now() - t0) / 1000).toFixed(2)} s, relative energy ${fmt(doc.energy, 3)}, ` +
+             `hits ${(100 * doc.hit_share).toFixed(0)} %`);
     } catch (e) { if (!(e instanceof Superseded)) status("functional map failed"); }
   }
 
