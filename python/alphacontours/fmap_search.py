@@ -458,7 +458,7 @@ def fmap_sketches(
     # the stroke correspondence of the alphas in increasing relative energy, until one
     # hits enough of sketch 2's samples: the same choice as the smallest energy among
     # the non-degenerate maps (else among all), without the correspondence of the rest
-    ranked = sorted(runs, key=lambda i: (rel[i], i))
+    ranked = sorted(runs, key=lambda i: (rel[i] if math.isfinite(rel[i]) else math.inf, i))
     chosen = ranked[0]
     t0 = time.perf_counter()
     for i in ranked:
