@@ -14,8 +14,9 @@ Prints markdown tables:
   target <= 0.10 of the box; share of the target's samples hit, target >= 20 %), the
   total time of :func:`alphacontours.fmaps.fmap_sketches` with its breakdown (target
   under 60 s each; the paper reports minutes to hours for this search), the chosen alpha
-  and the relative energy per alpha; with ``--out`` the correspondence pictures are
-  written there;
+  and the relative energy and hit share per alpha (``-``: an alpha ranked after the
+  chosen one, whose correspondence the search does not compute); with ``--out`` the
+  correspondence pictures are written there;
 * per sketch of a few more drawings: the map onto its own deformed copy (a smooth warp,
   a rotation by 20 degrees, scaling, jittered samples, strokes in reverse order), with the
   error against the known warp (mean over the samples, units of the copy's bbox diagonal)
