@@ -35,6 +35,7 @@ import scipy.sparse.linalg as spla
 from scipy.sparse.csgraph import connected_components
 
 from ._checks import mesh_arrays as _mesh_arrays
+from ._eigensolver import LanczosBreakdown, LDLFactor, largest_eigenpairs
 from ._linalg import single_threaded_blas
 from .errors import AlphaContoursError, SketchError
 from .mesh import SketchMesh
@@ -339,48 +340,66 @@ def _sparse_block(
     lumped: bool,
     tol: float,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``k`` smallest pairs of one block by shift-invert Lanczos (ARPACK) with a symmetric
-    sparse LU (no pivoting: ``L - sigma M`` is symmetric positive definite)."""
+    """``k`` smallest pairs of one block by shift-invert Lanczos: ``(L - sigma M)^-1 M`` is
+    self-adjoint in the ``M`` inner product, its largest eigenvalues are ``1 / (lambda -
+    sigma)``. One sparse ``L D L^T`` factorisation of ``L - sigma M`` (SPD), solved by the
+    compiled core (:class:`~alphacontours._eigensolver.LDLFactor`); the Lanczos iteration
+    with full re-orthogonalisation and thick restarts of
+    :func:`~alphacontours._eigensolver.largest_eigenpairs`. ARPACK (the same operator)
+    when that iteration breaks down."""
     n = L.shape[0]
-    H = (L - sigma * M).tocsc()
-    lu = spla.splu(
-        H,
-        permc_spec="MMD_AT_PLUS_A",
-        diag_pivot_thresh=0.0,
-        options={"SymmetricMode": True},
-    )
-    ncv = min(n, max(2 * k + 1, 20))
+    factor = LDLFactor((L - sigma * M).tocsc())
+    q = factor.order  # run the iteration in the factor's order: no permutation per solve
+    if q is None:
+        q = np.arange(n)
+        solve_q = factor.solve
+    else:
+        solve_q = factor.solve_ordered
     if lumped:
-        # standard symmetric form: y = M^1/2 x, operator M^1/2 (L - sigma M)^-1 M^1/2
-        s = np.sqrt(M.diagonal())
-        u = None if deflate is None else s * deflate / np.linalg.norm(s * deflate)
+        md = np.asarray(M.diagonal(), dtype=np.float64)[q][:, None]
 
-        def matvec(y: np.ndarray) -> np.ndarray:
-            y = np.ravel(y)
-            if u is not None:
-                y = y - u * (u @ y)
-            z = s * lu.solve(s * y)
-            if u is not None:
-                z -= u * (u @ z)
-            return z
+        def mul_m(X: np.ndarray) -> np.ndarray:
+            return md * X
 
-        op = spla.LinearOperator((n, n), matvec=matvec, dtype=np.float64)
-        mu, y = spla.eigsh(op, k=k, which="LA", ncv=ncv, tol=tol)
-        return sigma + 1.0 / mu, y / s[:, None]
-    # consistent mass: ARPACK's generalised shift-invert mode, OP = P (L - sigma M)^-1 M
-    # with P the M-orthogonal projection off the constant
-    Mc = M.tocsr()
-    md = None if deflate is None else Mc @ deflate
-    dd = None if deflate is None else float(deflate @ md)
+    else:
+        Mc = M.tocsr()[q][:, q].tocsr()
+
+        def mul_m(X: np.ndarray) -> np.ndarray:
+            return Mc @ X
+
+    def apply(X: np.ndarray) -> np.ndarray:
+        return solve_q(mul_m(X))
+
+    project = None
+    if deflate is not None:  # M-orthogonal projection off the constant (exact zero mode)
+        u = deflate[q][:, None]
+        mu_ = mul_m(u)[:, 0] / float(u[:, 0] @ mul_m(u)[:, 0])
+
+        def project(X: np.ndarray) -> np.ndarray:
+            return X - u * (mu_ @ X)
+
+    try:
+        theta, xq = largest_eigenpairs(
+            apply, mul_m, n, k, project=project, tol=tol if tol > 0 else 1e-12
+        )
+        x = np.empty_like(xq)
+        x[q] = xq
+        return sigma + 1.0 / theta, x
+    except LanczosBreakdown:
+        pass
+    # ARPACK's shift-invert mode on the same operator, OP = P (L - sigma M)^-1 M
+    ncv = min(n, max(2 * k + 1, 20))
 
     def solve(b: np.ndarray) -> np.ndarray:
-        z = lu.solve(np.ravel(b))
-        if md is not None:
-            z -= deflate * ((md @ z) / dd)
-        return z
+        z = solve_q(np.ravel(b)[:, None])
+        return (z if project is None else project(z))[:, 0]
 
     opinv = spla.LinearOperator((n, n), matvec=solve, dtype=np.float64)
-    w, x = spla.eigsh(L.tocsc(), k=k, M=Mc, sigma=sigma, which="LM", OPinv=opinv, ncv=ncv, tol=tol)
+    Mop = sp.diags(md[:, 0]).tocsr() if lumped else Mc
+    Lq = L.tocsr()[q][:, q].tocsc()
+    w, xq = spla.eigsh(Lq, k=k, M=Mop, sigma=sigma, which="LM", OPinv=opinv, ncv=ncv, tol=tol)
+    x = np.empty_like(xq)
+    x[q] = xq
     return w, x
 
 
@@ -400,7 +419,14 @@ def _rayleigh_ritz(
     upper = Lc.row < Lc.col
     r, c, wgt = Lc.row[upper], Lc.col[upper], -Lc.data[upper]
     d = x[r] - x[c]
-    K = (d * wgt[:, None]).T @ d
+    d *= np.sqrt(np.abs(wgt))[:, None]
+    neg = wgt < 0  # (cotangent weights of non-Delaunay edges)
+    if neg.any():
+        dn = d[neg]
+        d = d[~neg]
+        K = d.T @ d - dn.T @ dn
+    else:
+        K = d.T @ d  # one symmetric rank-k update
     if not neumann:  # couplings to the removed (boundary) vertices
         rest = L.diagonal() - np.bincount(np.r_[r, c], weights=np.r_[wgt, wgt], minlength=len(x))
         K += (x * rest[:, None]).T @ x
@@ -452,7 +478,7 @@ def _smallest_pairs(
             except spla.ArpackNoConvergence:
                 if n > 4000:
                     raise AlphaContoursError(
-                        f"ARPACK did not converge on a block of {n} vertices",
+                        f"the eigensolver did not converge on a block of {n} vertices",
                         stage="operators",
                     ) from None
                 w, x = _dense_block(L, M, k, sig, deflate)

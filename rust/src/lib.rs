@@ -54,6 +54,7 @@ pub mod pipeline;
 pub mod preprocess;
 pub mod shape;
 pub mod snap;
+pub mod sparse;
 pub mod spatial;
 pub mod stage;
 pub mod tolerance;

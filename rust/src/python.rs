@@ -39,6 +39,7 @@ use crate::{alpha, bem, io, mesh, pipeline, preprocess, validate, ErrorKind};
 
 mod errors;
 mod options;
+mod sparse;
 
 use errors::{internal_error, python_error, sketch_error, to_pyerr, Failure};
 use options::{options_to_dict, Preset, Wrap};
@@ -714,5 +715,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(py_triangulate_shape, m)?)?;
     m.add_function(wrap_pyfunction!(py_shape_pslg, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
+    m.add_class::<sparse::PyLdlFactor>()?;
     Ok(())
 }
