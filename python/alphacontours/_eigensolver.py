@@ -31,7 +31,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-__all__ = ["LanczosBreakdown", "LDLFactor", "largest_eigenpairs"]
+__all__ = ["LDLFactor", "LanczosBreakdown", "largest_eigenpairs"]
 
 Block = Callable[[np.ndarray], np.ndarray]
 

@@ -110,9 +110,8 @@ fn solve_block(
     }
     // D
     for (row, &dj) in y.chunks_exact_mut(m).zip(d) {
-        let inv = 1.0 / dj;
         for a in row {
-            *a *= inv;
+            *a /= dj; // as for one vector: a column's result does not depend on the block
         }
     }
     // L^T x = z: row i of L^T is column i of L (rows below i, already final)

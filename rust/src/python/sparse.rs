@@ -73,6 +73,6 @@ impl PyLdlFactor {
         let inner = &self.inner;
         let result = py.detach(move || guarded(STAGE, || inner.solve(&mut y, m)).map(|()| y));
         let y = result.map_err(|f| to_pyerr(py, f))?;
-        Ok(PyArray1::from_vec(py, y).reshape([n, m])?)
+        PyArray1::from_vec(py, y).reshape([n, m])
     }
 }
