@@ -128,3 +128,23 @@ def shape_pslg(contours: list[_Points], strokes: list[_Points], tol: float) -> d
 
 def _panic_for_tests(message: str, helper: bool = False, in_stage: str | None = None) -> None:
     """Panic inside a guarded call (raises AlphaContoursError)."""
+
+class LdlFactor:
+    """A sparse ``L D L^T`` factor (``rust/src/sparse.rs``): ``L`` unit lower triangular in
+    CSC form (``indptr``, ``indices``: int64; ``data``: float64; entries on or above the
+    diagonal are ignored), ``D = diag(d)``. Checked once here (``SketchError``)."""
+
+    def __init__(
+        self,
+        indptr: npt.NDArray[np.int64],
+        indices: npt.NDArray[np.int64],
+        data: npt.NDArray[np.float64],
+        d: npt.NDArray[np.float64],
+    ) -> None: ...
+    @property
+    def n(self) -> int:
+        """The order."""
+    def solve(self, b: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """``(L D L^T)^-1 b`` for an ``(n, m)`` float64 array (a new C-ordered array; the
+        columns are solved together, on several threads for large blocks, each column's
+        result independent of the block)."""

@@ -51,8 +51,7 @@ Parallelism
     (``dask.distributed.Client(scheduler)``; install ``alphacontours[dask]``): the
     sketch files are read here and sent to the workers, which return the JSON text, so the
     workers need alphacontours but no access to the folders. Outputs are the same either
-    way (up to the timings; Laplacian eigenvalues up to round-off, ARPACK starts from a
-    random vector).
+    way (up to the timings; Laplacian eigenvalues up to round-off).
 
 Scripts that call :func:`batch` with ``jobs > 1`` must guard their entry point with
 ``if __name__ == "__main__":`` (the ``spawn`` start method imports the main module).

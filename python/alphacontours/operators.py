@@ -519,7 +519,9 @@ def eigenpairs(
         definite. Default ``-0.1 / area`` per connected component (the first non-zero
         Neumann eigenvalue of a domain of area ``A`` is at most ``10.65 / A``).
     tol : float, default 0
-        ARPACK relative tolerance (0: machine precision).
+        Relative residual tolerance of the Lanczos iteration, ``||(L - sigma M)^-1 M x -
+        mu x||_M <= tol * mu`` (0: 1e-12; the eigenvalues then agree with ARPACK's at
+        machine precision to ~1e-14).
     laplacian : {"intrinsic", "cotan"}, default "intrinsic"
         Which Laplacian and mass (:func:`laplacian`).
     mollify_factor : float
@@ -540,14 +542,15 @@ def eigenpairs(
     -----
     The matrices are block diagonal over the connected components of the mesh (of its
     interior vertices for Dirichlet), and each block is solved on its own, then the
-    ``k`` smallest pairs are kept. This is exact and avoids ARPACK stalling on the zero
-    eigenvalue of multiplicity "number of components" of a sketch with many islands;
+    ``k`` smallest pairs are kept. This is exact and keeps the iteration away from the
+    zero eigenvalue of multiplicity "number of components" of a sketch with many islands;
     the zero modes come out as component indicators.
 
     Every block is solved by *shift-invert*, ``(L - sigma M)^-1 M x = x / (lambda -
-    sigma)``, densely (Cholesky) for small blocks and with ARPACK and a symmetric sparse
-    LU otherwise; with the lumped mass the iteration runs on the standard symmetric form
-    ``M^1/2 (L - sigma M)^-1 M^1/2``. Meshes of real sketches have masses spanning 10 to
+    sigma)``, densely (Cholesky) for small blocks and otherwise by a Lanczos iteration in
+    the ``M`` inner product (full re-orthogonalisation, seeded start: the same pairs on
+    every call) on one sparse ``L D L^T`` factorisation of ``L - sigma M``
+    (:mod:`alphacontours._eigensolver`; ARPACK if it breaks down). Meshes of real sketches have masses spanning 10 to
     15 orders of magnitude (the manifold fix's slivers, stroke ends at needle tips) and
     cotangent weights up to ~1e7, where a direct dense ``eigh(L, M)`` (which factorises
     ``M``) returns garbage, including negative eigenvalues; the factorisation of the
