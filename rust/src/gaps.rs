@@ -35,7 +35,7 @@ use crate::geom::{
     cross, dot, line_intersection_param, orient_sign, point_segment_dist2, segments_cross_properly,
     segments_intersect, sub, Point, Polyline,
 };
-use crate::intersections::SegmentGrid;
+use crate::intersections::{query_chunks, SegmentGrid};
 use crate::options::{GapRule, GapTargets};
 use crate::parallel::{chunk_bounds, map_chunks, worker_threads};
 use crate::spatial::{point_key, point_map, PointMap};
@@ -264,24 +264,27 @@ fn meets_sketch(
         }
         true
     };
-    let len = crate::geom::dist(p, q);
-    let chunks = if chunk_len > 0.0 && len > 2.0 * chunk_len {
-        ((len / chunk_len).ceil() as usize).min(MAX_GAP_CHUNKS)
-    } else {
-        1
-    };
-    if chunks == 1 {
-        return !segs.for_each_in_box(g, lo, hi, &mut found);
-    }
+    let chunks = query_chunks(
+        p,
+        q,
+        chunk_len,
+        MAX_GAP_CHUNKS,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+    );
     // padding against the rounding of the pieces' ends (besides the tolerance)
-    let pad = tol + 1e-9 * len;
-    (0..chunks).any(|k| {
-        let (t0, t1) = (k as f64 / chunks as f64, (k + 1) as f64 / chunks as f64);
-        let (a, b) = (crate::geom::lerp(p, q, t0), crate::geom::lerp(p, q, t1));
-        let clo = [a[0].min(b[0]) - pad, a[1].min(b[1]) - pad];
-        let chi = [a[0].max(b[0]) + pad, a[1].max(b[1]) + pad];
-        !segs.for_each_in_box(g, clo, chi, &mut found)
-    })
+    let pad = if chunks.pieces() == 1 {
+        tol
+    } else {
+        tol + 1e-9 * chunks.query_len()
+    };
+    for chunk in chunks {
+        let (clo, chi) = chunk.padded_box(pad);
+        if !segs.for_each_in_box(g, clo, chi, &mut found) {
+            return true;
+        }
+    }
+    false
 }
 
 /// Sketch vertices from which the two spatial indexes of [`gap_segments`] are built at the

@@ -1,7 +1,7 @@
 //! [`SegmentGrid`]: a flat uniform grid of segments, answering the bulk queries of
 //! [`super::SegmentIndex`] exactly as the R-tree does.
 
-use crate::geom::{lerp, Point, Polyline};
+use crate::geom::{Point, Polyline};
 use crate::parallel::{chunk_bounds, map_chunks, worker_threads};
 
 use super::*;
@@ -313,30 +313,14 @@ impl SegmentGrid {
         if self.segs.is_empty() {
             return None;
         }
-        let len = crate::geom::dist(a, b);
-        let chunks = if self.mean_len > 0.0 && len > 4.0 * self.mean_len {
-            ((len / (2.0 * self.mean_len)).ceil() as usize).min(256)
-        } else {
-            1
-        };
-        let pad = 1e-9 * len;
-        for k in 0..chunks {
-            let (t0, t1) = (k as f64 / chunks as f64, (k + 1) as f64 / chunks as f64);
-            if t1 <= t_lo || t0 >= t_hi {
-                continue;
-            }
-            let (p0, p1) = if chunks == 1 {
-                (a, b)
-            } else {
-                (lerp(a, b, t0), lerp(a, b, t1))
-            };
+        let chunks = query_chunks(a, b, 2.0 * self.mean_len, MAX_CHUNKS, t_lo, t_hi);
+        let pad = 1e-9 * chunks.query_len();
+        for chunk in chunks {
             // The query box, as `AABB::from_corners` of the R-tree version builds it.
-            let qa = [p0[0].min(p1[0]) - pad, p0[1].min(p1[1]) - pad];
-            let qb = [p0[0].max(p1[0]) + pad, p0[1].max(p1[1]) + pad];
+            let (qa, qb) = chunk.padded_box(pad);
             let elo = [qa[0].min(qb[0]), qa[1].min(qb[1])];
             let ehi = [qa[0].max(qb[0]), qa[1].max(qb[1])];
-            let lo = if k == 0 { f64::NEG_INFINITY } else { t0 };
-            let hi = if k + 1 == chunks { f64::INFINITY } else { t1 };
+            let [lo, hi] = chunk.accept;
             let mut best: Option<(f64, SegId)> = None;
             self.for_each_in_box(elo, ehi, |id, sa, sb| {
                 if !skip(id) {

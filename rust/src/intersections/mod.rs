@@ -26,9 +26,12 @@ mod tests;
 pub use grid::SegmentGrid;
 pub use insert::{insert_intersections, insert_intersections_within};
 pub use rtree::SegmentIndex;
-pub use segment::{param_along, segment_intersection};
+pub use segment::{param_along, query_chunks, segment_intersection, QueryChunk, QueryChunks};
 
 use crate::geom::Point;
+
+/// Most pieces a long first-hit query is cut into ([`query_chunks`]).
+const MAX_CHUNKS: usize = 256;
 
 /// A segment of an indexed polyline: `curves[curve][seg] -> curves[curve][seg + 1]`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]

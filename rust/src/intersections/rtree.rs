@@ -2,7 +2,7 @@
 
 use rstar::{RTree, RTreeObject, AABB};
 
-use crate::geom::{lerp, Point, Polyline};
+use crate::geom::{Point, Polyline};
 
 use super::*;
 
@@ -133,33 +133,15 @@ impl SegmentIndex {
         t_hi: f64,
         mut skip: impl FnMut(SegId) -> bool,
     ) -> Option<(f64, SegId)> {
-        // A long query is walked in chunks (each a few segment lengths long): the first
+        // A long query is walked in chunks (each two segment lengths long): the first
         // chunk holding a hit holds the first hit, and each chunk's box query returns
         // few candidates.
-        let len = crate::geom::dist(a, b);
-        let chunks = if self.mean_len > 0.0 && len > 4.0 * self.mean_len {
-            ((len / (2.0 * self.mean_len)).ceil() as usize).min(256)
-        } else {
-            1
-        };
-        let pad = 1e-9 * len;
-        for k in 0..chunks {
-            let (t0, t1) = (k as f64 / chunks as f64, (k + 1) as f64 / chunks as f64);
-            if t1 <= t_lo || t0 >= t_hi {
-                continue;
-            }
-            let (p0, p1) = if chunks == 1 {
-                (a, b)
-            } else {
-                (lerp(a, b, t0), lerp(a, b, t1))
-            };
-            let env = AABB::from_corners(
-                [p0[0].min(p1[0]) - pad, p0[1].min(p1[1]) - pad],
-                [p0[0].max(p1[0]) + pad, p0[1].max(p1[1]) + pad],
-            );
-            // Hits accepted in this chunk (the first and last chunks are open-ended).
-            let lo = if k == 0 { f64::NEG_INFINITY } else { t0 };
-            let hi = if k + 1 == chunks { f64::INFINITY } else { t1 };
+        let chunks = query_chunks(a, b, 2.0 * self.mean_len, MAX_CHUNKS, t_lo, t_hi);
+        let pad = 1e-9 * chunks.query_len();
+        for chunk in chunks {
+            let (qa, qb) = chunk.padded_box(pad);
+            let env = AABB::from_corners(qa, qb);
+            let [lo, hi] = chunk.accept;
             let mut best: Option<(f64, SegId)> = None;
             for s in self.tree.locate_in_envelope_intersecting(&env) {
                 if skip(s.id) {

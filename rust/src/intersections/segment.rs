@@ -156,3 +156,115 @@ pub(super) fn nearest_endpoint(a: Point, b: Point, c: Point, d: Point) -> Point 
     }
     best.1
 }
+
+/// One piece of a query segment cut by [`query_chunks`]: the part from `a + t0 (b - a)` to
+/// `a + t1 (b - a)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QueryChunk {
+    /// The piece's ends (the query's own ends when it is not cut).
+    pub p0: Point,
+    pub p1: Point,
+    /// The parameters along the query at which this piece accepts a hit: `[t0, t1]`, open
+    /// at the query's ends (the first piece from `-inf`, the last one to `+inf`).
+    pub accept: [f64; 2],
+}
+
+impl QueryChunk {
+    /// The corners `(lo, hi)` of the piece's bounding box grown by `pad` on every side.
+    #[inline]
+    pub fn padded_box(&self, pad: f64) -> (Point, Point) {
+        let (p0, p1) = (self.p0, self.p1);
+        (
+            [p0[0].min(p1[0]) - pad, p0[1].min(p1[1]) - pad],
+            [p0[0].max(p1[0]) + pad, p0[1].max(p1[1]) + pad],
+        )
+    }
+}
+
+/// The pieces of a long query segment `a -> b`, in order from `a`, for walking it with one
+/// small box query per piece (each returns few candidates, and the first piece holding a
+/// hit holds the first hit): the first-hit queries of [`super::SegmentIndex`] and
+/// [`super::SegmentGrid`], and the gap stage's test of a gap segment against the sketch.
+///
+/// The query is cut into `ceil(|ab| / piece_len)` equal pieces (at most `max_pieces`) when
+/// it is longer than two pieces, else it is one piece (`piece_len <= 0`: never cut). Only
+/// the pieces meeting the open parameter range `(t_lo, t_hi)` are returned. [`query_len`] is
+/// `|ab|` (sketch units) and [`pieces`] the number of pieces before that filter.
+///
+/// [`query_len`]: QueryChunks::query_len
+/// [`pieces`]: QueryChunks::pieces
+pub fn query_chunks(
+    a: Point,
+    b: Point,
+    piece_len: f64,
+    max_pieces: usize,
+    t_lo: f64,
+    t_hi: f64,
+) -> QueryChunks {
+    let len = crate::geom::dist(a, b);
+    let n = if piece_len > 0.0 && len > 2.0 * piece_len {
+        ((len / piece_len).ceil() as usize).min(max_pieces)
+    } else {
+        1
+    };
+    QueryChunks {
+        a,
+        b,
+        len,
+        n,
+        k: 0,
+        t_range: [t_lo, t_hi],
+    }
+}
+
+/// The iterator of [`query_chunks`].
+#[derive(Debug, Clone)]
+pub struct QueryChunks {
+    a: Point,
+    b: Point,
+    len: f64,
+    n: usize,
+    k: usize,
+    t_range: [f64; 2],
+}
+
+impl QueryChunks {
+    /// The length of the whole query segment (sketch units).
+    pub fn query_len(&self) -> f64 {
+        self.len
+    }
+
+    /// The number of pieces the query is cut into (1: not cut).
+    pub fn pieces(&self) -> usize {
+        self.n
+    }
+}
+
+impl Iterator for QueryChunks {
+    type Item = QueryChunk;
+
+    fn next(&mut self) -> Option<QueryChunk> {
+        let n = self.n;
+        while self.k < n {
+            let k = self.k;
+            self.k += 1;
+            let (t0, t1) = (k as f64 / n as f64, (k + 1) as f64 / n as f64);
+            if t1 <= self.t_range[0] || t0 >= self.t_range[1] {
+                continue;
+            }
+            let (p0, p1) = if n == 1 {
+                (self.a, self.b)
+            } else {
+                (lerp(self.a, self.b, t0), lerp(self.a, self.b, t1))
+            };
+            let lo = if k == 0 { f64::NEG_INFINITY } else { t0 };
+            let hi = if k + 1 == n { f64::INFINITY } else { t1 };
+            return Some(QueryChunk {
+                p0,
+                p1,
+                accept: [lo, hi],
+            });
+        }
+        None
+    }
+}

@@ -360,3 +360,33 @@ fn insert_is_fast_on_dense_hatching() {
     let added: usize = out.iter().map(|c| c.len()).sum::<usize>() - 400 * 101;
     assert_eq!(added, 2 * 200 * 200);
 }
+
+#[test]
+fn query_chunks_cover_the_query_in_order() {
+    let (a, b) = ([0.0, 0.0], [10.0, 0.0]);
+    // short query (at most two pieces long): one piece, the query itself, open-ended
+    let one: Vec<_> = query_chunks(a, b, 5.0, 256, 0.0, 1.0).collect();
+    assert_eq!(one.len(), 1);
+    assert_eq!((one[0].p0, one[0].p1), (a, b));
+    assert_eq!(one[0].accept, [f64::NEG_INFINITY, f64::INFINITY]);
+    assert_eq!(query_chunks(a, b, 0.0, 256, 0.0, 1.0).pieces(), 1);
+    // long query: ceil(10 / 3) = 4 contiguous pieces, the ends open
+    let all = query_chunks(a, b, 3.0, 256, f64::NEG_INFINITY, f64::INFINITY);
+    assert_eq!((all.pieces(), all.query_len()), (4, 10.0));
+    let all: Vec<_> = all.collect();
+    assert_eq!(all.len(), 4);
+    assert_eq!(all[0].p0, a);
+    assert_eq!(all[3].p1, b);
+    for w in all.windows(2) {
+        assert_eq!(w[0].p1, w[1].p0);
+        assert_eq!(w[0].accept[1], w[1].accept[0]);
+    }
+    assert_eq!(all[0].accept[0], f64::NEG_INFINITY);
+    assert_eq!(all[3].accept[1], f64::INFINITY);
+    // the cap on the number of pieces, and the filter by the parameter range
+    assert_eq!(query_chunks(a, b, 0.001, 7, 0.0, 1.0).pieces(), 7);
+    let mid: Vec<_> = query_chunks(a, b, 3.0, 256, 0.3, 0.6).collect();
+    assert_eq!(mid, all[1..3].to_vec());
+    let (lo, hi) = all[1].padded_box(0.5);
+    assert_eq!((lo, hi), ([2.0, -0.5], [5.5, 0.5]));
+}
