@@ -95,6 +95,14 @@ def validate_shape(
 ) -> ValidationDict:
     """The core's checks of a shape's invariants."""
 
+def max_threads() -> int:
+    """The most threads the core uses: ``ALPHACONTOURS_THREADS`` if it is a positive integer
+    (read once per process), else the machine's available parallelism."""
+
+def _helper_threads_started() -> int:
+    """Helper threads the core has started in this process (0 with
+    ``ALPHACONTOURS_THREADS=1``); for tests."""
+
 def layer_potentials(
     nodes: _Points,
     end: npt.NDArray[np.int64],

@@ -8,7 +8,6 @@ also importable from there.
 
 from __future__ import annotations
 
-import os
 import warnings
 from dataclasses import dataclass
 from typing import Any
@@ -277,7 +276,8 @@ def layer_potentials(
         ``True`` when ``targets`` are the element midpoints (row ``i`` on element ``i``):
         the principal value ``K[i, i] = 0`` is used there.
     workers : int, optional
-        Threads; default ``os.cpu_count()``. The result does not depend on it.
+        Threads; default ``_core.max_threads()`` (``ALPHACONTOURS_THREADS`` or the
+        machine's available parallelism). The result does not depend on it.
 
     Returns
     -------
@@ -291,7 +291,7 @@ def layer_potentials(
     n = elements.n
     if self_targets and len(x) != n:
         raise SketchError(f"self_targets needs {n} targets (one per element), got {len(x)}")
-    nw = int(workers or os.cpu_count() or 1)
+    nw = int(workers or _core.max_threads())
     v, k = _core.layer_potentials(
         np.ascontiguousarray(elements.nodes, dtype=np.float64),
         np.ascontiguousarray(elements.end, dtype=np.int64),

@@ -247,7 +247,7 @@ impl Arrangement {
         let prof = std::env::var_os("ALPHACONTOURS_PROFILE").is_some();
         let t_cdt = std::time::Instant::now();
         let mut t_bulk = 0.0;
-        let (sites, bulk) = crate::concurrent::join(
+        let (sites, bulk) = crate::parallel::join(
             with_sites && verts.len() >= PARALLEL_MIN_VERTICES,
             || {
                 with_sites.then(|| {
@@ -483,7 +483,7 @@ fn node_segments(segments: &[[Point; 2]], max_crossings: usize) -> Option<Vec<Po
     let exceeded = AtomicBool::new(false);
     // (i, j, point) for every crossing of segments i < j, in the order of i
     let crossings: Vec<(u32, u32, Point)> =
-        crate::concurrent::map_chunks(segments.len(), PARALLEL_MIN_SEGMENTS, |range| {
+        crate::parallel::map_even_chunks(segments.len(), PARALLEL_MIN_SEGMENTS, |range| {
             let mut out = Vec::new();
             for i in range {
                 if exceeded.load(Ordering::Relaxed) {
@@ -529,7 +529,7 @@ fn node_segments(segments: &[[Point; 2]], max_crossings: usize) -> Option<Vec<Po
     drop(crossings);
     let splits = &splits;
     Some(
-        crate::concurrent::map_chunks(segments.len(), PARALLEL_MIN_SEGMENTS, |range| {
+        crate::parallel::map_even_chunks(segments.len(), PARALLEL_MIN_SEGMENTS, |range| {
             range
                 .map(|i| {
                     let s = segments[i];

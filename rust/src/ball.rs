@@ -276,7 +276,7 @@ pub fn empty_ball_test_with_input(
     // The R-tree of the segments is built (on a helper thread on large sketches) while the
     // candidates (the circumcentres with radius >= alpha) are located in the arrangement.
     let parallel = constraint_segs.len() >= PARALLEL_MIN_SEGMENTS;
-    let (tree, located) = crate::concurrent::join(
+    let (tree, located) = crate::parallel::join(
         parallel,
         move || {
             let segs: Vec<Line<[f64; 2]>> = constraint_segs

@@ -313,7 +313,7 @@ pub fn gap_segments(
     // vertices (the candidates) and a grid of the stroke segments (the crossing tests: box
     // queries only, for which the grid is faster than the R-tree, with the R-tree as its
     // fallback)
-    let (points, segs) = crate::concurrent::join(
+    let (points, segs) = crate::parallel::join(
         g.len() >= PARALLEL_MIN_POINTS,
         || -> RTree<PointObj> {
             RTree::bulk_load(

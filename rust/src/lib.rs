@@ -37,7 +37,6 @@ pub mod alpha;
 pub mod arrangement;
 pub mod ball;
 pub mod bem;
-pub mod concurrent;
 pub mod contours;
 pub mod error;
 pub mod frame;

@@ -693,6 +693,21 @@ fn py_mesh_tolerance(diag: f64, scale: f64, merge_tol: f64) -> f64 {
     crate::tolerance::mesh_tolerance(diag, scale, merge_tol)
 }
 
+/// The most threads the core's stages use: `ALPHACONTOURS_THREADS` if it is a positive
+/// integer, else the machine's available parallelism (`parallel::max_threads`).
+#[pyfunction]
+#[pyo3(name = "max_threads")]
+fn py_max_threads() -> usize {
+    crate::parallel::max_threads()
+}
+
+/// Helper threads the core has started in this process (`parallel::helper_threads_started`;
+/// 0 with `ALPHACONTOURS_THREADS=1`): for tests.
+#[pyfunction]
+fn _helper_threads_started() -> usize {
+    crate::parallel::helper_threads_started()
+}
+
 #[pymodule]
 #[pyo3(name = "_core")]
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -713,6 +728,8 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(py_layer_potentials, m)?)?;
     m.add_function(wrap_pyfunction!(py_triangulate_shape, m)?)?;
     m.add_function(wrap_pyfunction!(py_shape_pslg, m)?)?;
+    m.add_function(wrap_pyfunction!(py_max_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(_helper_threads_started, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     Ok(())
 }

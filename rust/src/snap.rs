@@ -121,7 +121,7 @@ pub fn snap_curves_from(curves: &mut Vec<Polyline>, n_old: usize, tol: f64) -> S
     }
     // the close pairs (new point, any point), found in chunks (on several threads on large
     // inputs), then merged in the order of a single loop
-    let close: Vec<(u32, u32)> = crate::concurrent::map_chunks(pts.len(), PARALLEL_MIN, |r| {
+    let close: Vec<(u32, u32)> = crate::parallel::map_even_chunks(pts.len(), PARALLEL_MIN, |r| {
         let mut close = Vec::new();
         for i in r {
             if !is_new(i) {
@@ -216,7 +216,7 @@ pub fn snap_curves_from(curves: &mut Vec<Polyline>, n_old: usize, tol: f64) -> S
     // several threads on large inputs), concatenated in order
     let (curves_ref, ids_ref, occurs_ref) = (&*curves, &ids, &occurs);
     let mut splits: Vec<(u32, u32, f64, Point)> =
-        crate::concurrent::map_chunks(curves.len(), PARALLEL_MIN_CURVES, |range| {
+        crate::parallel::map_even_chunks(curves.len(), PARALLEL_MIN_CURVES, |range| {
             let mut splits = Vec::new();
             for ci in range {
                 let (c, cid) = (&curves_ref[ci], &ids_ref[ci]);

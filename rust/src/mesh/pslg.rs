@@ -23,6 +23,7 @@
 
 use crate::geom::{cross, dist2, dot, sub, Point, Polyline};
 use crate::intersections::insert_intersections;
+use crate::parallel;
 use crate::spatial::{point_key, point_map, PointIndex, PointMap};
 use crate::{Error, Result};
 
@@ -34,29 +35,36 @@ const MAX_ROUNDS: usize = 6;
 /// Items per thread below which a query loop runs on the calling thread alone.
 const MIN_WORK_PER_THREAD: usize = 20_000;
 
-/// `f` over `0..n` split into contiguous ranges, one per available core (when there is
-/// enough work), the results concatenated in order: the output does not depend on the
-/// number of threads.
-fn parallel_ranges<T: Send>(
-    n: usize,
-    f: impl Fn(std::ops::Range<usize>) -> Vec<T> + Sync,
-) -> Vec<T> {
-    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-    let k = cores.min(n / MIN_WORK_PER_THREAD).max(1);
-    if k == 1 {
-        return f(0..n);
+/// `query(i, out)` for every `i` in `0..n`, pushing its results to `out`: on
+/// [`parallel::max_threads`] threads in contiguous chunks when there is enough work, the
+/// results concatenated in order of `i` (the output does not depend on the number of
+/// threads; `ALPHACONTOURS_THREADS=1` runs it on the calling thread).
+fn parallel_queries<T: Send>(n: usize, query: impl Fn(usize, &mut Vec<T>) + Sync) -> Vec<T> {
+    let parts = parallel::map_even_chunks(n, MIN_WORK_PER_THREAD, |range| {
+        let mut out = Vec::new();
+        for i in range {
+            query(i, &mut out);
+        }
+        out
+    });
+    if parts.len() == 1 {
+        return parts.into_iter().next().unwrap_or_default();
     }
-    let chunk = n.div_ceil(k);
-    std::thread::scope(|scope| {
-        let f = &f;
-        let handles: Vec<_> = (0..k)
-            .map(|i| scope.spawn(move || f(i * chunk..((i + 1) * chunk).min(n))))
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-            .collect()
-    })
+    parts.into_iter().flatten().collect()
+}
+
+/// The grid of `points` (their indices) the merge and the split query: cells of twice the
+/// mean segment length.
+fn vertex_index(points: &[Point], segments: &[[u32; 2]]) -> PointIndex {
+    let cell = 2.0 * mean_length(points, segments);
+    PointIndex::new(
+        points
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| (p, i as u32))
+            .collect(),
+        cell,
+    )
 }
 
 /// A PSLG ready for the constrained triangulation.
@@ -141,28 +149,16 @@ fn merge_close(
     tol: f64,
 ) -> usize {
     let tol2 = tol * tol;
-    let cell = 2.0 * mean_length(points, segments);
-    let index = PointIndex::new(
-        points
-            .iter()
-            .enumerate()
-            .map(|(i, &p)| (p, i as u32))
-            .collect(),
-        cell,
-    );
+    let index = vertex_index(points, segments);
     let pts: &[Point] = points;
-    let pairs: Vec<(u32, u32)> = parallel_ranges(pts.len(), |range| {
-        let mut out = Vec::new();
-        for i in range {
-            let p = pts[i];
-            let (lo, hi) = ([p[0] - tol, p[1] - tol], [p[0] + tol, p[1] + tol]);
-            index.for_each_in_box(lo, hi, |j, q| {
-                if j as usize > i && dist2(p, q) < tol2 {
-                    out.push((i as u32, j));
-                }
-            });
-        }
-        out
+    let pairs: Vec<(u32, u32)> = parallel_queries(pts.len(), |i, out| {
+        let p = pts[i];
+        let (lo, hi) = ([p[0] - tol, p[1] - tol], [p[0] + tol, p[1] + tol]);
+        index.for_each_in_box(lo, hi, |j, q| {
+            if j as usize > i && dist2(p, q) < tol2 {
+                out.push((i as u32, j));
+            }
+        });
     });
     let mut dsu = Dsu((0..points.len() as u32).collect());
     let mut any = false;
@@ -201,43 +197,31 @@ fn merge_close(
 /// number of split points inserted.
 fn split_at_vertices(points: &[Point], segments: &mut Vec<[u32; 2]>, tol: f64) -> usize {
     let tol2 = tol * tol;
-    let cell = 2.0 * mean_length(points, segments);
-    let index = PointIndex::new(
-        points
-            .iter()
-            .enumerate()
-            .map(|(i, &p)| (p, i as u32))
-            .collect(),
-        cell,
-    );
+    let index = vertex_index(points, segments);
     // (segment, parameter, vertex)
     let segs: &[[u32; 2]] = segments;
-    let mut splits: Vec<(u32, f64, u32)> = parallel_ranges(segs.len(), |range| {
-        let mut splits = Vec::new();
-        for si in range {
-            let s = segs[si];
-            let (a, b) = (points[s[0] as usize], points[s[1] as usize]);
-            let ab = sub(b, a);
-            let ab2 = dot(ab, ab);
-            let len = ab2.sqrt();
-            let lo = [a[0].min(b[0]) - tol, a[1].min(b[1]) - tol];
-            let hi = [a[0].max(b[0]) + tol, a[1].max(b[1]) + tol];
-            index.for_each_in_box(lo, hi, |j, p| {
-                if j == s[0] || j == s[1] {
-                    return;
-                }
-                let ap = sub(p, a);
-                let c = cross(ab, ap);
-                if c * c >= tol2 * ab2 {
-                    return; // farther than tol from the line
-                }
-                let t = dot(ap, ab) / ab2;
-                if t * len > tol && (1.0 - t) * len > tol {
-                    splits.push((si as u32, t, j));
-                }
-            });
-        }
-        splits
+    let mut splits: Vec<(u32, f64, u32)> = parallel_queries(segs.len(), |si, splits| {
+        let s = segs[si];
+        let (a, b) = (points[s[0] as usize], points[s[1] as usize]);
+        let ab = sub(b, a);
+        let ab2 = dot(ab, ab);
+        let len = ab2.sqrt();
+        let lo = [a[0].min(b[0]) - tol, a[1].min(b[1]) - tol];
+        let hi = [a[0].max(b[0]) + tol, a[1].max(b[1]) + tol];
+        index.for_each_in_box(lo, hi, |j, p| {
+            if j == s[0] || j == s[1] {
+                return;
+            }
+            let ap = sub(p, a);
+            let c = cross(ab, ap);
+            if c * c >= tol2 * ab2 {
+                return; // farther than tol from the line
+            }
+            let t = dot(ap, ab) / ab2;
+            if t * len > tol && (1.0 - t) * len > tol {
+                splits.push((si as u32, t, j));
+            }
+        });
     });
     if splits.is_empty() {
         return 0;
