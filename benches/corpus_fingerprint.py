@@ -23,7 +23,6 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
-import os
 import sys
 from pathlib import Path
 
@@ -31,8 +30,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.append(str(ROOT / "python"))  # after PYTHONPATH: another build can be timed
-SHARED = Path(os.environ.get("ALPHACONTOURS_SHARED", ROOT.parent / "shared"))
-NOT_SKETCHES = ("_contours.m", "_segments.m")
+from _corpus import SHARED, corpus_files  # noqa: E402
 
 
 def fingerprint(shape) -> dict:
@@ -57,13 +55,7 @@ def collect() -> dict:
     import alphacontours as ac
 
     out: dict = {}
-    sk = SHARED / "sketches"
-    files = sorted(
-        p
-        for p in sk.rglob("*")
-        if p.suffix in (".svg", ".scap", ".m") and not p.name.endswith(NOT_SKETCHES)
-    )
-    for p in files:
+    for p in corpus_files():
         key = f"corpus/{p.parent.name}/{p.name}"
         try:
             out[key] = fingerprint(ac.alpha_contours(ac.load(p)))

@@ -14,22 +14,18 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
+from _corpus import sketch_files
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
-
-import alphacontours as ac  # noqa: E402
-from alphacontours.operators import eigenpairs, laplacian_and_mass  # noqa: E402
-from conftest import corpus_files  # noqa: E402
+import alphacontours as ac
+from alphacontours.operators import eigenpairs, laplacian
 
 
 def first_mode(mesh, kind: str) -> tuple[float, float]:
     from alphacontours.commands.eigs import mesh_components
 
-    M = laplacian_and_mass(mesh, kind)[1]
+    M = laplacian(mesh, kind)[1]
     nc = mesh_components(mesh)
     w, x = eigenpairs(mesh, nc + 1, laplacian=kind)
     j = int(np.flatnonzero(w > 0)[0])
@@ -50,14 +46,12 @@ def main() -> None:
     )
     print("|---|---:|---:|---:|" + ("" if args.no_eigs else "---:|---:|---:|---:|"))
     worst = 0.0
-    for p in corpus_files():
-        if p.suffix == ".m":
-            continue
+    for p in sketch_files():
         t0 = time.perf_counter()
         mesh = ac.alpha_contours(ac.load(p)).triangulate()
         r = []
         for kind in ("cotan", "intrinsic"):
-            d = laplacian_and_mass(mesh, kind)[0].diagonal()
+            d = laplacian(mesh, kind)[0].diagonal()
             r.append(d.max() / np.median(d))
         worst = max(worst, r[1])
         row = f"| {p.parent.name}/{p.name} | {mesh.n_vertices} | {r[0]:.3g} | {r[1]:.3g} |"

@@ -21,13 +21,13 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from mesh_corpus import SKETCHES, CaptureFds, min_angles
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "python"))
+import _corpus  # noqa: E402
 
 SETTINGS = ("default", "quality=20", "max_area=area/2000")
 
@@ -38,15 +38,7 @@ def run(shape, backend: str, setting: str, n_ref: int) -> dict:
         kw["quality"] = 20.0
     elif setting.startswith("max_area"):
         kw["max_area"] = shape.area / 2000.0
-    with CaptureFds() as cap:
-        t = time.perf_counter()
-        try:
-            mesh = shape.triangulate(**kw)
-            err = None
-        except Exception as e:
-            mesh, err = None, f"{type(e).__name__}: {str(e)[:160]}"
-        dt = time.perf_counter() - t
-    r: dict = {"seconds": dt, "error": err, "printed": cap.text.strip()[:160] or None}
+    mesh, r = _corpus.triangulate_captured(shape, kw, limit=160)
     if mesh is None:
         return r
     v = mesh.vertices
@@ -55,9 +47,8 @@ def run(shape, backend: str, setting: str, n_ref: int) -> dict:
         len(ids) == len(s) and np.all(ids >= 0) and np.abs(v[ids] - s).max(initial=0) <= tol
         for s, ids in zip(shape.strokes, mesh.stroke_vertices)
     )
-    ang = min_angles(v, mesh.triangles)
-    diag = float(np.hypot(*np.ptp(v, axis=0)))
-    big = mesh.triangle_areas() >= 0.5 * (1e-3 * diag) ** 2  # the spade min_area default
+    ang = _corpus.min_angles(v, mesh.triangles)
+    big = _corpus.refined_triangles(mesh)  # above the spade min_area default
     r.update(
         under20_big=float(np.mean(ang[big] < 20.0 - 1e-9)),
         V=mesh.n_vertices,
@@ -103,10 +94,7 @@ def main() -> int:
     ap.add_argument("--only", default="")
     ap.add_argument("--json", type=Path)
     a = ap.parse_args()
-    files = sorted(p for p in SKETCHES.rglob("*") if p.suffix in (".svg", ".scap"))
-    if a.only:
-        keep = set(a.only.split(","))
-        files = [p for p in files if p.stem in keep or p.name in keep]
+    files = _corpus.sketch_files(a.only)
     rows = []
     print(
         "| sketch | holes | setting | backend | s | V | V/n | min angle | <20 deg (big) "
@@ -118,9 +106,7 @@ def main() -> int:
         shape = ac.alpha_contours(ac.load(p))
         filled = ac.select_pieces(shape, fill_holes=True)
         for holes, sh in (("kept", shape), ("filled", filled)):
-            n_ref = max(
-                int(sum(len(s) for s in sh.strokes)), int(sum(len(c.points) for c in sh.contours))
-            )
+            n_ref = _corpus.input_samples(sh)
             for setting in SETTINGS:
                 for backend in ("spade", "triangle"):
                     r = run(sh, backend, setting, n_ref)

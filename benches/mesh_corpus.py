@@ -23,64 +23,24 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
-import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
-SKETCHES = Path(os.environ.get("ALPHACONTOURS_SHARED", ROOT.parent / "shared")) / "sketches"
-
-
-def min_angles(v: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Smallest angle of every triangle, degrees."""
-    out = np.full(len(t), 180.0)
-    for k in range(3):
-        a = v[t[:, (k + 1) % 3]] - v[t[:, k]]
-        b = v[t[:, (k + 2) % 3]] - v[t[:, k]]
-        c = np.einsum("ij,ij->i", a, b) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
-        out = np.minimum(out, np.degrees(np.arccos(np.clip(c, -1.0, 1.0))))
-    return out
-
-
-class CaptureFds:
-    """Capture what is written to file descriptors 1 and 2 (C code included)."""
-
-    def __enter__(self) -> CaptureFds:
-        sys.stdout.flush()
-        sys.stderr.flush()
-        self.tmp = tempfile.TemporaryFile(mode="w+b")
-        self.saved = [os.dup(1), os.dup(2)]
-        os.dup2(self.tmp.fileno(), 1)
-        os.dup2(self.tmp.fileno(), 2)
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os.dup2(self.saved[0], 1)
-        os.dup2(self.saved[1], 2)
-        for fd in self.saved:
-            os.close(fd)
-        self.tmp.seek(0)
-        self.text = self.tmp.read().decode(errors="replace")
-        self.tmp.close()
+from _corpus import (  # noqa: E402
+    input_samples,
+    min_angles,
+    refined_triangles,
+    sketch_files,
+    triangulate_captured,
+)
 
 
 def measure(shape, n_ref: int, q: float | None, **kw) -> dict:
-    with CaptureFds() as cap:
-        t = time.perf_counter()
-        try:
-            mesh = shape.triangulate(**kw)
-            err = None
-        except Exception as e:
-            mesh, err = None, f"{type(e).__name__}: {e}"
-        dt = time.perf_counter() - t
-    out: dict = {"seconds": dt, "printed": cap.text.strip()[:200] or None, "error": err}
+    mesh, out = triangulate_captured(shape, kw)
     if mesh is None:
         return out
     ang = min_angles(mesh.vertices, mesh.triangles)
@@ -95,9 +55,7 @@ def measure(shape, n_ref: int, q: float | None, **kw) -> dict:
         outside=mesh.info.get("outside_samples"),
     )
     if q is not None:
-        diag = float(np.hypot(*np.ptp(mesh.vertices, axis=0)))
-        refined = mesh.triangle_areas() >= 0.5 * (1e-3 * diag) ** 2
-        out["under_q_refined"] = float(np.mean(ang[refined] < q - 1e-9))
+        out["under_q_refined"] = float(np.mean(ang[refined_triangles(mesh)] < q - 1e-9))
     return out
 
 
@@ -110,10 +68,7 @@ def main() -> int:
     ap.add_argument("--only", default="")
     ap.add_argument("--json", type=Path)
     a = ap.parse_args()
-    files = sorted(p for p in SKETCHES.rglob("*") if p.suffix in (".svg", ".scap"))
-    if a.only:
-        keep = set(a.only.split(","))
-        files = [p for p in files if p.stem in keep or p.name in keep]
+    files = sketch_files(a.only)
     rows = []
     print(
         "| sketch | samples | default V/n, min angle, <5deg | "
@@ -130,7 +85,7 @@ def main() -> int:
             continue
         n_s = int(sum(len(s) for s in shape.strokes))
         n_c = int(sum(len(c.points) for c in shape.contours))
-        n_ref = max(n_s, n_c)
+        n_ref = input_samples(shape)
         d = measure(shape, n_ref, None)
         qm = measure(shape, n_ref, a.quality, quality=a.quality)
         am = measure(shape, n_ref, None, max_area=shape.area / a.area_div)
@@ -139,8 +94,16 @@ def main() -> int:
             for k, m in (("default", d), ("quality", qm), ("area", am))
             if m["error"] or m["printed"]
         ]
-        rows.append({"sketch": name, "samples": n_s, "contour_points": n_c, "default": d,
-                     "quality": qm, "area": am})
+        rows.append(
+            {
+                "sketch": name,
+                "samples": n_s,
+                "contour_points": n_c,
+                "default": d,
+                "quality": qm,
+                "area": am,
+            }
+        )
 
         def cell(m: dict, *keys: str) -> str:
             if m.get("V") is None:
@@ -164,14 +127,18 @@ def main() -> int:
         )
     ok = [r for r in rows if all(r[k].get("V") for k in ("default", "quality", "area"))]
     printed = sum(bool(r[k]["printed"]) for r in rows for k in ("default", "quality", "area"))
-    print(f"\n{len(ok)} of {len(rows)} sketches meshed in all three settings; "
-          f"{printed} runs printed something")
+    print(
+        f"\n{len(ok)} of {len(rows)} sketches meshed in all three settings; "
+        f"{printed} runs printed something"
+    )
     for k in ("default", "quality", "area"):
         rs = [r[k]["ratio"] for r in ok]
         if rs:
-            print(f"{k}: vertices / samples median {np.median(rs):.2f}, max {max(rs):.2f}; "
-                  f"min angle min {min(r[k]['min_angle'] for r in ok):.3g} deg; "
-                  f"time max {max(r[k]['seconds'] for r in ok):.2f} s")
+            print(
+                f"{k}: vertices / samples median {np.median(rs):.2f}, max {max(rs):.2f}; "
+                f"min angle min {min(r[k]['min_angle'] for r in ok):.3g} deg; "
+                f"time max {max(r[k]['seconds'] for r in ok):.2f} s"
+            )
     if a.json:
         a.json.write_text(json.dumps(rows, indent=1))
     return 0

@@ -14,7 +14,6 @@ stroke samples as dots.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
@@ -23,7 +22,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 sys.path.insert(0, str(ROOT / "benches"))
-SKETCHES = Path(os.environ.get("ALPHACONTOURS_SHARED", ROOT.parent / "shared")) / "sketches"
+from _corpus import SKETCHES, min_angles  # noqa: E402
 
 
 def main() -> int:
@@ -32,7 +31,6 @@ def main() -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.collections import PolyCollection
-    from mesh_corpus import min_angles
 
     import alphacontours as ac
 

@@ -43,10 +43,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 
+from _corpus import SHARED, SKETCHES, sketch_files  # noqa: E402
+
 import alphacontours as ac  # noqa: E402
 
-SHARED = Path(os.environ.get("ALPHACONTOURS_SHARED", ROOT.parent / "shared"))
-SKETCHES = SHARED / "sketches"
 REF = SHARED / "reference"
 STAGES = ("preprocess", "alpha", "intersections", "snap", "gaps", "arrangement", "ball", "contours")
 
@@ -85,12 +85,7 @@ def loadavg() -> str:
 
 
 def corpus(supplementary: bool) -> list[Path]:
-    files = sorted(
-        p
-        for p in SKETCHES.rglob("*")
-        if p.suffix in (".svg", ".scap") and (supplementary or "_SA_cluster" not in p.name)
-    )
-    return files
+    return [p for p in sketch_files() if supplementary or "_SA_cluster" not in p.name]
 
 
 def reference(kind: str, path: Path) -> dict | None:

@@ -18,12 +18,7 @@ from scipy.special import jnp_zeros
 
 import alphacontours as ac
 from alphacontours.operators import eigenpairs, laplacian
-from conftest import corpus_params
-
-
-def sketch_params() -> list:
-    """``corpus_params()`` without the original code's ``.m`` files."""
-    return [p for p in corpus_params() if p.values[0] is None or p.values[0].suffix != ".m"]
+from conftest import sketch_params
 
 
 def fans_per_vertex(tris: np.ndarray, nv: int) -> np.ndarray:

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import alphacontours as ac
-from conftest import SHARED, corpus_params
+from conftest import SHARED, sketch_params
 
 shapely = pytest.importorskip("shapely")
 from alphacontours.metrics import geometry_of, iou, original_geometry  # noqa: E402
@@ -93,10 +93,8 @@ def check_valid(shape: ac.SketchShape) -> None:
     assert g.area == pytest.approx(shape.area, rel=1e-9)
 
 
-@pytest.mark.parametrize("path", corpus_params())
+@pytest.mark.parametrize("path", sketch_params())  # the .m files repeat the .svg ones
 def test_invariants_on_every_sketch(path):
-    if path.suffix == ".m":
-        pytest.skip("the .m files repeat the .svg sketches")
     shape = ac.alpha_contours(ac.load(path))
     check_valid(shape)
     # every preprocessed sample is inside or on the shape
@@ -126,10 +124,8 @@ def test_tighter_than_the_classical_alpha_shape(path):
     assert shape.area <= area_alpha_shape
 
 
-@pytest.mark.parametrize("path", corpus_params())
+@pytest.mark.parametrize("path", sketch_params())  # the .m files repeat the .svg ones
 def test_robust_to_a_fourfold_finer_sampling(path):
-    if path.suffix == ".m":
-        pytest.skip("the .m files repeat the .svg sketches")
     sk = ac.load(path)
     coarse = ac.alpha_contours(sk)
     fine = ac.alpha_contours(sk, alpha=coarse.alpha, step=coarse.step / 4)

@@ -7,8 +7,6 @@ A fast subset of the corpus runs by default; ``ALPHACONTOURS_FULL_CORPUS=1`` run
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -17,9 +15,8 @@ import alphacontours as ac
 from alphacontours.harmonic import harmonic_interpolation
 from alphacontours.heat import heat
 from alphacontours.operators import cotan_laplacian, laplacian_matrix
-from conftest import corpus_params
+from conftest import sketch_params
 
-FULL = os.environ.get("ALPHACONTOURS_FULL_CORPUS", "") not in ("", "0")
 #: the worst ratio of the plain cotangent Laplacian, the worst intrinsic one, and two
 #: of the paper's figures
 SUBSET = (
@@ -33,24 +30,13 @@ SUBSET = (
 RATIO_BOUND = 1e4
 
 
-def params(subset: tuple[str, ...]) -> list:
-    out = []
-    for p in corpus_params():
-        path = p.values[0]
-        if path is not None and path.suffix == ".m":
-            continue  # the original code's files: the same sketches are there as .svg
-        if path is None or FULL or p.id in subset:
-            out.append(p)
-    return out
-
-
 def diagonal_ratio(L: sp.spmatrix) -> float:
     d = L.diagonal()
     return float(d.max() / np.median(d))
 
 
 @pytest.mark.shared
-@pytest.mark.parametrize("path", params(SUBSET))
+@pytest.mark.parametrize("path", sketch_params(SUBSET, drop_others=True))
 def test_default_laplacian_is_well_conditioned(path):
     mesh = ac.alpha_contours(ac.load(path)).triangulate()
     L = laplacian_matrix(mesh)
@@ -73,7 +59,7 @@ MAX_PRINCIPLE = (
 
 
 @pytest.mark.shared
-@pytest.mark.parametrize("path", params(MAX_PRINCIPLE))
+@pytest.mark.parametrize("path", sketch_params(MAX_PRINCIPLE, drop_others=True))
 def test_maximum_principle(path):
     shape = ac.alpha_contours(ac.load(path))
     mesh = shape.triangulate()

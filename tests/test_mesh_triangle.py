@@ -16,8 +16,7 @@ import pytest
 import alphacontours as ac
 from alphacontours.errors import AlphaContoursError, SketchError
 from alphacontours.mesh import shape_from_polygons, triangulate_shape
-from conftest import HAVE_SHARED, NO_SHARED, SKETCHES
-from test_corpus_mesh import min_angles
+from conftest import HAVE_SHARED, NO_SHARED, SKETCHES, input_samples, min_angles
 from test_corpus_operators import check_mesh
 from test_mesh import check_invariants, circle, square
 
@@ -113,7 +112,7 @@ def corpus_shapes(request):
 def test_corpus_both_backends(corpus_shapes, holes, setting, capfd):
     shape = corpus_shapes[0] if holes == "kept" else corpus_shapes[1]
     kw = {"max_area": shape.area / 2000} if setting == "max_area" else {}
-    n_ref = max(sum(len(s) for s in shape.strokes), sum(len(c.points) for c in shape.contours))
+    n_ref = input_samples(shape)
     capfd.readouterr()
     meshes = {b: shape.triangulate(backend=b, **kw) for b in BACKENDS}
     printed = capfd.readouterr()

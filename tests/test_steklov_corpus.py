@@ -18,7 +18,6 @@ two sketches on which the requested radius gives an indefinite operator
 
 from __future__ import annotations
 
-import os
 import warnings
 
 import numpy as np
@@ -26,7 +25,7 @@ import pytest
 
 import alphacontours as ac
 from alphacontours.steklov import sketch_steklov, steklov_eigenpairs
-from conftest import corpus_params
+from conftest import sketch_params
 
 SUBSET = (
     "alphacontours-paper/Body_cage_upd.svg",
@@ -34,24 +33,9 @@ SUBSET = (
     "alphacontours-paper/Eye05.svg",
     "tu-berlin/162.svg",
 )
-FULL = os.environ.get("ALPHACONTOURS_FULL_CORPUS", "") not in ("", "0")
 
 
-def params() -> list:
-    out = []
-    for p in corpus_params():
-        path = p.values[0]
-        if path is not None and path.suffix == ".m":
-            continue  # the original code's files: the same sketches are there as .svg
-        if path is not None and not FULL and p.id not in SUBSET:
-            p = pytest.param(
-                path, marks=pytest.mark.skip(reason="ALPHACONTOURS_FULL_CORPUS=1"), id=p.id
-            )
-        out.append(p)
-    return out
-
-
-@pytest.mark.parametrize("path", params())
+@pytest.mark.parametrize("path", sketch_params(SUBSET))
 def test_corpus_steklov_is_positive_semidefinite(path):
     shape = ac.alpha_contours(ac.load(path))
     with warnings.catch_warnings(record=True) as caught:
