@@ -85,6 +85,22 @@ def _boundary_edges(t: np.ndarray) -> np.ndarray:
     return e[cnt[inv.ravel()] == 1]
 
 
+def _baseline_alpha(samples: Any, alpha: float | None, who: str) -> float:
+    """``alpha`` checked (positive, finite), or the shape's own when ``samples`` is a
+    :class:`~alphacontours.SketchShape` with one and ``alpha`` is ``None``."""
+    from .shape import SketchShape
+
+    if alpha is None:
+        if isinstance(samples, SketchShape) and math.isfinite(samples.alpha):
+            alpha = samples.alpha
+        else:
+            raise SketchError(f"{who}: alpha is needed (no shape alpha)")
+    alpha = float(alpha)
+    if not (math.isfinite(alpha) and alpha > 0):
+        raise SketchError(f"alpha: expected a positive number, got {alpha!r}")
+    return alpha
+
+
 def _components_of_strokes(obj: Any) -> tuple[list[np.ndarray], bool]:
     """``(strokes, has_strokes)``: the sample arrays of a shape / preprocessed sketch /
     list of polylines, or one array of bare points (``has_strokes=False``)."""
@@ -207,16 +223,8 @@ def classical_alpha_shape(
         are isolated vertices (zero mass, zero Laplacian row).
     """
     from .operators import cotan_laplacian, mass_matrix
-    from .shape import SketchShape
 
-    if alpha is None:
-        if isinstance(samples, SketchShape) and math.isfinite(samples.alpha):
-            alpha = samples.alpha
-        else:
-            raise SketchError("classical_alpha_shape: alpha is needed (no shape alpha)")
-    alpha = float(alpha)
-    if not (math.isfinite(alpha) and alpha > 0):
-        raise SketchError(f"alpha: expected a positive number, got {alpha!r}")
+    alpha = _baseline_alpha(samples, alpha, "classical_alpha_shape")
     if backend not in ("scipy", "cgal"):
         raise SketchError(f"backend must be 'scipy' or 'cgal', got {backend!r}")
     strokes, has_strokes = _components_of_strokes(samples)
@@ -393,16 +401,7 @@ def raster_laplacian(
         centre ``(x0 + (ix + 1/2) h, y0 + (iy + 1/2) h)``) and ``info["pixels"]``. Each
         stroke sample maps to the nearest pixel of the domain.
     """
-    from .shape import SketchShape
-
-    if alpha is None:
-        if isinstance(samples, SketchShape) and math.isfinite(samples.alpha):
-            alpha = samples.alpha
-        else:
-            raise SketchError("raster_laplacian: alpha is needed (no shape alpha)")
-    alpha = float(alpha)
-    if not (math.isfinite(alpha) and alpha > 0):
-        raise SketchError(f"alpha: expected a positive number, got {alpha!r}")
+    alpha = _baseline_alpha(samples, alpha, "raster_laplacian")
     if connectivity not in (4, 8):
         raise SketchError(f"connectivity must be 4 or 8, got {connectivity!r}")
     strokes, has_strokes = _components_of_strokes(samples)

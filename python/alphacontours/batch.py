@@ -552,13 +552,9 @@ def _run_pool(
 
 
 def _dask_client(scheduler: Any) -> tuple[Any, bool]:
-    try:
-        from distributed import Client
-    except ImportError:
-        raise SketchError(
-            "--scheduler / scheduler=: Dask is not installed; "
-            "pip install 'alphacontours[dask]' (dask[distributed])"
-        ) from None
+    _dask_client_available()
+    from distributed import Client
+
     if isinstance(scheduler, Client):
         return scheduler, False
     try:

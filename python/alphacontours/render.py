@@ -45,6 +45,30 @@ def _path_d(points: np.ndarray, close: bool) -> str:
     return "M" + " L".join(coords) + (" Z" if close else "")
 
 
+def _svg_open(
+    parts: Sequence[np.ndarray], width: int, background: str | None
+) -> tuple[list[str], float]:
+    """The opening ``<svg>`` tag (``width`` pixels wide, the view box the bounding box of
+    ``parts`` with a margin of 3 % of its diagonal) and the ``background`` rectangle:
+    ``(lines, diagonal)``, the diagonal in sketch units (1 for an empty picture)."""
+    x0, y0, x1, y1 = _bbox(parts)
+    diag = math.hypot(x1 - x0, y1 - y0) or 1.0
+    m = 0.03 * diag
+    vx, vy, vw, vh = x0 - m, y0 - m, (x1 - x0) + 2 * m, (y1 - y0) + 2 * m
+    height = max(1, round(width * vh / vw)) if vw > 0 else width
+    out = [
+        '<svg xmlns="http://www.w3.org/2000/svg" '
+        f'width="{width}" height="{height}" '
+        f'viewBox="{_fmt(vx)} {_fmt(vy)} {_fmt(vw)} {_fmt(vh)}">'
+    ]
+    if background:
+        out.append(
+            f'<rect x="{_fmt(vx)}" y="{_fmt(vy)}" width="{_fmt(vw)}" height="{_fmt(vh)}" '
+            f'fill="{background}"/>'
+        )
+    return out, diag
+
+
 def _svg(
     strokes: Sequence[np.ndarray],
     closed: Sequence[bool] | None,
@@ -59,22 +83,8 @@ def _svg(
     stroke_width: float | None,
     background: str | None,
 ) -> str:
-    x0, y0, x1, y1 = _bbox(list(strokes) + list(contours))
-    diag = math.hypot(x1 - x0, y1 - y0) or 1.0
-    m = 0.03 * diag
-    vx, vy, vw, vh = x0 - m, y0 - m, (x1 - x0) + 2 * m, (y1 - y0) + 2 * m
+    out, diag = _svg_open(list(strokes) + list(contours), width, background)
     sw = stroke_width if stroke_width is not None else 0.0015 * diag
-    height = max(1, round(width * vh / vw)) if vw > 0 else width
-    out = [
-        '<svg xmlns="http://www.w3.org/2000/svg" '
-        f'width="{width}" height="{height}" '
-        f'viewBox="{_fmt(vx)} {_fmt(vy)} {_fmt(vw)} {_fmt(vh)}">'
-    ]
-    if background:
-        out.append(
-            f'<rect x="{_fmt(vx)}" y="{_fmt(vy)}" width="{_fmt(vw)}" height="{_fmt(vh)}" '
-            f'fill="{background}"/>'
-        )
     if contours:
         d = " ".join(_path_d(c, True) for c in contours if len(c))
         out.append(
@@ -184,22 +194,8 @@ def mesh_svg(
     v = np.asarray(mesh.vertices, dtype=np.float64)
     t = np.asarray(mesh.triangles, dtype=np.int64)
     strokes = [v[np.asarray(ids, dtype=np.int64)] for ids in mesh.stroke_vertices]
-    x0, y0, x1, y1 = _bbox([v])
-    diag = math.hypot(x1 - x0, y1 - y0) or 1.0
-    m = 0.03 * diag
-    vx, vy, vw, vh = x0 - m, y0 - m, (x1 - x0) + 2 * m, (y1 - y0) + 2 * m
+    out, diag = _svg_open([v], width, background)
     sw = 0.0015 * diag
-    height = max(1, round(width * vh / vw)) if vw > 0 else width
-    out = [
-        '<svg xmlns="http://www.w3.org/2000/svg" '
-        f'width="{width}" height="{height}" '
-        f'viewBox="{_fmt(vx)} {_fmt(vy)} {_fmt(vw)} {_fmt(vh)}">'
-    ]
-    if background:
-        out.append(
-            f'<rect x="{_fmt(vx)}" y="{_fmt(vy)}" width="{_fmt(vw)}" height="{_fmt(vh)}" '
-            f'fill="{background}"/>'
-        )
     if len(t):
         d = " ".join(_path_d(v[tri], True) for tri in t)
         out.append(

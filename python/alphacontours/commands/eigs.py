@@ -53,6 +53,24 @@ FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 # -- helpers shared with the steklov subcommand ---------------------------------------
 
 
+def add_skip_argument(p: argparse.ArgumentParser) -> None:
+    """``--skip S``: leave out the S lowest non-constant eigenfunctions (default 0;
+    checked by :func:`check_skip`)."""
+    p.add_argument(
+        "--skip",
+        type=int,
+        default=0,
+        metavar="S",
+        help="skip the S lowest non-constant eigenfunctions (default 0)",
+    )
+
+
+def check_skip(args: argparse.Namespace) -> None:
+    """``--skip`` is at least 0 (else a :class:`SketchError`: exit status 2)."""
+    if args.skip < 0:
+        raise SketchError(f"--skip: expected a number >= 0, got {args.skip}")
+
+
 def add_shape_arguments(p: argparse.ArgumentParser) -> None:
     """SKETCH, ``--alpha``, ``--step``, ``--fill-holes`` (:func:`._args.add_sketch_arguments`),
     ``-k``, ``--on``, ``-o``, ``--npz``, ``--dpi``."""
@@ -197,13 +215,7 @@ def register(subparsers: Any) -> None:
         help="intrinsic Delaunay, mollified, necks widened (default; well conditioned) or "
         "the plain cotangent Laplacian of the mesh (the paper's)",
     )
-    p.add_argument(
-        "--skip",
-        type=int,
-        default=0,
-        metavar="S",
-        help="skip the S lowest non-constant eigenfunctions (default 0)",
-    )
+    add_skip_argument(p)
     p.add_argument(
         "--with-constant",
         action="store_true",
@@ -219,8 +231,7 @@ def run(args: argparse.Namespace) -> int:
 
     t0 = time.perf_counter()
     out, npz = check_outputs(args)
-    if args.skip < 0:
-        raise SketchError(f"--skip: expected a number >= 0, got {args.skip}")
+    check_skip(args)
     shape = load_shape(args)
     if args.fiedler and len(shape.exteriors) > 1:
         from ..pieces import describe_pieces, select_pieces

@@ -26,7 +26,7 @@ from ..errors import SketchError
 from ..render import literal_text
 from ._args import add_sketch_arguments, load_shape, warnings_to_stderr
 from .heat import (
-    LAPLACIANS,
+    add_laplacian_argument,
     build_domain,
     check_output,
     save_figure,
@@ -72,13 +72,7 @@ def register(subparsers: Any) -> None:
         default="disc",
         help="each value on the disc of radius R (default) or on its circle",
     )
-    p.add_argument(
-        "--laplacian",
-        choices=LAPLACIANS,
-        default="shape",
-        help="discretisation: the sketch shape's mesh (default; shape-cotan: with the plain "
-        "cotangent Laplacian) or a baseline",
-    )
+    add_laplacian_argument(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT", help=".png, .npz or .json")
     p.set_defaults(func=run)
 

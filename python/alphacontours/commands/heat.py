@@ -30,6 +30,18 @@ from ._args import positive_float as positive
 LAPLACIANS = ("shape", "shape-cotan", "alpha-shape", "point-cloud", "raster")
 
 
+def add_laplacian_argument(p: Any) -> None:
+    """``--laplacian`` (one of :data:`LAPLACIANS`, default ``shape``), as ``heat`` and
+    ``harmonic`` take it."""
+    p.add_argument(
+        "--laplacian",
+        choices=LAPLACIANS,
+        default="shape",
+        help="discretisation: the sketch shape's mesh (default; shape-cotan: with the plain "
+        "cotangent Laplacian) or a baseline",
+    )
+
+
 # -- shared helpers ----------------------------------------------------------------------
 
 
@@ -132,13 +144,7 @@ def register(subparsers: Any) -> None:
         "default (0.1 bbox diagonal)^2",
     )
     p.add_argument("--steps", type=int, default=50, metavar="N", help="time steps (default 50)")
-    p.add_argument(
-        "--laplacian",
-        choices=LAPLACIANS,
-        default="shape",
-        help="discretisation: the sketch shape's mesh (default; shape-cotan: with the plain "
-        "cotangent Laplacian) or a baseline",
-    )
+    add_laplacian_argument(p)
     p.add_argument(
         "--resolution",
         type=int,

@@ -44,7 +44,9 @@ from ..render import literal_text
 from ._args import load_shape, positive_int
 from .eigs import (
     add_shape_arguments,
+    add_skip_argument,
     check_outputs,
+    check_skip,
     print_summary,
     print_warnings,
     save_figure,
@@ -80,13 +82,7 @@ def register(subparsers: Any) -> None:
         "pinches, whose tiny Steklov eigenvalues otherwise fill the low spectrum and "
         "which no affordable element size resolves); 0 keeps the shape as it is",
     )
-    p.add_argument(
-        "--skip",
-        type=int,
-        default=0,
-        metavar="S",
-        help="skip the S lowest non-constant eigenfunctions (default 0)",
-    )
+    add_skip_argument(p)
     p.set_defaults(func=run)
 
 
@@ -96,8 +92,7 @@ def run(args: argparse.Namespace) -> int:
 
     t0 = time.perf_counter()
     out, npz = check_outputs(args)
-    if args.skip < 0:
-        raise SketchError(f"--skip: expected a number >= 0, got {args.skip}")
+    check_skip(args)
     if args.max_elements < 16:
         raise SketchError(f"--max-elements: expected at least 16, got {args.max_elements}")
     if not (np.isfinite(args.regularize) and args.regularize >= 0):
