@@ -433,6 +433,23 @@ def _heat_source(shape: Any) -> np.ndarray:
     return pts[int(np.argmin(np.sum((pts - c) ** 2, axis=1)))]
 
 
+def _stroke_field_figure(
+    item: _Item, res: Any, figure: tuple[str, str], title: str, cmap: str
+) -> Any:
+    """The picture of a field result ``res``: ``alphacontours.<module>.<name>`` of
+    ``figure`` (``(res, strokes=..., title=...)``), or, when that is missing, its values
+    on the strokes (``res.strokes``) alone in colour map ``cmap``."""
+    fig_fn = _optional(*figure)
+    if fig_fn is not None:
+        return fig_fn(res, strokes=item.shape.strokes, title=title)
+    from .fields_plot import draw_stroke_function
+
+    fig = _new_figure(1, 1, panel=6.0, aspect=_aspect(item.shape))
+    ax = fig.subplots()
+    draw_stroke_function(item.shape.strokes, res.strokes, ax, cmap=cmap, invert_y=True)
+    return fig
+
+
 def _fig20(item: _Item) -> tuple[Any, str] | None:
     heat = _optional("heat", "heat")
     if heat is None:
@@ -443,16 +460,8 @@ def _fig20(item: _Item) -> tuple[Any, str] | None:
     src = _heat_source(shape)
     t = (0.1 * diag) ** 2
     res = heat(mesh, src, t, 30)
-    fig_fn = _optional("heat", "heat_figure")
-    if fig_fn is not None:
-        title = f"{literal_text(item.name)}: heat flow, t = {t:.4g}"
-        fig = fig_fn(res, strokes=shape.strokes, title=title)
-    else:
-        from .fields_plot import draw_stroke_function
-
-        fig = _new_figure(1, 1, panel=6.0, aspect=_aspect(shape))
-        ax = fig.subplots()
-        draw_stroke_function(shape.strokes, res.strokes, ax, cmap="plasma", invert_y=True)
+    title = f"{literal_text(item.name)}: heat flow, t = {t:.4g}"
+    fig = _stroke_field_figure(item, res, ("heat", "heat_figure"), title, "plasma")
     return (
         fig,
         f"heat flow from a point source at ({src[0]:.4g}, {src[1]:.4g}), t = {t:.4g} "
@@ -468,16 +477,8 @@ def _fig21(item: _Item) -> tuple[Any, str] | None:
     pts = np.concatenate([s for s in shape.strokes if len(s)])
     a, b = pts[int(np.argmin(pts[:, 0]))], pts[int(np.argmax(pts[:, 0]))]
     res = fn(item.mesh, np.array([a, b]), np.array([0.0, 1.0]))
-    fig_fn = _optional("harmonic", "harmonic_figure")
-    if fig_fn is not None:
-        title = f"{literal_text(item.name)}: harmonic interpolation"
-        fig = fig_fn(res, strokes=shape.strokes, title=title)
-    else:
-        from .fields_plot import draw_stroke_function
-
-        fig = _new_figure(1, 1, panel=6.0, aspect=_aspect(shape))
-        ax = fig.subplots()
-        draw_stroke_function(shape.strokes, res.strokes, ax, cmap="viridis", invert_y=True)
+    title = f"{literal_text(item.name)}: harmonic interpolation"
+    fig = _stroke_field_figure(item, res, ("harmonic", "harmonic_figure"), title, "viridis")
     return (
         fig,
         "harmonic interpolation between 0 at the leftmost and 1 at the rightmost stroke sample",
