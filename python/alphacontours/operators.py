@@ -551,16 +551,17 @@ def eigenpairs(
     the zero modes come out as component indicators.
 
     Every block is solved by *shift-invert*, ``(L - sigma M)^-1 M x = x / (lambda -
-    sigma)``, densely (Cholesky) for small blocks and otherwise by a Lanczos iteration in
-    the ``M`` inner product (full re-orthogonalisation, seeded start: the same pairs on
-    every call) on one sparse ``L D L^T`` factorisation of ``L - sigma M``
+    sigma)``, densely (Cholesky) for small blocks and otherwise by a Lanczos iteration
+    in the ``M`` inner product (full re-orthogonalisation, seeded start: the same pairs
+    on every call) on one sparse ``L D L^T`` factorisation of ``L - sigma M``
     (:mod:`alphacontours._eigensolver`; ARPACK if it breaks down). Meshes of real
     sketches have masses spanning 10 to 15 orders of magnitude (the manifold fix's
     slivers, stroke ends at needle tips) and cotangent weights up to ~1e7, where a
-    direct dense ``eigh(L, M)`` (which factorises ``M``) returns garbage, including negative eigenvalues; the factorisation of the
-    well-conditioned ``L - sigma M`` does not. For Neumann the constant of each block is
-    an exact eigenvector (``L 1 = 0``): it is returned with eigenvalue 0 and the other
-    pairs are computed in its M-orthogonal complement.
+    direct dense ``eigh(L, M)`` (which factorises ``M``) returns garbage, including
+    negative eigenvalues; the factorisation of the well-conditioned ``L - sigma M`` does
+    not. For Neumann the constant of each block is an exact eigenvector (``L 1 = 0``):
+    it is returned with eigenvalue 0 and the other pairs are computed in its
+    M-orthogonal complement.
     """
     if boundary not in ("neumann", "dirichlet"):
         raise SketchError(f"boundary must be 'neumann' or 'dirichlet', got {boundary!r}")
