@@ -668,6 +668,7 @@ def batch(
     pattern: str | Sequence[str] | None = None,
     gap_rule: str = "paper",
     ball_distance: str = "segments",
+    connectivity: str = "paper",
     summary_format: str = "auto",
     force: bool = False,
     progress: bool = False,
@@ -689,7 +690,7 @@ def batch(
     scheduler : str or distributed.Client or cluster, optional
         Run on Dask: a scheduler address (``"tcp://host:8786"``), a ``Client``, or a
         cluster object (``LocalCluster``). Needs ``dask[distributed]``.
-    alpha, step, gap_rule, ball_distance
+    alpha, step, gap_rule, ball_distance, connectivity
         As in :func:`alphacontours.alpha_contours` (default: automatic alpha, step 0.5 %
         of the bounding-box diagonal).
     operators : int
@@ -745,6 +746,7 @@ def batch(
         step=None if step is None else check_positive("step", step),
         gap_rule=str(gap_rule),
         ball_distance=str(ball_distance),
+        connectivity=str(connectivity),
         operators=_check_count("operators", operators, minimum=0),
         preprocess=str(preprocess),
         fill_holes=bool(fill_holes),
@@ -759,6 +761,10 @@ def batch(
         raise SketchError(f"keep: expected 'all' or 'largest', got {keep!r}")
     if opts.gap_rule not in ("paper", "original"):
         raise SketchError(f"gap_rule: expected 'paper' or 'original', got {gap_rule!r}")
+    if opts.connectivity not in ("paper", "original"):
+        raise SketchError(
+            f"connectivity: expected 'paper' or 'original', got {connectivity!r}"
+        )
     if opts.ball_distance not in ("segments", "vertices"):
         raise SketchError(
             f"ball_distance: expected 'segments' or 'vertices', got {ball_distance!r}"
@@ -808,6 +814,8 @@ def batch(
     journal_path = out / JOURNAL
     journal = {} if force else _read_journal(journal_path)
     signature = asdict(opts)
+    if signature["connectivity"] == "paper":
+        del signature["connectivity"]  # journals written before the option stay valid
     rows: dict[int, dict[str, Any]] = {}
     todo: list[_Task] = []
     digests: dict[str, Any] = {}  # journal: size and SHA-256 of each output written

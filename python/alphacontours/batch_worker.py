@@ -31,6 +31,7 @@ class _Options:
     step: float | None = None
     gap_rule: str = "paper"
     ball_distance: str = "segments"
+    connectivity: str = "paper"
     operators: int = 0
     preprocess: str = "paper"
     # pieces of the shape the operators work on (alphacontours.pieces.select_pieces);
@@ -107,6 +108,7 @@ def _compute(path: str, task: _Task, opts: _Options) -> tuple[dict[str, Any], st
         step=opts.step,
         gap_rule=opts.gap_rule,
         ball_distance=opts.ball_distance,
+        connectivity=opts.connectivity,
         **pre,
     )
     row: dict[str, Any] = {

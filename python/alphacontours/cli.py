@@ -172,6 +172,7 @@ def _cmd_shape(args: argparse.Namespace) -> int:
         alpha=args.alpha,
         step=args.step,
         gap_rule=args.gap_rule,
+        connectivity=args.connectivity,
         ball_distance=args.ball_distance,
         corner_angle=args.corner_angle,
         ball_geometry=args.ball_geometry,

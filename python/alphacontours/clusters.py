@@ -24,7 +24,7 @@ import numpy as np
 
 from ._checks import check_positive
 from .errors import AlphaContoursError, SketchError
-from .options import BALL_DISTANCES, GAP_RULES
+from .options import BALL_DISTANCES, CONNECTIVITIES, GAP_RULES
 from .shape import Contour, SketchShape
 from .sketch import (
     DEFAULT_STEP_FRACTION,
@@ -208,6 +208,7 @@ def clustered_shape(
         raise SketchError(f"manifold_eps: expected a number >= 0, got {manifold_eps!r}")
     for name, allowed in (
         ("gap_rule", GAP_RULES),
+        ("connectivity", CONNECTIVITIES),
         ("ball_distance", BALL_DISTANCES),
         ("gap_targets", ("continuous", "samples")),
     ):

@@ -95,10 +95,17 @@ class GapOptions:
     targets : {"continuous", "samples"}
         Where gap segments may end: also where strokes leave the alpha-ball
         (``"continuous"``, insensitive to the step) or at sketch samples only.
+    connectivity : {"paper", "original"}
+        When a candidate is already connected to the endpoint (no gap segment to it):
+        ``"paper"``, by any path of the strokes inside the endpoint's alpha-ball;
+        ``"original"``, the original code's narrower test (along one curve, or through
+        the first listed crossing of the two curves, with its sample numbering; see
+        ``docs/original_differences.md``).
     """
 
     rule: Literal["paper", "original"] = "paper"
     targets: Literal["continuous", "samples"] = "continuous"
+    connectivity: Literal["paper", "original"] = "paper"
 
 
 @dataclass(frozen=True)
@@ -198,9 +205,11 @@ class ShapeOptions:
         return cls(**{g: _GROUPS[g](**v) for g, v in groups.items()})
 
 
-#: The allowed values of ``gaps.rule`` and ``ball.distance`` (for early checks of callers
-#: that run the core several times, e.g. :func:`alphacontours.clusters.clustered_shape`).
+#: The allowed values of ``gaps.rule``, ``gaps.connectivity`` and ``ball.distance`` (for
+#: early checks of callers that run the core several times, e.g.
+#: :func:`alphacontours.clusters.clustered_shape`).
 GAP_RULES: tuple[str, ...] = ("paper", "original")
+CONNECTIVITIES: tuple[str, ...] = ("paper", "original")
 BALL_DISTANCES: tuple[str, ...] = ("segments", "vertices")
 
 
@@ -220,6 +229,7 @@ LEGACY_KEYWORDS: dict[str, tuple[str, str]] = {
     "corner_angle": ("preprocess", "corner_angle"),
     "gap_rule": ("gaps", "rule"),
     "gap_targets": ("gaps", "targets"),
+    "connectivity": ("gaps", "connectivity"),
     "ball_distance": ("ball", "distance"),
     "ball_geometry": ("ball", "geometry"),
     "manifold_eps": ("manifold", "eps"),

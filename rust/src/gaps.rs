@@ -27,16 +27,22 @@
 //! maximal-angle segments over all candidates ([`GapRule::TwoPerEndpoint`]). Angles are
 //! measured counter-clockwise from the outward tangent at `p`, in `(0, 2 pi]`, as in the
 //! original code.
+//!
+//! Which candidates count as alpha-connected is [`Connectivity::Paper`] (above, the
+//! default) or the original code's narrower test, [`Connectivity::Original`] (see
+//! [`crate::connectivity`]), which keeps candidates that the sketch connects to `p`
+//! through a third stroke, and others.
 
 use rstar::primitives::{GeomWithData, Line};
 use rstar::{RTree, AABB};
 
+use crate::connectivity::OriginalConnectivity;
 use crate::geom::{
     cross, dot, line_intersection_param, orient_sign, point_segment_dist2, segments_cross_properly,
     segments_intersect, sub, Point, Polyline,
 };
 use crate::intersections::SegmentGrid;
-use crate::options::{GapRule, GapTargets};
+use crate::options::{Connectivity, GapOptions, GapRule, GapTargets};
 use crate::parallel::{chunk_bounds, map_chunks, worker_threads};
 use crate::spatial::{point_key, point_map, PointMap};
 
@@ -295,13 +301,38 @@ const MAX_GAP_CHUNKS: usize = 4096;
 const PARALLEL_MIN_ENDPOINTS: usize = 512;
 
 /// Compute the gap segments of `curves` (preprocessed, with their intersection points
-/// inserted so that crossing strokes share vertices) at radius `alpha`.
+/// inserted so that crossing strokes share vertices) at radius `alpha`, with the paper's
+/// connectivity ([`gap_segments_with`] for the other options).
 pub fn gap_segments(
     curves: &[Polyline],
     alpha: f64,
     rule: GapRule,
     targets: GapTargets,
 ) -> Vec<[Point; 2]> {
+    let opts = GapOptions {
+        rule,
+        targets,
+        connectivity: Connectivity::Paper,
+    };
+    gap_segments_with(curves, alpha, opts, None)
+}
+
+/// [`gap_segments`] with the options `opts`. `before_insertion`: the same curves before
+/// their intersection points were inserted (same number and order), for
+/// [`Connectivity::Original`], which numbers the samples as the original code does
+/// (`None`: `curves` are taken as given to the original, and its crossings inserted into
+/// them).
+pub fn gap_segments_with(
+    curves: &[Polyline],
+    alpha: f64,
+    opts: GapOptions,
+    before_insertion: Option<&[Polyline]>,
+) -> Vec<[Point; 2]> {
+    let GapOptions {
+        rule,
+        targets,
+        connectivity,
+    } = opts;
     let g = SketchGraph::new(curves);
     if g.len() < 2 || alpha.is_nan() || alpha <= 0.0 {
         return Vec::new();
@@ -324,17 +355,17 @@ pub fn gap_segments(
         || SegQuery::new(curves, &g),
     );
 
-    // Endpoints with their outward tangents.
-    let mut endpoints: Vec<(u32, Point)> = Vec::new();
-    for v in &g.ids {
+    // Endpoints with their outward tangents, curves and ends (true: the first sample).
+    let mut endpoints: Vec<Endpoint> = Vec::new();
+    for (c, v) in g.ids.iter().enumerate() {
         if v.len() < 2 || v.first() == v.last() {
             continue; // closed (or degenerate) stroke: no endpoints
         }
         let n = v.len();
         let (s0, s1) = (g.points[v[0] as usize], g.points[v[1] as usize]);
         let (e0, e1) = (g.points[v[n - 1] as usize], g.points[v[n - 2] as usize]);
-        endpoints.push((v[0], sub(s0, s1)));
-        endpoints.push((v[n - 1], sub(e0, e1)));
+        endpoints.push((v[0], sub(s0, s1), c as u32, true));
+        endpoints.push((v[n - 1], sub(e0, e1), c as u32, false));
     }
 
     // The endpoints in contiguous chunks, on several threads when there are many; the
@@ -359,8 +390,16 @@ pub fn gap_segments(
     } else {
         0.0
     };
+    // the original's numbering of the samples, where our vertices are found within the
+    // moves of snapping and of the intersection insertion's merging
+    let original = (connectivity == Connectivity::Original).then(|| {
+        let before = before_insertion.unwrap_or(curves);
+        let lookup = 4.0 * (tol + crate::tolerance::intersection_tolerance(curves));
+        OriginalConnectivity::new(before, lookup)
+    });
     let ctx = GapContext {
         g: &g,
+        original: original.as_ref(),
         points: &points,
         segs: &segs,
         alpha,
@@ -388,9 +427,15 @@ pub fn gap_segments(
     out
 }
 
+/// A stroke endpoint: vertex, outward tangent, curve, and whether it is the curve's first
+/// sample.
+type Endpoint = (u32, Point, u32, bool);
+
 /// What the per-endpoint work of [`gap_segments`] reads.
 struct GapContext<'a> {
     g: &'a SketchGraph,
+    /// The original's connectivity test ([`Connectivity::Original`]); `None`: the paper's.
+    original: Option<&'a OriginalConnectivity>,
     points: &'a RTree<PointObj>,
     segs: &'a SegQuery,
     alpha: f64,
@@ -405,9 +450,10 @@ struct GapContext<'a> {
 
 impl GapContext<'_> {
     /// The gap segments from `endpoints` (vertex, outward tangent), in order.
-    fn run(&self, endpoints: &[(u32, Point)]) -> Vec<[Point; 2]> {
+    fn run(&self, endpoints: &[Endpoint]) -> Vec<[Point; 2]> {
         let GapContext {
             g,
+            original,
             points,
             segs,
             alpha,
@@ -424,7 +470,14 @@ impl GapContext<'_> {
         let mut label = vec![u32::MAX; g.len()];
         let mut in_ball = vec![false; g.len()];
         let mut stack = Vec::new();
-        for &(vp, tangent) in endpoints {
+        // the original's test: connected per ball vertex, and its scratch space
+        let mut orig_connected = if original.is_some() {
+            vec![false; g.len()]
+        } else {
+            Vec::new()
+        };
+        let mut occurrences = Vec::new();
+        for &(vp, tangent, curve, at_start) in endpoints {
             let p = g.points[vp as usize];
             // the vertices within alpha of p, in id order (so that the result does not
             // depend on the index's order)
@@ -457,6 +510,26 @@ impl GapContext<'_> {
                 }
                 n_comp += 1;
             }
+            if let Some(o) = original {
+                let test = o.endpoint(p, curve as usize, at_start, alpha, &mut occurrences);
+                for &q in &ball {
+                    let by_paper = label[q as usize] == 0;
+                    orig_connected[q as usize] = match &test {
+                        Some(t) => t
+                            .connected(g.points[q as usize], &mut occurrences)
+                            .unwrap_or(by_paper),
+                        None => by_paper,
+                    };
+                }
+            }
+            // alpha-connected to p (the candidates that are dropped)
+            let connected = |q: u32| -> bool {
+                if original.is_some() {
+                    q == vp || orig_connected[q as usize]
+                } else {
+                    label[q as usize] == 0
+                }
+            };
             // Candidates not alpha-connected to p, with their angles.
             let mut cands: Vec<(u32, f64, u32)> = Vec::new(); // (component, angle, target)
             let mut tgts: Vec<Target> = Vec::new();
@@ -478,7 +551,7 @@ impl GapContext<'_> {
                 }
             };
             for &q in &ball {
-                if q == vp || label[q as usize] == 0 {
+                if q == vp || connected(q) {
                     continue;
                 }
                 if let Some(angle) = angle_of(g.points[q as usize]) {
@@ -520,15 +593,21 @@ impl GapContext<'_> {
                     if qa == 0.0 || disc <= 0.0 {
                         return true;
                     }
-                    let comp = if ia {
-                        label[a as usize]
+                    let inside = if ia {
+                        Some(a)
                     } else if ib {
-                        label[b as usize]
+                        Some(b)
                     } else {
-                        chord += 1; // a chord through the ball is a component of its own
-                        chord
+                        None
                     };
-                    if comp == 0 {
+                    let comp = match inside {
+                        Some(v) => label[v as usize],
+                        None => {
+                            chord += 1; // a chord through the ball is a component of its own
+                            chord
+                        }
+                    };
+                    if inside.is_some_and(connected) {
                         return true; // alpha-connected to p
                     }
                     if let Some(e) = ray_end {
@@ -565,6 +644,11 @@ impl GapContext<'_> {
             for &v in &ball {
                 in_ball[v as usize] = false;
                 label[v as usize] = u32::MAX;
+            }
+            if original.is_some() {
+                for &v in &ball {
+                    orig_connected[v as usize] = false;
+                }
             }
             label[vp as usize] = u32::MAX;
             in_ball[vp as usize] = false;
@@ -781,6 +865,61 @@ mod tests {
                 "{s:?}"
             );
         }
+    }
+
+    /// Gap segments with connectivity `conn` (sample targets, per-component rule), the
+    /// crossings inserted into `before` first.
+    fn gaps_with(before: &[Polyline], alpha: f64, conn: Connectivity) -> Vec<[Point; 2]> {
+        let after = crate::intersections::insert_intersections(before);
+        let opts = GapOptions {
+            rule: GapRule::TwoPerEndpoint,
+            targets: GapTargets::Samples,
+            connectivity: conn,
+        };
+        gap_segments_with(&after, alpha, opts, Some(before))
+    }
+
+    #[test]
+    fn the_original_connectivity_joins_points_connected_through_a_third_stroke() {
+        // p = (0, 0.5) ends curve 0, which crosses curve 1 at (0, 0); curve 1 crosses
+        // curve 2 at (1, 0). Curve 2's samples near p are connected to p through curve 1
+        // (the paper: no gap to them); the original sees no crossing of curves 0 and 2.
+        let c = vec![
+            vec![[0., 0.5], [0., -1.5]],
+            vec![[-0.5, 0.], [0.5, 0.], [1.5, 0.]],
+            vec![[1., -0.5], [1., 0.5], [1., 1.0]],
+        ];
+        let from_p = |g: &[[Point; 2]]| -> Vec<[Point; 2]> {
+            g.iter()
+                .filter(|s| s.contains(&[0., 0.5]))
+                .copied()
+                .collect()
+        };
+        let paper = gaps_with(&c, 1.2, Connectivity::Paper);
+        let original = gaps_with(&c, 1.2, Connectivity::Original);
+        assert!(from_p(&paper).is_empty(), "{paper:?}");
+        let to_curve2 = from_p(&original)
+            .iter()
+            .any(|s| s.contains(&[1., 0.5]) || s.contains(&[1., 1.0]));
+        assert!(to_curve2, "{original:?}");
+        // and the paper's connectivity through gap_segments_with is gap_segments
+        let after = crate::intersections::insert_intersections(&c);
+        assert_eq!(
+            gap_segments(&after, 1.2, GapRule::TwoPerEndpoint, GapTargets::Samples),
+            paper
+        );
+    }
+
+    #[test]
+    fn the_original_connectivity_joins_a_junction_the_paper_sees_connected() {
+        // curve 1 starts on a sample of curve 0 (a junction, no proper crossing): the
+        // paper sees the two connected at the shared sample, the original does not
+        let c = vec![line([0., 0.], [4., 0.], 4), vec![[2., 0.], [2., 0.6]]];
+        let paper = gaps_with(&c, 1.5, Connectivity::Paper);
+        let original = gaps_with(&c, 1.5, Connectivity::Original);
+        let from_tip = |g: &[[Point; 2]]| g.iter().filter(|s| s.contains(&[2., 0.6])).count();
+        assert_eq!(from_tip(&paper), 0, "{paper:?}");
+        assert_eq!(from_tip(&original), 2, "{original:?}");
     }
 
     #[test]

@@ -38,6 +38,7 @@ pub mod arrangement;
 pub mod ball;
 pub mod bem;
 pub mod concurrent;
+pub mod connectivity;
 pub mod contours;
 pub mod error;
 pub mod frame;

@@ -190,6 +190,20 @@ pub enum GapTargets {
     Samples,
 }
 
+/// When a gap-segment candidate counts as already connected to the stroke endpoint (and
+/// is dropped).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Connectivity {
+    /// The paper (Sec. 4.1): connected by any path of the sketch inside the endpoint's
+    /// alpha-ball, over any number of strokes.
+    #[default]
+    Paper,
+    /// The original code's test (`ballContainsShortestPathBetweenPoints`): along one curve,
+    /// or through the first listed proper crossing of the two curves, with its stale
+    /// sample indices; see [`crate::connectivity`].
+    Original,
+}
+
 /// How the empty-ball test measures the distance from a Voronoi vertex to the sketch.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum BallDistance {
@@ -219,6 +233,7 @@ pub enum BallGeometry {
 pub struct GapOptions {
     pub rule: GapRule,
     pub targets: GapTargets,
+    pub connectivity: Connectivity,
 }
 
 /// Options of the empty-ball test ([`crate::ball`]).
@@ -286,14 +301,15 @@ impl ShapeOptions {
 
     /// Every choice of the original code: its preprocessing at a 4-unit step
     /// ([`PreprocessOptions::original`]), two gap segments per endpoint to sketch samples
-    /// only, the distance to the sketch vertices in the empty-ball test on the resampled
-    /// strokes.
+    /// only with the original's connectivity test, the distance to the sketch vertices in
+    /// the empty-ball test on the resampled strokes.
     pub fn original() -> Self {
         ShapeOptions {
             preprocess: PreprocessOptions::original(4.0),
             gaps: GapOptions {
                 rule: GapRule::TwoPerEndpoint,
                 targets: GapTargets::Samples,
+                connectivity: Connectivity::Original,
             },
             ball: BallOptions {
                 distance: BallDistance::Vertices,
@@ -330,6 +346,12 @@ impl ShapeOptions {
     /// With the gap targets `targets`.
     pub fn with_gap_targets(mut self, targets: GapTargets) -> Self {
         self.gaps.targets = targets;
+        self
+    }
+
+    /// With the alpha-connectivity test `connectivity`.
+    pub fn with_connectivity(mut self, connectivity: Connectivity) -> Self {
+        self.gaps.connectivity = connectivity;
         self
     }
 

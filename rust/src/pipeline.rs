@@ -9,12 +9,12 @@ use crate::arrangement::Arrangement;
 use crate::ball::{empty_ball_test, empty_ball_test_with_input, DeviationGrid, InputGeometry};
 use crate::contours::boundary_cycles;
 use crate::frame::{curves_in_local_frame, strokes_in_local_frame};
-use crate::gaps::gap_segments;
+use crate::gaps::gap_segments_with;
 use crate::geom::{bbox_diagonal, dist, signed_area, Polyline, Stroke};
 #[cfg(test)]
 use crate::intersections::insert_intersections;
 use crate::manifold::manifold_fix;
-use crate::options::{BallDistance, BallGeometry, ShapeOptions};
+use crate::options::{BallDistance, BallGeometry, Connectivity, ShapeOptions};
 use crate::preprocess::{preprocess, preprocess_keeping_input, EdgeSpan};
 use crate::shape::{canonical_order, SketchShape};
 use crate::snap::snap_except_tiny;
@@ -56,10 +56,10 @@ fn shape_of_strokes(strokes: &[Stroke], opts: &ShapeOptions) -> Result<SketchSha
     clock.lap(Stage::Alpha);
     Stage::Intersections.enter();
     let curves = std::mem::take(&mut pre.curves);
-    let curves = if insert {
+    let (curves, before) = if insert {
         snapped_with_intersections(curves, opts)?
     } else {
-        curves
+        (curves, None)
     };
     clock.lap(Stage::Intersections);
     let input = on_input.then_some(InputPolylines {
@@ -67,7 +67,7 @@ fn shape_of_strokes(strokes: &[Stroke], opts: &ShapeOptions) -> Result<SketchSha
         deviation: pre.input_deviation,
         edges: &pre.edge_spans,
     });
-    let mut shape = shape_of_curves(curves, alpha, opts, input)?;
+    let mut shape = shape_of_curves(curves, alpha, opts, input, before.as_deref())?;
     shape.step = pre.step;
     let mut timings = clock.laps;
     timings.extend(shape.timings.into_iter().filter(|(k, _)| *k != "total"));
@@ -107,13 +107,13 @@ fn shape_of_preprocessed(curves: Vec<Polyline>, opts: &ShapeOptions) -> Result<S
     };
     clock.lap(Stage::Alpha);
     Stage::Intersections.enter();
-    let curves = if opts.preprocess.insert_intersections {
+    let (curves, before) = if opts.preprocess.insert_intersections {
         snapped_with_intersections(curves, opts)?
     } else {
-        curves
+        (curves, None)
     };
     clock.lap(Stage::Intersections);
-    let mut shape = shape_of_curves(curves, alpha, opts, None)?;
+    let mut shape = shape_of_curves(curves, alpha, opts, None, before.as_deref())?;
     let mut timings = clock.laps;
     timings.extend(shape.timings.into_iter().filter(|(k, _)| *k != "total"));
     timings.push(("total", t0.elapsed().as_secs_f64()));
@@ -129,7 +129,7 @@ pub fn alpha_contours_curves(
     opts: &ShapeOptions,
 ) -> Result<SketchShape> {
     curves_in_local_frame(curves, opts.manifold.eps, |c| {
-        shape_of_curves(c, alpha, opts, None)
+        shape_of_curves(c, alpha, opts, None, None)
     })
 }
 
@@ -153,13 +153,18 @@ fn check_finite(curves: &[Polyline]) -> Result<()> {
 /// retraced or copied stroke resampled from its other end: vertices 1e-16 off each
 /// other's segments) share their vertices, so that the insertion sees exact overlaps
 /// instead of rounding-level crossings all along, which would depend on the frame.
+///
+/// With [`Connectivity::Original`], also the snapped curves before the insertion (the
+/// original's numbering of the samples starts from them).
 fn snapped_with_intersections(
     mut curves: Vec<Polyline>,
     opts: &ShapeOptions,
-) -> Result<Vec<Polyline>> {
+) -> Result<(Vec<Polyline>, Option<Vec<Polyline>>)> {
     let diag = bbox_diagonal(&curves);
     snap_except_tiny(&mut curves, snap_tolerance(opts.snap_tol, diag));
-    crate::preprocess::insert_intersections_bounded(&curves)
+    let inserted = crate::preprocess::insert_intersections_bounded(&curves)?;
+    let before = (opts.gaps.connectivity == Connectivity::Original).then_some(curves);
+    Ok((inserted, before))
 }
 
 /// The input geometry for [`BallGeometry::Input`]: the curves before resampling, the
@@ -173,11 +178,14 @@ struct InputPolylines<'a> {
 }
 
 /// `input`: see [`InputPolylines`] (then the faces near the threshold are decided on it).
+/// `before_insertion`: the curves before the intersection insertion, for
+/// [`Connectivity::Original`] (see [`gap_segments_with`]).
 fn shape_of_curves(
     mut curves: Vec<Polyline>,
     alpha: f64,
     opts: &ShapeOptions,
     input: Option<InputPolylines<'_>>,
+    before_insertion: Option<&[Polyline]>,
 ) -> Result<SketchShape> {
     let t0 = Instant::now();
     let mut clock = Clock::new();
@@ -206,7 +214,7 @@ fn shape_of_curves(
         ));
     }
     Stage::Gaps.enter();
-    let gaps = gap_segments(&curves, alpha, opts.gaps.rule, opts.gaps.targets);
+    let gaps = gap_segments_with(&curves, alpha, opts.gaps, before_insertion);
     clock.lap(Stage::Gaps);
     Stage::Arrangement.enter();
     let arr = Arrangement::build_noded(&curves, &gaps, snap_tolerance(opts.snap_tol, diag))?;

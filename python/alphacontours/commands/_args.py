@@ -89,7 +89,8 @@ def add_preprocess_argument(p: argparse.ArgumentParser) -> None:
 
 
 def add_gap_arguments(p: argparse.ArgumentParser) -> None:
-    """``--gap-rule`` and ``--ball-distance`` (``shape`` and ``batch``)."""
+    """``--gap-rule``, ``--connectivity`` and ``--ball-distance`` (``shape`` and
+    ``batch``)."""
     p.add_argument(
         "--gap-rule",
         choices=("paper", "original"),
@@ -97,6 +98,15 @@ def add_gap_arguments(p: argparse.ArgumentParser) -> None:
         help="gap segments per stroke endpoint: 'paper' (default) the minimal- and "
         "maximal-angle ones of each alpha-connected component, 'original' only the "
         "minimal and maximal ones overall (the original code)",
+    )
+    p.add_argument(
+        "--connectivity",
+        choices=("paper", "original"),
+        default="paper",
+        help="when a gap-segment candidate is already connected to the stroke endpoint: "
+        "'paper' (default) by any path of the strokes inside the endpoint's alpha-ball, "
+        "'original' the original code's narrower test (along one curve, or through the "
+        "first listed crossing of the two curves)",
     )
     p.add_argument(
         "--ball-distance",

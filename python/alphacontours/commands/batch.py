@@ -132,6 +132,7 @@ def run(args: argparse.Namespace) -> int:
         min_area=f"{100 * args.min_area[1]}%" if args.min_area[0] == "share" else args.min_area[1],
         pattern=args.pattern,
         gap_rule=args.gap_rule,
+        connectivity=args.connectivity,
         ball_distance=args.ball_distance,
         preprocess=args.preprocess,
         summary_format=args.summary_format,

@@ -12,8 +12,8 @@ use pyo3::types::PyDict;
 
 use super::errors::sketch_error;
 use crate::options::{
-    BallDistance, BallGeometry, BallOptions, GapOptions, GapRule, GapTargets, ManifoldOptions,
-    MinPiece, PreprocessOptions, ShapeOptions, Step,
+    BallDistance, BallGeometry, BallOptions, Connectivity, GapOptions, GapRule, GapTargets,
+    ManifoldOptions, MinPiece, PreprocessOptions, ShapeOptions, Step,
 };
 
 /// A core option type converted from (and to) Python.
@@ -47,6 +47,14 @@ impl Choice for GapTargets {
     const VALUES: &'static [(&'static str, Self)] = &[
         ("continuous", GapTargets::Continuous),
         ("samples", GapTargets::Samples),
+    ];
+}
+
+impl Choice for Connectivity {
+    const NAME: (&'static str, &'static str) = ("connectivity", "gaps.connectivity");
+    const VALUES: &'static [(&'static str, Self)] = &[
+        ("paper", Connectivity::Paper),
+        ("original", Connectivity::Original),
     ];
 }
 
@@ -274,6 +282,7 @@ impl<'a, 'py> FromPyObject<'a, 'py> for Wrap<ShapeOptions> {
             gaps: GapOptions {
                 rule: choice_attr(&gaps, "rule")?,
                 targets: choice_attr(&gaps, "targets")?,
+                connectivity: choice_attr(&gaps, "connectivity")?,
             },
             ball: BallOptions {
                 distance: choice_attr(&ball, "distance")?,
@@ -319,6 +328,7 @@ pub(super) fn options_to_dict<'py>(
     let gaps = PyDict::new(py);
     gaps.set_item("rule", opts.gaps.rule.as_str())?;
     gaps.set_item("targets", opts.gaps.targets.as_str())?;
+    gaps.set_item("connectivity", opts.gaps.connectivity.as_str())?;
     let ball = PyDict::new(py);
     ball.set_item("distance", opts.ball.distance.as_str())?;
     ball.set_item("geometry", opts.ball.geometry.as_str())?;
