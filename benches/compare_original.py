@@ -6,9 +6,10 @@ on the shared corpus; writes ``docs/original_differences.md`` and its pictures.
 
 Sections:
 1. IoU with the original binary's shape, on its own preprocessed curves and at its alpha
-   (``reference/original_cpp/*.json``), for three configurations: our defaults, ours at the
-   original's discretization (``gap_targets="samples"``), and all of the original's options;
-   area against the classical alpha shape (``peers_classical_alpha_shape_area``).
+   (``reference/original_cpp/*.json``), for four configurations: our defaults, ours at the
+   original's discretization (``gap_targets="samples"``), all of the original's options
+   but its connectivity test, and all of them; area against the classical alpha shape
+   (``peers_classical_alpha_shape_area``).
 2. Pictures (ours | original) of every sketch where the IoU is below 0.95.
 3. Convergence of the sample gap rule to the continuous one as the step shrinks.
 4. Conservativeness (the paper's Table 1): on the cluster drawings, the share of
@@ -38,7 +39,17 @@ PICS = DOCS / "original_differences"
 CONFIGS = {
     "default": {},
     "samples": {"gap_targets": "samples"},
-    "original": {"gap_targets": "samples", "gap_rule": "original", "ball_distance": "vertices"},
+    "paper connectivity": {
+        "gap_targets": "samples",
+        "gap_rule": "original",
+        "ball_distance": "vertices",
+    },
+    "original": {
+        "gap_targets": "samples",
+        "gap_rule": "original",
+        "ball_distance": "vertices",
+        "connectivity": "original",
+    },
 }
 
 
@@ -244,6 +255,8 @@ def connectivity_hops(ref: dict, shape) -> dict:
     # the reference prints 6 significant digits: match within 1e-2 units
     d = cKDTree(np.vstack([ours, ours[:, [2, 3, 0, 1]]])).query(theirs)[0]
     missing = theirs[d >= 1e-2]
+    d2 = cKDTree(np.vstack([theirs, theirs[:, [2, 3, 0, 1]]])).query(ours)[0]
+    extra = int(np.sum(d2 >= 1e-2))
     ends = cKDTree(np.array([c[0] for c in curves] + [c[-1] for c in curves]))
 
     def hops(p: np.ndarray, q: np.ndarray) -> int:
@@ -273,33 +286,51 @@ def connectivity_hops(ref: dict, shape) -> dict:
         h = [hops(x, y) for x, y in ((a, b), (b, a)) if ends.query(x)[0] < 1e-2]
         h = max(h) if h else 99
         counts["none" if h == 99 else "2+" if h >= 2 else str(h)] += 1
-    return {"ours": len(ours), "original": len(theirs), "missing": len(missing), **counts}
+    return {
+        "ours": len(ours),
+        "original": len(theirs),
+        "missing": len(missing),
+        "extra": extra,
+        **counts,
+    }
 
 
 CONNECTIVITY_NOTE = (
-    "**Why all of the original's options still miss 0.95 there.** The original's extra "
-    "area is closed by gap segments we do not make: between an endpoint and a sample "
-    "that the curves already connect *inside the endpoint's alpha-ball*, which the "
-    "definition (paper Sec. 4.1) excludes and we exclude. The original's test "
-    "(`ballContainsShortestPathBetweenPoints` in `main.cpp`) accepts a connection only "
-    "along the same curve or through the first intersection point it lists between the "
-    "two curves; a path through a third curve (column 2+) does not count, and connections "
-    "through one intersection (column 1) are often missed as well: the intersection "
-    "points are inserted into `curves` before the gap loop, but the test still compares "
-    "their pre-insertion fractional `segmentIdx` with the post-insertion sample indices "
-    "(so the checked stretch of the curve is shifted by the number of earlier insertions), "
-    "and a first intersection whose path leaves the ball ends the search. Each such "
-    "segment is a wall that closes a face: the largest region the original keeps and we "
-    "carve is bounded by such segments on each of these drawings (tu-berlin/4: a 286 "
-    "units^2 face near (394, 362) closed by six segments of 0.01 to 8 units at a "
-    "junction). Nearly all of the segments we make and the original does not join "
-    "unconnected points (the candidates of both), so the rest of the difference is the "
-    'choice among candidates. Reproducing it would take a `connectivity="original"` '
-    "option in the gap-candidate stage of the Rust core (an endpoint p of curve i and a "
-    "sample q of curve j are connected iff i = j and every sample between them lies "
-    "within alpha of p, or the first listed intersection X of i and j within alpha of p "
-    "has every sample of i between p and X and of j between q and X within alpha of p, "
-    "with the stale indices if bug-compatibility is wanted); we keep the definition."
+    "**The original's connectivity test** (`connectivity=\"original\"`, part of "
+    "`ShapeOptions.original()`). The original code (`ballContainsShortestPathBetweenPoints` "
+    "in `main.cpp`) calls an endpoint p of curve i and a sample q of curve j connected only "
+    "along one curve (i = j and every sample between them within alpha of p), or through "
+    "the first proper crossing X of i and j listed along i that lies within alpha of p "
+    "(every sample of i between p and X and of j between q and X within alpha of p). A path "
+    "through a third curve, a junction at a shared sample (no proper crossing: the original "
+    "ignores crossings within 1e-10 of a segment's end), or a second crossing when the "
+    "first fails do not count; and the stretch between p and X is read with X's fractional "
+    "index *before* the crossings were inserted into the curves, on the curves *after* "
+    "insertion, so it is shifted towards the curve's start by the number of earlier "
+    "insertions. Each such miss lets the original add a gap segment between points the "
+    "curves already connect inside the ball, which the definition (paper Sec. 4.1) "
+    "excludes, and such segments close faces. `connectivity=\"original\"` reimplements "
+    "that test, stale indices included, in the gap-candidate stage "
+    "(`rust/src/connectivity.rs`); the default stays the definition. Column *paper "
+    "connectivity* of the table in section 1 is all of the original's options but this one, "
+    "column *original* all of them."
+)
+
+REMAINING_NOTE = (
+    "**What remains.** On these drawings our gap segments are the original's (up to the "
+    "few in the table), and the difference is a face that the original keeps and we carve. "
+    "Its exact clearance (to the stroke and gap segments) is below alpha, so the definition "
+    "keeps it: with the exact distance (`ball_distance=\"segments\"`, column *IoU, exact "
+    "clearance*) we agree with the original. Its clearance to the nearest sketch *vertex*, "
+    "which both the original and our `ball_distance=\"vertices\"` measure, exceeds alpha at "
+    "some point of the face, and we evaluate it at the circumcentres of the Delaunay "
+    "triangulation of the vertices (the vertices of their Voronoi diagram, where the "
+    "vertex clearance has its maxima); the original evaluates it only at the vertices of "
+    "the *segment* Voronoi diagram of the face's boundary (CGAL's segment Delaunay graph), "
+    "which lie on the medial axis of the segments, where the vertex clearance is smaller, "
+    "and there it stays below alpha. This is a difference of the empty-ball test's candidate "
+    "centres, not of the connectivity; reproducing it would need the segment Voronoi "
+    "diagram of every face."
 )
 
 
@@ -324,14 +355,16 @@ def main() -> int:
         "`reference/original_cpp/*.json`) at its alpha. Configurations: **default** (our "
         "options), **samples** (ours, but gap segments end at samples only: "
         '`gap_targets="samples"`, '
-        'the original\'s discretization), **original** (additionally `gap_rule="original"`, '
-        '`ball_distance="vertices"`). *ours/alpha shape*: our area (default) over the CGAL '
+        "the original's discretization), **paper connectivity** (additionally "
+        '`gap_rule="original"`, `ball_distance="vertices"`: all of the original\'s options but '
+        "its connectivity test), **original** (all of them, `ShapeOptions.original()` on "
+        'these curves: additionally `connectivity="original"`). *ours/alpha shape*: our area (default) over the CGAL '
         "alpha shape's area of the same samples at the same alpha. Time: ours, in process, on "
         "these curves (default options); the original's wall time from the reference run.",
         "",
-        "| sketch | samples | alpha | IoU default | IoU samples | IoU original | ours/alpha shape "
-        "| ours s | original s | status |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| sketch | samples | alpha | IoU default | IoU samples | IoU paper connectivity "
+        "| IoU original | ours/alpha shape | ours s | original s | status |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     low = []
     ratios = []
@@ -356,7 +389,8 @@ def main() -> int:
         cell = lambda v: "—" if v != v else f"{v:.3f}"  # noqa: E731
         lines.append(
             f"| {ref['id']} | {n} | {ref['alpha']:.4g} | {cell(ious['default'])} | "
-            f"{cell(ious['samples'])} | {cell(ious['original'])} | {cell(ratio)} | {t:.3f} | "
+            f"{cell(ious['samples'])} | {cell(ious['paper connectivity'])} | "
+            f"{cell(ious['original'])} | {cell(ratio)} | {t:.3f} | "
             f"{ref['wall_time_s']:.2f} | {ref['status']} |"
         )
         if ok and min(ious.values()) < 0.95:
@@ -387,7 +421,8 @@ def main() -> int:
         "* **Alpha-connectivity.** The original calls an endpoint and a sample alpha-connected "
         "only along one stroke or through one direct intersection; we follow any path of the "
         "sketch inside the ball. It therefore adds gap segments between points already "
-        "connected through a third stroke, closing small always-interior faces (baobab).",
+        "connected through a third stroke, closing small always-interior faces (baobab); "
+        '`connectivity="original"` reproduces its test (below).',
         "* **Per-component gap rule.** The paper keeps the extreme-angle segments of each "
         "alpha-connected component of candidates; the original only two per endpoint. On the "
         "tiny tu-berlin shapes (mostly slivers and a few windows) a few small faces decide "
@@ -405,7 +440,8 @@ def main() -> int:
             f"![{ref['id']}](original_differences/{png.name})",
             "",
         ]
-    # 2b. the remaining differences with all of the original's options
+    # 2b. the original's connectivity, and what remains with all of its options
+    lines += ["### The original's connectivity test", "", CONNECTIVITY_NOTE, ""]
     missing = [(r, ious) for r, _, ious in low if ious["original"] < 0.95]
     if missing:
         lines += [
@@ -414,24 +450,31 @@ def main() -> int:
             "Gap segments of the original that ours (all of the original's options) does not "
             "make, by how their ends are connected by the curves inside the endpoint's "
             "alpha-ball (0: along one curve piece, 1: through one intersection, 2+: through "
-            "more curves, none: not connected).",
+            "more curves, none: not connected); ours that the original does not make; the IoU "
+            'with all of the original\'s options but `ball_distance="segments"`.',
             "",
             "| sketch | IoU original | our segments | original's | original's not ours | "
-            "connected: 0 | 1 | 2+ | none |",
-            "|---|---|---|---|---|---|---|---|---|",
+            "connected: 0 | 1 | 2+ | none | ours not original's | IoU, exact clearance |",
+            "|---|---|---|---|---|---|---|---|---|---|---|",
         ]
         for ref, ious in missing:
             curves = [np.asarray(c, float) for c in ref["curves"]]
-            shape = ac.alpha_contours(
-                curves, alpha=ref["alpha"], preprocess=False, **CONFIGS["original"]
+            kw = CONFIGS["original"]
+            shape = ac.alpha_contours(curves, alpha=ref["alpha"], preprocess=False, **kw)
+            exact = ac.alpha_contours(
+                curves,
+                alpha=ref["alpha"],
+                preprocess=False,
+                **{**kw, "ball_distance": "segments"},
             )
             h = connectivity_hops(ref, shape)
             lines.append(
                 f"| {ref['id']} | {ious['original']:.3f} | {h['ours']} | {h['original']} | "
-                f"{h['missing']} | {h['0']} | {h['1']} | {h['2+']} | {h['none']} |"
+                f"{h['missing']} | {h['0']} | {h['1']} | {h['2+']} | {h['none']} | "
+                f"{h['extra']} | {iou(exact, original_geometry(ref['contours'])):.3f} |"
             )
             print(lines[-1], flush=True)
-        lines += ["", CONNECTIVITY_NOTE, ""]
+        lines += ["", REMAINING_NOTE, ""]
     # 3. convergence
     lines += [
         "## 3. The sample rule converges to the continuous one",

@@ -26,7 +26,12 @@ REFERENCE = SHARED / "reference" / "original_cpp"
 #: the original's coarse one.
 CONFIGS = {
     "ours": dict(gap_targets="samples"),
-    "original": dict(gap_targets="samples", gap_rule="original", ball_distance="vertices"),
+    "original": dict(
+        gap_targets="samples",
+        gap_rule="original",
+        ball_distance="vertices",
+        connectivity="original",
+    ),
 }
 
 #: Sketches where we differ by more than 5 % IoU, with the lowest IoU accepted (measured
@@ -46,11 +51,12 @@ KNOWN_DIFFERENCES = {
         "strokestrip-examples__LbkSmart03_SA_cluster": 0.92,  # same (0.948)
     },
     "original": {
-        "strokestrip-examples__baobab": 0.92,  # connectivity through a third stroke (0.948)
-        "tu-berlin__1": 0.90,  # (0.935) see above
-        "tu-berlin__4": 0.88,  # (0.920)
-        # exact noding: the original inserts only direct stroke-stroke crossings (0.929)
-        "alphacontours-paper__dancer2_SA_cluster": 0.90,
+        # the same gap segments as the original; one face of 532 units^2 is carved: its
+        # clearance to the stroke vertices exceeds alpha at a point-Voronoi vertex (our
+        # ball_distance="vertices"), but not at the vertices of the segment Voronoi
+        # diagram, where the original measures it (the exact clearance is 0.98 alpha)
+        # (0.947)
+        "alphacontours-paper__dancer2_SA_cluster": 0.92,
     },
 }
 

@@ -33,7 +33,7 @@ def test_default_options_are_the_paper_preset_of_the_core() -> None:
     # the dataclass defaults mirror the Rust ShapeOptions::paper()
     assert ShapeOptions() == ShapeOptions.paper() == ShapeOptions.preset("paper")
     orig = ShapeOptions.original()
-    assert orig.gaps == GapOptions(rule="original", targets="samples")
+    assert orig.gaps == GapOptions(rule="original", targets="samples", connectivity="original")
     assert orig.ball == BallOptions(distance="vertices", geometry="samples")
     assert orig.preprocess.step == 4.0 and orig.preprocess.corner_angle is None
     assert orig.preprocess.min_piece_edges == 2 and not orig.preprocess.respect_closed

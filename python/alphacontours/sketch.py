@@ -483,7 +483,8 @@ def alpha_contours(
     **legacy
         The flat keywords of earlier versions, mapped into the options
         (:data:`alphacontours.options.LEGACY_KEYWORDS`: ``gap_rule``, ``gap_targets``,
-        ``ball_distance``, ``ball_geometry``, ``manifold_eps``, ``step_frac``,
+        ``connectivity``, ``ball_distance``, ``ball_geometry``, ``manifold_eps``,
+        ``step_frac``,
         ``merge_tol``, ``split_sharp_angles``, ``split_self_intersections``,
         ``insert_intersections``, ``corner_angle``; ``preprocessing`` a preset name for
         the preprocessing only).

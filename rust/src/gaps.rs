@@ -887,7 +887,7 @@ mod tests {
         let c = vec![
             vec![[0., 0.5], [0., -1.5]],
             vec![[-0.5, 0.], [0.5, 0.], [1.5, 0.]],
-            vec![[1., -0.5], [1., 0.5], [1., 1.0]],
+            vec![[1., -0.5], [1., 0.5]],
         ];
         let from_p = |g: &[[Point; 2]]| -> Vec<[Point; 2]> {
             g.iter()
@@ -898,9 +898,7 @@ mod tests {
         let paper = gaps_with(&c, 1.2, Connectivity::Paper);
         let original = gaps_with(&c, 1.2, Connectivity::Original);
         assert!(from_p(&paper).is_empty(), "{paper:?}");
-        let to_curve2 = from_p(&original)
-            .iter()
-            .any(|s| s.contains(&[1., 0.5]) || s.contains(&[1., 1.0]));
+        let to_curve2 = from_p(&original).iter().any(|s| s.contains(&[1., 0.5]));
         assert!(to_curve2, "{original:?}");
         // and the paper's connectivity through gap_segments_with is gap_segments
         let after = crate::intersections::insert_intersections(&c);
