@@ -316,6 +316,14 @@ CONNECTIVITY_NOTE = (
     "column *original* all of them."
 )
 
+STALE_NOTE = (
+    "The stale indices are part of the rule as the original runs it: with the crossings' "
+    "indices after insertion instead (a one-line change, `stale_indices: false` in "
+    "`OriginalConnectivity::new`, measured once on this corpus), the IoU with the "
+    "original's shapes is lower on 46 of these 54 drawings and higher on none (mean 0.991 "
+    "against 0.995; baobab 0.965 against 0.998)."
+)
+
 REMAINING_NOTE = (
     "**What remains.** On these drawings our gap segments are the original's (up to the "
     "few in the table), and the difference is a face that the original keeps and we carve. "
@@ -367,6 +375,7 @@ def main() -> int:
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     low = []
+    ok_ious = []  # (id, ious) where the original ran
     ratios = []
     for f in reference_files():
         ref = json.loads(f.read_text())
@@ -393,6 +402,8 @@ def main() -> int:
             f"{cell(ious['original'])} | {cell(ratio)} | {t:.3f} | "
             f"{ref['wall_time_s']:.2f} | {ref['status']} |"
         )
+        if ok:
+            ok_ious.append((ref["id"], ious))
         if ok and min(ious.values()) < 0.95:
             low.append((ref, shapes["default"], ious))
         print(lines[-1], flush=True)
@@ -442,6 +453,30 @@ def main() -> int:
         ]
     # 2b. the original's connectivity, and what remains with all of its options
     lines += ["### The original's connectivity test", "", CONNECTIVITY_NOTE, ""]
+    if ok_ious:
+
+        def n_ok(key: str) -> int:
+            return sum(v[key] >= 0.95 for _, v in ok_ious)
+
+        worst = min(ok_ious, key=lambda x: x[1]["original"])
+        changed = [
+            (k, v["paper connectivity"], v["original"])
+            for k, v in ok_ious
+            if v["paper connectivity"] < 0.95 or v["original"] < 0.95
+        ]
+        lines += [
+            f"Of the {len(ok_ious)} drawings where the original ran, IoU >= 0.95 on "
+            f"{n_ok('original')} with all of its options and on {n_ok('paper connectivity')} "
+            "with all but its connectivity test; lowest with all of them "
+            f"{worst[1]['original']:.3f} ({worst[0]}). Below 0.95 in either: "
+            + "; ".join(f"{k} {a:.3f} -> {b:.3f}" for k, a, b in changed)
+            + ". Change of the IoU from the paper's connectivity to the original's: from "
+            f"{min(v['original'] - v['paper connectivity'] for _, v in ok_ious):+.3f} to "
+            f"{max(v['original'] - v['paper connectivity'] for _, v in ok_ious):+.3f}.",
+            "",
+            STALE_NOTE,
+            "",
+        ]
     missing = [(r, ious) for r, _, ious in low if ious["original"] < 0.95]
     if missing:
         lines += [

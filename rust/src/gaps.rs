@@ -451,6 +451,16 @@ struct GapContext<'a> {
 impl GapContext<'_> {
     /// The gap segments from `endpoints` (vertex, outward tangent), in order.
     fn run(&self, endpoints: &[Endpoint]) -> Vec<[Point; 2]> {
+        if self.original.is_some() {
+            self.run_with::<true>(endpoints)
+        } else {
+            self.run_with::<false>(endpoints)
+        }
+    }
+
+    /// [`GapContext::run`] with the original's connectivity test (`ORIGINAL`, then
+    /// `self.original` is set) or the paper's (compiled without the other's checks).
+    fn run_with<const ORIGINAL: bool>(&self, endpoints: &[Endpoint]) -> Vec<[Point; 2]> {
         let GapContext {
             g,
             original,
@@ -471,7 +481,7 @@ impl GapContext<'_> {
         let mut in_ball = vec![false; g.len()];
         let mut stack = Vec::new();
         // the original's test: connected per ball vertex, and its scratch space
-        let mut orig_connected = if original.is_some() {
+        let mut orig_connected = if ORIGINAL {
             vec![false; g.len()]
         } else {
             Vec::new()
@@ -524,7 +534,7 @@ impl GapContext<'_> {
             }
             // alpha-connected to p (the candidates that are dropped)
             let connected = |q: u32| -> bool {
-                if original.is_some() {
+                if ORIGINAL {
                     q == vp || orig_connected[q as usize]
                 } else {
                     label[q as usize] == 0
@@ -593,22 +603,26 @@ impl GapContext<'_> {
                     if qa == 0.0 || disc <= 0.0 {
                         return true;
                     }
-                    let inside = if ia {
-                        Some(a)
+                    let comp = if ia {
+                        label[a as usize]
                     } else if ib {
-                        Some(b)
+                        label[b as usize]
                     } else {
-                        None
+                        chord += 1; // a chord through the ball is a component of its own
+                        chord
                     };
-                    let comp = match inside {
-                        Some(v) => label[v as usize],
-                        None => {
-                            chord += 1; // a chord through the ball is a component of its own
-                            chord
+                    // alpha-connected to p (through the segment's end inside the ball)
+                    let joined = if ORIGINAL {
+                        if ia {
+                            connected(a)
+                        } else {
+                            ib && connected(b)
                         }
+                    } else {
+                        comp == 0
                     };
-                    if inside.is_some_and(connected) {
-                        return true; // alpha-connected to p
+                    if joined {
+                        return true;
                     }
                     if let Some(e) = ray_end {
                         // the cut ray crosses this segment properly (not at its ends: its
@@ -645,7 +659,7 @@ impl GapContext<'_> {
                 in_ball[v as usize] = false;
                 label[v as usize] = u32::MAX;
             }
-            if original.is_some() {
+            if ORIGINAL {
                 for &v in &ball {
                     orig_connected[v as usize] = false;
                 }
