@@ -113,7 +113,7 @@ impl OriginalConnectivity {
                 param(cr.a.curve, cr.a.seg, p),
                 param(cr.b.curve, cr.b.seg, p),
             );
-            let interior = |t: f64| t >= END_PARAM && t <= 1.0 - END_PARAM;
+            let interior = |t: f64| (END_PARAM..=1.0 - END_PARAM).contains(&t);
             if !(interior(ta) && interior(tb)) {
                 continue;
             }
