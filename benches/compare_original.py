@@ -376,6 +376,7 @@ def main() -> int:
     ]
     low = []
     ok_ious = []  # (id, ious) where the original ran
+    ok_refs = []  # (reference, ious) where the original ran
     ratios = []
     for f in reference_files():
         ref = json.loads(f.read_text())
@@ -404,6 +405,7 @@ def main() -> int:
         )
         if ok:
             ok_ious.append((ref["id"], ious))
+            ok_refs.append((ref, ious))
         if ok and min(ious.values()) < 0.95:
             low.append((ref, shapes["default"], ious))
         print(lines[-1], flush=True)
@@ -510,6 +512,23 @@ def main() -> int:
             )
             print(lines[-1], flush=True)
         lines += ["", REMAINING_NOTE, ""]
+    # the same test above 0.95: all of the original's options, exact clearance
+    below = [(r, i) for r, i in ok_refs if i["original"] < 0.99]
+    if below:
+        cells = []
+        for ref, ious in below:
+            curves = [np.asarray(c, float) for c in ref["curves"]]
+            kw = {**CONFIGS["original"], "ball_distance": "segments"}
+            exact = ac.alpha_contours(curves, alpha=ref["alpha"], preprocess=False, **kw)
+            v = iou(exact, original_geometry(ref["contours"]))
+            cells.append(f"{ref['id']} {ious['original']:.3f} -> {v:.3f}")
+        lines += [
+            "The drawings with IoU original below 0.99, and the IoU with all of the "
+            'original\'s options but `ball_distance="segments"` (the exact clearance): '
+            + "; ".join(cells)
+            + ".",
+            "",
+        ]
     # 3. convergence
     lines += [
         "## 3. The sample rule converges to the continuous one",
