@@ -37,6 +37,7 @@ pub mod alpha;
 pub mod arrangement;
 pub mod ball;
 pub mod bem;
+pub mod connectivity;
 pub mod contours;
 pub mod error;
 pub mod frame;
