@@ -51,8 +51,8 @@ Parallelism
     (``dask.distributed.Client(scheduler)``; install ``alphacontours[dask]``): the
     sketch files are read here and sent to the workers, which return the JSON text, so the
     workers need alphacontours but no access to the folders. Outputs are the same either
-    way (up to the timings; ``timings=False`` / ``--no-timings`` leaves them out, and then
-    two runs write byte-identical files: ARPACK starts from a fixed vector).
+    way (up to the timings, and Laplacian eigenvalues up to round-off). With
+    ``timings=False`` / ``--no-timings`` two runs write byte-identical files.
 
 Scripts that call :func:`batch` with ``jobs > 1`` must guard their entry point with
 ``if __name__ == "__main__":`` (the ``spawn`` start method imports the main module).
@@ -554,13 +554,9 @@ def _run_pool(
 
 
 def _dask_client(scheduler: Any) -> tuple[Any, bool]:
-    try:
-        from distributed import Client
-    except ImportError:
-        raise SketchError(
-            "--scheduler / scheduler=: Dask is not installed; "
-            "pip install 'alphacontours[dask]' (dask[distributed])"
-        ) from None
+    _dask_client_available()
+    from distributed import Client
+
     if isinstance(scheduler, Client):
         return scheduler, False
     try:
@@ -670,6 +666,7 @@ def batch(
     pattern: str | Sequence[str] | None = None,
     gap_rule: str = "paper",
     ball_distance: str = "segments",
+    connectivity: str = "paper",
     summary_format: str = "auto",
     force: bool = False,
     progress: bool = False,
@@ -692,7 +689,7 @@ def batch(
     scheduler : str or distributed.Client or cluster, optional
         Run on Dask: a scheduler address (``"tcp://host:8786"``), a ``Client``, or a
         cluster object (``LocalCluster``). Needs ``dask[distributed]``.
-    alpha, step, gap_rule, ball_distance
+    alpha, step, gap_rule, ball_distance, connectivity
         As in :func:`alphacontours.alpha_contours` (default: automatic alpha, step 0.5 %
         of the bounding-box diagonal).
     operators : int
@@ -753,6 +750,7 @@ def batch(
         step=None if step is None else check_positive("step", step),
         gap_rule=str(gap_rule),
         ball_distance=str(ball_distance),
+        connectivity=str(connectivity),
         operators=_check_count("operators", operators, minimum=0),
         preprocess=str(preprocess),
         fill_holes=bool(fill_holes),
@@ -768,6 +766,10 @@ def batch(
         raise SketchError(f"keep: expected 'all' or 'largest', got {keep!r}")
     if opts.gap_rule not in ("paper", "original"):
         raise SketchError(f"gap_rule: expected 'paper' or 'original', got {gap_rule!r}")
+    if opts.connectivity not in ("paper", "original"):
+        raise SketchError(
+            f"connectivity: expected 'paper' or 'original', got {connectivity!r}"
+        )
     if opts.ball_distance not in ("segments", "vertices"):
         raise SketchError(
             f"ball_distance: expected 'segments' or 'vertices', got {ball_distance!r}"
@@ -817,6 +819,8 @@ def batch(
     journal_path = out / JOURNAL
     journal = {} if force else _read_journal(journal_path)
     signature = asdict(opts)
+    if signature["connectivity"] == "paper":
+        del signature["connectivity"]  # journals written before the option stay valid
     if opts.timings:  # the journals of earlier versions (always timed) stay valid
         del signature["timings"]
     rows: dict[int, dict[str, Any]] = {}
