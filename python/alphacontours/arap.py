@@ -71,6 +71,7 @@ from ._checks import mesh_arrays as _mesh_arrays
 from ._linalg import factorise_spd as _factorise
 from ._linalg import graph_components as _components
 from .errors import SketchError
+from .arap_reduce import Reduction, orient_slaves, subresolution_reduction
 from .mesh import SketchMesh
 from .pieces import select_pieces
 from .shape import Contour, SketchShape
@@ -134,6 +135,14 @@ class ArapData:
     _area: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
     _solve: Any = field(repr=False, default=None)
     _L_fk: sp.csr_matrix = field(repr=False, default=None)  # type: ignore[assignment]
+    #: sub-resolution vertices slaved to the resolved ones (None: every vertex solved)
+    reduction: Reduction | None = field(repr=False, default=None)
+    # reduced solve: indices into reduction.masters of the free / constrained masters,
+    # P^T L (offsets), and the vertices of the solved pieces
+    _free_r: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
+    _known_r: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
+    _PtLo: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
+    _solved: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
 
     @property
     def known(self) -> np.ndarray:
@@ -166,6 +175,7 @@ def arap_precompute(
     *,
     energy: str = "spokes",
     laplacian: str = "intrinsic",
+    resolution: float | None = None,
 ) -> ArapData:
     """Precompute ARAP for a mesh and its constrained vertices.
 
@@ -181,11 +191,18 @@ def arap_precompute(
         Weights of the spokes energy: the default Laplacian of the operators
         (:func:`~alphacontours.operators.laplacian`: non-negative weights, necks widened,
         well conditioned) or the plain cotangent weights (negative on obtuse triangles).
+    resolution : float, optional
+        Resolution width, sketch units: the vertices within it of the resolved geometry
+        (clusters joined by shorter edges, strip vertices along stroke edges) are
+        slaved to it instead of solved for (:mod:`alphacontours.arap_reduce`). Default
+        :data:`~alphacontours.necks.NECK_WIDTH` times the bounding-box diagonal; ``0``:
+        every vertex is an unknown (the plain discretisation).
 
     Returns
     -------
     ArapData
-        With ``L_ff`` factorised.
+        With ``L_ff`` (``P^T L P`` restricted to the free resolved vertices)
+        factorised.
     """
     from .operators import LAPLACIAN_KINDS, cotan_laplacian, laplacian_matrix
 
@@ -210,16 +227,45 @@ def arap_precompute(
     else:
         L = cotan_laplacian(mesh)
         ei = ej = w = None
-    n_comp, comp = _components(L)
-    has = np.zeros(n_comp, dtype=bool)
-    has[comp[c]] = True
-    floating = [np.flatnonzero(comp == k) for k in np.flatnonzero(~has)]
-    is_c = np.zeros(n, dtype=bool)
-    is_c[c] = True
-    free = np.flatnonzero(~is_c & has[comp])
+    if resolution is not None and not (math.isfinite(resolution) and resolution >= 0):
+        raise SketchError(f"resolution must be a finite number >= 0, got {resolution!r}")
     L = sp.csr_matrix(L)
-    Lf = L[free][:, free]
-    solve = _factorise(Lf) if len(free) else None
+    red = None if resolution == 0 else subresolution_reduction(mesh, c, resolution)
+    if red is None:
+        n_comp, comp = _components(L)
+        has = np.zeros(n_comp, dtype=bool)
+        has[comp[c]] = True
+        floating = [np.flatnonzero(comp == k) for k in np.flatnonzero(~has)]
+        is_c = np.zeros(n, dtype=bool)
+        is_c[c] = True
+        free = np.flatnonzero(~is_c & has[comp])
+        Lf = L[free][:, free]
+        solve = _factorise(Lf) if len(free) else None
+        extra: dict[str, Any] = {"_L_fk": L[free][:, c].tocsr()}
+    else:
+        P = red.P
+        Lr = sp.csr_matrix(P.T @ L @ P)
+        midx = np.full(n, -1, dtype=np.int64)
+        midx[red.masters] = np.arange(len(red.masters))
+        known_r = midx[c]
+        n_comp, comp_r = _components(Lr)
+        has = np.zeros(n_comp, dtype=bool)
+        has[comp_r[known_r]] = True
+        comp = comp_r[P.indices[P.indptr[:-1]]]  # a vertex's piece: its first master's
+        floating = [np.flatnonzero(comp == k) for k in np.flatnonzero(~has)]
+        is_kr = np.zeros(len(red.masters), dtype=bool)
+        is_kr[known_r] = True
+        free_r = np.flatnonzero(~is_kr & has[comp_r])
+        free = red.masters[free_r]
+        solve = _factorise(Lr[free_r][:, free_r]) if len(free_r) else None
+        extra = {
+            "_L_fk": Lr[free_r][:, known_r].tocsr(),
+            "reduction": red,
+            "_free_r": free_r,
+            "_known_r": known_r,
+            "_PtLo": np.asarray(P.T @ (L @ red.offsets)),
+            "_solved": has[comp],
+        }
     return ArapData(
         rest=v,
         triangles=t,
@@ -236,7 +282,7 @@ def arap_precompute(
         _grad=grad,
         _area=area,
         _solve=solve,
-        _L_fk=L[free][:, c].tocsr(),
+        **extra,
     )
 
 
@@ -306,11 +352,31 @@ def _rhs(data: ArapData, cs: np.ndarray, sn: np.ndarray) -> np.ndarray:
 
 def _global_step(data: ArapData, b: np.ndarray, xk: np.ndarray, x0: np.ndarray) -> np.ndarray:
     """Solve for the free vertices with the known ones ``xk``; the others (floating
-    pieces) keep their positions in ``x0``."""
+    pieces) keep their positions in ``x0``. With a reduction, the unknowns are the free
+    resolved vertices and ``x = P y + offsets`` on the solved pieces."""
     x = np.array(x0, dtype=np.float64)
-    x[data.known] = xk
+    red = data.reduction
+    if red is None:
+        x[data.known] = xk
+        if data._solve is not None:
+            x[data.free] = data._solve(np.ascontiguousarray(b[data.free] - data._L_fk @ xk))
+        return x
+    y = x[red.masters]
+    y[data._known_r] = xk
     if data._solve is not None:
-        x[data.free] = data._solve(np.ascontiguousarray(b[data.free] - data._L_fk @ xk))
+        f = data._free_r
+        rhs = (red.P.T @ b)[f] - data._PtLo[f] - data._L_fk @ xk
+        y[f] = data._solve(np.ascontiguousarray(rhs))
+    return _project(data, x, y)
+
+
+def _project(data: ArapData, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``x`` with the solved pieces at ``P y + offsets`` (reduced space)."""
+    red = data.reduction
+    assert red is not None
+    s = data._solved
+    x = np.array(x, dtype=np.float64)
+    x[s] = (red.P[s] @ y) + red.offsets[s]
     return x
 
 
@@ -401,6 +467,8 @@ def arap_solve(
     x[data.known] = xk
     for piece in data.floating:  # kept rigid (at rest) while the others are solved
         x[piece] = p[piece]
+    if data.reduction is not None:  # start in the reduced space (E then never rises)
+        x = _project(data, x, x[data.reduction.masters])
     cs, sn, e = _local_step(data, x)
     energies = [e]
     for _ in range(int(iterations)):
@@ -409,6 +477,8 @@ def arap_solve(
         energies.append(e)
         if tol > 0 and energies[-2] - e <= tol * max(energies[-2], 1e-300):
             break
+    if data.reduction is not None:
+        x = orient_slaves(data.reduction, data.rest, data.triangles, x)
     x = _place_floating(data, x)
     if return_energies:
         return x, np.asarray(energies)
@@ -665,7 +735,7 @@ def deform_sketch(
     x, energies = arap_solve(
         data, targets[first], iterations, initial=initial, return_energies=True
     )
-    x, carried = carry_strips(mesh, x, keep=uniq)
+    carried = data.reduction.n_slaves if data.reduction is not None else 0
     timings["solve"] = time.perf_counter() - t0
     return DeformResult(
         strokes=[x[np.asarray(ids)] for ids in mesh.stroke_vertices],
