@@ -104,9 +104,7 @@ def main() -> None:
     args = ap.parse_args()
     warnings.simplefilter("ignore")
     if args.corpus:
-        files = sorted(
-            p for p in (SHARED / "sketches").rglob("*") if p.suffix in (".svg", ".scap")
-        )
+        files = sorted(p for p in (SHARED / "sketches").rglob("*") if p.suffix in (".svg", ".scap"))
         rules = (args.rules or ",".join(RULES)).split(",")
     else:
         files = [PAPER / n for n in (args.names or DEFAULT)]

@@ -53,8 +53,9 @@ def test_rigid_motion_of_handles_moves_everything_rigidly(bar, energy, initial, 
     assert arap_energy(data, v @ R.T + t) < 1e-20  # a rigid motion has zero energy
 
 
+@pytest.mark.parametrize("accelerate", [0, 5])
 @pytest.mark.parametrize("energy", ["spokes", "elements"])
-def test_energy_decreases_monotonically_and_constraints_are_exact(bar, energy):
+def test_energy_decreases_monotonically_and_constraints_are_exact(bar, energy, accelerate):
     mesh, left, right = bar
     v = mesh.vertices
     c = np.r_[left, right]
@@ -62,10 +63,14 @@ def test_energy_decreases_monotonically_and_constraints_are_exact(bar, energy):
     target = np.r_[v[left], (v[right] - [4.0, 0.5]) @ rot(np.pi / 2).T + [3.0, 2.5]]
     data = arap_precompute(mesh, c, energy=energy)
     for initial in ("harmonic", "rest"):
-        x, E = arap_solve(data, target, 25, initial=initial, return_energies=True)
+        x, E = arap_solve(
+            data, target, 25, initial=initial, return_energies=True, accelerate=accelerate
+        )
         assert len(E) == 26
         assert np.all(np.diff(E) <= 1e-12 * E[0]), np.diff(E).max()
         assert E[-1] < 0.5 * E[1]
+        # not vacuous: the energy is far from zero and still moving at iteration 2
+        assert E[1] > 1e-3 and E[2] < E[1] * (1 - 1e-6)
         np.testing.assert_array_equal(x[c], target)  # exactly, not approximately
     # the energies are min_R E(x, R) of the returned positions
     assert arap_energy(data, x) == pytest.approx(E[-1], rel=1e-12)
@@ -117,6 +122,83 @@ def test_elements_energy_is_the_jacobian_energy(bar):
         re = np.c_[cs * pe[:, 0] - sn * pe[:, 1], sn * pe[:, 0] + cs * pe[:, 1]]
         total += float(np.sum(0.5 * cot * np.sum((de - re) ** 2, axis=1)))
     assert e == pytest.approx(total, rel=1e-10)
+
+
+def test_anderson_acceleration_lowers_the_energy_faster(bar):
+    mesh, left, right = bar
+    v = mesh.vertices
+    target = np.r_[v[left], (v[right] - [4.0, 0.5]) @ rot(np.pi / 2).T + [3.0, 2.5]]
+    data = arap_precompute(mesh, np.r_[left, right])
+    E0 = arap_solve(data, target, 15, return_energies=True)[1]
+    E5 = arap_solve(data, target, 15, return_energies=True, accelerate=5)[1]
+    ref = arap_solve(data, target, 400, return_energies=True, accelerate=5)[1][-1]
+    assert E5[-1] - ref < 0.5 * (E0[-1] - ref)
+    with pytest.raises(SketchError, match="accelerate"):
+        arap_solve(data, target, 2, accelerate=-1)
+
+
+def strip_shape(w: float = 5e-5):
+    """A 2 x 2 square with a 4-long strip 2 w wide, a stroke along the strip's axis
+    (the manifold fix's set-up: contour ``w`` from an isolated stroke) and one across
+    the square."""
+    e = 5.8 + w  # the strip ends w after the stroke, as the manifold fix makes it
+    outer = np.array(
+        [(0, 0), (2, 0), (2, 1 - w), (e, 1 - w), (e, 1 + w), (2, 1 + w), (2, 2), (0, 2)], float
+    )
+    xs = np.arange(0.6, 5.85, 0.2)
+    strokes = [np.c_[xs, np.ones_like(xs)], np.c_[np.full(9, 0.5), np.linspace(0.2, 1.8, 9)]]
+    return shape_from_polygons(outer, strokes=strokes), xs
+
+
+def test_subresolution_vertices_are_slaved_and_turned():
+    from alphacontours.arap_reduce import subresolution_reduction
+    from alphacontours.necks import thin_triangles
+
+    shape, xs = strip_shape()
+    mesh = shape.triangulate()
+    v = mesh.vertices
+    fixed = np.flatnonzero(v[:, 0] < 1e-9)
+    red = subresolution_reduction(mesh, fixed)
+    assert red is not None and red.n_slaves > 0
+    # rows sum to one, the rest pose is reproduced, constrained vertices and every
+    # vertex of a thick triangle away from the strip are masters
+    np.testing.assert_allclose(np.asarray(red.P.sum(axis=1)).ravel(), 1.0)
+    np.testing.assert_allclose(red.P @ v[red.masters] + red.offsets, v, atol=1e-12)
+    assert np.isin(fixed, red.masters).all()
+    assert np.abs(red.offsets).max() < red.width
+    slaves = np.setdiff1d(np.arange(len(v)), red.masters)
+    assert np.all(v[slaves, 0] > 2 - 1e-3)  # only strip vertices are slaved here
+    thin = thin_triangles(mesh)
+    assert np.isin(slaves, mesh.triangles[thin]).all()
+    # a rigid motion of the constraints: everything moves rigidly to within the
+    # resolution width (the solve translates the offsets, the end turns them); with
+    # translated offsets only, the strip would be off by |o| |R - I| ~ the width
+    R, tt = rot(1.1), np.array([2.0, -1.0])
+    data = arap_precompute(mesh, fixed)
+    assert data.reduction is not None
+    x = arap_solve(data, v[fixed] @ R.T + tt, 10, initial="rigid")
+    err = np.hypot(*(x - (v @ R.T + tt)).T)
+    assert err.max() < 0.1 * red.width, err.max()
+    # resolution=0: the plain discretisation
+    assert arap_precompute(mesh, fixed, resolution=0).reduction is None
+    with pytest.raises(SketchError, match="resolution"):
+        arap_precompute(mesh, fixed, resolution=-1.0)
+
+
+def test_strip_bent_without_flips():
+    """The strip's end pulled round by up to 120 degrees: strokes carried, strip
+    triangles (2e-5 of the diagonal wide) not flipped, energy non-increasing."""
+    shape, xs = strip_shape()
+    fixed = [(0.0, 0.0), (0.0, 1.0), (0.0, 2.0)]
+    for to in [(5.0, 3.0), (3.0, 4.5), (1.0, 4.0)]:
+        res = deform_sketch(shape, [((xs[-1], 1.0), to)], fixed)
+        assert res.carried_vertices > 0
+        assert res.flipped == 0
+        E = res.energies
+        assert np.all(np.diff(E) <= 1e-12 * E[0]) and E[-1] < 0.5 * E[0]
+        for s, ids in zip(res.strokes, res.mesh.stroke_vertices):
+            np.testing.assert_array_equal(s, res.vertices[ids])
+        np.testing.assert_array_equal(res.vertices[res.handle_vertices[0]], to)
 
 
 def test_free_component_moves_with_its_neighbourhood():

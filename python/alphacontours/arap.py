@@ -70,8 +70,8 @@ import scipy.sparse as sp
 from ._checks import mesh_arrays as _mesh_arrays
 from ._linalg import factorise_spd as _factorise
 from ._linalg import graph_components as _components
-from .errors import SketchError
 from .arap_reduce import Reduction, orient_slaves, subresolution_reduction
+from .errors import SketchError
 from .mesh import SketchMesh
 from .pieces import select_pieces
 from .shape import Contour, SketchShape
@@ -138,10 +138,9 @@ class ArapData:
     #: sub-resolution vertices slaved to the resolved ones (None: every vertex solved)
     reduction: Reduction | None = field(repr=False, default=None)
     # reduced solve: indices into reduction.masters of the free / constrained masters,
-    # P^T L (offsets), and the vertices of the solved pieces
+    # and the vertices of the solved pieces
     _free_r: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
     _known_r: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
-    _PtLo: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
     _solved: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
 
     @property
@@ -263,7 +262,6 @@ def arap_precompute(
             "reduction": red,
             "_free_r": free_r,
             "_known_r": known_r,
-            "_PtLo": np.asarray(P.T @ (L @ red.offsets)),
             "_solved": has[comp],
         }
     return ArapData(
@@ -361,22 +359,27 @@ def _global_step(data: ArapData, b: np.ndarray, xk: np.ndarray, x0: np.ndarray) 
         if data._solve is not None:
             x[data.free] = data._solve(np.ascontiguousarray(b[data.free] - data._L_fk @ xk))
         return x
+    # the affine space through x0: x = P y + off, the slaves' offsets those of x0
     y = x[red.masters]
+    off = x - red.P @ y
     y[data._known_r] = xk
     if data._solve is not None:
         f = data._free_r
-        rhs = (red.P.T @ b)[f] - data._PtLo[f] - data._L_fk @ xk
+        rhs = (red.P.T @ (b - data.L @ off))[f] - data._L_fk @ xk
         y[f] = data._solve(np.ascontiguousarray(rhs))
-    return _project(data, x, y)
+    return _project(data, x, y, off)
 
 
-def _project(data: ArapData, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """``x`` with the solved pieces at ``P y + offsets`` (reduced space)."""
+def _project(
+    data: ArapData, x: np.ndarray, y: np.ndarray, off: np.ndarray | None = None
+) -> np.ndarray:
+    """``x`` with the solved pieces at ``P y + off`` (default: the rest offsets)."""
     red = data.reduction
     assert red is not None
     s = data._solved
+    off = red.offsets if off is None else off
     x = np.array(x, dtype=np.float64)
-    x[s] = (red.P[s] @ y) + red.offsets[s]
+    x[s] = (red.P[s] @ y) + off[s]
     return x
 
 
@@ -408,6 +411,7 @@ def arap_solve(
     initial: Any = "harmonic",
     tol: float = 0.0,
     return_energies: bool = False,
+    accelerate: int = 0,
 ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """ARAP deformation with the constrained vertices at ``positions``.
 
@@ -431,6 +435,11 @@ def arap_solve(
     return_energies : bool
         Also return the energies ``min_R E`` of the starting positions and after each
         iteration (non-increasing).
+    accelerate : int, default 0
+        Anderson acceleration of the local-global map with this many previous steps
+        (0: plain local-global). An extrapolated iterate is kept only when its energy
+        does not exceed the last one; otherwise the plain step is taken and the history
+        restarts, so the energies stay non-increasing (Peng et al. 2018).
 
     Returns
     -------
@@ -471,9 +480,45 @@ def arap_solve(
         x = _project(data, x, x[data.reduction.masters])
     cs, sn, e = _local_step(data, x)
     energies = [e]
+    if not isinstance(accelerate, (int, np.integer)) or accelerate < 0:
+        raise SketchError(f"accelerate: expected an integer >= 0, got {accelerate!r}")
+    solved = np.ones(len(p), dtype=bool)
+    for piece in data.floating:
+        solved[piece] = False
+    d_g: list[np.ndarray] = []
+    d_f: list[np.ndarray] = []
+    last: tuple[np.ndarray, np.ndarray] | None = None
     for _ in range(int(iterations)):
-        x = _global_step(data, _rhs(data, cs, sn), xk, x)
-        cs, sn, e = _local_step(data, x)
+        if data.reduction is not None:
+            # turn the slaves' offsets into the current frames when that does not
+            # raise the energy (the global step then works in the space through x)
+            xo = orient_slaves(data.reduction, p, data.triangles, x)
+            cand = _local_step(data, xo)
+            if cand[2] <= e:
+                x, (cs, sn, e) = xo, cand
+        g = _global_step(data, _rhs(data, cs, sn), xk, x)
+        step = None
+        if accelerate:
+            gv, fv = g[solved].ravel(), (g - x)[solved].ravel()
+            if last is not None:
+                d_g.append(gv - last[0])
+                d_f.append(fv - last[1])
+                del d_g[:-accelerate], d_f[:-accelerate]
+            last = (gv, fv)
+            if d_f:
+                gamma = np.linalg.lstsq(np.stack(d_f, axis=1), fv, rcond=None)[0]
+                xa = g.copy()
+                xa[solved] = (gv - np.stack(d_g, axis=1) @ gamma).reshape(-1, 2)
+                cand = _local_step(data, xa)
+                if np.isfinite(cand[2]) and cand[2] <= energies[-1]:
+                    step = (xa, *cand)
+                else:  # restart from the plain step
+                    d_g.clear()
+                    d_f.clear()
+                    last = None
+        if step is None:
+            step = (g, *_local_step(data, g))
+        x, cs, sn, e = step
         energies.append(e)
         if tol > 0 and energies[-2] - e <= tol * max(energies[-2], 1e-300):
             break
@@ -549,8 +594,9 @@ class DeformResult:
         Connected pieces without a handle or fixed vertex, moved rigidly with the
         deformed part nearest to them (:func:`arap_solve`).
     carried_vertices : int
-        Vertices of the thin strips around isolated strokes re-placed after the solve
-        (:func:`carry_strips`).
+        Sub-resolution vertices (clusters closer than the resolution width, strip
+        vertices along the strokes) slaved to the resolved ones in the solve
+        (:mod:`alphacontours.arap_reduce`).
     """
 
     strokes: list[np.ndarray]
@@ -609,13 +655,15 @@ def deform_sketch(
     fixed: Any = (),
     *,
     fill_holes: bool = False,
-    iterations: int = 30,
+    iterations: int = 50,
     energy: str = "spokes",
     laplacian: str = "intrinsic",
     initial: Any = "harmonic",
     radius: float | None = None,
     mesh: SketchMesh | None = None,
     mesh_kw: dict | None = None,
+    resolution: float | None = None,
+    accelerate: int = 5,
 ) -> DeformResult:
     """Deform a sketch with ARAP on its triangulated shape (paper Fig. 22).
 
@@ -651,6 +699,11 @@ def deform_sketch(
         A mesh of ``shape`` (of the filled shape with ``fill_holes``) to reuse.
     mesh_kw : dict, optional
         Options of :func:`~alphacontours.mesh.triangulate_shape`.
+    resolution : float, optional
+        Resolution width of :func:`arap_precompute` (sketch units; default 4e-5 of the
+        diagonal; 0: every vertex solved for).
+    accelerate : int, default 5
+        Anderson acceleration of :func:`arap_solve` (0: plain local-global iterations).
 
     Returns
     -------
@@ -729,11 +782,16 @@ def deform_sketch(
                 f"{mesh.vertices[uniq[j]].tolist()} with different targets {tj.tolist()}"
             )
     t0 = time.perf_counter()
-    data = arap_precompute(mesh, uniq, energy=energy, laplacian=laplacian)
+    data = arap_precompute(mesh, uniq, energy=energy, laplacian=laplacian, resolution=resolution)
     timings["precompute"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     x, energies = arap_solve(
-        data, targets[first], iterations, initial=initial, return_energies=True
+        data,
+        targets[first],
+        iterations,
+        initial=initial,
+        return_energies=True,
+        accelerate=accelerate,
     )
     carried = data.reduction.n_slaves if data.reduction is not None else 0
     timings["solve"] = time.perf_counter() - t0
@@ -753,80 +811,6 @@ def deform_sketch(
         floating_pieces=len(data.floating),
         carried_vertices=carried,
     )
-
-
-def carry_strips(mesh: Any, x: np.ndarray, keep: Any = ()) -> tuple[np.ndarray, int]:
-    """Carry the vertices that hug a stroke sample rigidly with it.
-
-    The manifold fix leaves the contour ~1e-5 of the bounding box from an isolated
-    stroke, and samples of different strokes can lie 1e-7 of it apart; ARAP has almost
-    no stiffness at that scale, and a deformation of the order of the sketch flips some
-    of those thin triangles. The vertices closer than the neck width
-    (:data:`~alphacontours.necks.NECK_WIDTH` times the bounding-box diagonal, 4e-5) are
-    grouped (connected through such pairs); in each group with a stroke sample, every
-    other vertex is placed at the sample's deformed position plus its rest offset
-    turned by the sample's rotation (the best rotation of the sample's mesh edges). A
-    group with a constrained vertex follows that vertex instead. The strips keep their
-    width and follow their strokes; nothing moves by more than the neck width from the
-    ARAP solution's shape.
-
-    Parameters
-    ----------
-    mesh : SketchMesh
-    x : (V, 2) array
-        Deformed positions.
-    keep : sequence of int
-        Vertices not to move (the constrained ones).
-
-    Returns
-    -------
-    x : (V, 2) float64 array
-    moved : int
-        Number of vertices re-placed.
-    """
-    from scipy.sparse.csgraph import connected_components
-    from scipy.spatial import cKDTree
-
-    from .necks import NECK_WIDTH
-
-    p = np.asarray(mesh.vertices, dtype=np.float64)
-    n = len(p)
-    stroke = np.zeros(n, dtype=bool)
-    if mesh.stroke_vertices:
-        stroke[np.concatenate([np.asarray(s, dtype=np.int64) for s in mesh.stroke_vertices])] = True
-    if n == 0 or not stroke.any():
-        return x, 0
-    width = NECK_WIDTH * float(np.hypot(*(p.max(axis=0) - p.min(axis=0))))
-    pairs = cKDTree(p).query_pairs(width, output_type="ndarray")
-    if len(pairs) == 0:
-        return x, 0
-    g = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-    _, group = connected_components(g, directed=False)
-    fixed = np.zeros(n, dtype=bool)
-    fixed[np.asarray(keep, dtype=np.int64)] = True
-    # the leader of each group: a constrained vertex, else a stroke sample (lowest index)
-    rank = np.where(fixed, 0, np.where(stroke, 1, 2))
-    order = np.lexsort((np.arange(n), rank, group))
-    first = np.r_[True, group[order][1:] != group[order][:-1]]
-    leader = np.full(group.max() + 1, -1)
-    leader[group[order][first]] = order[first]
-    lead = leader[group]
-    ids = np.flatnonzero((lead != np.arange(n)) & (rank[lead] < 2) & ~fixed)
-    if len(ids) == 0:
-        return x, 0
-    q = lead[ids]
-    t = np.asarray(mesh.triangles, dtype=np.int64)
-    ei = np.concatenate([t[:, 0], t[:, 1], t[:, 2], t[:, 1], t[:, 2], t[:, 0]])
-    ej = np.concatenate([t[:, 1], t[:, 2], t[:, 0], t[:, 0], t[:, 1], t[:, 2]])
-    e, d = p[ei] - p[ej], x[ei] - x[ej]
-    tr = np.bincount(ei, weights=e[:, 0] * d[:, 0] + e[:, 1] * d[:, 1], minlength=n)
-    sk = np.bincount(ei, weights=e[:, 0] * d[:, 1] - e[:, 1] * d[:, 0], minlength=n)
-    theta = np.arctan2(sk, tr)
-    off = p[ids] - p[q]
-    c, s = np.cos(theta[q]), np.sin(theta[q])
-    x = np.array(x, dtype=np.float64)
-    x[ids] = x[q] + np.c_[c * off[:, 0] - s * off[:, 1], s * off[:, 0] + c * off[:, 1]]
-    return x, len(ids)
 
 
 def read_handles(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray, float | None]:

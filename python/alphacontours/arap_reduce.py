@@ -322,9 +322,7 @@ def orient_slaves(red: Reduction, rest: Any, triangles: Any, x: np.ndarray) -> n
     if len(red.edge_slaves):
         a, b = red.edge_a, red.edge_b
         u = x[b] - x[a]
-        x[red.edge_slaves] = (
-            x[a] + red.edge_lam[:, None] * u + red.edge_d[:, None] * _perp_unit(u)
-        )
+        x[red.edge_slaves] = x[a] + red.edge_lam[:, None] * u + red.edge_d[:, None] * _perp_unit(u)
         s, lead = s_all[after], l_all[after]
         if len(s):
             k = np.searchsorted(red.edge_slaves, lead)

@@ -53,9 +53,9 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--iterations",
         type=int,
-        default=30,
+        default=50,
         metavar="N",
-        help="local-global iterations (default 30)",
+        help="local-global iterations, Anderson-accelerated (default 50)",
     )
     p.add_argument(
         "--energy",
