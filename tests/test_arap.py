@@ -154,7 +154,7 @@ def test_subresolution_vertices_are_slaved_and_turned():
     from alphacontours.arap_reduce import subresolution_reduction
     from alphacontours.necks import thin_triangles
 
-    shape, xs = strip_shape()
+    shape, _xs = strip_shape()
     mesh = shape.triangulate()
     v = mesh.vertices
     fixed = np.flatnonzero(v[:, 0] < 1e-9)
