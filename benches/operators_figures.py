@@ -29,7 +29,8 @@ from alphacontours.fields_plot import (
 )
 from alphacontours.harmonic import harmonic_interpolation
 from alphacontours.heat import heat
-from alphacontours.operators import eigenpairs, laplacian_and_mass
+from alphacontours.operators import eigenpairs
+from alphacontours.operators import laplacian as laplacian_and_mass
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = (
@@ -137,8 +138,8 @@ def arap_pictures(name: str) -> None:
         print(
             f"{name} ARAP ({tag}): energy {e[0]:.4g} -> {e[-1]:.4g}, largest rise "
             f"{max(np.diff(e).max(), 0):.3g}, flipped {res.flipped}/{res.mesh.n_triangles}, "
-            f"pieces without a handle {res.floating_pieces}, strip vertices carried "
-            f"{res.carried_vertices}"
+            f"pieces without a handle {res.floating_pieces}, sub-resolution vertices "
+            f"{res.carried_vertices}, {len(e) - 1} iterations"
         )
         save(
             deform_figure(res, title=f"{name}: ARAP ({tag})"),
@@ -149,8 +150,13 @@ def arap_pictures(name: str) -> None:
 if __name__ == "__main__":
     warnings.simplefilter("ignore")
     OUT.mkdir(exist_ok=True)
+    if os.environ.get("ONLY") == "arap":  # ONLY=arap: the ARAP pictures alone
+        arap_pictures("Rabbit_05.svg")
+        arap_pictures("Witch_08.svg")
+        sys.exit(0)
     modes("Art_freeform_DR_05_norm_full.svg")
     modes("fish.svg", k=3)
     heat_pictures("fish.svg")
     harmonic_pictures("Penguin.svg")
     arap_pictures("Rabbit_05.svg")
+    arap_pictures("Witch_08.svg")

@@ -351,10 +351,7 @@ def fig22_handles(shape):
 )
 def test_corpus_deformation(shared, name, fills):
     """Energy non-increasing (up to round-off of the sketch's scale), pieces without a
-    handle carried along, strokes carried without flipped triangles (Rabbit: only
-    needles thinner than the neck width flip, 1e-4 units against 1.3)."""
-    from alphacontours.necks import thin_triangles
-
+    handle carried along, strokes carried without flipped triangles."""
     shape = ac_load(shared / "sketches/alphacontours-paper" / name)
     handles, fixed, radius, diag = fig22_handles(shape)
     for fill in fills:
@@ -364,11 +361,7 @@ def test_corpus_deformation(shared, name, fills):
         t, x = res.mesh.triangles, res.vertices
         e1, e2 = x[t[:, 1]] - x[t[:, 0]], x[t[:, 2]] - x[t[:, 0]]
         flipped = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0] <= 0
-        assert res.flipped == int(flipped.sum())
-        if name == "Rabbit_05.svg":
-            assert res.flipped <= 3 and np.all(thin_triangles(res.mesh)[flipped])
-        else:
-            assert res.flipped == 0
+        assert res.flipped == int(flipped.sum()) == 0
         # every piece without a handle moved rigidly (same pairwise distances)
         if res.floating_pieces:
             data = arap_precompute(res.mesh, res.handle_vertices[:1])
@@ -378,6 +371,52 @@ def test_corpus_deformation(shared, name, fills):
                     q = x[piece]
                     d0 = np.hypot(*(p - p[0]).T)
                     np.testing.assert_allclose(np.hypot(*(q - q[0]).T), d0, atol=1e-6 * diag)
+
+
+def side_handles(shape):
+    """The leftmost stroke sample moved up by 0.2 x the diagonal, the rightmost fixed
+    (``benches/arap_flips.py --rules side``)."""
+    pts = np.concatenate([s for s in shape.strokes if len(s)])
+    x0, y0, x1, y1 = shape.bbox
+    diag = float(np.hypot(x1 - x0, y1 - y0))
+    left, right = pts[np.argmin(pts[:, 0])], pts[np.argmax(pts[:, 0])]
+    return [(left, left + np.array([0.0, -0.2 * diag]))], [right], 3.0 * shape.step
+
+
+@pytest.mark.shared
+@pytest.mark.parametrize(
+    "path",
+    [
+        "alphacontours-paper/Rabbit_05.svg",
+        "alphacontours-paper/Witch_08.svg",
+        "alphacontours-paper/Kettle_simp.svg",
+        "strokestrip-examples/lady_SA_cluster.scap",
+        "tu-berlin/161.svg",
+    ],
+)
+def test_no_flipped_triangles(shared, path):
+    """Flipped triangles (signed area <= 0 after the deformation) on sketches that had
+    them before the sub-resolution vertices were slaved (holes kept: 2, 6, 0, 8 and 22
+    flips with the Fig. 22 handles; 1, 1, 6, 3 and 8 with the side handles), holes
+    kept and filled; and the resolution=0 discretisation still flips there, so the
+    count is not vacuous."""
+    shape = ac_load(shared / "sketches" / path)
+    handles, fixed, radius, _ = fig22_handles(shape)
+    sides = side_handles(shape)
+    plain = 0
+    for h, f, r in ((handles, fixed, radius), sides):
+        for fill in (False, True):
+            res = deform_sketch(shape, h, f, radius=r, fill_holes=fill)
+            t, x = res.mesh.triangles, res.vertices
+            e1, e2 = x[t[:, 1]] - x[t[:, 0]], x[t[:, 2]] - x[t[:, 0]]
+            assert int(np.sum(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0] <= 0)) == 0, (h, fill)
+            for s, ids in zip(res.strokes, res.mesh.stroke_vertices):
+                np.testing.assert_array_equal(s, x[ids])  # samples are mesh vertices
+            E = res.energies
+            assert np.all(np.diff(E) <= 1e-9 * E[0]) and E[-1] < 0.5 * E[0]
+    for h, f, r in ((handles, fixed, radius), sides):
+        plain += deform_sketch(shape, h, f, radius=r, resolution=0, accelerate=0).flipped
+    assert plain > 0
 
 
 def ac_load(path):
