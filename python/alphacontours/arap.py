@@ -142,6 +142,7 @@ class ArapData:
     _free_r: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
     _known_r: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
     _solved: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
+    _P_solved: sp.csr_matrix = field(repr=False, default=None)  # type: ignore[assignment]
 
     @property
     def known(self) -> np.ndarray:
@@ -263,6 +264,7 @@ def arap_precompute(
             "_free_r": free_r,
             "_known_r": known_r,
             "_solved": has[comp],
+            "_P_solved": P[has[comp]].tocsr(),
         }
     return ArapData(
         rest=v,
@@ -378,8 +380,10 @@ def _project(
     assert red is not None
     s = data._solved
     off = red.offsets if off is None else off
+    if s.all():
+        return red.P @ y + off
     x = np.array(x, dtype=np.float64)
-    x[s] = (red.P[s] @ y) + off[s]
+    x[s] = (data._P_solved @ y) + off[s]
     return x
 
 

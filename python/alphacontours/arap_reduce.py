@@ -83,6 +83,7 @@ class Reduction:
     edge_b: np.ndarray
     edge_lam: np.ndarray
     edge_d: np.ndarray
+    _orient_cache: Any = None
 
     @property
     def n_slaves(self) -> int:
@@ -278,6 +279,26 @@ def subresolution_reduction(
     )
 
 
+def _orient_plan(red: Reduction, t: np.ndarray, n: int) -> tuple:
+    """What :func:`orient_slaves` needs of the mesh, computed once: the clusters led by
+    a resolved vertex (slaves, leaders, cluster ids, the mesh edges leaving them) and
+    the members of groups that follow a strip vertex."""
+    s_all, l_all = red.cluster_slaves, red.cluster_leaders
+    is_edge = np.zeros(n, dtype=bool)
+    is_edge[red.edge_slaves] = True
+    after = is_edge[l_all]
+    s, lead = s_all[~after], l_all[~after]
+    cid = np.full(n, -1, dtype=np.int64)
+    leaders, inv = np.unique(lead, return_inverse=True)
+    cid[leaders] = np.arange(len(leaders))
+    cid[s] = inv.ravel()
+    e = _mesh_edges(t)
+    i = np.concatenate([e[:, 0], e[:, 1]])
+    j = np.concatenate([e[:, 1], e[:, 0]])
+    out = (cid[i] >= 0) & (cid[i] != cid[j])  # edges leaving a cluster
+    return s, lead, cid, i[out], j[out], len(leaders), s_all[after], l_all[after]
+
+
 def orient_slaves(red: Reduction, rest: Any, triangles: Any, x: np.ndarray) -> np.ndarray:
     """Turn the slaves' offsets with the deformation (see the module docstring).
 
@@ -298,23 +319,11 @@ def orient_slaves(red: Reduction, rest: Any, triangles: Any, x: np.ndarray) -> n
     t = np.asarray(triangles, dtype=np.int64)
     n = len(p)
     x = np.array(x, dtype=np.float64)
-    s_all, l_all = red.cluster_slaves, red.cluster_leaders
-    is_edge = np.zeros(n, dtype=bool)
-    is_edge[red.edge_slaves] = True
-    after = is_edge[l_all]  # members of a group that follows a strip vertex's frame
-    s, lead = s_all[~after], l_all[~after]
+    if red._orient_cache is None:
+        red._orient_cache = _orient_plan(red, t, n)
+    s, lead, cid, i, j, k, s_after, l_after = red._orient_cache
     if len(s):
-        cid = np.full(n, -1, dtype=np.int64)
-        leaders, inv = np.unique(lead, return_inverse=True)
-        cid[leaders] = np.arange(len(leaders))
-        cid[s] = inv.ravel()
-        e = _mesh_edges(t)
-        i = np.concatenate([e[:, 0], e[:, 1]])
-        j = np.concatenate([e[:, 1], e[:, 0]])
-        out = (cid[i] >= 0) & (cid[i] != cid[j])  # edges leaving a cluster
-        i, j = i[out], j[out]
         ep, ex = p[j] - p[i], x[j] - x[i]
-        k = len(leaders)
         tr = np.bincount(cid[i], weights=ep[:, 0] * ex[:, 0] + ep[:, 1] * ex[:, 1], minlength=k)
         sk = np.bincount(cid[i], weights=ep[:, 0] * ex[:, 1] - ep[:, 1] * ex[:, 0], minlength=k)
         th = np.arctan2(sk, tr)  # 0 for a cluster without edges out (tr = sk = 0)
@@ -323,7 +332,7 @@ def orient_slaves(red: Reduction, rest: Any, triangles: Any, x: np.ndarray) -> n
         a, b = red.edge_a, red.edge_b
         u = x[b] - x[a]
         x[red.edge_slaves] = x[a] + red.edge_lam[:, None] * u + red.edge_d[:, None] * _perp_unit(u)
-        s, lead = s_all[after], l_all[after]
+        s, lead = s_after, l_after
         if len(s):
             k = np.searchsorted(red.edge_slaves, lead)
             ur, ud = p[b[k]] - p[a[k]], x[b[k]] - x[a[k]]
