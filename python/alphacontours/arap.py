@@ -42,6 +42,16 @@ rigid motion that best fits the deformation of the solved vertices nearest to it
 it follows the drawing around it (:attr:`ArapData.floating`,
 :attr:`DeformResult.floating_pieces`).
 
+Sub-resolution vertices and convergence (issue 12)
+--------------------------------------------------
+The vertices closer than the resolution width (4e-5 of the diagonal) to the resolved
+geometry are slaved to it (:mod:`alphacontours.arap_reduce`): ``x = P y + o``, the
+global step minimises over the affine space through the current iterate (``P^T L P``
+factorised once), the offsets are turned into the current frames when that does not
+raise the energy. Without it, the thin triangles those vertices span flipped (their
+relative positions cost ``~eps^2``). ``accelerate`` adds Anderson acceleration with an
+energy safeguard. Both keep every step non-increasing.
+
 Why the energy rose before (issue 12)
 -------------------------------------
 With the plain cotangent Laplacian of the default meshes, pieces joined to the handles
