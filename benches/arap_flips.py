@@ -80,6 +80,7 @@ def run(shape: ac.SketchShape, rule: str, fill: bool) -> dict:
         "e0": float(e[0]),
         "e1": float(e[-1]),
         "rise": float(max(np.diff(e).max(), 0.0)) if len(e) > 1 else 0.0,
+        "scale": float(max(e[0], 1e-12 * (p.max(axis=0) - p.min(axis=0)) @ (p.max(0) - p.min(0)))),
         "floating": r.floating_pieces,
         "slaved": r.carried_vertices,
         "seconds": seconds,
@@ -120,12 +121,13 @@ def main() -> None:
                 runs += 1
                 flips += s["flipped"]
                 seconds += s["seconds"]
-                worst_rise = max(worst_rise, s["rise"] / max(s["e0"], 1e-300))
+                worst_rise = max(worst_rise, s["rise"] / s["scale"])
                 if not args.corpus or s["flipped"]:
                     print(line(name, rule, fill, s), flush=True)
     print(
         f"{runs} runs on {len(files)} sketches: {flips} flipped triangles in all; largest "
-        f"energy rise {worst_rise:.2g} of the first energy; deform_sketch {seconds:.1f} s"
+        f"energy rise {worst_rise:.2g} of max(first energy, 1e-12 diagonal^2); "
+        f"deform_sketch {seconds:.1f} s"
     )
 
 
