@@ -6,7 +6,7 @@
 //! (noding + constrained Delaunay triangulation + faces), ball (empty-ball test), contours
 //! (boundary walk + manifold fix), and the whole pipeline.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use alphacontours::alpha::automatic_alpha;
@@ -20,7 +20,7 @@ use alphacontours::manifold::manifold_fix;
 use alphacontours::options::{BallDistance, GapRule, GapTargets};
 use alphacontours::preprocess::{preprocess, PreprocessOptions};
 use alphacontours::snap::snap_curves;
-use alphacontours::{alpha_contours, ShapeOptions};
+use alphacontours::{alpha_contours, alpha_contours_from_curves, ShapeOptions};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 
 /// A deterministic generated sketch: `n_strokes` wiggly open strokes and a block of
@@ -88,10 +88,16 @@ fn prepare(name: &str, strokes: Vec<Stroke>) -> Prepared {
     }
 }
 
+/// The shared data directory: `ALPHACONTOURS_SHARED`, else `../shared` next to the checkout.
+fn shared_dir() -> PathBuf {
+    std::env::var_os("ALPHACONTOURS_SHARED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared"))
+}
+
 fn inputs() -> Vec<Prepared> {
     let mut v = Vec::new();
-    let shared =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/sketches/alphacontours-paper");
+    let shared = shared_dir().join("sketches/alphacontours-paper");
     for f in [
         "Art_freeform_DR_05_norm_full.svg",
         "Toucan.svg",
@@ -191,7 +197,14 @@ fn scaling(c: &mut Criterion) {
         let strokes = generated_sketch(n_strokes, size, 11);
         let mut opts = ShapeOptions::default();
         opts.preprocess.step = alphacontours::preprocess::Step::Absolute(size * 0.004 * 0.5);
-        let shape = alpha_contours(&strokes, &opts).unwrap();
+        // (the largest generated sketch crosses itself more often than the core accepts)
+        let shape = match alpha_contours(&strokes, &opts) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("scaling, {n_strokes} strokes: skipped ({e})");
+                continue;
+            }
+        };
         let n: usize = shape.strokes.iter().map(|c| c.len()).sum();
         g.bench_function(BenchmarkId::new("pipeline", format!("{n} samples")), |b| {
             b.iter(|| alpha_contours(&strokes, &opts).unwrap())
@@ -200,5 +213,85 @@ fn scaling(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, stages, scaling);
+/// The original code's preprocessed curves and alpha of a reference sketch
+/// (`reference/original_cpp/alphacontours-paper__NAME.json`), if present.
+fn reference_curves(name: &str) -> Option<(Vec<Polyline>, f64)> {
+    let p = shared_dir()
+        .join("reference/original_cpp")
+        .join(format!("alphacontours-paper__{name}.json"));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p).ok()?).ok()?;
+    let alpha = v.get("alpha")?.as_f64()?;
+    let curves = v
+        .get("curves")?
+        .as_array()?
+        .iter()
+        .map(|c| {
+            c.as_array()
+                .into_iter()
+                .flatten()
+                .filter_map(|p| Some([p.get(0)?.as_f64()?, p.get(1)?.as_f64()?]))
+                .collect()
+        })
+        .collect();
+    Some((curves, alpha))
+}
+
+/// Like for like (`benches/delaunay_floor.py`): the original's curves at its alpha, as
+/// `alpha_contours(curves, alpha=alpha, preprocess=False)`, stage by stage:
+/// `cargo bench --bench stages -- like_for_like`. DR_05 (the densest) and dancer2 (the
+/// median sample count of the reference sketches).
+fn like_for_like(c: &mut Criterion) {
+    let mut g = c.benchmark_group("like_for_like");
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(3))
+        .warm_up_time(Duration::from_millis(500));
+    for name in ["Art_freeform_DR_05_norm_full", "dancer2"] {
+        let Some((curves, alpha)) = reference_curves(name) else {
+            eprintln!("no reference curves for {name}: skipped");
+            continue;
+        };
+        let opts = ShapeOptions {
+            alpha: Some(alpha),
+            ..Default::default()
+        };
+        let diag = bbox_diagonal(&curves);
+        let tol = 1e-9 * diag;
+        // as the pipeline: snapped, intersections inserted, snapped again
+        let mut snapped = curves.clone();
+        snap_curves(&mut snapped, tol);
+        let mut noded = insert_intersections(&snapped);
+        snap_curves(&mut noded, tol);
+        let n: usize = noded.iter().map(|c| c.len()).sum();
+        let id = |stage: &str| BenchmarkId::new(stage, format!("{name} ({n} samples)"));
+        g.bench_function(id("intersections"), |b| {
+            b.iter(|| insert_intersections(&curves))
+        });
+        let rule = (GapRule::PerComponent, GapTargets::Continuous);
+        g.bench_function(id("gaps"), |b| {
+            b.iter(|| gap_segments(&noded, alpha, rule.0, rule.1))
+        });
+        let gaps = gap_segments(&noded, alpha, rule.0, rule.1);
+        g.bench_function(id("arrangement"), |b| {
+            b.iter(|| Arrangement::build_noded(&noded, &gaps, tol).unwrap())
+        });
+        let arr = Arrangement::build_noded(&noded, &gaps, tol).unwrap();
+        g.bench_function(id("ball"), |b| {
+            b.iter(|| empty_ball_test(&arr, alpha, BallDistance::Segments).unwrap())
+        });
+        let t = empty_ball_test(&arr, alpha, BallDistance::Segments).unwrap();
+        g.bench_function(id("contours"), |b| {
+            b.iter(|| boundary_cycles(&arr, &t.exterior, &noded).unwrap())
+        });
+        let cycles = boundary_cycles(&arr, &t.exterior, &noded).unwrap();
+        g.bench_function(id("manifold"), |b| {
+            b.iter(|| manifold_fix(&arr, &cycles, 1e-5 * diag).unwrap())
+        });
+        g.bench_function(id("pipeline"), |b| {
+            b.iter(|| alpha_contours_from_curves(curves.clone(), &opts).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, stages, scaling, like_for_like);
 criterion_main!(benches);
