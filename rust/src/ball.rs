@@ -32,7 +32,6 @@
 //! Faces of area below `pi alpha^2` cannot contain such a disc and are skipped (an exact
 //! shortcut, not an approximation). The unbounded face is exterior by definition.
 
-use rstar::primitives::Line;
 use rstar::{PointDistance, RTree};
 use spade::handles::FixedVertexHandle;
 use spade::Triangulation;
@@ -42,10 +41,6 @@ use crate::geom::{Point, Polyline};
 use crate::options::BallDistance;
 use crate::preprocess::EdgeSpan;
 use crate::Result;
-
-/// Constraint segments from which the segment R-tree is built on a helper thread while the
-/// candidates are located (below, the wait for the thread can exceed the work).
-const PARALLEL_MIN_SEGMENTS: usize = 10_000;
 
 /// Result of the empty-ball test.
 #[derive(Debug, Clone, Default)]
@@ -273,60 +268,42 @@ pub fn empty_ball_test_with_input(
     // the input.
     let keep2 = (alpha - dev).max(0.0).powi(2);
     let margin = 0.5 * spacing;
-    // The R-tree of the segments is built (on a helper thread on large sketches) while the
-    // candidates (the circumcentres with radius >= alpha) are located in the arrangement.
-    let parallel = constraint_segs.len() >= PARALLEL_MIN_SEGMENTS;
-    let (tree, located) = crate::concurrent::join(
-        parallel,
-        move || {
-            let segs: Vec<Line<[f64; 2]>> = constraint_segs
-                .into_iter()
-                .map(|[a, b]| Line::new(a, b))
-                .collect();
-            RTree::bulk_load(segs)
-        },
-        || {
-            // (face, circumcentre, squared circumradius) of every candidate in a face that is
-            // tested, in the triangulation's order
-            let mut located: Vec<(u32, [f64; 2], f64)> = Vec::new();
-            for f in dt.inner_faces() {
-                let [a, _, _] = f.positions();
-                let c = f.circumcenter();
-                if !(c.x.is_finite() && c.y.is_finite()) {
-                    continue;
-                }
-                let r2 = (c.x - a.x).powi(2) + (c.y - a.y).powi(2);
-                // The segment clearance never exceeds the distance to the nearest vertex (the
-                // circumradius), in particular near the face's medial-axis maximum: only
-                // Voronoi vertices with circumradius >= alpha can certify the face, so prune
-                // the others.
-                if r2 < alpha2 {
-                    let local = input
-                        .and_then(|g| g.local)
-                        .map_or(dev, |l| l.near([c.x, c.y]));
-                    if r2 < keep2 || r2.sqrt() + local.min(dev) < alpha {
-                        continue;
-                    }
-                }
-                // walk hint: the arrangement vertex at the same position as the site
-                let mut hint =
-                    FixedVertexHandle::from_index(f.vertices()[0].data().vertex as usize);
-                let Some(face) = arr.locate([c.x, c.y], &mut hint) else {
-                    continue;
-                };
-                if candidate_face[face as usize] {
-                    located.push((face, [c.x, c.y], r2));
-                }
+    // (face, circumcentre, squared circumradius) of every candidate in a face that is
+    // tested, in the triangulation's order
+    let mut located: Vec<(u32, [f64; 2], f64)> = Vec::new();
+    for f in dt.inner_faces() {
+        let [a, _, _] = f.positions();
+        let c = f.circumcenter();
+        if !(c.x.is_finite() && c.y.is_finite()) {
+            continue;
+        }
+        let r2 = (c.x - a.x).powi(2) + (c.y - a.y).powi(2);
+        // The segment clearance never exceeds the distance to the nearest vertex (the
+        // circumradius), in particular near the face's medial-axis maximum: only
+        // Voronoi vertices with circumradius >= alpha can certify the face, so prune
+        // the others.
+        if r2 < alpha2 {
+            let local = input
+                .and_then(|g| g.local)
+                .map_or(dev, |l| l.near([c.x, c.y]));
+            if r2 < keep2 || r2.sqrt() + local.min(dev) < alpha {
+                continue;
             }
-            located
-        },
-    );
+        }
+        // walk hint: the arrangement vertex at the same position as the site
+        let mut hint = FixedVertexHandle::from_index(f.vertices()[0].data().vertex as usize);
+        let Some(face) = arr.locate([c.x, c.y], &mut hint) else {
+            continue;
+        };
+        if candidate_face[face as usize] {
+            located.push((face, [c.x, c.y], r2));
+        }
+    }
+    // The distance to the segments (exact: the nearest segment's distance, see
+    // `crate::nearest`), for the few candidates that need it.
+    let segments = crate::nearest::SegmentDistance::new(constraint_segs);
     let n_located = located.len();
-    let clearance = |p: [f64; 2]| -> f64 {
-        tree.nearest_neighbor(&p)
-            .map(|l| l.distance_2(&p).sqrt())
-            .unwrap_or(f64::INFINITY)
-    };
+    let clearance = |p: [f64; 2]| -> f64 { segments.distance(p) };
     // Near-threshold candidates of each undecided face, refined afterwards.
     let mut near: Vec<Vec<(f64, [f64; 2])>> = vec![Vec::new(); nf];
     for &(face, p, r2) in &located {

@@ -48,6 +48,7 @@ pub mod io;
 pub mod manifold;
 pub mod memory;
 pub mod mesh;
+mod nearest;
 pub mod options;
 pub mod parallel;
 pub mod pipeline;

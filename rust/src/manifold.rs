@@ -12,8 +12,8 @@
 //! non-incident boundary edge, the incident edge lengths, and the distance of any vertex
 //! to a nearby edge incident to `v`), so that moved edges cannot reach other edges.
 
-use rstar::primitives::{GeomWithData, Line};
-use rstar::{PointDistance, RTree, AABB};
+use rstar::primitives::Line;
+use rstar::PointDistance;
 use spade::handles::FixedVertexHandle;
 use spade::Triangulation;
 
@@ -24,7 +24,6 @@ use crate::shape::Contour;
 use crate::stage::Stage;
 use crate::{Error, Result};
 
-type SegObj = GeomWithData<Line<[f64; 2]>, (u32, u32)>;
 
 /// The contours of the shape: the cycles of `boundary` (on the triangulation of `arr`)
 /// with every affected vertex occurrence moved by up to `eps_abs` (sketch units) into its
@@ -67,19 +66,18 @@ pub fn manifold_fix(
     // Offsets.
     let mut eps = vec![eps_abs; nv];
     if any {
-        let mut segs: Vec<SegObj> = Vec::new();
+        let mut segs: Vec<(Line<Point>, (u32, u32))> = Vec::new();
         for e in cdt.undirected_edges() {
             let d = e.as_directed();
             if boundary[d.fix().index()] || boundary[d.rev().fix().index()] {
                 let [a, b] = e.positions();
                 let (va, vb) = (d.from().fix().index() as u32, d.to().fix().index() as u32);
-                segs.push(GeomWithData::new(
-                    Line::new([a.x, a.y], [b.x, b.y]),
-                    (va, vb),
-                ));
+                segs.push((Line::new([a.x, a.y], [b.x, b.y]), (va, vb)));
             }
         }
-        let tree = RTree::bulk_load(segs);
+        // (the reductions below are minima: the order and repetition of the segments a
+        // query hands over do not matter)
+        let tree = crate::nearest::SegmentBoxes::new(segs);
         let reach = 4.0 * eps_abs;
         // (a) every affected vertex: distance to non-incident boundary edges and incident
         // edge lengths.
@@ -89,17 +87,14 @@ pub fn manifold_fix(
             }
             let p = pos(FixedVertexHandle::from_index(vi));
             let v32 = vi as u32;
-            let env =
-                AABB::from_corners([p[0] - reach, p[1] - reach], [p[0] + reach, p[1] + reach]);
-            for s in tree.locate_in_envelope_intersecting(&env) {
-                let (a, b) = s.data;
-                let l = s.geom();
+            let (lo, hi) = ([p[0] - reach, p[1] - reach], [p[0] + reach, p[1] + reach]);
+            tree.for_each_meeting(lo, hi, |l, (a, b)| {
                 if a == v32 || b == v32 {
                     eps[vi] = eps[vi].min(0.25 * dist(l.from, l.to));
                 } else {
                     eps[vi] = eps[vi].min(0.25 * l.distance_2(&p).sqrt());
                 }
-            }
+            });
         }
         // (b) any boundary vertex close to an edge: the edge's endpoints move less.
         for (vi, &cnt) in count.iter().enumerate() {
@@ -108,20 +103,18 @@ pub fn manifold_fix(
             }
             let p = pos(FixedVertexHandle::from_index(vi));
             let v32 = vi as u32;
-            let env =
-                AABB::from_corners([p[0] - reach, p[1] - reach], [p[0] + reach, p[1] + reach]);
-            for s in tree.locate_in_envelope_intersecting(&env) {
-                let (a, b) = s.data;
+            let (lo, hi) = ([p[0] - reach, p[1] - reach], [p[0] + reach, p[1] + reach]);
+            tree.for_each_meeting(lo, hi, |l, (a, b)| {
                 if a == v32 || b == v32 {
-                    continue;
+                    return;
                 }
-                let d = 0.25 * s.geom().distance_2(&p).sqrt();
+                let d = 0.25 * l.distance_2(&p).sqrt();
                 for w in [a as usize, b as usize] {
                     if affected[w] {
                         eps[w] = eps[w].min(d);
                     }
                 }
-            }
+            });
         }
     }
 
