@@ -33,8 +33,8 @@ use crate::snap::snap_curves_from;
 use crate::spatial::{point_key, point_map, PointMap};
 use crate::stage::Stage;
 use crate::{Error, Result};
-use rstar::primitives::{GeomWithData, Line};
-use rstar::{RTree, AABB};
+use rstar::primitives::Line;
+use rstar::{RTree, RTreeObject, AABB};
 
 /// Face id of the unbounded face.
 pub const UNBOUNDED: u32 = 0;
@@ -457,6 +457,21 @@ fn add_constraint(cdt: &mut Cdt, a: FixedVertexHandle, b: FixedVertexHandle) -> 
     })
 }
 
+/// A segment's index with its bounding box, computed once: rstar's bulk load compares
+/// boxes in every step of its selections, and a `Line` recomputes its box each time. The
+/// boxes (hence the tree and the order of its answers) are the same as the `Line`s'.
+struct BoxedSegment {
+    env: AABB<Point>,
+    data: usize,
+}
+
+impl RTreeObject for BoxedSegment {
+    type Envelope = AABB<Point>;
+    fn envelope(&self) -> AABB<Point> {
+        self.env
+    }
+}
+
 /// Gap segments per thread of [`node_segments`] (at least).
 const PARALLEL_MIN_SEGMENTS: usize = 4096;
 
@@ -472,11 +487,14 @@ const PARALLEL_MIN_SEGMENTS: usize = 4096;
 fn node_segments(segments: &[[Point; 2]], max_crossings: usize) -> Option<Vec<Polyline>> {
     use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-    let tree: RTree<GeomWithData<Line<[f64; 2]>, usize>> = RTree::bulk_load(
+    let tree: RTree<BoxedSegment> = RTree::bulk_load(
         segments
             .iter()
             .enumerate()
-            .map(|(i, s)| GeomWithData::new(Line::new(s[0], s[1]), i))
+            .map(|(i, s)| BoxedSegment {
+                env: Line::new(s[0], s[1]).envelope(),
+                data: i,
+            })
             .collect(),
     );
     let counted = AtomicUsize::new(0);
