@@ -61,7 +61,7 @@ pub(crate) struct SegmentGrid {
 }
 
 impl SegmentGrid {
-    /// The grid of `lines` (their indices), about one cell per two segments; `None` when
+    /// The grid of `lines` (their indices), about one cell per four segments; `None` when
     /// the segments are too long for the cells or too many.
     fn new(lines: &[Line<Point>]) -> Option<SegmentGrid> {
         let n = lines.len();
@@ -81,7 +81,7 @@ impl SegmentGrid {
         if !(w.is_finite() && h.is_finite()) {
             return None;
         }
-        let target = (n / 2).max(1) as f64;
+        let target = (n / 4).max(1) as f64;
         let mut cell = ((w * h) / target).sqrt();
         if !(cell > 0.0) {
             // collinear along an axis (or a single point)
@@ -109,6 +109,8 @@ impl SegmentGrid {
             start: vec![0; nx * ny + 1],
             ids: Vec::new(),
         };
+        // each segment's cell range, once (x0, y0, x1, y1)
+        let mut ranges: Vec<[u32; 4]> = Vec::with_capacity(n);
         let mut total = 0usize;
         for l in lines {
             let ((i0, j0), (i1, j1)) = g.cell_range(l);
@@ -116,22 +118,23 @@ impl SegmentGrid {
             if total > MAX_ENTRIES_PER_SEGMENT * n {
                 return None;
             }
+            ranges.push([i0 as u32, j0 as u32, i1 as u32, j1 as u32]);
             for j in j0..=j1 {
-                for i in i0..=i1 {
-                    g.start[j * nx + i + 1] += 1;
+                let row = j * nx + 1;
+                for c in &mut g.start[row + i0..=row + i1] {
+                    *c += 1;
                 }
             }
         }
         for c in 0..nx * ny {
             g.start[c + 1] += g.start[c];
         }
-        let mut fill = g.start.clone();
+        let mut fill: Vec<u32> = g.start[..nx * ny].to_vec();
         g.ids = vec![0; total];
-        for (id, l) in lines.iter().enumerate() {
-            let ((i0, j0), (i1, j1)) = g.cell_range(l);
-            for j in j0..=j1 {
-                for i in i0..=i1 {
-                    let f = &mut fill[j * nx + i];
+        for (id, r) in ranges.iter().enumerate() {
+            for j in r[1] as usize..=r[3] as usize {
+                let row = j * nx;
+                for f in &mut fill[row + r[0] as usize..=row + r[2] as usize] {
                     g.ids[*f as usize] = id as u32;
                     *f += 1;
                 }
@@ -142,7 +145,8 @@ impl SegmentGrid {
 
     fn cell_of(&self, v: f64, k: usize) -> usize {
         let n = if k == 0 { self.nx } else { self.ny };
-        (((v - self.origin[k]) / self.cell).floor().max(0.0) as usize).min(n - 1)
+        // (`as` truncates, which is the floor of a non-negative value; NaN gives 0)
+        (((v - self.origin[k]) / self.cell).max(0.0) as usize).min(n - 1)
     }
 
     /// The cells of the segment's bounding box.
