@@ -24,7 +24,6 @@ use crate::shape::Contour;
 use crate::stage::Stage;
 use crate::{Error, Result};
 
-
 /// The contours of the shape: the cycles of `boundary` (on the triangulation of `arr`)
 /// with every affected vertex occurrence moved by up to `eps_abs` (sketch units) into its
 /// exterior wedge; exterior contours counter-clockwise, holes clockwise.

@@ -249,7 +249,12 @@ impl<T: Copy> SegmentBoxes<T> {
     }
 
     /// Call `f(segment, data)` for the segments whose box meets `[lo, hi]`.
-    pub(crate) fn for_each_meeting(&self, lo: Point, hi: Point, mut f: impl FnMut(&Line<Point>, T)) {
+    pub(crate) fn for_each_meeting(
+        &self,
+        lo: Point,
+        hi: Point,
+        mut f: impl FnMut(&Line<Point>, T),
+    ) {
         let env = AABB::from_corners(lo, hi);
         match self {
             SegmentBoxes::Tree(t) => {
@@ -315,10 +320,18 @@ mod tests {
         assert!(matches!(idx, SegmentDistance::Grid(..)));
         for _ in 0..3000 {
             let p = [rnd() * 300.0 - 50.0, rnd() * 200.0 - 50.0];
-            assert_eq!(idx.distance(p).to_bits(), brute(&segs, p).to_bits(), "{p:?}");
+            assert_eq!(
+                idx.distance(p).to_bits(),
+                brute(&segs, p).to_bits(),
+                "{p:?}"
+            );
         }
         for p in [[1e6, -1e6], [120.0, 40.0], [50.0, 50.0], [-1e300, 0.0]] {
-            assert_eq!(idx.distance(p).to_bits(), brute(&segs, p).to_bits(), "{p:?}");
+            assert_eq!(
+                idx.distance(p).to_bits(),
+                brute(&segs, p).to_bits(),
+                "{p:?}"
+            );
         }
     }
 
@@ -334,7 +347,10 @@ mod tests {
         let segs: Vec<(Line<Point>, u32)> = (0..2000)
             .map(|i| {
                 let a = [rnd() * 50.0, rnd() * 80.0];
-                (Line::new(a, [a[0] + rnd() - 0.5, a[1] + 2.0 * rnd() - 1.0]), i)
+                (
+                    Line::new(a, [a[0] + rnd() - 0.5, a[1] + 2.0 * rnd() - 1.0]),
+                    i,
+                )
             })
             .collect();
         let grid = SegmentBoxes::new(segs.clone());
@@ -362,7 +378,10 @@ mod tests {
 
     #[test]
     fn degenerate_inputs() {
-        assert_eq!(SegmentDistance::new(Vec::new()).distance([0.0, 0.0]), f64::INFINITY);
+        assert_eq!(
+            SegmentDistance::new(Vec::new()).distance([0.0, 0.0]),
+            f64::INFINITY
+        );
         // all on one horizontal line, all at one point
         for segs in [
             vec![[[0.0, 1.0], [5.0, 1.0]], [[7.0, 1.0], [9.0, 1.0]]],
