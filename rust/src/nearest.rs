@@ -83,7 +83,7 @@ impl SegmentGrid {
         }
         let target = (n / 4).max(1) as f64;
         let mut cell = ((w * h) / target).sqrt();
-        if !(cell > 0.0) {
+        if cell.is_nan() || cell <= 0.0 {
             // collinear along an axis (or a single point)
             cell = w.max(h) / target;
         }
