@@ -107,6 +107,13 @@ def main() -> int:
     ap.add_argument("--repeat", type=int, default=3, help="best of N (default 3)")
     ap.add_argument("--only", default=None, help="only sketches whose name contains this")
     ap.add_argument("--json", default=None, help="also write the rows to this JSON file")
+    ap.add_argument(
+        "--dump-curves",
+        default=None,
+        metavar="DIR",
+        help="write each sketch's curves as DIR/<name>_curves.m (the original's format, for "
+        "`cargo run --release --example profile -- DIR/<name>_curves.m ALPHA`) and exit",
+    )
     args = ap.parse_args()
     if not REF.is_dir():
         print(f"no reference data at {REF}: nothing to do")
@@ -114,6 +121,19 @@ def main() -> int:
     files = reference_files()
     if args.only:
         files = [f for f in files if args.only in f.name]
+    if args.dump_curves:
+        out = Path(args.dump_curves)
+        out.mkdir(parents=True, exist_ok=True)
+        for f in files:
+            ref = json.loads(f.read_text())
+            name = f.stem.split("__")[-1]
+            lines = [f"nCurves\n{len(ref['curves'])}\n"]
+            for i, c in enumerate(ref["curves"]):
+                flat = " ".join(repr(float(v)) for p in c for v in p)
+                lines.append(f"curve{i + 1}\n{len(c)}\n{flat}\n")
+            (out / f"{name}_curves.m").write_text("".join(lines))
+            print(f"{out / name}_curves.m  alpha {float(ref['alpha'])!r}")
+        return 0
     load0 = loadavg()
     cmd = "python benches/delaunay_floor.py" + "".join(f" {a}" for a in sys.argv[1:])
     print(
