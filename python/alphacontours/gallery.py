@@ -94,22 +94,43 @@ def _optional(module: str, name: str) -> Callable[..., Any] | None:
 
 
 class _Item:
-    """A sketch of the gallery with its lazily computed shape, mesh and step."""
+    """A sketch of the gallery with its lazily computed shape, mesh and step, and the
+    piece options (see :func:`run_gallery`)."""
 
-    def __init__(self, name: str, sketch: Any) -> None:
+    def __init__(
+        self,
+        name: str,
+        sketch: Any,
+        *,
+        fill_holes: bool | None = None,
+        keep: str = "all",
+        min_area: float | str = 0.0,
+    ) -> None:
         self.name = name
         self.sketch = sketch
+        self.fill_holes = fill_holes
+        self.keep = keep
+        self.min_area = min_area
         self._shape: Any = None
         self._mesh: Any = None
         self._filled: Any = None
         self._filled_mesh: Any = None
+
+    def select(self, shape: Any) -> Any:
+        """``shape`` with the item's ``keep`` and ``min_area`` (and its holes filled when
+        ``fill_holes`` is True): :func:`~alphacontours.pieces.select_pieces`."""
+        from .pieces import select_pieces
+
+        return select_pieces(
+            shape, fill_holes=self.fill_holes is True, keep=self.keep, min_area=self.min_area
+        )
 
     @property
     def shape(self) -> Any:
         if self._shape is None:
             from .sketch import alpha_contours
 
-            self._shape = alpha_contours(self.sketch)
+            self._shape = self.select(alpha_contours(self.sketch))
         return self._shape
 
     @property
@@ -120,18 +141,14 @@ class _Item:
 
     @property
     def filled(self) -> Any:
-        """The shape with every hole filled (the setup of the paper's Figs. 12 and 13)."""
+        """The shape of Figs. 12 and 13: every hole filled (the paper's setup), unless
+        ``fill_holes`` is False (then :attr:`shape`, holes kept)."""
         if self._filled is None:
             shape = self.shape
-            if shape.interiors:
-                from .commands._args import filled_exteriors
-                from .mesh import shape_from_polygons
+            if shape.interiors and self.fill_holes is not False:
+                from .pieces import select_pieces
 
-                filled = shape_from_polygons(
-                    filled_exteriors(shape), strokes=shape.strokes, alpha=shape.alpha
-                )
-                filled.step = shape.step
-                shape = filled
+                shape = select_pieces(shape, fill_holes=True)
             self._filled = shape
         return self._filled
 
@@ -205,7 +222,8 @@ def _fig12_laplacian(item: _Item, k: int) -> tuple[Any, str, dict[str, Any]]:
     for j, ax in enumerate(fig.axes[: kk - skip]):  # number them as in the full spectrum
         ax.set_title(f"$\\lambda_{{{j + skip}}}$ = {float(evals[j + skip]):.4g}", fontsize=9)
     name = literal_text(item.name)
-    fig.suptitle(f"{name}: Laplacian eigenfunctions on the strokes (holes filled)")
+    holes = "holes kept" if item.fill_holes is False else "holes filled"
+    fig.suptitle(f"{name}: Laplacian eigenfunctions on the strokes ({holes})")
     caption = (
         f"Laplacian eigenfunctions {skip}..{kk - 1} (Neumann, lumped mass; the {skip} zero "
         f"mode(s) left out) restricted to the strokes; {_holes_note(item)}"
@@ -215,6 +233,10 @@ def _fig12_laplacian(item: _Item, k: int) -> tuple[Any, str, dict[str, Any]]:
 
 def _holes_note(item: _Item) -> str:
     n = len(item.shape.interiors)
+    if item.fill_holes is False:
+        return f"{n} hole(s) of the shape kept (not the paper's setup)" if n else "no hole"
+    if item.fill_holes is True:
+        return "every hole of the shape filled"
     return f"{n} hole(s) of the shape filled, as in the paper" if n else "the shape has no hole"
 
 
@@ -303,11 +325,17 @@ def _fig12_steklov(item: _Item, k: int, max_elements: int) -> tuple[Any, str, di
     return fig, caption, {"eigenvalues": np.asarray(evals[positive], dtype=np.float64)}
 
 
-def _fig13(item: _Item) -> tuple[Any, str]:
+def _fig13(item: _Item) -> tuple[Any, str, dict[str, Any]]:
     from .fields_plot import draw_mesh_function, draw_stroke_function
     from .operators import fiedler_vector
 
     mesh = item.filled_mesh
+    n_pieces = _n_components(mesh)
+    data = {
+        "pieces": n_pieces,
+        "holes": max(len(mesh.boundary_loops) - n_pieces, 0),
+        "area": float(mesh.area),
+    }
     f = fiedler_vector(mesh)
     fig = _new_figure(2, 1, panel=5.0, aspect=_aspect(item.shape))
     ax1, ax2 = fig.subplots(1, 2)
@@ -317,9 +345,11 @@ def _fig13(item: _Item) -> tuple[Any, str]:
     ax1.set_title("on the mesh", fontsize=9)
     ax2.set_title("on the strokes", fontsize=9)
     fig.suptitle(f"{literal_text(item.name)}: Fiedler vector")
-    return fig, (
+    return (
+        fig,
         "Fiedler vector (second Neumann eigenfunction) on the mesh and on the strokes; "
-        + _holes_note(item)
+        f"{_holes_note(item)}; the mesh has {n_pieces} piece(s)",
+        data,
     )
 
 
@@ -394,14 +424,14 @@ def _fig18(item: _Item) -> tuple[Any, str]:
     axes = fig.subplots(2, 3)
     areas = []
     for ax, f in zip(axes[0], (1.0, 1.25, 2.0)):
-        s = base if f == 1.0 else alpha_contours(item.sketch, alpha=f * a, step=h)
+        s = base if f == 1.0 else item.select(alpha_contours(item.sketch, alpha=f * a, step=h))
         draw(ax, s)
         areas.append(s.area)
         ax.set_title(
             f"{f:g} alpha = {f * a:.4g}: {len(s.exteriors)} / {len(s.interiors)} contours",
             fontsize=8,
         )
-    fine = alpha_contours(item.sketch, alpha=a, step=h / 4)
+    fine = item.select(alpha_contours(item.sketch, alpha=a, step=h / 4))
     draw(axes[1][0], base)
     axes[1][0].set_title(f"step h = {h:.3g}", fontsize=8)
     draw(axes[1][1], fine)
@@ -433,6 +463,23 @@ def _heat_source(shape: Any) -> np.ndarray:
     return pts[int(np.argmin(np.sum((pts - c) ** 2, axis=1)))]
 
 
+def _stroke_field_figure(
+    item: _Item, res: Any, figure: tuple[str, str], title: str, cmap: str
+) -> Any:
+    """The picture of a field result ``res``: ``alphacontours.<module>.<name>`` of
+    ``figure`` (``(res, strokes=..., title=...)``), or, when that is missing, its values
+    on the strokes (``res.strokes``) alone in colour map ``cmap``."""
+    fig_fn = _optional(*figure)
+    if fig_fn is not None:
+        return fig_fn(res, strokes=item.shape.strokes, title=title)
+    from .fields_plot import draw_stroke_function
+
+    fig = _new_figure(1, 1, panel=6.0, aspect=_aspect(item.shape))
+    ax = fig.subplots()
+    draw_stroke_function(item.shape.strokes, res.strokes, ax, cmap=cmap, invert_y=True)
+    return fig
+
+
 def _fig20(item: _Item) -> tuple[Any, str] | None:
     heat = _optional("heat", "heat")
     if heat is None:
@@ -443,16 +490,8 @@ def _fig20(item: _Item) -> tuple[Any, str] | None:
     src = _heat_source(shape)
     t = (0.1 * diag) ** 2
     res = heat(mesh, src, t, 30)
-    fig_fn = _optional("heat", "heat_figure")
-    if fig_fn is not None:
-        title = f"{literal_text(item.name)}: heat flow, t = {t:.4g}"
-        fig = fig_fn(res, strokes=shape.strokes, title=title)
-    else:
-        from .fields_plot import draw_stroke_function
-
-        fig = _new_figure(1, 1, panel=6.0, aspect=_aspect(shape))
-        ax = fig.subplots()
-        draw_stroke_function(shape.strokes, res.strokes, ax, cmap="plasma", invert_y=True)
+    title = f"{literal_text(item.name)}: heat flow, t = {t:.4g}"
+    fig = _stroke_field_figure(item, res, ("heat", "heat_figure"), title, "plasma")
     return (
         fig,
         f"heat flow from a point source at ({src[0]:.4g}, {src[1]:.4g}), t = {t:.4g} "
@@ -468,16 +507,8 @@ def _fig21(item: _Item) -> tuple[Any, str] | None:
     pts = np.concatenate([s for s in shape.strokes if len(s)])
     a, b = pts[int(np.argmin(pts[:, 0]))], pts[int(np.argmax(pts[:, 0]))]
     res = fn(item.mesh, np.array([a, b]), np.array([0.0, 1.0]))
-    fig_fn = _optional("harmonic", "harmonic_figure")
-    if fig_fn is not None:
-        title = f"{literal_text(item.name)}: harmonic interpolation"
-        fig = fig_fn(res, strokes=shape.strokes, title=title)
-    else:
-        from .fields_plot import draw_stroke_function
-
-        fig = _new_figure(1, 1, panel=6.0, aspect=_aspect(shape))
-        ax = fig.subplots()
-        draw_stroke_function(shape.strokes, res.strokes, ax, cmap="viridis", invert_y=True)
+    title = f"{literal_text(item.name)}: harmonic interpolation"
+    fig = _stroke_field_figure(item, res, ("harmonic", "harmonic_figure"), title, "viridis")
     return (
         fig,
         "harmonic interpolation between 0 at the leftmost and 1 at the rightmost stroke sample",
@@ -516,7 +547,8 @@ def _fig22(item: _Item) -> tuple[Any, str] | None:
 def _fig19(a: _Item, b: _Item, k: int | None, n_alphas: int | None) -> tuple[Any, str]:
     from .fmaps import correspondence_figure, fmap_sketches
 
-    kw: dict[str, Any] = {}
+    kw: dict[str, Any] = {"fill_holes": a.fill_holes is True, "keep": a.keep}
+    kw["min_area"] = a.min_area
     if k is not None:
         kw["k"] = k
     if n_alphas is not None:
@@ -539,7 +571,7 @@ def _fig19(a: _Item, b: _Item, k: int | None, n_alphas: int | None) -> tuple[Any
 # --------------------------------------------------------------------------------------
 
 
-def _as_items(sketches: Sequence[Any]) -> list[_Item]:
+def _as_items(sketches: Sequence[Any], **pieces: Any) -> list[_Item]:
     from .io import load
     from .sketch import Sketch
 
@@ -562,7 +594,7 @@ def _as_items(sketches: Sequence[Any]) -> list[_Item]:
             name = f"{name}-{used[name]}"
         else:
             used[name] = 1
-        items.append(_Item(name, sk))
+        items.append(_Item(name, sk, **pieces))
     return items
 
 
@@ -576,6 +608,9 @@ def run_gallery(
     steklov_elements: int = 2000,
     fmap_k: int | None = None,
     n_alphas: int | None = None,
+    fill_holes: bool | None = None,
+    keep: str = "all",
+    min_area: float | str = 0.0,
     dpi: int = 110,
     verbose: bool = True,
 ) -> GalleryResult:
@@ -601,6 +636,15 @@ def run_gallery(
         Element budget of the boundary-element operator (its cost is cubic in it).
     fmap_k, n_alphas : int, optional
         Options of :func:`~alphacontours.fmaps.fmap_sketches` for Fig. 19.
+    fill_holes : bool or None
+        ``None`` (default): the paper's setup, every hole filled for Figs. 12 and 13 and
+        the shape as computed for the others. ``True``: every hole filled in every
+        figure. ``False``: the holes kept everywhere, Figs. 12 and 13 included.
+    keep : {"all", "largest"}
+        Every piece of each shape (default) or only the largest, in every figure.
+    min_area : float or str
+        Drop the pieces smaller than this (sketch units squared; ``"P%"``: a share of
+        the shape's area), in every figure (:func:`~alphacontours.pieces.select_pieces`).
     dpi : int
     verbose : bool
         Print a line per picture and the notes.
@@ -625,12 +669,20 @@ def run_gallery(
             f"steklov must be 'bem' (the positive semi-definite boundary-element path of "
             f"sketch_steklov), got {steklov!r}"
         )
+    if fill_holes not in (None, True, False):
+        raise SketchError(f"fill_holes must be None, True or False, got {fill_holes!r}")
+    if keep not in ("all", "largest"):
+        raise SketchError(f"keep must be 'all' or 'largest', got {keep!r}")
+    from .pieces import resolve_min_area
+
+    resolve_min_area(min_area, 1.0)  # a bad value fails before any figure
+    pieces = {"fill_holes": fill_holes, "keep": keep, "min_area": min_area}
     if sketches:
-        items = _as_items(list(sketches))
+        items = _as_items(list(sketches), **pieces)
     else:
         from .demo import demo_sketch
 
-        items = [_Item("demo", demo_sketch())]
+        items = [_Item("demo", demo_sketch(), **pieces)]
     result = GalleryResult(out_dir=out)
     per_item = {"12": 2, "13": 1, "14": 1, "18": 1, "20": 1, "21": 1, "22": 1}
     planned = sum(per_item.get(f, 0) for f in wanted) * len(items)
