@@ -15,6 +15,8 @@ import sys
 import threading
 import time
 import zipfile
+from decimal import Decimal
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -254,6 +256,28 @@ def test_batch_resume_recomputes_a_damaged_output(tmp_path: Path, damage: str) -
     assert json.loads((out / "a.json").read_bytes())["area"] == json.loads(good)["area"]
 
 
+@pytest.mark.parametrize(
+    "junk",
+    [b"\x00\xff not UTF-8\n", bytes(range(256)), b'[1, 2]\n"x"\n5\n', b'{"row": 5}\n',
+     b'{"row": {"file": ["a.svg"]}}\n', b'{"row": {"file": "b.svg"}, "options": 7}\n'],
+)  # fmt: skip
+def test_batch_resume_survives_a_damaged_journal(tmp_path: Path, junk: bytes) -> None:
+    # a journal damaged anywhere (disk errors, a kill in the middle of a line, an edit):
+    # its bad lines are ignored, never an internal error (it was a UnicodeDecodeError)
+    inp, out = tmp_path / "in", tmp_path / "out"
+    inp.mkdir()
+    (inp / "a.svg").write_text(SQUARE)
+    (inp / "b.svg").write_text(SQUARE.replace("40", "30"))
+    ac.batch(inp, out, jobs=1)
+    journal = out / ".alphacontours-batch.jsonl"
+    good = journal.read_bytes()
+    journal.write_bytes(junk + good[: len(good) // 2] + junk)
+    r = cli("batch", inp, "-o", out, "-j", "1")
+    assert r.returncode == 0 and "2 ok" in r.stdout, r.stderr
+    rows = {r["file"]: r for r in ac.batch(inp, out, jobs=1)}
+    assert all(row["cached"] and row["status"] == "ok" for row in rows.values()), rows
+
+
 # -- 7. control bytes in messages --------------------------------------------------------------
 
 
@@ -278,6 +302,29 @@ def test_bidi_override_in_a_file_name_is_escaped(tmp_path: Path) -> None:
     r = cli("shape", tmp_path / "gpj.\u202esvg", "-o", tmp_path / "o.json")
     line = one_line_error(r, 2)
     assert "\u202e" not in line and "\\u202e" in line
+
+
+def test_control_bytes_in_result_lines_are_escaped(tmp_path: Path) -> None:
+    # the errors were escaped, the lines of a success were not: the output name, `info`'s
+    # sketch line, batch's error lines (the file name before the message)
+    evil = "e\x1b]0;pwn\x07x\u202e.svg"
+    (tmp_path / evil).write_text(SQUARE)
+    folder = tmp_path / "in"
+    folder.mkdir()
+    (folder / evil).write_text(SQUARE)
+    (folder / "bad\x1b[2J.svg").write_text("<svg")
+    runs = [
+        cli("shape", tmp_path / evil, "-o", tmp_path / f"{evil}.json"),
+        cli("info", tmp_path / evil),
+        cli("mesh", tmp_path / evil, "-o", tmp_path / f"{evil}.obj"),
+        cli("batch", folder, "-o", tmp_path / "out", "-j", "1"),
+    ]
+    assert [r.returncode for r in runs] == [0, 0, 0, 3], [r.stderr for r in runs]
+    for r in runs:
+        for c in ("\x1b", "\x07", "\u202e"):
+            assert c not in r.stdout and c not in r.stderr, (repr(r.stdout), repr(r.stderr))
+    assert "\\x1b]0;pwn\\x07x\\u202e.svg" in runs[0].stdout
+    assert (tmp_path / f"{evil}.json").exists()  # the files keep their names
 
 
 # -- 9. bad input reported as internal errors ----------------------------------------------
@@ -538,6 +585,18 @@ def test_option_values_must_be_numbers(value) -> None:
             ac.alpha_contours(sk, **{name: value})
 
 
+@pytest.mark.parametrize("value", [10**400, -(10**400), Fraction(10**400, 3), Decimal("1e400")])
+def test_option_values_beyond_the_floats_are_input_errors(value) -> None:
+    # 10**400 was an OverflowError (an internal error in the CLI's terms)
+    sk = [[[0, 0], [10, 0], [10, 10], [0, 10]]]
+    for name in ("alpha", "step"):
+        with pytest.raises(SketchError, match=f"{name}: expected a positive number") as e:
+            ac.alpha_contours(sk, **{name: value})
+        assert len(str(e.value)) < 150
+    with pytest.raises(SketchError, match=r"step_frac|step fraction"):
+        ac.alpha_contours(sk, step_frac=value)
+
+
 # -- Smaller: JSON timings ---------------------------------------------------------------------
 
 
@@ -550,6 +609,42 @@ def test_no_timings_makes_the_json_byte_identical(tmp_path: Path, square_svg: Pa
     c = tmp_path / "c.json"
     assert cli("shape", square_svg, "-o", c).returncode == 0
     assert json.loads(c.read_text())["timings"]["total"] > 0
+
+
+def test_batch_no_timings_writes_byte_identical_outputs(tmp_path: Path) -> None:
+    inp = tmp_path / "in"
+    (inp / "sub").mkdir(parents=True)
+    (inp / "a.svg").write_text(SQUARE)
+    (inp / "sub" / "b.svg").write_text(SQUARE.replace("L40 40", "L30 50"))
+    (inp / "bad.svg").write_text("<svg")  # an error row too
+    runs = []
+    for name in ("r1", "r2"):
+        out = tmp_path / name
+        r = cli("batch", inp, "-o", out, "-j", "1", "--no-timings", "--operators", "3")
+        assert r.returncode == 3, r.stderr
+        files = sorted(p.relative_to(out) for p in out.rglob("*") if p.is_file())
+        runs.append({f: (out / f).read_bytes() for f in files})
+    assert runs[0].keys() == runs[1].keys()
+    assert {"a.json", "sub/b.json", "summary.csv"} <= {str(f) for f in runs[0]}
+    for f in runs[0]:
+        assert runs[0][f] == runs[1][f], f
+    doc = json.loads(runs[0][Path("a.json")])
+    assert doc["timings"] == {"total": 0.0}
+    assert doc["operators"]["timings"] == {"mesh": 0.0, "eigenpairs": 0.0}
+    header, *rows = runs[0][Path("summary.csv")].decode().splitlines()
+    cols = header.split(",")
+    timed = [i for i, c in enumerate(cols) if c.startswith("t_") or c == "wall_time"]
+    assert len(timed) >= 5 and len(rows) == 3
+    for row in rows:
+        cells = row.split(",")
+        assert all(cells[i] == "" for i in timed), row
+    # resumed (all cached) and with timings: the same options give the same files again,
+    # timed runs do not match untimed outputs (they are recomputed)
+    again = cli("batch", inp, "-o", tmp_path / "r1", "-j", "1", "--no-timings", "--operators", "3")
+    assert "2 ok (2 cached)" in again.stdout
+    timed_run = cli("batch", inp, "-o", tmp_path / "r1", "-j", "1", "--operators", "3")
+    assert "2 ok (0 cached)" in timed_run.stdout
+    assert json.loads((tmp_path / "r1" / "a.json").read_text())["timings"]["total"] > 0
 
 
 # -- 10. batch workers die with the batch; Ctrl-C ends with the summary ---------------------
@@ -698,3 +793,60 @@ def test_beyond_the_diagonal_nothing_changes() -> None:
         s = ac.alpha_contours(sk, alpha=alpha)
         assert np.array_equal(s.gap_segments, ref.gap_segments), alpha
         assert [c.points.tolist() for c in s.contours] == [c.points.tolist() for c in ref.contours]
+
+
+# -- Ctrl-C while the command starts (imports) ------------------------------------------------
+
+WRAPPER = """#!{python}
+# -*- coding: utf-8 -*-
+import re
+import sys
+from alphacontours._entry import main
+if __name__ == '__main__':
+    sys.argv[0] = re.sub(r'(-script\\.pyw|\\.exe)?$', '', sys.argv[0])
+    sys.exit(main())
+"""
+
+
+def test_ctrl_c_during_start_up_is_one_line_and_status_130(tmp_path: Path) -> None:
+    # the console script exactly as pip writes it, run on the package imported here
+    script = tmp_path / "bin" / "alphacontours"
+    script.parent.mkdir()
+    script.write_text(WRAPPER.format(python=sys.executable))
+    script.chmod(0o755)
+    env = dict(os.environ, PYTHONPATH=str(Path(ac.__file__).parents[1]))
+    demo = Path(ac.__file__).with_name("data") / "demo_sketch.svg"
+    # Python's own start-up (site, the wrapper's `import re`) comes before any code of the
+    # package and can print its own traceback: the delays count from its end
+    starts = []
+    for _ in range(3):
+        t = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import re, sys"], env=env, check=True)
+        starts.append(time.perf_counter() - t)
+    offset = 2 * sorted(starts)[1]
+    codes = []
+    for delay in (0.0, 0.05, 0.1, 0.2, 0.4):
+        p = subprocess.Popen(
+            [str(script), "info", str(demo)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            env=env,
+            text=True,
+        )
+        time.sleep(offset + delay)
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=60)
+        assert "Traceback" not in err, (delay, err)
+        if p.returncode != 0:  # (0: the command was done before the signal)
+            assert (p.returncode, err) == (130, "alphacontours: interrupted\n"), (delay, err)
+        codes.append(p.returncode)
+    assert codes[:3] == [130, 130, 130], codes
+    # without a signal the same script runs the command
+    r = subprocess.run([str(script), "info", str(demo)], capture_output=True, text=True, env=env)
+    assert r.returncode == 0 and "alpha" in r.stdout, r.stderr
+
+
+def test_the_command_line_in_process_keeps_the_callers_sigint_handler(square_svg: Path) -> None:
+    before = signal.getsignal(signal.SIGINT)
+    assert cli("info", square_svg).returncode == 0
+    assert signal.getsignal(signal.SIGINT) is before

@@ -51,8 +51,8 @@ Parallelism
     (``dask.distributed.Client(scheduler)``; install ``alphacontours[dask]``): the
     sketch files are read here and sent to the workers, which return the JSON text, so the
     workers need alphacontours but no access to the folders. Outputs are the same either
-    way (up to the timings; Laplacian eigenvalues up to round-off, ARPACK starts from a
-    random vector).
+    way (up to the timings, and Laplacian eigenvalues up to round-off). With
+    ``timings=False`` / ``--no-timings`` two runs write byte-identical files.
 
 Scripts that call :func:`batch` with ``jobs > 1`` must guard their entry point with
 ``if __name__ == "__main__":`` (the ``spawn`` start method imports the main module).
@@ -100,6 +100,7 @@ from .batch_worker import (
     _Task,
     _timing_fields,
     _worker_init,
+    without_timings,
 )
 from .errors import SketchError
 
@@ -250,13 +251,14 @@ def _output_names(rels: Sequence[str]) -> list[str]:
 def _read_journal(path: Path) -> dict[str, dict[str, Any]]:
     entries: dict[str, dict[str, Any]] = {}
     try:
-        with open(path, encoding="utf-8") as f:
+        with open(path, "rb") as f:  # bytes: a damaged line must not spoil the others
             for line in f:
                 try:
-                    e = json.loads(line)
-                    entries[e["row"]["file"]] = e
+                    e = json.loads(line.decode("utf-8"))
+                    if isinstance(e, dict) and isinstance(e["row"], dict):
+                        entries[e["row"]["file"]] = e
                 except (ValueError, KeyError, TypeError):
-                    continue  # a line cut short by a kill
+                    continue  # a line cut short by a kill, or not UTF-8 / JSON at all
     except OSError:
         pass
     return entries
@@ -664,10 +666,12 @@ def batch(
     pattern: str | Sequence[str] | None = None,
     gap_rule: str = "paper",
     ball_distance: str = "segments",
+    connectivity: str = "paper",
     summary_format: str = "auto",
     force: bool = False,
     progress: bool = False,
     preprocess: str = "paper",
+    timings: bool = True,
 ) -> BatchResult:
     """The sketch shape of every sketch under ``input_dir``, written to ``out_dir``.
 
@@ -685,7 +689,7 @@ def batch(
     scheduler : str or distributed.Client or cluster, optional
         Run on Dask: a scheduler address (``"tcp://host:8786"``), a ``Client``, or a
         cluster object (``LocalCluster``). Needs ``dask[distributed]``.
-    alpha, step, gap_rule, ball_distance
+    alpha, step, gap_rule, ball_distance, connectivity
         As in :func:`alphacontours.alpha_contours` (default: automatic alpha, step 0.5 %
         of the bounding-box diagonal).
     operators : int
@@ -712,6 +716,11 @@ def batch(
         The stroke preprocessing: ``preprocessing="paper"`` / ``"original"`` of
         :func:`alphacontours.alpha_contours`, or ``"none"`` (``preprocess=False``: the
         strokes are already preprocessed curves).
+    timings : bool
+        ``False``: no measured times anywhere, so that the outputs of two runs are
+        byte-identical: each JSON has ``"timings": {"total": 0.0}`` (and the operators'
+        ``{"mesh": 0.0, "eigenpairs": 0.0}``), the summary's ``t_*`` and ``wall_time``
+        cells are empty. Part of the options a cached output must match.
 
     Returns
     -------
@@ -741,11 +750,13 @@ def batch(
         step=None if step is None else check_positive("step", step),
         gap_rule=str(gap_rule),
         ball_distance=str(ball_distance),
+        connectivity=str(connectivity),
         operators=_check_count("operators", operators, minimum=0),
         preprocess=str(preprocess),
         fill_holes=bool(fill_holes),
         keep=str(keep),
         **_min_area_fields(min_area),
+        timings=bool(timings),
     )
     if opts.preprocess not in ("paper", "original", "none"):
         raise SketchError(
@@ -755,6 +766,10 @@ def batch(
         raise SketchError(f"keep: expected 'all' or 'largest', got {keep!r}")
     if opts.gap_rule not in ("paper", "original"):
         raise SketchError(f"gap_rule: expected 'paper' or 'original', got {gap_rule!r}")
+    if opts.connectivity not in ("paper", "original"):
+        raise SketchError(
+            f"connectivity: expected 'paper' or 'original', got {connectivity!r}"
+        )
     if opts.ball_distance not in ("segments", "vertices"):
         raise SketchError(
             f"ball_distance: expected 'segments' or 'vertices', got {ball_distance!r}"
@@ -804,6 +819,10 @@ def batch(
     journal_path = out / JOURNAL
     journal = {} if force else _read_journal(journal_path)
     signature = asdict(opts)
+    if signature["connectivity"] == "paper":
+        del signature["connectivity"]  # journals written before the option stay valid
+    if opts.timings:  # the journals of earlier versions (always timed) stay valid
+        del signature["timings"]
     rows: dict[int, dict[str, Any]] = {}
     todo: list[_Task] = []
     digests: dict[str, Any] = {}  # journal: size and SHA-256 of each output written
@@ -827,7 +846,7 @@ def batch(
         if row is None:
             todo.append(t)
         else:
-            rows[t.index] = row
+            rows[t.index] = row if opts.timings else without_timings(row)
     todo.sort(key=lambda t: (-t.size, t.index))  # largest first: better load balance
 
     bar = _Progress(len(tasks), len(rows), progress)
@@ -844,6 +863,8 @@ def batch(
         return json.dumps(entry, allow_nan=False) + "\n"
 
     def on_row(row: dict[str, Any]) -> None:
+        if not opts.timings:
+            row = without_timings(row)
         rows[index_of[row["file"]]] = row
         if row["status"] == "ok":
             digests[row["file"]] = _file_digest(out_of[row["file"]])

@@ -42,7 +42,7 @@ import time
 from pathlib import Path
 from typing import Any, NoReturn
 
-from . import _progress
+from . import _progress, _signals
 from ._core import __version__
 from .commands._args import (
     add_gap_arguments,
@@ -172,6 +172,7 @@ def _cmd_shape(args: argparse.Namespace) -> int:
         alpha=args.alpha,
         step=args.step,
         gap_rule=args.gap_rule,
+        connectivity=args.connectivity,
         ball_distance=args.ball_distance,
         corner_angle=args.corner_angle,
         ball_geometry=args.ball_geometry,
@@ -357,9 +358,32 @@ def main(argv: list[str] | None = None) -> int:
     before = _progress.verbosity()
     _progress.set_verbosity(0 if args.quiet else 2 if args.verbose else 1)
     try:
-        return _run(args)
+        _signals.interruptible()  # a Ctrl-C is a KeyboardInterrupt while the command runs
+        out = sys.stdout
+        sys.stdout = _EscapedText(out)  # result lines quote file names
+        try:
+            return _run(args)
+        finally:
+            sys.stdout = out
     finally:
+        _signals.quiet()
         _progress.set_verbosity(before)
+
+
+class _EscapedText:
+    """A text stream that passes on what is written with the control and format
+    characters of each line escaped (:func:`~alphacontours.errors.escape_controls`):
+    file names in result lines cannot rewrite the terminal."""
+
+    def __init__(self, stream: Any) -> None:
+        self._stream = stream
+
+    def write(self, text: str) -> int:
+        self._stream.write("\n".join(escape_controls(t) for t in text.split("\n")))
+        return len(text)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._stream, name)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -373,8 +397,9 @@ def _run(args: argparse.Namespace) -> int:
     except AlphaContoursError as e:
         _fail(1, e, internal=True)
     except KeyboardInterrupt:
-        print("alphacontours: interrupted", file=sys.stderr)
-        return 130
+        _signals.quiet()  # one line, even if a second Ctrl-C follows
+        print(_signals.INTERRUPTED, file=sys.stderr)
+        return _signals.EXIT_INTERRUPTED
     except Exception as e:  # never a traceback
         _fail(1, f"{type(e).__name__}: {e}", internal=True)
 

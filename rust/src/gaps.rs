@@ -27,16 +27,22 @@
 //! maximal-angle segments over all candidates ([`GapRule::TwoPerEndpoint`]). Angles are
 //! measured counter-clockwise from the outward tangent at `p`, in `(0, 2 pi]`, as in the
 //! original code.
+//!
+//! Which candidates count as alpha-connected is [`Connectivity::Paper`] (above, the
+//! default) or the original code's narrower test, [`Connectivity::Original`] (see
+//! [`crate::connectivity`]), which keeps candidates that the sketch connects to `p`
+//! through a third stroke, and others.
 
 use rstar::primitives::{GeomWithData, Line};
 use rstar::{RTree, AABB};
 
+use crate::connectivity::OriginalConnectivity;
 use crate::geom::{
     cross, dot, line_intersection_param, orient_sign, point_segment_dist2, segments_cross_properly,
     segments_intersect, sub, Point, Polyline,
 };
 use crate::intersections::{query_chunks, SegmentGrid};
-use crate::options::{GapRule, GapTargets};
+use crate::options::{Connectivity, GapOptions, GapRule, GapTargets};
 use crate::parallel::{chunk_bounds, map_chunks, worker_threads};
 use crate::spatial::{point_key, point_map, PointMap};
 
@@ -192,7 +198,8 @@ impl Target {
 /// gap across the whole sketch (a large alpha) looks at the stroke segments near it, not
 /// at every segment of its bounding box. The pieces' boxes cover the segment and its
 /// `tol`-neighbourhood, and the test of each stroke segment is exact, so the answer is
-/// the same as with one box.
+/// the same as with one box. `examined` counts the stroke segments tested.
+#[allow(clippy::too_many_arguments)]
 fn meets_sketch(
     segs: &SegQuery,
     g: &SketchGraph,
@@ -201,6 +208,7 @@ fn meets_sketch(
     tol: f64,
     chunk_len: f64,
     blocker: &mut Option<(u32, u32)>,
+    examined: &mut u64,
 ) -> bool {
     let p = g.points[vp as usize];
     let q = target.point(g);
@@ -214,7 +222,8 @@ fn meets_sketch(
     let d = sub(q, p);
     let tol2 = tol * tol;
     // `meets(a, b)`: the gap meets stroke segment a b (vertex ids)
-    let meets = |a: u32, b: u32| -> bool {
+    let meets = |a: u32, b: u32, examined: &mut u64| -> bool {
+        *examined += 1;
         let (pa, pb) = (g.points[a as usize], g.points[b as usize]);
         for (v, pv) in [(a, pa), (b, pb)] {
             if v != vp && v != vq && in_box(pv) && point_segment_dist2(pv, p, q) < tol2 {
@@ -253,12 +262,12 @@ fn meets_sketch(
     // The stroke segment that blocked the previous candidate (the next one in angle) is
     // likely to block this one too: tested first, exactly like any other.
     if let Some((a, b)) = *blocker {
-        if meets(a, b) {
+        if meets(a, b, examined) {
             return true;
         }
     }
     let mut found = |a: u32, b: u32| -> bool {
-        if meets(a, b) {
+        if meets(a, b, examined) {
             *blocker = Some((a, b));
             return false; // stop the query
         }
@@ -298,16 +307,88 @@ const MAX_GAP_CHUNKS: usize = 4096;
 const PARALLEL_MIN_ENDPOINTS: usize = 512;
 
 /// Compute the gap segments of `curves` (preprocessed, with their intersection points
-/// inserted so that crossing strokes share vertices) at radius `alpha`.
+/// inserted so that crossing strokes share vertices) at radius `alpha`, with the paper's
+/// connectivity ([`gap_segments_with`] for the other options).
 pub fn gap_segments(
     curves: &[Polyline],
     alpha: f64,
     rule: GapRule,
     targets: GapTargets,
 ) -> Vec<[Point; 2]> {
+    let opts = GapOptions {
+        rule,
+        targets,
+        connectivity: Connectivity::Paper,
+    };
+    gap_segments_with(curves, alpha, opts, None)
+}
+
+/// [`gap_segments`] with the options `opts`. `before_insertion`: the same curves before
+/// their intersection points were inserted (same number and order), for
+/// [`Connectivity::Original`], which numbers the samples as the original code does
+/// (`None`: `curves` are taken as given to the original, and its crossings inserted into
+/// them).
+pub fn gap_segments_with(
+    curves: &[Polyline],
+    alpha: f64,
+    opts: GapOptions,
+    before_insertion: Option<&[Polyline]>,
+) -> Vec<[Point; 2]> {
+    gap_segments_counted(curves, alpha, opts, before_insertion).0
+}
+
+/// How much work [`gap_segments_counted`] did: load-independent counts, which grow with
+/// alpha until the ball of every endpoint holds the whole sketch.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct GapWork {
+    /// Stroke endpoints (the centres of the balls).
+    pub endpoints: u64,
+    /// Sketch vertices within alpha of an endpoint, summed over the endpoints.
+    pub ball_vertices: u64,
+    /// Candidate targets (vertices and points on segments) sorted by angle.
+    pub candidates: u64,
+    /// Visibility tests (candidate segments tested against the sketch).
+    pub visibility_tests: u64,
+    /// Stroke segments examined by those tests.
+    pub segments_examined: u64,
+}
+
+impl GapWork {
+    fn add(&mut self, o: &GapWork) {
+        self.endpoints += o.endpoints;
+        self.ball_vertices += o.ball_vertices;
+        self.candidates += o.candidates;
+        self.visibility_tests += o.visibility_tests;
+        self.segments_examined += o.segments_examined;
+    }
+
+    /// The counts as `(name, value)` pairs (the keys of `SketchShape::work`).
+    pub fn entries(&self) -> [(&'static str, u64); 5] {
+        [
+            ("gap_endpoints", self.endpoints),
+            ("gap_ball_vertices", self.ball_vertices),
+            ("gap_candidates", self.candidates),
+            ("gap_visibility_tests", self.visibility_tests),
+            ("gap_segments_examined", self.segments_examined),
+        ]
+    }
+}
+
+/// [`gap_segments_with`] and the work it took.
+pub fn gap_segments_counted(
+    curves: &[Polyline],
+    alpha: f64,
+    opts: GapOptions,
+    before_insertion: Option<&[Polyline]>,
+) -> (Vec<[Point; 2]>, GapWork) {
+    let GapOptions {
+        rule,
+        targets,
+        connectivity,
+    } = opts;
     let g = SketchGraph::new(curves);
     if g.len() < 2 || alpha.is_nan() || alpha <= 0.0 {
-        return Vec::new();
+        return (Vec::new(), GapWork::default());
     }
     // the two spatial indexes, at the same time on large sketches: an R-tree of the
     // vertices (the candidates) and a grid of the stroke segments (the crossing tests: box
@@ -327,17 +408,17 @@ pub fn gap_segments(
         || SegQuery::new(curves, &g),
     );
 
-    // Endpoints with their outward tangents.
-    let mut endpoints: Vec<(u32, Point)> = Vec::new();
-    for v in &g.ids {
+    // Endpoints with their outward tangents, curves and ends (true: the first sample).
+    let mut endpoints: Vec<Endpoint> = Vec::new();
+    for (c, v) in g.ids.iter().enumerate() {
         if v.len() < 2 || v.first() == v.last() {
             continue; // closed (or degenerate) stroke: no endpoints
         }
         let n = v.len();
         let (s0, s1) = (g.points[v[0] as usize], g.points[v[1] as usize]);
         let (e0, e1) = (g.points[v[n - 1] as usize], g.points[v[n - 2] as usize]);
-        endpoints.push((v[0], sub(s0, s1)));
-        endpoints.push((v[n - 1], sub(e0, e1)));
+        endpoints.push((v[0], sub(s0, s1), c as u32, true));
+        endpoints.push((v[n - 1], sub(e0, e1), c as u32, false));
     }
 
     // The endpoints in contiguous chunks, on several threads when there are many; the
@@ -362,8 +443,16 @@ pub fn gap_segments(
     } else {
         0.0
     };
+    // the original's numbering of the samples, where our vertices are found within the
+    // moves of snapping and of the intersection insertion's merging
+    let original = (connectivity == Connectivity::Original).then(|| {
+        let before = before_insertion.unwrap_or(curves);
+        let lookup = 4.0 * (tol + crate::tolerance::intersection_tolerance(curves));
+        OriginalConnectivity::new(before, lookup)
+    });
     let ctx = GapContext {
         g: &g,
+        original: original.as_ref(),
         points: &points,
         segs: &segs,
         alpha,
@@ -373,11 +462,20 @@ pub fn gap_segments(
         chunk_len,
     };
     let threads = worker_threads(endpoints.len(), PARALLEL_MIN_ENDPOINTS);
+    let mut work = GapWork::default();
     let mut out = if threads >= 2 {
         let bounds = chunk_bounds(endpoints.len(), threads, |i| i);
-        map_chunks(&bounds, |range| ctx.run(&endpoints[range])).concat()
+        let parts = map_chunks(&bounds, |range| ctx.run(&endpoints[range]));
+        let mut out = Vec::new();
+        for (segs, w) in parts {
+            out.extend(segs);
+            work.add(&w);
+        }
+        out
     } else {
-        ctx.run(&endpoints)
+        let (out, w) = ctx.run(&endpoints);
+        work = w;
+        out
     };
     // The same segment may come from both of its ends.
     let key = |p: Point| ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits());
@@ -388,12 +486,18 @@ pub fn gap_segments(
     }
     out.sort_unstable_by_key(|s| (key(s[0]), key(s[1])));
     out.dedup();
-    out
+    (out, work)
 }
+
+/// A stroke endpoint: vertex, outward tangent, curve, and whether it is the curve's first
+/// sample.
+type Endpoint = (u32, Point, u32, bool);
 
 /// What the per-endpoint work of [`gap_segments`] reads.
 struct GapContext<'a> {
     g: &'a SketchGraph,
+    /// The original's connectivity test ([`Connectivity::Original`]); `None`: the paper's.
+    original: Option<&'a OriginalConnectivity>,
     points: &'a RTree<PointObj>,
     segs: &'a SegQuery,
     alpha: f64,
@@ -408,9 +512,20 @@ struct GapContext<'a> {
 
 impl GapContext<'_> {
     /// The gap segments from `endpoints` (vertex, outward tangent), in order.
-    fn run(&self, endpoints: &[(u32, Point)]) -> Vec<[Point; 2]> {
+    fn run(&self, endpoints: &[Endpoint]) -> (Vec<[Point; 2]>, GapWork) {
+        if self.original.is_some() {
+            self.run_with::<true>(endpoints)
+        } else {
+            self.run_with::<false>(endpoints)
+        }
+    }
+
+    /// [`GapContext::run`] with the original's connectivity test (`ORIGINAL`, then
+    /// `self.original` is set) or the paper's (compiled without the other's checks).
+    fn run_with<const ORIGINAL: bool>(&self, endpoints: &[Endpoint]) -> (Vec<[Point; 2]>, GapWork) {
         let GapContext {
             g,
+            original,
             points,
             segs,
             alpha,
@@ -421,13 +536,24 @@ impl GapContext<'_> {
         } = *self;
         let alpha2 = alpha * alpha;
         let mut out: Vec<[Point; 2]> = Vec::new();
+        let mut work = GapWork {
+            endpoints: endpoints.len() as u64,
+            ..GapWork::default()
+        };
         // where strokes leave the ball: slightly inside the circle, so "within alpha" holds
         let r_clip = alpha * (1.0 - 1e-9);
         // Scratch space reused across endpoints: component label per vertex (u32::MAX = none).
         let mut label = vec![u32::MAX; g.len()];
         let mut in_ball = vec![false; g.len()];
         let mut stack = Vec::new();
-        for &(vp, tangent) in endpoints {
+        // the original's test: connected per ball vertex, and its scratch space
+        let mut orig_connected = if ORIGINAL {
+            vec![false; g.len()]
+        } else {
+            Vec::new()
+        };
+        let mut occurrences = Vec::new();
+        for &(vp, tangent, curve, at_start) in endpoints {
             let p = g.points[vp as usize];
             // the vertices within alpha of p, in id order (so that the result does not
             // depend on the index's order)
@@ -437,6 +563,7 @@ impl GapContext<'_> {
                 .map(|o| o.data)
                 .collect();
             ball.sort_unstable();
+            work.ball_vertices += ball.len() as u64;
             for &v in &ball {
                 in_ball[v as usize] = true;
             }
@@ -460,6 +587,26 @@ impl GapContext<'_> {
                 }
                 n_comp += 1;
             }
+            if let Some(o) = original {
+                let test = o.endpoint(p, curve as usize, at_start, alpha, &mut occurrences);
+                for &q in &ball {
+                    let by_paper = label[q as usize] == 0;
+                    orig_connected[q as usize] = match &test {
+                        Some(t) => t
+                            .connected(g.points[q as usize], &mut occurrences)
+                            .unwrap_or(by_paper),
+                        None => by_paper,
+                    };
+                }
+            }
+            // alpha-connected to p (the candidates that are dropped)
+            let connected = |q: u32| -> bool {
+                if ORIGINAL {
+                    q == vp || orig_connected[q as usize]
+                } else {
+                    label[q as usize] == 0
+                }
+            };
             // Candidates not alpha-connected to p, with their angles.
             let mut cands: Vec<(u32, f64, u32)> = Vec::new(); // (component, angle, target)
             let mut tgts: Vec<Target> = Vec::new();
@@ -481,7 +628,7 @@ impl GapContext<'_> {
                 }
             };
             for &q in &ball {
-                if q == vp || label[q as usize] == 0 {
+                if q == vp || connected(q) {
                     continue;
                 }
                 if let Some(angle) = angle_of(g.points[q as usize]) {
@@ -531,8 +678,18 @@ impl GapContext<'_> {
                         chord += 1; // a chord through the ball is a component of its own
                         chord
                     };
-                    if comp == 0 {
-                        return true; // alpha-connected to p
+                    // alpha-connected to p (through the segment's end inside the ball)
+                    let joined = if ORIGINAL {
+                        if ia {
+                            connected(a)
+                        } else {
+                            ib && connected(b)
+                        }
+                    } else {
+                        comp == 0
+                    };
+                    if joined {
+                        return true;
                     }
                     if let Some(e) = ray_end {
                         // the cut ray crosses this segment properly (not at its ends: its
@@ -569,9 +726,15 @@ impl GapContext<'_> {
                 in_ball[v as usize] = false;
                 label[v as usize] = u32::MAX;
             }
+            if ORIGINAL {
+                for &v in &ball {
+                    orig_connected[v as usize] = false;
+                }
+            }
             label[vp as usize] = u32::MAX;
             in_ball[vp as usize] = false;
 
+            work.candidates += cands.len() as u64;
             cands.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
             let mut i = 0;
             while i < cands.len() {
@@ -581,9 +744,11 @@ impl GapContext<'_> {
                 }
                 let grp = &cands[i..j];
                 let mut blocker = None;
+                let (mut tests, mut examined) = (0u64, 0u64);
                 let mut free = |c: &(u32, f64, u32)| {
                     let t = tgts[c.2 as usize];
-                    !meets_sketch(segs, g, vp, t, tol, chunk_len, &mut blocker)
+                    tests += 1;
+                    !meets_sketch(segs, g, vp, t, tol, chunk_len, &mut blocker, &mut examined)
                 };
                 // minimal angle: first candidate whose segment does not meet the sketch
                 if let Some(lo) = grp.iter().position(&mut free) {
@@ -592,10 +757,12 @@ impl GapContext<'_> {
                         out.push([p, tgts[grp[lo + 1 + hi].2 as usize].point(g)]);
                     }
                 }
+                work.visibility_tests += tests;
+                work.segments_examined += examined;
                 i = j;
             }
         }
-        out
+        (out, work)
     }
 }
 
@@ -665,9 +832,10 @@ mod tests {
                     continue;
                 }
                 let t = Target::Vertex(vq);
-                let one = meets_sketch(&segs, &g, vp, t, 1e-9, 0.0, &mut None);
-                let pieces = meets_sketch(&segs, &g, vp, t, 1e-9, 0.5, &mut None);
-                let cached = meets_sketch(&segs, &g, vp, t, 1e-9, 0.5, &mut cache);
+                let n = &mut 0;
+                let one = meets_sketch(&segs, &g, vp, t, 1e-9, 0.0, &mut None, n);
+                let pieces = meets_sketch(&segs, &g, vp, t, 1e-9, 0.5, &mut None, n);
+                let cached = meets_sketch(&segs, &g, vp, t, 1e-9, 0.5, &mut cache, n);
                 assert_eq!(one, pieces, "{vp} {vq}");
                 assert_eq!(one, cached, "{vp} {vq}");
                 same += 1;
@@ -784,6 +952,59 @@ mod tests {
                 "{s:?}"
             );
         }
+    }
+
+    /// Gap segments with connectivity `conn` (sample targets, per-component rule), the
+    /// crossings inserted into `before` first.
+    fn gaps_with(before: &[Polyline], alpha: f64, conn: Connectivity) -> Vec<[Point; 2]> {
+        let after = crate::intersections::insert_intersections(before);
+        let opts = GapOptions {
+            rule: GapRule::TwoPerEndpoint,
+            targets: GapTargets::Samples,
+            connectivity: conn,
+        };
+        gap_segments_with(&after, alpha, opts, Some(before))
+    }
+
+    #[test]
+    fn the_original_connectivity_joins_points_connected_through_a_third_stroke() {
+        // p = (0, 0.5) ends curve 0, which crosses curve 1 at (0, 0); curve 1 crosses
+        // curve 2 at (1, 0). Curve 2's samples near p are connected to p through curve 1
+        // (the paper: no gap to them); the original sees no crossing of curves 0 and 2.
+        let c = vec![
+            vec![[0., 0.5], [0., -1.5]],
+            vec![[-0.5, 0.], [0.5, 0.], [1.5, 0.]],
+            vec![[1., -0.5], [1., 0.5]],
+        ];
+        let from_p = |g: &[[Point; 2]]| -> Vec<[Point; 2]> {
+            g.iter()
+                .filter(|s| s.contains(&[0., 0.5]))
+                .copied()
+                .collect()
+        };
+        let paper = gaps_with(&c, 1.2, Connectivity::Paper);
+        let original = gaps_with(&c, 1.2, Connectivity::Original);
+        assert!(from_p(&paper).is_empty(), "{paper:?}");
+        let to_curve2 = from_p(&original).iter().any(|s| s.contains(&[1., 0.5]));
+        assert!(to_curve2, "{original:?}");
+        // and the paper's connectivity through gap_segments_with is gap_segments
+        let after = crate::intersections::insert_intersections(&c);
+        assert_eq!(
+            gap_segments(&after, 1.2, GapRule::TwoPerEndpoint, GapTargets::Samples),
+            paper
+        );
+    }
+
+    #[test]
+    fn the_original_connectivity_joins_a_junction_the_paper_sees_connected() {
+        // curve 1 starts on a sample of curve 0 (a junction, no proper crossing): the
+        // paper sees the two connected at the shared sample, the original does not
+        let c = vec![line([0., 0.], [4., 0.], 4), vec![[2., 0.], [2., 0.6]]];
+        let paper = gaps_with(&c, 1.5, Connectivity::Paper);
+        let original = gaps_with(&c, 1.5, Connectivity::Original);
+        let from_tip = |g: &[[Point; 2]]| g.iter().filter(|s| s.contains(&[2., 0.6])).count();
+        assert_eq!(from_tip(&paper), 0, "{paper:?}");
+        assert_eq!(from_tip(&original), 2, "{original:?}");
     }
 
     #[test]

@@ -39,6 +39,7 @@ use crate::{alpha, bem, io, mesh, pipeline, preprocess, validate, ErrorKind};
 
 mod errors;
 mod options;
+mod sparse;
 
 use errors::{internal_error, python_error, sketch_error, to_pyerr, Failure};
 use options::{options_to_dict, Preset, Wrap};
@@ -442,6 +443,15 @@ fn py_alpha_contours<'py>(
     }
     out.set_item("timings", timings)?;
     out.set_item("warnings", shape.warnings)?;
+    let work = PyDict::new(py);
+    for (name, count) in shape.work {
+        if name == "alpha_used_bits" {
+            work.set_item("alpha_used", f64::from_bits(count))?;
+        } else {
+            work.set_item(name, count)?;
+        }
+    }
+    out.set_item("work", work)?;
     Ok(out)
 }
 
@@ -731,5 +741,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(py_max_threads, m)?)?;
     m.add_function(wrap_pyfunction!(_helper_threads_started, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
+    m.add_class::<sparse::PyLdlFactor>()?;
     Ok(())
 }

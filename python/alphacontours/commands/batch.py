@@ -4,7 +4,7 @@
 
     alphacontours batch INPUT_DIR -o OUT_DIR [--jobs N] [--alpha auto|FLOAT] [--step FLOAT]
         [--operators K] [--pattern GLOB ...] [--scheduler ADDRESS]
-        [--summary-format auto|csv|parquet] [--force] [--no-progress]
+        [--summary-format auto|csv|parquet] [--force] [--no-progress] [--no-timings]
 
 One contract JSON per sketch (mirroring the folders of INPUT_DIR) and ``summary.csv``
 (+ ``summary.parquet``) in OUT_DIR; see :mod:`alphacontours.batch`. Exit status: 0 when
@@ -112,12 +112,19 @@ def register(subparsers: Any) -> None:
         "pyarrow is installed, parquet requires it",
     )
     p.add_argument("--force", action="store_true", help="recompute every sketch (no resume)")
+    p.add_argument(
+        "--no-timings",
+        action="store_true",
+        help="no measured times in the JSONs and the summary, so that two runs write "
+        "byte-identical files",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar (as -q)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from ..batch import batch
+    from ..errors import escape_controls
 
     result = batch(
         args.input_dir,
@@ -132,11 +139,13 @@ def run(args: argparse.Namespace) -> int:
         min_area=f"{100 * args.min_area[1]}%" if args.min_area[0] == "share" else args.min_area[1],
         pattern=args.pattern,
         gap_rule=args.gap_rule,
+        connectivity=args.connectivity,
         ball_distance=args.ball_distance,
         preprocess=args.preprocess,
         summary_format=args.summary_format,
         force=args.force,
         progress=not args.no_progress,
+        timings=not args.no_timings,
     )
     n_new = len(result) - result.n_cached
     rate = n_new / result.elapsed if result.elapsed > 0 else 0.0
@@ -147,7 +156,8 @@ def run(args: argparse.Namespace) -> int:
         f"summary: {summary}"
     )
     for r in result.errors[:5]:
-        where = "" if r["file"] in r["error"] else f"{r['file']}: "
+        name = escape_controls(r["file"])
+        where = "" if name in r["error"] else f"{name}: "
         print(f"alphacontours: error: {where}{r['error']}", file=sys.stderr)
     if result.n_error > 5:
         print(
