@@ -1,6 +1,6 @@
 """Piece and preprocessing options of the functional maps, the gallery and the viewer
 (``fmap --fill-holes --keep --min-area --preprocess``, ``gallery --fill-holes |
---no-fill-holes --keep --min-area``, ``view --preprocess``), the lazily evaluated
+--no-fill-holes --keep --min-area --preprocess``, ``view --preprocess``), the lazily evaluated
 correspondence of the alpha line search, and the viewer's fmap energy."""
 
 from __future__ import annotations
@@ -240,6 +240,31 @@ def test_cli_gallery_piece_flags(tmp_path: Path, capsys) -> None:
     with pytest.raises(SystemExit) as exc:
         main([*args, "--fill-holes", "--no-fill-holes"])
     assert exc.value.code == 2
+
+
+def test_gallery_preprocess_reaches_every_shape(tmp_path: Path, monkeypatch) -> None:
+    sk = ring_and_island()
+    n_input = sum(len(s) for s in sk.strokes)
+    raw = gallery._Item("x", sk, preprocess="none").shape
+    paper = gallery._Item("x", sk).shape
+    # "none" keeps the input samples (only crossings are inserted); "paper" resamples them
+    assert n_input <= sum(len(s) for s in raw.strokes) < sum(len(s) for s in paper.strokes)
+    assert raw.alpha == pytest.approx(ac.alpha_contours(sk, preprocess=False).alpha)
+    with pytest.raises(ac.SketchError, match="preprocess"):
+        gallery.run_gallery(tmp_path, [sk], figures=["13"], preprocess="raw", verbose=False)
+    seen: dict = {}
+
+    def fake(out_dir, sketches, **kw):
+        seen.update(kw)
+        raise ac.SketchError("stop here")
+
+    monkeypatch.setattr(gallery, "run_gallery", fake)
+    f = tmp_path / "ring.json"
+    sk.save_json(f)
+    with pytest.raises(SystemExit) as exc:
+        main(["gallery", str(tmp_path / "g"), str(f), "--preprocess", "original"])
+    assert exc.value.code == 2
+    assert seen["preprocess"] == "original"
 
 
 # -- viewer -------------------------------------------------------------------------------

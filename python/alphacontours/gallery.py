@@ -105,9 +105,11 @@ class _Item:
         fill_holes: bool | None = None,
         keep: str = "all",
         min_area: float | str = 0.0,
+        preprocess: bool | str = "paper",
     ) -> None:
         self.name = name
         self.sketch = sketch
+        self.preprocess = preprocess
         self.fill_holes = fill_holes
         self.keep = keep
         self.min_area = min_area
@@ -130,7 +132,7 @@ class _Item:
         if self._shape is None:
             from .sketch import alpha_contours
 
-            self._shape = self.select(alpha_contours(self.sketch))
+            self._shape = self.select(alpha_contours(self.sketch, preprocess=self.preprocess))
         return self._shape
 
     @property
@@ -424,14 +426,20 @@ def _fig18(item: _Item) -> tuple[Any, str]:
     axes = fig.subplots(2, 3)
     areas = []
     for ax, f in zip(axes[0], (1.0, 1.25, 2.0)):
-        s = base if f == 1.0 else item.select(alpha_contours(item.sketch, alpha=f * a, step=h))
+        s = (
+            base
+            if f == 1.0
+            else item.select(
+                alpha_contours(item.sketch, alpha=f * a, step=h, preprocess=item.preprocess)
+            )
+        )
         draw(ax, s)
         areas.append(s.area)
         ax.set_title(
             f"{f:g} alpha = {f * a:.4g}: {len(s.exteriors)} / {len(s.interiors)} contours",
             fontsize=8,
         )
-    fine = item.select(alpha_contours(item.sketch, alpha=a, step=h / 4))
+    fine = item.select(alpha_contours(item.sketch, alpha=a, step=h / 4, preprocess=item.preprocess))
     draw(axes[1][0], base)
     axes[1][0].set_title(f"step h = {h:.3g}", fontsize=8)
     draw(axes[1][1], fine)
@@ -549,6 +557,7 @@ def _fig19(a: _Item, b: _Item, k: int | None, n_alphas: int | None) -> tuple[Any
 
     kw: dict[str, Any] = {"fill_holes": a.fill_holes is True, "keep": a.keep}
     kw["min_area"] = a.min_area
+    kw["preprocess"] = a.preprocess
     if k is not None:
         kw["k"] = k
     if n_alphas is not None:
@@ -611,6 +620,7 @@ def run_gallery(
     fill_holes: bool | None = None,
     keep: str = "all",
     min_area: float | str = 0.0,
+    preprocess: bool | str = "paper",
     dpi: int = 110,
     verbose: bool = True,
 ) -> GalleryResult:
@@ -645,6 +655,10 @@ def run_gallery(
     min_area : float or str
         Drop the pieces smaller than this (sketch units squared; ``"P%"``: a share of
         the shape's area), in every figure (:func:`~alphacontours.pieces.select_pieces`).
+    preprocess : bool or {"paper", "original", "none"}
+        The stroke preprocessing of every shape, as in
+        :func:`~alphacontours.sketch.alpha_contours` (``"none"``: the strokes are taken as
+        already preprocessed curves). In Fig. 18 the step is not used with ``"none"``.
     dpi : int
     verbose : bool
         Print a line per picture and the notes.
@@ -676,7 +690,16 @@ def run_gallery(
     from .pieces import resolve_min_area
 
     resolve_min_area(min_area, 1.0)  # a bad value fails before any figure
-    pieces = {"fill_holes": fill_holes, "keep": keep, "min_area": min_area}
+    if not (isinstance(preprocess, bool) or preprocess in ("paper", "original", "none")):
+        raise SketchError(
+            f"preprocess must be 'paper', 'original', 'none' or a bool, got {preprocess!r}"
+        )
+    pieces = {
+        "fill_holes": fill_holes,
+        "keep": keep,
+        "min_area": min_area,
+        "preprocess": preprocess,
+    }
     if sketches:
         items = _as_items(list(sketches), **pieces)
     else:

@@ -5,7 +5,7 @@
     alphacontours gallery OUTDIR [SKETCH ...] [--figures 12,13,...] [-k K]
                           [--steklov bem] [--fmap-k K] [--n-alphas N]
                           [--fill-holes | --no-fill-holes] [--keep all|largest]
-                          [--min-area A|P%]
+                          [--min-area A|P%] [--preprocess paper|original|none]
 
 Without sketches, the bundled demo sketch. Fig. 19 (functional maps) pairs the sketches
 in order (1st with 2nd, ...). ``OUTDIR/index.html`` and ``OUTDIR/README.md`` list the
@@ -21,7 +21,7 @@ import argparse
 from typing import Any
 
 from ..errors import SketchError
-from ._args import add_piece_arguments
+from ._args import add_piece_arguments, add_preprocess_argument
 from ._args import positive_int as _positive_int
 
 
@@ -63,6 +63,7 @@ def register(subparsers: Any) -> None:
         help="alphas of the fmap search (5)",
     )
     add_piece_arguments(p, paper_holes=True)
+    add_preprocess_argument(p)
     p.set_defaults(func=run)
 
 
@@ -84,6 +85,7 @@ def run(args: argparse.Namespace) -> int:
         n_alphas=args.n_alphas,
         fill_holes=args.fill_holes,
         keep=args.keep,
+        preprocess=args.preprocess,
         min_area=args.min_area[1] if args.min_area[0] == "abs" else f"{100 * args.min_area[1]!r}%",
     )
     print(f"wrote {res.index_html} and {res.readme}: {len(res.entries)} pictures")
