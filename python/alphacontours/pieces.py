@@ -113,6 +113,20 @@ def filled_exteriors(shape: SketchShape) -> list:
     return filled
 
 
+def parse_min_area_text(text: str) -> tuple[bool, float] | None:
+    """``"A"`` or ``"P%"`` as ``(is_share, value)`` (``value`` in percent for a share), or
+    ``None`` when it is not a number >= 0 or a percentage in ``[0, 100]``."""
+    t = text.strip()
+    share = t.endswith("%")
+    try:
+        v = float(t[:-1] if share else t)
+    except ValueError:
+        return None
+    if not (np.isfinite(v) and v >= 0 and (not share or v <= 100)):
+        return None
+    return share, v
+
+
 def resolve_min_area(min_area: float | str, area: float) -> float:
     """``min_area`` in sketch units squared: a number as it is, a string ``"P%"`` as
     ``P`` percent of ``area`` (the shape's area; ``0 <= P <= 100``).
@@ -123,16 +137,12 @@ def resolve_min_area(min_area: float | str, area: float) -> float:
         Not a number >= 0 or a percentage.
     """
     if isinstance(min_area, str):
-        t = min_area.strip()
-        share = t.endswith("%")
-        try:
-            v = float(t[:-1] if share else t)
-        except ValueError:
-            v = float("nan")
-        if not (np.isfinite(v) and v >= 0 and (not share or v <= 100)):
+        parsed = parse_min_area_text(min_area)
+        if parsed is None:
             raise SketchError(
                 f"min_area: expected a number >= 0 or a percentage like '1%', got {min_area!r}"
             )
+        share, v = parsed
         return v / 100.0 * max(float(area), 0.0) if share else v
     try:
         v = float(min_area)

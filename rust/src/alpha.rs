@@ -184,14 +184,7 @@ pub fn alpha_stats(curves: &[Polyline]) -> AlphaStats {
 mod tests {
     use super::*;
 
-    fn line(a: Point, b: Point, n: usize) -> Polyline {
-        (0..=n)
-            .map(|k| {
-                let t = k as f64 / n as f64;
-                [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
-            })
-            .collect()
-    }
+    use crate::test_support::line;
 
     #[test]
     fn parallel_lines() {

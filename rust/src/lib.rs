@@ -61,6 +61,9 @@ pub mod stage;
 pub mod tolerance;
 pub mod validate;
 
+#[cfg(test)]
+mod test_support;
+
 #[cfg(feature = "python")]
 mod python;
 

@@ -451,14 +451,7 @@ mod tests {
             .collect()
     }
 
-    fn line(a: Point, b: Point, n: usize) -> Polyline {
-        (0..=n)
-            .map(|i| {
-                let t = i as f64 / n as f64;
-                [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
-            })
-            .collect()
-    }
+    use crate::test_support::line;
 
     /// Run the core on hand-made curves (intersections inserted) and check the invariants.
     fn run(curves: Vec<Polyline>, alpha: f64) -> SketchShape {

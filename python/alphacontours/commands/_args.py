@@ -266,16 +266,14 @@ def output_folder(folder: str | os.PathLike[str], *, option: str = "-o") -> Path
 def min_area_value(text: str) -> tuple[str, float]:
     """argparse type of ``--min-area``: ``A`` (sketch units squared) or ``P%`` (a share of
     the shape's area); returns ``("abs", A)`` or ``("share", P / 100)``."""
-    t = text.strip()
-    share = t.endswith("%")
-    try:
-        v = float(t[:-1] if share else t)
-    except ValueError:
-        v = float("nan")
-    if not (math.isfinite(v) and v >= 0 and (not share or v <= 100)):
+    from ..pieces import parse_min_area_text
+
+    parsed = parse_min_area_text(text)
+    if parsed is None:
         raise argparse.ArgumentTypeError(
             f"expected an area >= 0 in sketch units squared or a percentage like 1%, got {text!r}"
         )
+    share, v = parsed
     return ("share", v / 100.0) if share else ("abs", v)
 
 

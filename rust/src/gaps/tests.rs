@@ -1,13 +1,6 @@
 use super::*;
 
-fn line(a: Point, b: Point, n: usize) -> Polyline {
-    (0..=n)
-        .map(|i| {
-            let t = i as f64 / n as f64;
-            [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
-        })
-        .collect()
-}
+use crate::test_support::line;
 
 #[test]
 fn a_target_behind_a_vertex_within_the_tolerance_is_not_free() {

@@ -18,14 +18,7 @@ fn opts(h: f64) -> PreprocessOptions {
     }
 }
 
-fn line(a: Point, b: Point, n: usize) -> Polyline {
-    (0..=n)
-        .map(|k| {
-            let t = k as f64 / n as f64;
-            [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
-        })
-        .collect()
-}
+use crate::test_support::line;
 
 #[test]
 fn validation_errors_and_warnings() {
