@@ -233,13 +233,19 @@ def test_batch_outputs_honour_the_umask(tmp_path: Path) -> None:
 # -- 5. batch resume verifies its outputs ----------------------------------------------------
 
 
-@pytest.mark.parametrize("damage", ["truncate", "replace", "edit-same-size"])
-def test_batch_resume_recomputes_a_damaged_output(tmp_path: Path, damage: str) -> None:
+def _batch_of_two_squares(tmp_path: Path) -> tuple[Path, Path]:
+    """A finished ``batch`` of two square sketches: (input folder, output folder)."""
     inp, out = tmp_path / "in", tmp_path / "out"
     inp.mkdir()
     (inp / "a.svg").write_text(SQUARE)
     (inp / "b.svg").write_text(SQUARE.replace("40", "30"))
     ac.batch(inp, out, jobs=1)
+    return inp, out
+
+
+@pytest.mark.parametrize("damage", ["truncate", "replace", "edit-same-size"])
+def test_batch_resume_recomputes_a_damaged_output(tmp_path: Path, damage: str) -> None:
+    inp, out = _batch_of_two_squares(tmp_path)
     good = (out / "a.json").read_bytes()
     if damage == "truncate":
         (out / "a.json").write_bytes(good[: len(good) // 2])
@@ -264,11 +270,7 @@ def test_batch_resume_recomputes_a_damaged_output(tmp_path: Path, damage: str) -
 def test_batch_resume_survives_a_damaged_journal(tmp_path: Path, junk: bytes) -> None:
     # a journal damaged anywhere (disk errors, a kill in the middle of a line, an edit):
     # its bad lines are ignored, never an internal error (it was a UnicodeDecodeError)
-    inp, out = tmp_path / "in", tmp_path / "out"
-    inp.mkdir()
-    (inp / "a.svg").write_text(SQUARE)
-    (inp / "b.svg").write_text(SQUARE.replace("40", "30"))
-    ac.batch(inp, out, jobs=1)
+    inp, out = _batch_of_two_squares(tmp_path)
     journal = out / ".alphacontours-batch.jsonl"
     good = journal.read_bytes()
     journal.write_bytes(junk + good[: len(good) // 2] + junk)
