@@ -9,7 +9,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from alphacontours import _core
+from alphacontours import _core, _eigensolver
 from alphacontours import operators as ops
 from alphacontours._eigensolver import LanczosBreakdown, LDLFactor, largest_eigenpairs
 from alphacontours.errors import SketchError
@@ -40,6 +40,38 @@ def test_ldl_factor_solves_like_superlu():
     Aq = A[q][:, q]
     np.testing.assert_allclose(Aq @ F.solve_ordered(B), B, atol=1e-9 * np.abs(B).max())
     assert F.nnz >= A.shape[0]
+
+
+def test_ldl_factor_is_the_core_factorisation_in_superlus_order():
+    """An SPD matrix is factorised by the core (no SuperLU factor kept) in SuperLU's
+    minimum-degree order: the same fill as SuperLU's own ``L D L^T``, the same pivots."""
+    A = grid_spd(40, 30)
+    F = LDLFactor(A)
+    assert F._lu is None
+    lu = spla.splu(
+        A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True}
+    )
+    assert F.nnz == lu.L.nnz
+    np.testing.assert_array_equal(F.order, np.argsort(lu.perm_c))
+
+
+def test_ldl_factor_falls_back_to_superlu_when_indefinite():
+    """A symmetric indefinite matrix: the core refuses a non-positive pivot, SuperLU's
+    factorisation (as before) solves it."""
+    A = (grid_spd(12, 11) - 0.5 * sp.eye(132)).tocsc()
+    F = LDLFactor(A)
+    assert F._lu is not None
+    b = np.random.default_rng(4).standard_normal(132)
+    np.testing.assert_allclose(A @ F.solve(b), b, atol=1e-8 * np.abs(b).max())
+    A = A.copy()
+    A.sort_indices()
+    args = (A.indptr.astype(np.int64), A.indices.astype(np.int64), A.data)
+    with pytest.raises(SketchError, match="not positive definite"):
+        _core.LdlFactor.factorize(*args, np.arange(132, dtype=np.int64))
+    with pytest.raises(SketchError, match="permutation"):
+        _core.LdlFactor.factorize(*args, np.zeros(132, dtype=np.int64))
+    with pytest.raises(SketchError, match="negative"):
+        _core.LdlFactor.factorize(*args, -np.arange(132, dtype=np.int64))
 
 
 def test_ldl_factor_columns_do_not_depend_on_the_block():
@@ -88,6 +120,10 @@ def test_lanczos_on_a_known_spectrum(block, max_dim):
     # each Ritz vector is a unit vector on the right coordinate
     where = np.argsort(perm)  # coordinate of the eigenvalue d[i]
     np.testing.assert_allclose(np.abs(X[where[:k], np.arange(k)]), 1.0, atol=1e-8)
+    st = _eigensolver.STATS
+    assert st["solves"] >= st["columns"] > k
+    assert st["restarts"] > 0 or max_dim is None
+    assert all(st[t] >= 0 for t in ("t_solve", "t_orth", "t_ritz"))
 
 
 def test_lanczos_reports_breakdown():

@@ -24,6 +24,7 @@ narrow matrix products are no faster per column than matrix-vector products.
 
 from __future__ import annotations
 
+import time
 from typing import Callable
 
 import numpy as np
@@ -44,27 +45,41 @@ class LDLFactor:
     """``A = P^T L D L^T P`` of a sparse symmetric positive definite ``A``, solved for many
     right-hand sides at once.
 
-    The factorisation is SuperLU's (``splu`` with the symmetric ``MMD_AT_PLUS_A``
-    ordering, no off-diagonal pivoting, symmetric mode: for an SPD matrix it is the
-    ``L D L^T`` factorisation with the same row and column permutation); the solves are
-    the compiled core's (``_core.ldl_solve``), which runs both triangular solves over the
-    rows of a block, one pass over the factor for all the columns. SuperLU's own
-    ``solve`` is used when the permutations differ (it never happened on the corpus).
+    The order is SuperLU's symmetric minimum degree (``MMD_AT_PLUS_A``, the column
+    elimination tree's postorder), taken from an incomplete factorisation that drops
+    every entry (``spilu``: the ordering without the numeric work); the numeric
+    factorisation (up-looking, no pivoting) and the solves (both triangular solves over
+    the rows of a block, one pass over the factor for all the columns) are the compiled
+    core's, ``_core.LdlFactor``. When that factorisation meets a pivot that is not
+    positive, SuperLU's own (``splu``, symmetric mode, no off-diagonal pivoting) is used
+    as before this order was taken apart: its ``L D L^T`` is solved in the core when
+    its row and column permutations agree, and by SuperLU's ``solve`` otherwise.
     """
 
     def __init__(self, A: sp.spmatrix) -> None:
-        self.n = A.shape[0]
-        self._lu = spla.splu(
-            sp.csc_matrix(A),
-            permc_spec="MMD_AT_PLUS_A",
-            diag_pivot_thresh=0.0,
-            options={"SymmetricMode": True},
-        )
-        lu = self._lu
-        self._fast = bool(np.array_equal(lu.perm_r, lu.perm_c))
-        if self._fast:
-            from . import _core
+        from . import _core
 
+        self.n = A.shape[0]
+        A = sp.csc_matrix(A)
+        A.sort_indices()
+        opts = {"diag_pivot_thresh": 0.0, "options": {"SymmetricMode": True}}
+        self._lu = None
+        self._fast = True
+        try:
+            ilu = spla.spilu(
+                A, drop_tol=np.inf, fill_factor=1.0, permc_spec="MMD_AT_PLUS_A", **opts
+            )
+            q = np.argsort(ilu.perm_c).astype(np.int64)  # q[new] = old
+            self._factor = _core.LdlFactor.factorize(
+                A.indptr.astype(np.int64), A.indices.astype(np.int64), A.data, q
+            )
+            self._nnz = int(self._factor.nnz) + self.n
+        except (RuntimeError, ValueError):  # not positive definite (SketchError) or singular
+            self._lu = lu = spla.splu(A, permc_spec="MMD_AT_PLUS_A", **opts)
+            self._nnz = int(lu.L.nnz)
+            self._fast = bool(np.array_equal(lu.perm_r, lu.perm_c))
+            if not self._fast:
+                return
             Lf = sp.csc_matrix(lu.L)
             self._factor = _core.LdlFactor(
                 Lf.indptr.astype(np.int64),
@@ -72,8 +87,9 @@ class LDLFactor:
                 Lf.data.astype(np.float64),
                 np.asarray(lu.U.diagonal(), dtype=np.float64),
             )
-            self._perm = np.asarray(lu.perm_c, dtype=np.int64)
-            self._inv = np.argsort(self._perm)
+            q = np.argsort(lu.perm_c)
+        self._inv = q
+        self._perm = np.argsort(q)
 
     @property
     def order(self) -> np.ndarray | None:
@@ -89,7 +105,7 @@ class LDLFactor:
     @property
     def nnz(self) -> int:
         """Non-zero entries of the factor ``L`` (unit diagonal included)."""
-        return int(self._lu.L.nnz)
+        return self._nnz
 
     def solve(self, B: np.ndarray) -> np.ndarray:
         """``A^-1 B`` for ``B`` of shape ``(n,)`` or ``(n, m)``."""
@@ -130,7 +146,11 @@ def _morth(W: np.ndarray, mul_m: Block) -> tuple[np.ndarray, np.ndarray]:
     return np.asfortranarray(V), R
 
 
-#: Counters of the last :func:`largest_eigenpairs` call (for benchmarks and tests).
+#: Counters of the last :func:`largest_eigenpairs` call (for benchmarks and tests):
+#: ``columns`` (basis size at convergence), ``restarts``, ``solves`` (operator
+#: applications, one per column), and the seconds spent in them (``t_solve``), in
+#: Gram-Schmidt (``t_orth``) and in the Ritz step (``t_ritz``: the projected matrix's
+#: eigenpairs at every convergence test, thick restarts, the Ritz vectors).
 STATS: dict = {}
 
 
@@ -197,9 +217,15 @@ def largest_eigenpairs(
     restarts = 0
     check = max(b, k // 10)  # test convergence every ~k / 10 columns
     checked = 0
+    t_solve = t_orth = t_ritz = 0.0
+    solves = 0
     while True:
+        t0 = time.perf_counter()
         V = Q[:, j - b : j]
         W = proj(apply_a(V))
+        solves += b
+        t1 = time.perf_counter()
+        t_solve += t1 - t0
         before = np.einsum("ij,ij->j", W, mul_m(W))
         # Gram-Schmidt: first against the last two blocks (the Lanczos recurrence, where
         # nearly all of A V lies; twice), then against the whole basis (round-off only)
@@ -221,6 +247,8 @@ def largest_eigenpairs(
         V, R = _morth(W, mul_m)
         Q[:, j : j + b] = V
         T[j : j + b, j - b : j] = R
+        t0 = time.perf_counter()
+        t_orth += t0 - t1
         if (j < k + b or j < checked + check) and j + b <= max_dim:
             j += b
             continue
@@ -233,8 +261,18 @@ def largest_eigenpairs(
         done = res[:k] <= tol * np.abs(theta[:k])
         if done.all():
             X = Q[:, :j] @ Y[:, :k]
-            STATS.update(columns=j, restarts=restarts)
+            t_ritz += time.perf_counter() - t0
+            STATS.clear()
+            STATS.update(
+                columns=j,
+                restarts=restarts,
+                solves=solves,
+                t_solve=t_solve,
+                t_orth=t_orth,
+                t_ritz=t_ritz,
+            )
             return theta[:k], X
+        t_ritz += time.perf_counter() - t0
         if j + b <= max_dim:
             j += b
             continue
@@ -242,6 +280,7 @@ def largest_eigenpairs(
         if restarts > max_restarts:
             raise LanczosBreakdown(f"block Lanczos: {int((~done).sum())} pairs unconverged")
         # thick restart: keep the best Ritz vectors and the newest block
+        t0 = time.perf_counter()
         keep = min(j - b, max(k + b, (j + k) // 2))
         Yk = Y[:, :keep]
         Q[:, :keep] = Q[:, :j] @ Yk
@@ -253,3 +292,4 @@ def largest_eigenpairs(
         T[:keep, keep : keep + b] = C.T
         j = keep + b
         checked = 0
+        t_ritz += time.perf_counter() - t0

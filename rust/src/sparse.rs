@@ -1,6 +1,6 @@
 //! Solves with a sparse `L D L^T` factorisation, many right-hand sides at a time (the
-//! Python package's eigensolver, `_eigensolver.py`, factorises with SuperLU and solves
-//! here).
+//! Python package's eigensolver, `_eigensolver.py`, orders with SuperLU, factorises with
+//! [`factor::ldl_numeric`] and solves here).
 //!
 //! The factor `L` is unit lower triangular in compressed sparse column form (`indptr`,
 //! `indices`, `data`: column `j` holds the rows `indices[indptr[j]..indptr[j + 1]]`;
@@ -11,6 +11,8 @@
 //! columns. The columns are independent: a block with enough work is split into column
 //! ranges solved on [`parallel::max_threads`] threads, with results that do not depend on
 //! the number of threads.
+
+pub mod factor;
 
 use crate::parallel;
 use crate::{Error, Result};
@@ -166,6 +168,11 @@ impl LdlFactor {
     /// The order `n`.
     pub fn n(&self) -> usize {
         self.d.len()
+    }
+
+    /// Stored entries of `L` (with its unit diagonal when that is stored).
+    pub fn nnz(&self) -> usize {
+        self.indices.len()
     }
 
     /// `(L D L^T)^-1 B` for the row-major `n x m` block `b` (`b.len() == n * m`), in

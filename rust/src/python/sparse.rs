@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 
 use super::errors::{sketch_error, to_pyerr};
 use super::guarded;
+use crate::sparse::factor::ldl_numeric;
 use crate::sparse::LdlFactor;
 
 /// The stage named by errors of these calls.
@@ -44,6 +45,34 @@ impl PyLdlFactor {
         let inner = LdlFactor::new(p, i, x, d)
             .map_err(|e| to_pyerr(py, super::errors::Failure::Core(e)))?;
         Ok(PyLdlFactor { inner })
+    }
+
+    /// The factor of `A[perm][:, perm] = L D L^T` for a symmetric positive definite `A`
+    /// in CSC form with both triangles stored (`indptr`, `indices`, `perm` int64, `data`
+    /// float64; `perm[new] = old`). `SketchError` for inconsistent arrays or a pivot that
+    /// is not positive.
+    #[staticmethod]
+    fn factorize(
+        py: Python<'_>,
+        indptr: PyReadonlyArray1<'_, i64>,
+        indices_: PyReadonlyArray1<'_, i64>,
+        data: PyReadonlyArray1<'_, f64>,
+        perm: PyReadonlyArray1<'_, i64>,
+    ) -> PyResult<Self> {
+        let p = indices(py, "indptr", &indptr)?;
+        let i = indices(py, "indices", &indices_)?;
+        let q = indices(py, "perm", &perm)?;
+        let x = data.as_array().to_vec();
+        let n = q.len();
+        let result = py.detach(move || guarded(STAGE, || ldl_numeric(n, &p, &i, &x, &q)));
+        let inner = result.map_err(|f| to_pyerr(py, f))?;
+        Ok(PyLdlFactor { inner })
+    }
+
+    /// Stored entries of `L`.
+    #[getter]
+    fn nnz(&self) -> usize {
+        self.inner.nnz()
     }
 
     /// The order `n`.
