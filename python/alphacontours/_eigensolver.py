@@ -1,7 +1,7 @@
 """The sparse eigensolver of :func:`alphacontours.operators.eigenpairs`: the largest
 eigenpairs of a shift-inverted generalised problem by a (block) Lanczos iteration with
-full re-orthogonalisation and thick restarts, on one sparse ``L D L^T`` factorisation whose
-triangular solves run in the compiled core.
+full re-orthogonalisation and thick restarts, on one sparse ``L D L^T`` factorisation
+(SuperLU's minimum-degree order) computed and solved in the compiled core.
 
 Against ARPACK's shift-invert ``eigsh`` (the previous solver: the same operator, ``ncv =
 2 k + 1``), for 50 pairs on a 42k-vertex mesh it spends 2.5x less CPU time (measured in
