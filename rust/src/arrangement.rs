@@ -21,8 +21,8 @@
 
 use spade::handles::{FixedDirectedEdgeHandle, FixedVertexHandle};
 use spade::{
-    ConstrainedDelaunayTriangulation, DelaunayTriangulation, HasPosition, Point2,
-    PositionInTriangulation, Triangulation,
+    ConstrainedDelaunayTriangulation, DelaunayTriangulation, Point2, PositionInTriangulation,
+    Triangulation,
 };
 
 use crate::geom::{Point, Polyline};
@@ -39,35 +39,27 @@ use rstar::{RTree, RTreeObject, AABB};
 /// Face id of the unbounded face.
 pub const UNBOUNDED: u32 = 0;
 
-/// Arrangement vertices from which the sites' Delaunay triangulation is built on a helper
-/// thread while the constrained one is (below, the wait for the thread can exceed the work).
-const PARALLEL_MIN_VERTICES: usize = 10_000;
-
 pub(crate) type Cdt = ConstrainedDelaunayTriangulation<Point2<f64>>;
 
-/// A vertex of the (unconstrained) Delaunay triangulation of the arrangement vertices
-/// that the empty-ball test uses: its position and its index in the arrangement.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Site {
-    pub pos: Point2<f64>,
-    /// Index of the arrangement (CDT) vertex at the same position.
-    pub vertex: u32,
-}
+/// The (unconstrained) Delaunay triangulation of all arrangement vertices, the four frame
+/// vertices included, with the arrangement's vertex indices (the empty-ball test uses it;
+/// it skips the triangles that touch the frame).
+pub(crate) type SiteDt = DelaunayTriangulation<Point2<f64>>;
 
-impl HasPosition for Site {
-    type Scalar = f64;
-    fn position(&self) -> Point2<f64> {
-        self.pos
+/// The Delaunay triangulation of `vertices`, with their indices (spade's stable bulk load;
+/// `vertices` must be distinct).
+pub(crate) fn site_triangulation(vertices: Vec<Point2<f64>>) -> Result<SiteDt> {
+    let n = vertices.len();
+    let dt = SiteDt::bulk_load_stable(vertices).map_err(|e| {
+        Error::precision(Stage::Ball, format!("Delaunay triangulation failed: {e:?}"))
+    })?;
+    if dt.num_vertices() != n {
+        return Err(Error::precision(
+            Stage::Ball,
+            "Delaunay triangulation merged vertices",
+        ));
     }
-}
-
-/// Delaunay triangulation of the arrangement's non-frame vertices.
-pub(crate) type SiteDt = DelaunayTriangulation<Site>;
-
-/// The Delaunay triangulation of `sites` (spade's bulk load).
-pub(crate) fn site_triangulation(sites: Vec<Site>) -> Result<SiteDt> {
-    SiteDt::bulk_load(sites)
-        .map_err(|e| Error::precision(Stage::Ball, format!("Delaunay triangulation failed: {e:?}")))
+    Ok(dt)
 }
 
 /// Per-face data.
@@ -89,9 +81,9 @@ pub struct Arrangement {
     pub faces: Vec<FaceInfo>,
     /// Number of frame vertices (the first vertices of the triangulation).
     pub(crate) n_frame: usize,
-    /// The Delaunay triangulation of the non-frame vertices, built on a second thread
-    /// while the constrained triangulation is (by [`Arrangement::build_noded`]; `None`
-    /// otherwise, or when the constrained triangulation added vertices).
+    /// The Delaunay triangulation of the same vertices, from which the constrained one
+    /// was made (by [`Arrangement::build_noded`]; `None` otherwise, or when the
+    /// constrained triangulation added vertices).
     pub(crate) sites: Option<SiteDt>,
 }
 
@@ -240,68 +232,71 @@ impl Arrangement {
             })?;
         }
         drop(index);
-        let mut conflicts = Vec::new();
         let n_frame = frame.len();
-        // The Delaunay triangulation of the vertices for the empty-ball test, at the same
-        // time on large sketches: it needs the same vertices and nothing else.
         let prof = std::env::var_os("ALPHACONTOURS_PROFILE").is_some();
         let t_cdt = std::time::Instant::now();
-        let mut t_bulk = 0.0;
-        let (sites, bulk) = crate::parallel::join(
-            with_sites && verts.len() >= PARALLEL_MIN_VERTICES,
-            || {
-                with_sites.then(|| {
-                    site_triangulation(
-                        verts[n_frame..]
-                            .iter()
-                            .enumerate()
-                            .map(|(i, &pos)| Site {
-                                pos,
-                                vertex: (i + n_frame) as u32,
-                            })
-                            .collect(),
-                    )
-                    .ok()
-                })
-            },
-            || {
-                let bulk = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    Cdt::try_bulk_load_cdt(verts.clone(), edges.clone(), |e| conflicts.push(e))
-                }));
-                t_bulk = t_cdt.elapsed().as_secs_f64();
-                bulk
-            },
-        );
-        let sites = sites.flatten();
+        // One Delaunay triangulation serves both: the empty-ball test reads it as it is,
+        // and a copy becomes the constrained one when the edges are inserted (most of
+        // them, the stroke segments, are Delaunay edges already). That is cheaper than
+        // spade's bulk constrained load next to a second triangulation.
+        let dt = if with_sites {
+            site_triangulation(verts.clone()).ok()
+        } else {
+            None
+        };
+        let (mut cdt, sites, conflicts) = if let Some(dt) = dt {
+            let t_dt = t_cdt.elapsed().as_secs_f64();
+            let mut cdt = Cdt::from(dt.clone());
+            let mut conflicts = Vec::new();
+            for &[a, b] in &edges {
+                let (a, b) = (
+                    FixedVertexHandle::from_index(a),
+                    FixedVertexHandle::from_index(b),
+                );
+                if cdt.try_add_constraint(a, b).is_empty() && !cdt.exists_constraint(a, b) {
+                    // crosses a constraint (rounding): split below
+                    conflicts.push([a.index(), b.index()]);
+                }
+            }
+            if prof {
+                eprintln!(
+                    "  arrangement: Delaunay {t_dt:.4} s, constraints {:.4} s",
+                    t_cdt.elapsed().as_secs_f64() - t_dt
+                );
+            }
+            (cdt, Some(dt), conflicts)
+        } else {
+            let mut conflicts = Vec::new();
+            let bulk = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                Cdt::try_bulk_load_cdt(verts.clone(), edges.clone(), |e| conflicts.push(e))
+            }));
+            let cdt = match bulk {
+                Ok(Ok(cdt)) if cdt.num_vertices() == verts.len() => cdt,
+                _ => {
+                    // Fallback: incremental insertion.
+                    conflicts.clear();
+                    let mut cdt = Cdt::new();
+                    let mut hint = FixedVertexHandle::from_index(0);
+                    for v in &verts {
+                        hint = insert(&mut cdt, [v.x, v.y], hint)?;
+                    }
+                    conflicts.extend(edges.iter().copied());
+                    cdt
+                }
+            };
+            if prof {
+                eprintln!("  arrangement: CDT {:.4} s", t_cdt.elapsed().as_secs_f64());
+            }
+            (cdt, None, conflicts)
+        };
         if prof {
             eprintln!(
-                "  arrangement: CDT {t_bulk:.4} s, with the sites' Delaunay {:.4} s",
-                t_cdt.elapsed().as_secs_f64()
-            );
-        }
-        if prof {
-            let ok = matches!(&bulk, Ok(Ok(c)) if c.num_vertices() == verts.len());
-            eprintln!(
-                "  arrangement: bulk load ok={ok}, {} conflicts, {} vertices, {} edges",
+                "  arrangement: {} conflicts, {} vertices, {} edges",
                 conflicts.len(),
                 verts.len(),
                 edges.len()
             );
         }
-        let mut cdt = match bulk {
-            Ok(Ok(cdt)) if cdt.num_vertices() == verts.len() => cdt,
-            _ => {
-                // Fallback: incremental insertion.
-                conflicts.clear();
-                let mut cdt = Cdt::new();
-                let mut hint = FixedVertexHandle::from_index(0);
-                for v in &verts {
-                    hint = insert(&mut cdt, [v.x, v.y], hint)?;
-                }
-                conflicts.extend(edges.iter().copied());
-                cdt
-            }
-        };
         for [a, b] in conflicts {
             add_constraint(
                 &mut cdt,
@@ -310,7 +305,7 @@ impl Arrangement {
             )?;
         }
 
-        // the sites are exactly the non-frame vertices unless splitting added some
+        // the sites are exactly the vertices unless splitting added some
         let sites = sites.filter(|_| cdt.num_vertices() == verts.len());
         let mut arr = Arrangement {
             cdt,
@@ -414,13 +409,20 @@ impl Arrangement {
         }
     }
 
-    /// The constraint edges (the noded stroke and gap segments), once each.
+    /// The constraint edges (the noded stroke and gap segments), once each, each from its
+    /// vertex of lower index (so that distances computed from them do not depend on how
+    /// the triangulation orients its edges).
     pub fn constraint_segments(&self) -> Vec<[Point; 2]> {
         self.cdt
             .undirected_edges()
             .filter(|e| e.is_constraint_edge())
             .map(|e| {
-                let [a, b] = e.positions();
+                let [a, b] = e.vertices();
+                let (a, b) = if a.fix().index() <= b.fix().index() {
+                    (a.position(), b.position())
+                } else {
+                    (b.position(), a.position())
+                };
                 [[a.x, a.y], [b.x, b.y]]
             })
             .collect()
@@ -646,5 +648,103 @@ mod tests {
         ];
         let arr = Arrangement::build(&curves, &[]).unwrap();
         assert_eq!(arr.constraint_segments().len(), 3);
+    }
+
+    /// The arrangement made from one Delaunay triangulation (what the pipeline builds) and
+    /// spade's bulk constrained load give the same faces and the same constraint segments,
+    /// on random strokes and gap segments and on a lattice (many cocircular vertices, where
+    /// the two triangulations differ).
+    #[test]
+    fn delaunay_then_constraints_matches_the_bulk_constrained_load() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut cases: Vec<(Vec<Polyline>, Vec<[Point; 2]>)> = Vec::new();
+        for _ in 0..4 {
+            let curves: Vec<Polyline> = (0..30)
+                .map(|_| {
+                    let (x, y) = (100.0 * rnd(), 100.0 * rnd());
+                    (0..8)
+                        .map(|k| [x + 3.0 * k as f64 * rnd(), y + 3.0 * k as f64 * rnd()])
+                        .collect()
+                })
+                .collect();
+            let segs: Vec<[Point; 2]> = (0..20)
+                .map(|_| {
+                    let a = [100.0 * rnd(), 100.0 * rnd()];
+                    [a, [a[0] + 20.0 * rnd() - 10.0, a[1] + 20.0 * rnd() - 10.0]]
+                })
+                .collect();
+            cases.push((curves, segs));
+        }
+        // a lattice of unit squares, as strokes, and the diagonals of some of them
+        let mut lattice: Vec<Polyline> = (0..=6)
+            .map(|i| crate::test_support::line([i as f64, 0.], [i as f64, 6.], 6))
+            .collect();
+        lattice
+            .extend((0..=6).map(|j| crate::test_support::line([0., j as f64], [6., j as f64], 6)));
+        let diagonals = (0..6)
+            .map(|i| [[i as f64, 0.], [6.0, 6.0 - i as f64]])
+            .collect();
+        cases.push((lattice, diagonals));
+        for (curves, segs) in cases {
+            let mut polys = curves.clone();
+            polys.extend(segs.iter().map(|s| vec![s[0], s[1]]));
+            let polys = insert_intersections(&polys);
+            let via_dt = Arrangement::from_noded(polys.clone(), true).unwrap();
+            let bulk = Arrangement::from_noded(polys, false).unwrap();
+            assert!(via_dt.sites.is_some() && bulk.sites.is_none());
+            assert_eq!(via_dt.num_faces(), bulk.num_faces());
+            let sorted = |a: &Arrangement| {
+                let mut s = a.constraint_segments();
+                s.sort_by(|x, y| x.partial_cmp(y).unwrap());
+                s
+            };
+            assert_eq!(sorted(&via_dt), sorted(&bulk));
+            // the same face (by area) at random points
+            let (mut h1, mut h2) = (
+                FixedVertexHandle::from_index(0),
+                FixedVertexHandle::from_index(0),
+            );
+            for _ in 0..500 {
+                let p = [110.0 * rnd() - 5.0, 110.0 * rnd() - 5.0];
+                match (via_dt.locate(p, &mut h1), bulk.locate(p, &mut h2)) {
+                    (Some(a), Some(b)) => {
+                        let (fa, fb) = (&via_dt.faces[a as usize], &bulk.faces[b as usize]);
+                        assert_eq!(a == UNBOUNDED, b == UNBOUNDED);
+                        assert!((fa.area - fb.area).abs() <= 1e-9 * fb.area.max(1.0));
+                    }
+                    (a, b) => assert_eq!(a.is_none(), b.is_none()),
+                }
+            }
+            // and the same empty-ball decisions, by face area
+            for alpha in [0.5, 2.0, 6.0] {
+                let decided = |a: &Arrangement| {
+                    let t = crate::ball::empty_ball_test(
+                        a,
+                        alpha,
+                        crate::options::BallDistance::Segments,
+                    )
+                    .unwrap();
+                    let mut v: Vec<(bool, f64)> = a
+                        .faces
+                        .iter()
+                        .zip(&t.exterior)
+                        .map(|(f, &e)| (e, f.area))
+                        .collect();
+                    v.sort_by(|x, y| x.partial_cmp(y).unwrap());
+                    v
+                };
+                let (x, y) = (decided(&via_dt), decided(&bulk));
+                for ((e1, a1), (e2, a2)) in x.iter().zip(&y) {
+                    assert_eq!(e1, e2, "alpha {alpha}");
+                    assert!((a1 - a2).abs() <= 1e-9 * a2.max(1.0));
+                }
+            }
+        }
     }
 }

@@ -33,10 +33,9 @@
 //! shortcut, not an approximation). The unbounded face is exterior by definition.
 
 use rstar::{PointDistance, RTree};
-use spade::handles::FixedVertexHandle;
 use spade::Triangulation;
 
-use crate::arrangement::{site_triangulation, Arrangement, Site, SiteDt, UNBOUNDED};
+use crate::arrangement::{site_triangulation, Arrangement, SiteDt, UNBOUNDED};
 use crate::geom::{Point, Polyline};
 use crate::options::BallDistance;
 use crate::preprocess::EdgeSpan;
@@ -236,19 +235,12 @@ pub fn empty_ball_test_with_input(
     let prof = std::env::var_os("ALPHACONTOURS_PROFILE").is_some();
     let t0 = std::time::Instant::now();
     let n_sites = arr.cdt.num_vertices() - arr.n_frame;
-    // The Delaunay triangulation of the vertices: built with the arrangement (on a second
-    // thread) by the pipeline, here otherwise.
+    // The Delaunay triangulation of the vertices (frame included, same indices): built
+    // with the arrangement by the pipeline, here otherwise.
     let own_dt: Option<SiteDt> = match &arr.sites {
-        Some(dt) if dt.num_vertices() == n_sites => None,
+        Some(dt) if dt.num_vertices() == arr.cdt.num_vertices() => None,
         _ => Some(site_triangulation(
-            arr.cdt
-                .vertices()
-                .skip(arr.n_frame)
-                .map(|v| Site {
-                    pos: v.position(),
-                    vertex: v.fix().index() as u32,
-                })
-                .collect(),
+            arr.cdt.vertices().map(|v| v.position()).collect(),
         )?),
     };
     let dt: &SiteDt = match (&own_dt, &arr.sites) {
@@ -271,7 +263,16 @@ pub fn empty_ball_test_with_input(
     // (face, circumcentre, squared circumradius) of every candidate in a face that is
     // tested, in the triangulation's order
     let mut located: Vec<(u32, [f64; 2], f64)> = Vec::new();
+    let n_frame = arr.n_frame;
     for f in dt.inner_faces() {
+        // The triangles of the sites alone whose circumcentre lies in a bounded face are
+        // exactly the triangles here that do not touch the frame: the frame vertices are
+        // more than the sketch's diagonal away from it, so a disc centred inside the
+        // sketch that reaches one holds every vertex (docs/benchmarks_shape.md, §8).
+        let vs = f.vertices();
+        if vs.iter().any(|v| v.fix().index() < n_frame) {
+            continue;
+        }
         let [a, _, _] = f.positions();
         let c = f.circumcenter();
         if !(c.x.is_finite() && c.y.is_finite()) {
@@ -291,7 +292,7 @@ pub fn empty_ball_test_with_input(
             }
         }
         // walk hint: the arrangement vertex at the same position as the site
-        let mut hint = FixedVertexHandle::from_index(f.vertices()[0].data().vertex as usize);
+        let mut hint = vs[0].fix();
         let Some(face) = arr.locate([c.x, c.y], &mut hint) else {
             continue;
         };

@@ -69,9 +69,16 @@ pub fn manifold_fix(
         for e in cdt.undirected_edges() {
             let d = e.as_directed();
             if boundary[d.fix().index()] || boundary[d.rev().fix().index()] {
-                let [a, b] = e.positions();
-                let (va, vb) = (d.from().fix().index() as u32, d.to().fix().index() as u32);
-                segs.push((Line::new([a.x, a.y], [b.x, b.y]), (va, vb)));
+                // (from the lower vertex index: a distance to the segment then does not
+                // depend on how the triangulation happens to orient its edges)
+                let (mut va, mut vb) = (d.from().fix(), d.to().fix());
+                if vb.index() < va.index() {
+                    std::mem::swap(&mut va, &mut vb);
+                }
+                segs.push((
+                    Line::new(pos(va), pos(vb)),
+                    (va.index() as u32, vb.index() as u32),
+                ));
             }
         }
         // (the reductions below are minima: the order and repetition of the segments a
