@@ -2,8 +2,8 @@
 //!
 //! The arrangement is stored as a constrained Delaunay triangulation (spade) whose
 //! constraint edges are the stroke segments and gap segments. Before spade sees them, the
-//! segments are *noded* here: every crossing (found with the R-tree and exact predicates
-//! of [`crate::intersections`]) becomes a shared vertex, and the result is snapped
+//! segments are *noded* here: every crossing (found with a grid of segment boxes and the
+//! exact predicates of [`crate::intersections`]) becomes a shared vertex, and the result is snapped
 //! ([`crate::snap`]) so that no vertex is closer than the snapping tolerance to another
 //! vertex or segment; this repeats until no unnoded crossing is left (one or two rounds).
 //! spade then only receives non-crossing constraints (a constraint through a vertex is
@@ -34,7 +34,7 @@ use crate::spatial::{point_key, point_map, PointMap};
 use crate::stage::Stage;
 use crate::{Error, Result};
 use rstar::primitives::Line;
-use rstar::{RTree, RTreeObject, AABB};
+use rstar::AABB;
 
 /// Face id of the unbounded face.
 pub const UNBOUNDED: u32 = 0;
@@ -459,21 +459,6 @@ fn add_constraint(cdt: &mut Cdt, a: FixedVertexHandle, b: FixedVertexHandle) -> 
     })
 }
 
-/// A segment's index with its bounding box, computed once: rstar's bulk load compares
-/// boxes in every step of its selections, and a `Line` recomputes its box each time. The
-/// boxes (hence the tree and the order of its answers) are the same as the `Line`s'.
-struct BoxedSegment {
-    env: AABB<Point>,
-    data: usize,
-}
-
-impl RTreeObject for BoxedSegment {
-    type Envelope = AABB<Point>;
-    fn envelope(&self) -> AABB<Point> {
-        self.env
-    }
-}
-
 /// Gap segments per thread of [`node_segments`] (at least).
 const PARALLEL_MIN_SEGMENTS: usize = 4096;
 
@@ -482,21 +467,19 @@ const PARALLEL_MIN_SEGMENTS: usize = 4096;
 /// `None` when they cross more than `max_crossings` times (counted, on every thread,
 /// before the memory for more is taken).
 ///
-/// The pairs `i < j` are intersected once each, in chunks of `i` on several threads on
+/// The pairs `i < j` whose boxes meet ([`crate::nearest::SegmentBoxes`]) are intersected
+/// once each, in increasing `j` for each `i`, in chunks of `i` on several threads on
 /// large inputs; the points are then handed to both segments in the order of `i` (as a
 /// single loop would), and every segment's points sorted along it, again in chunks. The
 /// result does not depend on the number of threads.
 fn node_segments(segments: &[[Point; 2]], max_crossings: usize) -> Option<Vec<Polyline>> {
     use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-    let tree: RTree<BoxedSegment> = RTree::bulk_load(
+    let boxes = crate::nearest::SegmentBoxes::new(
         segments
             .iter()
             .enumerate()
-            .map(|(i, s)| BoxedSegment {
-                env: Line::new(s[0], s[1]).envelope(),
-                data: i,
-            })
+            .map(|(i, s)| (Line::new(s[0], s[1]), i))
             .collect(),
     );
     let counted = AtomicUsize::new(0);
@@ -505,17 +488,23 @@ fn node_segments(segments: &[[Point; 2]], max_crossings: usize) -> Option<Vec<Po
     let crossings: Vec<(u32, u32, Point)> =
         crate::parallel::map_even_chunks(segments.len(), PARALLEL_MIN_SEGMENTS, |range| {
             let mut out = Vec::new();
+            let mut others: Vec<usize> = Vec::new();
             for i in range {
                 if exceeded.load(Ordering::Relaxed) {
                     break;
                 }
                 let s = segments[i];
                 let env = AABB::from_corners(s[0], s[1]);
-                for o in tree.locate_in_envelope_intersecting(&env) {
-                    let j = o.data;
-                    if j <= i {
-                        continue;
+                // the later segments whose boxes meet this one's, once each, in index order
+                others.clear();
+                boxes.for_each_meeting(env.lower(), env.upper(), |_, j| {
+                    if j > i {
+                        others.push(j);
                     }
+                });
+                others.sort_unstable();
+                others.dedup();
+                for &j in &others {
                     let t = segments[j];
                     if s[0] == t[0] || s[0] == t[1] || s[1] == t[0] || s[1] == t[1] {
                         continue;
