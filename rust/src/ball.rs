@@ -41,6 +41,9 @@ use crate::options::BallDistance;
 use crate::preprocess::EdgeSpan;
 use crate::Result;
 
+/// Delaunay triangles per thread (at least) when the candidates are located.
+const PARALLEL_MIN_TRIANGLES: usize = 20_000;
+
 /// Result of the empty-ball test.
 #[derive(Debug, Clone, Default)]
 pub struct BallTest {
@@ -261,45 +264,57 @@ pub fn empty_ball_test_with_input(
     let keep2 = (alpha - dev).max(0.0).powi(2);
     let margin = 0.5 * spacing;
     // (face, circumcentre, squared circumradius) of every candidate in a face that is
-    // tested, in the triangulation's order
-    let mut located: Vec<(u32, [f64; 2], f64)> = Vec::new();
+    // tested, in the triangulation's order (the triangles in chunks on several threads
+    // on large sketches, concatenated in order)
     let n_frame = arr.n_frame;
-    for f in dt.inner_faces() {
-        // The triangles of the sites alone whose circumcentre lies in a bounded face are
-        // exactly the triangles here that do not touch the frame: the frame vertices are
-        // more than the sketch's diagonal away from it, so a disc centred inside the
-        // sketch that reaches one holds every vertex (docs/benchmarks_shape.md, §8).
-        let vs = f.vertices();
-        if vs.iter().any(|v| v.fix().index() < n_frame) {
-            continue;
-        }
-        let [a, _, _] = f.positions();
-        let c = f.circumcenter();
-        if !(c.x.is_finite() && c.y.is_finite()) {
-            continue;
-        }
-        let r2 = (c.x - a.x).powi(2) + (c.y - a.y).powi(2);
-        // The segment clearance never exceeds the distance to the nearest vertex (the
-        // circumradius), in particular near the face's medial-axis maximum: only
-        // Voronoi vertices with circumradius >= alpha can certify the face, so prune
-        // the others.
-        if r2 < alpha2 {
-            let local = input
-                .and_then(|g| g.local)
-                .map_or(dev, |l| l.near([c.x, c.y]));
-            if r2 < keep2 || r2.sqrt() + local.min(dev) < alpha {
+    let locate_chunk = |range: std::ops::Range<usize>| -> Vec<(u32, [f64; 2], f64)> {
+        let mut out = Vec::new();
+        for fh in dt.fixed_inner_faces().skip(range.start).take(range.len()) {
+            let f = dt.face(fh);
+            // The triangles of the sites alone whose circumcentre lies in a bounded face
+            // are exactly the triangles here that do not touch the frame: the frame
+            // vertices are more than the sketch's diagonal away from it, so a disc centred
+            // inside the sketch that reaches one holds every vertex
+            // (docs/benchmarks_shape.md, §8).
+            let vs = f.vertices();
+            if vs.iter().any(|v| v.fix().index() < n_frame) {
                 continue;
             }
+            let [a, _, _] = f.positions();
+            let c = f.circumcenter();
+            if !(c.x.is_finite() && c.y.is_finite()) {
+                continue;
+            }
+            let r2 = (c.x - a.x).powi(2) + (c.y - a.y).powi(2);
+            // The segment clearance never exceeds the distance to the nearest vertex (the
+            // circumradius), in particular near the face's medial-axis maximum: only
+            // Voronoi vertices with circumradius >= alpha can certify the face, so prune
+            // the others.
+            if r2 < alpha2 {
+                let local = input
+                    .and_then(|g| g.local)
+                    .map_or(dev, |l| l.near([c.x, c.y]));
+                if r2 < keep2 || r2.sqrt() + local.min(dev) < alpha {
+                    continue;
+                }
+            }
+            // walk hint: the arrangement vertex at the same position as the site
+            let mut hint = vs[0].fix();
+            let Some(face) = arr.locate([c.x, c.y], &mut hint) else {
+                continue;
+            };
+            if candidate_face[face as usize] {
+                out.push((face, [c.x, c.y], r2));
+            }
         }
-        // walk hint: the arrangement vertex at the same position as the site
-        let mut hint = vs[0].fix();
-        let Some(face) = arr.locate([c.x, c.y], &mut hint) else {
-            continue;
-        };
-        if candidate_face[face as usize] {
-            located.push((face, [c.x, c.y], r2));
-        }
-    }
+        out
+    };
+    let located: Vec<(u32, [f64; 2], f64)> = crate::parallel::map_even_chunks(
+        dt.num_inner_faces(),
+        PARALLEL_MIN_TRIANGLES,
+        locate_chunk,
+    )
+    .concat();
     // The distance to the segments (exact: the nearest segment's distance, see
     // `crate::nearest`), for the few candidates that need it.
     let segments = crate::nearest::SegmentDistance::new(constraint_segs);
