@@ -239,32 +239,39 @@ impl Arrangement {
         // and a copy becomes the constrained one when the edges are inserted (most of
         // them, the stroke segments, are Delaunay edges already). That is cheaper than
         // spade's bulk constrained load next to a second triangulation.
-        let dt = if with_sites {
-            site_triangulation(verts.clone()).ok()
-        } else {
-            None
-        };
-        let (mut cdt, sites, conflicts) = if let Some(dt) = dt {
-            let t_dt = t_cdt.elapsed().as_secs_f64();
-            let mut cdt = Cdt::from(dt.clone());
-            let mut conflicts = Vec::new();
-            for &[a, b] in &edges {
-                let (a, b) = (
-                    FixedVertexHandle::from_index(a),
-                    FixedVertexHandle::from_index(b),
-                );
-                if cdt.try_add_constraint(a, b).is_empty() && !cdt.exists_constraint(a, b) {
-                    // crosses a constraint (rounding): split below
-                    conflicts.push([a.index(), b.index()]);
-                }
-            }
-            if prof {
-                eprintln!(
-                    "  arrangement: Delaunay {t_dt:.4} s, constraints {:.4} s",
-                    t_cdt.elapsed().as_secs_f64() - t_dt
-                );
-            }
-            (cdt, Some(dt), conflicts)
+        // (spade's panics on degenerate input are caught: the bulk constrained load below
+        // is the fallback)
+        let via_dt = with_sites
+            .then(|| {
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    let dt = site_triangulation(verts.clone()).ok()?;
+                    let t_dt = t_cdt.elapsed().as_secs_f64();
+                    let mut cdt = Cdt::from(dt.clone());
+                    let mut conflicts = Vec::new();
+                    for &[a, b] in &edges {
+                        let (a, b) = (
+                            FixedVertexHandle::from_index(a),
+                            FixedVertexHandle::from_index(b),
+                        );
+                        if cdt.try_add_constraint(a, b).is_empty() && !cdt.exists_constraint(a, b) {
+                            // crosses a constraint (rounding): split below
+                            conflicts.push([a.index(), b.index()]);
+                        }
+                    }
+                    if prof {
+                        eprintln!(
+                            "  arrangement: Delaunay {t_dt:.4} s, constraints {:.4} s",
+                            t_cdt.elapsed().as_secs_f64() - t_dt
+                        );
+                    }
+                    Some((cdt, Some(dt), conflicts))
+                }))
+                .ok()
+                .flatten()
+            })
+            .flatten();
+        let (mut cdt, sites, conflicts) = if let Some(built) = via_dt {
+            built
         } else {
             let mut conflicts = Vec::new();
             let bulk = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
