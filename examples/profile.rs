@@ -2,7 +2,7 @@
 //! (set ALPHACONTOURS_PROFILE=1 for the sub-stage timings of the arrangement and the
 //! empty-ball test). A `*_curves.m` file is taken as already preprocessed curves (as
 //! `preprocess=False` in Python: only the intersections are inserted), at `ALPHA` when
-//! given (the automatic alpha otherwise).
+//! given (the automatic alpha otherwise). Set WORK=1 to print the work counts too.
 use alphacontours::{alpha_contours, alpha_contours_from_curves, ShapeOptions};
 
 fn main() {
@@ -44,6 +44,11 @@ fn main() {
         );
         for (k, v) in &s.timings {
             println!("  {k:14} {v:.4}");
+        }
+        if std::env::var_os("WORK").is_some() {
+            for (k, v) in &s.work {
+                println!("  {k:24} {v}");
+            }
         }
     }
 }

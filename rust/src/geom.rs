@@ -120,11 +120,21 @@ fn on_segment_collinear(a: Point, b: Point, c: Point) -> bool {
 
 /// Closed segments `ab` and `cd` share at least one point (touching and collinear overlap
 /// included). Exact.
+///
+/// `c` and `d` strictly on the same side of the line `ab` (or `a` and `b` of `cd`) decide
+/// `false` after two predicates: a point of `ab` on the closed segment `cd` would lie on
+/// the line `ab` and between `c` and `d`, which cannot both be on one open side of it.
 pub fn segments_intersect(a: Point, b: Point, c: Point, d: Point) -> bool {
     let o1 = orient_sign(a, b, c);
     let o2 = orient_sign(a, b, d);
+    if o1 == o2 && o1 != 0 {
+        return false;
+    }
     let o3 = orient_sign(c, d, a);
     let o4 = orient_sign(c, d, b);
+    if o3 == o4 && o3 != 0 {
+        return false;
+    }
     if o1 != o2 && o3 != o4 && o1 * o2 <= 0 && o3 * o4 <= 0 {
         // General case, or one endpoint on the other segment's line within the span.
         if o1 != 0 || o2 != 0 {
@@ -140,11 +150,10 @@ pub fn segments_intersect(a: Point, b: Point, c: Point, d: Point) -> bool {
 /// The open segments `ab` and `cd` cross at a single point interior to both (a proper
 /// crossing: no endpoint on the other segment, not collinear). Exact.
 pub fn segments_cross_properly(a: Point, b: Point, c: Point, d: Point) -> bool {
-    let o1 = orient_sign(a, b, c);
-    let o2 = orient_sign(a, b, d);
-    let o3 = orient_sign(c, d, a);
-    let o4 = orient_sign(c, d, b);
-    o1 * o2 < 0 && o3 * o4 < 0
+    if orient_sign(a, b, c) * orient_sign(a, b, d) >= 0 {
+        return false;
+    }
+    orient_sign(c, d, a) * orient_sign(c, d, b) < 0
 }
 
 /// Parameter `t` along `ab` of the intersection of the lines `ab` and `cd`
@@ -273,6 +282,46 @@ mod tests {
         assert!(!segments_intersect([0., 0.], [1., 0.], [0., 1.], [1., 1.]));
         // T-junction: endpoint on the interior of the other
         assert!(segments_intersect([0., 0.], [2., 0.], [1., 0.], [1., 1.]));
+    }
+
+    #[test]
+    fn the_early_exits_give_the_four_predicate_answers() {
+        // all segment pairs on a 4 x 3 lattice (collinear, touching, shared ends and
+        // degenerate segments included) against the tests that evaluate all four
+        // orientations first
+        let full_intersect = |a: Point, b: Point, c: Point, d: Point| {
+            let (o1, o2) = (orient_sign(a, b, c), orient_sign(a, b, d));
+            let (o3, o4) = (orient_sign(c, d, a), orient_sign(c, d, b));
+            if o1 != o2 && o3 != o4 && o1 * o2 <= 0 && o3 * o4 <= 0 && (o1 != 0 || o2 != 0) {
+                return true;
+            }
+            (o1 == 0 && on_segment_collinear(a, b, c))
+                || (o2 == 0 && on_segment_collinear(a, b, d))
+                || (o3 == 0 && on_segment_collinear(c, d, a))
+                || (o4 == 0 && on_segment_collinear(c, d, b))
+        };
+        let full_cross = |a: Point, b: Point, c: Point, d: Point| {
+            orient_sign(a, b, c) * orient_sign(a, b, d) < 0
+                && orient_sign(c, d, a) * orient_sign(c, d, b) < 0
+        };
+        let pts: Vec<Point> = (0..12).map(|k| [(k % 4) as f64, (k / 4) as f64]).collect();
+        let (mut hits, mut crossings, mut pairs) = (0, 0, 0);
+        for &a in &pts {
+            for &b in &pts {
+                for &c in &pts {
+                    for &d in &pts {
+                        let i = segments_intersect(a, b, c, d);
+                        let x = segments_cross_properly(a, b, c, d);
+                        assert_eq!(i, full_intersect(a, b, c, d), "{a:?} {b:?} {c:?} {d:?}");
+                        assert_eq!(x, full_cross(a, b, c, d), "{a:?} {b:?} {c:?} {d:?}");
+                        hits += i as usize;
+                        crossings += x as usize;
+                        pairs += 1;
+                    }
+                }
+            }
+        }
+        assert!(hits > pairs / 10 && hits < pairs && crossings > 0 && crossings < hits);
     }
 
     #[test]
