@@ -35,6 +35,7 @@
 
 use rstar::primitives::{GeomWithData, Line};
 use rstar::{RTree, AABB};
+use vertices::BallIndex;
 
 use crate::connectivity::OriginalConnectivity;
 use crate::geom::{
@@ -115,7 +116,6 @@ impl SketchGraph {
     }
 }
 
-type PointObj = GeomWithData<[f64; 2], u32>;
 type SegObj = GeomWithData<Line<[f64; 2]>, (u32, u32)>;
 
 /// Box queries over the stroke segments (as vertex-id pairs): a uniform grid, or an
@@ -390,21 +390,12 @@ pub fn gap_segments_counted(
     if g.len() < 2 || alpha.is_nan() || alpha <= 0.0 {
         return (Vec::new(), GapWork::default());
     }
-    // the two spatial indexes, at the same time on large sketches: an R-tree of the
-    // vertices (the candidates) and a grid of the stroke segments (the crossing tests: box
-    // queries only, for which the grid is faster than the R-tree, with the R-tree as its
-    // fallback)
+    // the two spatial indexes, at the same time on large sketches: a grid of the vertices
+    // (the candidates, balls of radius alpha) and a grid of the stroke segments (the
+    // crossing tests: box queries only), each with an R-tree as its fallback
     let (points, segs) = crate::parallel::join(
         g.len() >= PARALLEL_MIN_POINTS,
-        || -> RTree<PointObj> {
-            RTree::bulk_load(
-                g.points
-                    .iter()
-                    .enumerate()
-                    .map(|(i, p)| GeomWithData::new(*p, i as u32))
-                    .collect(),
-            )
-        },
+        || BallIndex::new(&g.points, alpha),
         || SegQuery::new(curves, &g),
     );
 
@@ -498,7 +489,7 @@ struct GapContext<'a> {
     g: &'a SketchGraph,
     /// The original's connectivity test ([`Connectivity::Original`]); `None`: the paper's.
     original: Option<&'a OriginalConnectivity>,
-    points: &'a RTree<PointObj>,
+    points: &'a BallIndex,
     segs: &'a SegQuery,
     alpha: f64,
     rule: GapRule,
@@ -553,25 +544,23 @@ impl GapContext<'_> {
             Vec::new()
         };
         let mut occurrences = Vec::new();
+        // per endpoint, reused: the ball, the candidates (component, angle, target) and
+        // their targets
+        let mut ball: Vec<u32> = Vec::new();
+        let mut cands: Vec<(u32, f64, u32)> = Vec::new();
+        let mut tgts: Vec<Target> = Vec::new();
         for &(vp, tangent, curve, at_start) in endpoints {
             let p = g.points[vp as usize];
             // the vertices within alpha of p, in id order (so that the result does not
             // depend on the index's order)
-            let mut ball: Vec<u32> = points
-                .locate_within_distance(p, alpha2)
-                .filter(|o| crate::geom::dist2(*o.geom(), p) < alpha2)
-                .map(|o| o.data)
-                .collect();
-            ball.sort_unstable();
+            points.ball(p, alpha2, &mut ball);
             work.ball_vertices += ball.len() as u64;
             for &v in &ball {
                 in_ball[v as usize] = true;
             }
             // Components of the sketch inside the ball; p's component gets label 0.
             let mut n_comp = 0u32;
-            let mut seeds = vec![vp];
-            seeds.extend(ball.iter().copied());
-            for s in seeds {
+            for s in std::iter::once(vp).chain(ball.iter().copied()) {
                 if label[s as usize] != u32::MAX || !in_ball[s as usize] {
                     continue;
                 }
@@ -608,8 +597,8 @@ impl GapContext<'_> {
                 }
             };
             // Candidates not alpha-connected to p, with their angles.
-            let mut cands: Vec<(u32, f64, u32)> = Vec::new(); // (component, angle, target)
-            let mut tgts: Vec<Target> = Vec::new();
+            cands.clear();
+            tgts.clear();
             let angle_of = |q: Point| -> Option<f64> {
                 let d = sub(q, p);
                 if d == [0.0, 0.0] {
@@ -694,7 +683,12 @@ impl GapContext<'_> {
                     if let Some(e) = ray_end {
                         // the cut ray crosses this segment properly (not at its ends: its
                         // vertices are candidates already)
-                        if a != vp && b != vp && segments_cross_properly(p, e, pa, pb) {
+                        // (segments whose box misses the ray's cannot cross it)
+                        let misses = pa[0].max(pb[0]) < p[0].min(e[0])
+                            || pa[0].min(pb[0]) > p[0].max(e[0])
+                            || pa[1].max(pb[1]) < p[1].min(e[1])
+                            || pa[1].min(pb[1]) > p[1].max(e[1]);
+                        if !misses && a != vp && b != vp && segments_cross_properly(p, e, pa, pb) {
                             if let Some(t) = line_intersection_param(pa, pb, p, e) {
                                 if t > 0.0 && t < 1.0 {
                                     let q = crate::geom::lerp(pa, pb, t);
@@ -735,7 +729,11 @@ impl GapContext<'_> {
             in_ball[vp as usize] = false;
 
             work.candidates += cands.len() as u64;
-            cands.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
+            // by (component, angle in `total_cmp` order, target): keys packed into one
+            // integer, unique (the target), so the unstable sort is the stable one
+            cands.sort_unstable_by_key(|&(c, angle, t)| {
+                ((c as u128) << 96) | ((total_order_bits(angle) as u128) << 32) | t as u128
+            });
             let mut i = 0;
             while i < cands.len() {
                 let mut j = i;
@@ -766,5 +764,18 @@ impl GapContext<'_> {
     }
 }
 
+/// The bits of `x` as an integer in the order of [`f64::total_cmp`].
+#[inline]
+fn total_order_bits(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | (1 << 63)
+    }
+}
+
 #[cfg(test)]
 mod tests;
+
+mod vertices;

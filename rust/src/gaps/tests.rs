@@ -242,3 +242,29 @@ fn crossing_strokes_are_connected_through_their_shared_sample() {
     let g = gap_segments(&c, 2.5, GapRule::PerComponent, GapTargets::Samples);
     assert!(!g.iter().any(|s| s.contains(&[0., 0.8])), "{g:?}");
 }
+
+#[test]
+fn the_packed_angles_sort_as_total_cmp() {
+    let xs = [
+        0.0,
+        -0.0,
+        1e-300,
+        1e-10,
+        1.0,
+        std::f64::consts::PI,
+        std::f64::consts::TAU,
+        -1.0,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::MIN_POSITIVE,
+    ];
+    for a in xs {
+        for b in xs {
+            assert_eq!(
+                total_order_bits(a).cmp(&total_order_bits(b)),
+                a.total_cmp(&b),
+                "{a} {b}"
+            );
+        }
+    }
+}
