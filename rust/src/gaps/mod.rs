@@ -419,7 +419,9 @@ pub fn gap_segments_counted(
         .map(|(lo, hi)| crate::tolerance::SNAP * crate::geom::dist(lo, hi))
         .filter(|t| t.is_finite())
         .unwrap_or(0.0);
-    // pieces of the visibility test: 4 mean stroke segment lengths
+    // pieces of the visibility test: 2 mean stroke segment lengths, the side of the
+    // segment grid's cells (DR_05's gap stage, developers' build: 599 M instructions with
+    // 4, 571 M with 2, 565 M with 1.5, 579 M with 1; 2 keeps a long gap's pieces fewer)
     let (mut total_len, mut n_edges) = (0.0, 0usize);
     for v in &g.ids {
         for w in v.windows(2) {
@@ -430,7 +432,7 @@ pub fn gap_segments_counted(
         }
     }
     let chunk_len = if n_edges > 0 && total_len.is_finite() {
-        4.0 * total_len / n_edges as f64
+        2.0 * total_len / n_edges as f64
     } else {
         0.0
     };
@@ -547,7 +549,7 @@ impl GapContext<'_> {
         // per endpoint, reused: the ball, the candidates (component, angle, target) and
         // their targets
         let mut ball: Vec<u32> = Vec::new();
-        let mut cands: Vec<(u32, f64, u32)> = Vec::new();
+        let mut cands: Vec<u128> = Vec::new();
         let mut tgts: Vec<Target> = Vec::new();
         for &(vp, tangent, curve, at_start) in endpoints {
             let p = g.points[vp as usize];
@@ -621,7 +623,7 @@ impl GapContext<'_> {
                     continue;
                 }
                 if let Some(angle) = angle_of(g.points[q as usize]) {
-                    cands.push((group(label[q as usize]), angle, tgts.len() as u32));
+                    cands.push(cand_key(group(label[q as usize]), angle, tgts.len()));
                     tgts.push(Target::Vertex(q));
                 }
             }
@@ -693,7 +695,7 @@ impl GapContext<'_> {
                                 if t > 0.0 && t < 1.0 {
                                     let q = crate::geom::lerp(pa, pb, t);
                                     for angle in [0.0, std::f64::consts::TAU] {
-                                        cands.push((group(comp), angle, tgts.len() as u32));
+                                        cands.push(cand_key(group(comp), angle, tgts.len()));
                                         tgts.push(Target::OnSegment(q, a, b));
                                     }
                                 }
@@ -708,7 +710,7 @@ impl GapContext<'_> {
                         if t > 0.0 && t < 1.0 {
                             let q = crate::geom::lerp(pa, pb, t);
                             if let Some(angle) = angle_of(q) {
-                                cands.push((group(comp), angle, tgts.len() as u32));
+                                cands.push(cand_key(group(comp), angle, tgts.len()));
                                 tgts.push(Target::OnSegment(q, a, b));
                             }
                         }
@@ -729,30 +731,28 @@ impl GapContext<'_> {
             in_ball[vp as usize] = false;
 
             work.candidates += cands.len() as u64;
-            // by (component, angle in `total_cmp` order, target): keys packed into one
-            // integer, unique (the target), so the unstable sort is the stable one
-            cands.sort_unstable_by_key(|&(c, angle, t)| {
-                ((c as u128) << 96) | ((total_order_bits(angle) as u128) << 32) | t as u128
-            });
+            // by (component, angle in `total_cmp` order, target): the keys are unique (the
+            // target), so the unstable sort is the stable one
+            cands.sort_unstable();
             let mut i = 0;
             while i < cands.len() {
                 let mut j = i;
-                while j < cands.len() && cands[j].0 == cands[i].0 {
+                while j < cands.len() && cands[j] >> 96 == cands[i] >> 96 {
                     j += 1;
                 }
                 let grp = &cands[i..j];
                 let mut blocker = None;
                 let (mut tests, mut examined) = (0u64, 0u64);
-                let mut free = |c: &(u32, f64, u32)| {
-                    let t = tgts[c.2 as usize];
+                let mut free = |c: &u128| {
+                    let t = tgts[*c as u32 as usize];
                     tests += 1;
                     !meets_sketch(segs, g, vp, t, tol, chunk_len, &mut blocker, &mut examined)
                 };
                 // minimal angle: first candidate whose segment does not meet the sketch
                 if let Some(lo) = grp.iter().position(&mut free) {
-                    out.push([p, tgts[grp[lo].2 as usize].point(g)]);
+                    out.push([p, tgts[grp[lo] as u32 as usize].point(g)]);
                     if let Some(hi) = grp[lo + 1..].iter().rposition(&mut free) {
-                        out.push([p, tgts[grp[lo + 1 + hi].2 as usize].point(g)]);
+                        out.push([p, tgts[grp[lo + 1 + hi] as u32 as usize].point(g)]);
                     }
                 }
                 work.visibility_tests += tests;
@@ -762,6 +762,13 @@ impl GapContext<'_> {
         }
         (out, work)
     }
+}
+
+/// A candidate as one integer, in the order of (component or group, angle by
+/// [`f64::total_cmp`], index of its target): `group << 96 | angle << 32 | target`.
+#[inline]
+fn cand_key(group: u32, angle: f64, target: usize) -> u128 {
+    ((group as u128) << 96) | ((total_order_bits(angle) as u128) << 32) | target as u32 as u128
 }
 
 /// The bits of `x` as an integer in the order of [`f64::total_cmp`].
