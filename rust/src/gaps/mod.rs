@@ -35,6 +35,7 @@
 
 use rstar::primitives::{GeomWithData, Line};
 use rstar::{RTree, AABB};
+use vertices::BallIndex;
 
 use crate::connectivity::OriginalConnectivity;
 use crate::geom::{
@@ -115,7 +116,6 @@ impl SketchGraph {
     }
 }
 
-type PointObj = GeomWithData<[f64; 2], u32>;
 type SegObj = GeomWithData<Line<[f64; 2]>, (u32, u32)>;
 
 /// Box queries over the stroke segments (as vertex-id pairs): a uniform grid, or an
@@ -390,21 +390,12 @@ pub fn gap_segments_counted(
     if g.len() < 2 || alpha.is_nan() || alpha <= 0.0 {
         return (Vec::new(), GapWork::default());
     }
-    // the two spatial indexes, at the same time on large sketches: an R-tree of the
-    // vertices (the candidates) and a grid of the stroke segments (the crossing tests: box
-    // queries only, for which the grid is faster than the R-tree, with the R-tree as its
-    // fallback)
+    // the two spatial indexes, at the same time on large sketches: a grid of the vertices
+    // (the candidates, balls of radius alpha) and a grid of the stroke segments (the
+    // crossing tests: box queries only), each with an R-tree as its fallback
     let (points, segs) = crate::parallel::join(
         g.len() >= PARALLEL_MIN_POINTS,
-        || -> RTree<PointObj> {
-            RTree::bulk_load(
-                g.points
-                    .iter()
-                    .enumerate()
-                    .map(|(i, p)| GeomWithData::new(*p, i as u32))
-                    .collect(),
-            )
-        },
+        || BallIndex::new(&g.points, alpha),
         || SegQuery::new(curves, &g),
     );
 
@@ -428,7 +419,9 @@ pub fn gap_segments_counted(
         .map(|(lo, hi)| crate::tolerance::SNAP * crate::geom::dist(lo, hi))
         .filter(|t| t.is_finite())
         .unwrap_or(0.0);
-    // pieces of the visibility test: 4 mean stroke segment lengths
+    // pieces of the visibility test: 2 mean stroke segment lengths, the side of the
+    // segment grid's cells (DR_05's gap stage, developers' build: 599 M instructions with
+    // 4, 571 M with 2, 565 M with 1.5, 579 M with 1; 2 keeps a long gap's pieces fewer)
     let (mut total_len, mut n_edges) = (0.0, 0usize);
     for v in &g.ids {
         for w in v.windows(2) {
@@ -439,7 +432,7 @@ pub fn gap_segments_counted(
         }
     }
     let chunk_len = if n_edges > 0 && total_len.is_finite() {
-        4.0 * total_len / n_edges as f64
+        2.0 * total_len / n_edges as f64
     } else {
         0.0
     };
@@ -498,7 +491,7 @@ struct GapContext<'a> {
     g: &'a SketchGraph,
     /// The original's connectivity test ([`Connectivity::Original`]); `None`: the paper's.
     original: Option<&'a OriginalConnectivity>,
-    points: &'a RTree<PointObj>,
+    points: &'a BallIndex,
     segs: &'a SegQuery,
     alpha: f64,
     rule: GapRule,
@@ -553,25 +546,23 @@ impl GapContext<'_> {
             Vec::new()
         };
         let mut occurrences = Vec::new();
+        // per endpoint, reused: the ball, the candidates (component, angle, target) and
+        // their targets
+        let mut ball: Vec<u32> = Vec::new();
+        let mut cands: Vec<u128> = Vec::new();
+        let mut tgts: Vec<Target> = Vec::new();
         for &(vp, tangent, curve, at_start) in endpoints {
             let p = g.points[vp as usize];
             // the vertices within alpha of p, in id order (so that the result does not
             // depend on the index's order)
-            let mut ball: Vec<u32> = points
-                .locate_within_distance(p, alpha2)
-                .filter(|o| crate::geom::dist2(*o.geom(), p) < alpha2)
-                .map(|o| o.data)
-                .collect();
-            ball.sort_unstable();
+            points.ball(p, alpha2, &mut ball);
             work.ball_vertices += ball.len() as u64;
             for &v in &ball {
                 in_ball[v as usize] = true;
             }
             // Components of the sketch inside the ball; p's component gets label 0.
             let mut n_comp = 0u32;
-            let mut seeds = vec![vp];
-            seeds.extend(ball.iter().copied());
-            for s in seeds {
+            for s in std::iter::once(vp).chain(ball.iter().copied()) {
                 if label[s as usize] != u32::MAX || !in_ball[s as usize] {
                     continue;
                 }
@@ -608,8 +599,8 @@ impl GapContext<'_> {
                 }
             };
             // Candidates not alpha-connected to p, with their angles.
-            let mut cands: Vec<(u32, f64, u32)> = Vec::new(); // (component, angle, target)
-            let mut tgts: Vec<Target> = Vec::new();
+            cands.clear();
+            tgts.clear();
             let angle_of = |q: Point| -> Option<f64> {
                 let d = sub(q, p);
                 if d == [0.0, 0.0] {
@@ -632,7 +623,7 @@ impl GapContext<'_> {
                     continue;
                 }
                 if let Some(angle) = angle_of(g.points[q as usize]) {
-                    cands.push((group(label[q as usize]), angle, tgts.len() as u32));
+                    cands.push(cand_key(group(label[q as usize]), angle, tgts.len()));
                     tgts.push(Target::Vertex(q));
                 }
             }
@@ -694,12 +685,17 @@ impl GapContext<'_> {
                     if let Some(e) = ray_end {
                         // the cut ray crosses this segment properly (not at its ends: its
                         // vertices are candidates already)
-                        if a != vp && b != vp && segments_cross_properly(p, e, pa, pb) {
+                        // (segments whose box misses the ray's cannot cross it)
+                        let misses = pa[0].max(pb[0]) < p[0].min(e[0])
+                            || pa[0].min(pb[0]) > p[0].max(e[0])
+                            || pa[1].max(pb[1]) < p[1].min(e[1])
+                            || pa[1].min(pb[1]) > p[1].max(e[1]);
+                        if !misses && a != vp && b != vp && segments_cross_properly(p, e, pa, pb) {
                             if let Some(t) = line_intersection_param(pa, pb, p, e) {
                                 if t > 0.0 && t < 1.0 {
                                     let q = crate::geom::lerp(pa, pb, t);
                                     for angle in [0.0, std::f64::consts::TAU] {
-                                        cands.push((group(comp), angle, tgts.len() as u32));
+                                        cands.push(cand_key(group(comp), angle, tgts.len()));
                                         tgts.push(Target::OnSegment(q, a, b));
                                     }
                                 }
@@ -714,7 +710,7 @@ impl GapContext<'_> {
                         if t > 0.0 && t < 1.0 {
                             let q = crate::geom::lerp(pa, pb, t);
                             if let Some(angle) = angle_of(q) {
-                                cands.push((group(comp), angle, tgts.len() as u32));
+                                cands.push(cand_key(group(comp), angle, tgts.len()));
                                 tgts.push(Target::OnSegment(q, a, b));
                             }
                         }
@@ -735,26 +731,28 @@ impl GapContext<'_> {
             in_ball[vp as usize] = false;
 
             work.candidates += cands.len() as u64;
-            cands.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
+            // by (component, angle in `total_cmp` order, target): the keys are unique (the
+            // target), so the unstable sort is the stable one
+            cands.sort_unstable();
             let mut i = 0;
             while i < cands.len() {
                 let mut j = i;
-                while j < cands.len() && cands[j].0 == cands[i].0 {
+                while j < cands.len() && cands[j] >> 96 == cands[i] >> 96 {
                     j += 1;
                 }
                 let grp = &cands[i..j];
                 let mut blocker = None;
                 let (mut tests, mut examined) = (0u64, 0u64);
-                let mut free = |c: &(u32, f64, u32)| {
-                    let t = tgts[c.2 as usize];
+                let mut free = |c: &u128| {
+                    let t = tgts[*c as u32 as usize];
                     tests += 1;
                     !meets_sketch(segs, g, vp, t, tol, chunk_len, &mut blocker, &mut examined)
                 };
                 // minimal angle: first candidate whose segment does not meet the sketch
                 if let Some(lo) = grp.iter().position(&mut free) {
-                    out.push([p, tgts[grp[lo].2 as usize].point(g)]);
+                    out.push([p, tgts[grp[lo] as u32 as usize].point(g)]);
                     if let Some(hi) = grp[lo + 1..].iter().rposition(&mut free) {
-                        out.push([p, tgts[grp[lo + 1 + hi].2 as usize].point(g)]);
+                        out.push([p, tgts[grp[lo + 1 + hi] as u32 as usize].point(g)]);
                     }
                 }
                 work.visibility_tests += tests;
@@ -766,5 +764,25 @@ impl GapContext<'_> {
     }
 }
 
+/// A candidate as one integer, in the order of (component or group, angle by
+/// [`f64::total_cmp`], index of its target): `group << 96 | angle << 32 | target`.
+#[inline]
+fn cand_key(group: u32, angle: f64, target: usize) -> u128 {
+    ((group as u128) << 96) | ((total_order_bits(angle) as u128) << 32) | target as u32 as u128
+}
+
+/// The bits of `x` as an integer in the order of [`f64::total_cmp`].
+#[inline]
+fn total_order_bits(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | (1 << 63)
+    }
+}
+
 #[cfg(test)]
 mod tests;
+
+mod vertices;
