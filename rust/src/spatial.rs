@@ -68,13 +68,32 @@ pub fn point_key(p: Point) -> (u64, u64) {
     ((p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits())
 }
 
+/// The grid column (or row) of `t`, the coordinate in cell units, clamped to
+/// `[0, max]`: `0` for `t <= 0` or NaN, else `floor(t)` at most `max` (an integer below
+/// `u32::MAX`, as `f64`). The same value as `(t as usize).min(max as usize)` for `t > 0`,
+/// without the saturating conversion of `f64` to `u64` (a dozen instructions on x86-64;
+/// the grids compute four per query).
+#[inline]
+pub(crate) fn grid_index(t: f64, max: f64) -> usize {
+    if t > 0.0 {
+        // (`f64::min` would add the handling of NaN, excluded here; `t < max < 2^32`
+        // converts exactly through `i64`, which needs no correction for the sign bit)
+        (if t < max { t } else { max }) as i64 as usize
+    } else {
+        0
+    }
+}
+
 /// A uniform grid over points: the points sorted by cell (row-major), so that the cells
 /// of one grid row in a query range are one contiguous slice.
 pub struct PointGrid {
     origin: Point,
     inv_cell: f64,
     nx: usize,
-    ny: usize,
+    /// `nx - 1` and `ny - 1` as `f64` (exact: fewer than `u32::MAX` cells), for
+    /// [`grid_index`].
+    max_ix: f64,
+    max_iy: f64,
     /// Points of cell `k`: `entries[start[k]..start[k + 1]]`.
     start: Vec<u32>,
     entries: Vec<(Point, u32)>,
@@ -127,9 +146,10 @@ impl PointGrid {
         if ncell as f64 > 4.0 * max_cells || ncell >= u32::MAX as usize || n >= u32::MAX as usize {
             return None;
         }
+        let (max_ix, max_iy) = ((nx - 1) as f64, (ny - 1) as f64);
         let cell_of = |p: Point| -> usize {
-            let ix = (((p[0] - lo[0]) * inv_cell) as usize).min(nx - 1);
-            let iy = (((p[1] - lo[1]) * inv_cell) as usize).min(ny - 1);
+            let ix = grid_index((p[0] - lo[0]) * inv_cell, max_ix);
+            let iy = grid_index((p[1] - lo[1]) * inv_cell, max_iy);
             iy * nx + ix
         };
         let mut start = vec![0u32; ncell + 1];
@@ -156,7 +176,8 @@ impl PointGrid {
             origin: lo,
             inv_cell,
             nx,
-            ny,
+            max_ix,
+            max_iy,
             start,
             entries,
         })
@@ -173,18 +194,12 @@ impl PointGrid {
         if !(fx1 >= 0.0 && fy1 >= 0.0 && fx0 <= fx1 && fy0 <= fy1) {
             return;
         }
-        let clamp = |v: f64, n: usize| -> usize {
-            if v <= 0.0 {
-                0
-            } else {
-                (v as usize).min(n - 1)
-            }
-        };
-        if fx0 > self.nx as f64 || fy0 > self.ny as f64 {
+        // (`max_ix + 1` is `nx` as f64)
+        if fx0 > self.max_ix + 1.0 || fy0 > self.max_iy + 1.0 {
             return;
         }
-        let (ix0, ix1) = (clamp(fx0, self.nx), clamp(fx1, self.nx));
-        let (iy0, iy1) = (clamp(fy0, self.ny), clamp(fy1, self.ny));
+        let (ix0, ix1) = (grid_index(fx0, self.max_ix), grid_index(fx1, self.max_ix));
+        let (iy0, iy1) = (grid_index(fy0, self.max_iy), grid_index(fy1, self.max_iy));
         for iy in iy0..=iy1 {
             let row = iy * self.nx;
             let (a, b) = (

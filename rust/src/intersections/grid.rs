@@ -47,6 +47,9 @@ pub struct SegmentGrid {
     inv_cell: f64,
     nx: usize,
     ny: usize,
+    /// `nx - 1` and `ny - 1` as `f64`, for [`crate::spatial::grid_index`].
+    max_ix: f64,
+    max_iy: f64,
     /// Segments of cell `iy * nx + ix` (indices into `segs`, which is sorted by the cell of
     /// the boxes' lower corners): `entries[start[k]..start[k + 1]]`.
     start: Vec<u32>,
@@ -99,6 +102,8 @@ impl SegmentGrid {
                 inv_cell: 1.0,
                 nx: 1,
                 ny: 1,
+                max_ix: 0.0,
+                max_iy: 0.0,
                 start: vec![0, 0],
                 entries: Vec::new(),
                 nseg,
@@ -122,6 +127,8 @@ impl SegmentGrid {
             inv_cell: 1.0,
             nx: 1,
             ny: 1,
+            max_ix: 0.0,
+            max_iy: 0.0,
             start: Vec::new(),
             entries: Vec::new(),
             nseg,
@@ -161,6 +168,8 @@ impl SegmentGrid {
         self.inv_cell = 1.0 / cell;
         self.nx = nx;
         self.ny = ny;
+        self.max_ix = (nx - 1) as f64;
+        self.max_iy = (ny - 1) as f64;
         self.start.clear();
         self.start.resize(nx * ny + 1, 0);
         let mut n_entries = 0usize;
@@ -228,23 +237,13 @@ impl SegmentGrid {
     /// Grid column of abscissa `x`, clamped into the grid (monotone in `x`).
     #[inline]
     fn col(&self, x: f64) -> usize {
-        let t = (x - self.origin[0]) * self.inv_cell;
-        if t > 0.0 {
-            (t as usize).min(self.nx - 1)
-        } else {
-            0
-        }
+        crate::spatial::grid_index((x - self.origin[0]) * self.inv_cell, self.max_ix)
     }
 
     /// Grid row of ordinate `y`, clamped into the grid (monotone in `y`).
     #[inline]
     fn row(&self, y: f64) -> usize {
-        let t = (y - self.origin[1]) * self.inv_cell;
-        if t > 0.0 {
-            (t as usize).min(self.ny - 1)
-        } else {
-            0
-        }
+        crate::spatial::grid_index((y - self.origin[1]) * self.inv_cell, self.max_iy)
     }
 
     #[inline]
