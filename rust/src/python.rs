@@ -4,7 +4,8 @@
 //! in `python/alphacontours/`; the options are converted and checked here ([`options`]).
 //!
 //! Every call into the core
-//! - runs on a worker thread while the calling thread waits with the GIL released
+//! - runs on a worker thread (reused by the next call) while the calling thread waits
+//!   with the GIL released
 //!   (`Python::detach`), waking every [`POLL`] to run the Python signal handlers
 //!   (`check_signals`): Ctrl-C (SIGINT) raises `KeyboardInterrupt` within that delay even
 //!   during a long computation. The interrupted computation cannot be stopped from
@@ -23,11 +24,13 @@ use std::cell::{Cell, RefCell};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::mpsc::{sync_channel, RecvTimeoutError};
+use std::sync::mpsc::{channel, sync_channel, Receiver, RecvTimeoutError, SendError, Sender};
 use std::sync::{Mutex, Once};
 use std::time::Duration;
 
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -141,21 +144,22 @@ fn guarded<T>(stage: &'static str, f: impl FnOnce() -> crate::Result<T>) -> Resu
 /// Run a core call of stage `stage` on a worker thread, panics caught, errors mapped. The
 /// calling thread waits with the GIL released and runs the Python signal handlers every
 /// [`POLL`], so a `KeyboardInterrupt` (or any exception a signal handler raises) is
-/// raised promptly; the worker is then detached and its result dropped.
+/// raised promptly; the worker then finishes in the background and its result is
+/// dropped. The workers are reused from call to call ([`IDLE`]).
 fn run<T, F>(py: Python<'_>, stage: &'static str, f: F) -> PyResult<T>
 where
     T: Send + 'static,
     F: Send + 'static + FnOnce() -> crate::Result<T>,
 {
     let (tx, mut rx) = sync_channel(1);
-    let spawned = std::thread::Builder::new()
-        .name(format!("alphacontours-{stage}"))
-        .stack_size(WORKER_STACK)
-        .spawn(move || {
-            // the receiver is gone when the caller was interrupted: nothing to do then
-            let _ = tx.send(guarded(stage, f));
-        });
-    let worker = spawned.map_err(|e| {
+    let job: Job = Box::new(move |back_to_pool: &mut dyn FnMut()| {
+        let result = guarded(stage, f);
+        // idle again before the caller wakes up, so that its next call finds this thread
+        back_to_pool();
+        // the receiver is gone when the caller was interrupted: nothing to do then
+        let _ = tx.send(result);
+    });
+    submit(job).map_err(|e| {
         python_error(
             py,
             ErrorKind::Internal,
@@ -167,20 +171,77 @@ where
         let (got, back) = py.detach(move || (rx.recv_timeout(POLL), rx));
         rx = back;
         match got {
-            Ok(result) => {
-                let _ = worker.join();
-                return result.map_err(|failure| to_pyerr(py, failure));
-            }
-            // KeyboardInterrupt (or a handler's exception): the worker is detached
+            Ok(result) => return result.map_err(|failure| to_pyerr(py, failure)),
+            // KeyboardInterrupt (or a handler's exception): the worker is left to finish
             Err(RecvTimeoutError::Timeout) => py.check_signals()?,
             Err(RecvTimeoutError::Disconnected) => {
-                let _ = worker.join();
                 return Err(internal_error(
                     py,
                     stage,
                     "the worker thread ended without a result",
-                ));
+                ))
             }
+        }
+    }
+}
+
+/// A core call for a worker thread; it calls its argument (which returns the thread to
+/// the pool of idle workers) once its result is ready.
+type Job = Box<dyn FnOnce(&mut dyn FnMut()) + Send>;
+
+/// The idle worker threads (the sending ends of their job queues) and the process they
+/// belong to. Reusing a worker instead of starting a thread per call saves the thread's
+/// start and exit (a 64 MiB stack mapped and unmapped, the allocator's thread heap set
+/// up and torn down: 0.1 to 0.3 ms per call, more on a loaded machine, where a new
+/// thread also waits for its first time slice). After a `fork` the threads are gone:
+/// the pool of the parent is then discarded. The lock is only ever tried: when it is
+/// taken, a new thread is started (or a finished one exits) instead of waiting.
+static IDLE: Mutex<(u32, Vec<Sender<Job>>)> = Mutex::new((0, Vec::new()));
+
+/// Idle workers kept at most (a worker finishing when the pool is full exits).
+const MAX_IDLE: usize = 4;
+
+/// Run `job` on an idle worker thread, or on a new one.
+fn submit(job: Job) -> std::io::Result<()> {
+    let idle = IDLE.try_lock().ok().and_then(|mut pool| {
+        let pid = std::process::id();
+        if pool.0 != pid {
+            *pool = (pid, Vec::new());
+        }
+        pool.1.pop()
+    });
+    // a worker whose queue is closed has exited: start a new one
+    let job = match idle {
+        Some(worker) => match worker.send(job) {
+            Ok(()) => return Ok(()),
+            Err(SendError(job)) => job,
+        },
+        None => job,
+    };
+    let (tx, rx) = channel::<Job>();
+    tx.send(job).expect("the receiver is alive");
+    std::thread::Builder::new()
+        .name("alphacontours-worker".to_string())
+        .stack_size(WORKER_STACK)
+        .spawn(move || worker_loop(rx, tx))?;
+    Ok(())
+}
+
+/// A pooled worker: run the jobs of `rx`; `me` is its own queue, handed back to [`IDLE`]
+/// after each job (the thread exits when the pool is full or busy).
+fn worker_loop(rx: Receiver<Job>, me: Sender<Job>) {
+    while let Ok(job) = rx.recv() {
+        let mut pooled = false;
+        job(&mut || {
+            if let Ok(mut pool) = IDLE.try_lock() {
+                if pool.0 == std::process::id() && pool.1.len() < MAX_IDLE {
+                    pool.1.push(me.clone());
+                    pooled = true;
+                }
+            }
+        });
+        if !pooled {
+            break;
         }
     }
 }
@@ -281,11 +342,13 @@ fn contours_from_py(
         .collect())
 }
 
+/// An `(n, 2)` float64 array owning the points' buffer (no copy, and no reshaped view of
+/// a flat array: one array object per polyline).
 fn points_to_array<'py>(py: Python<'py>, points: Vec<Point>) -> PyResult<Bound<'py, PyAny>> {
     let n = points.len();
-    Ok(PyArray1::from_vec(py, points.into_flattened())
-        .reshape([n, 2])?
-        .into_any())
+    let arr = numpy::ndarray::Array2::from_shape_vec((n, 2), points.into_flattened())
+        .map_err(|e| internal_error(py, "output", &format!("points to an array: {e}")))?;
+    Ok(PyArray2::from_owned_array(py, arr).into_any())
 }
 
 fn polylines_to_list<'py>(py: Python<'py>, polys: Vec<Polyline>) -> PyResult<Bound<'py, PyList>> {
