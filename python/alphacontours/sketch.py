@@ -136,18 +136,19 @@ def _coordinate_type_error(values: object) -> str | None:
     return "expected real numbers as coordinates, got " + ", ".join(t.__name__ for t in bad)
 
 
-def _as_stroke_array(data: object, index: int, source: str | None) -> np.ndarray:
+def _as_stroke_array(data: object, index: int, source: str | None, copy: bool = True) -> np.ndarray:
     """One stroke as a C-contiguous ``(n, 2)`` float64 array (a copy: the Sketch owns
-    its arrays), or a :class:`SketchError` that states the expected and the actual shape.
-    Finiteness is checked by the caller, over all strokes at once (:func:`_check_finite`).
+    its arrays; ``copy=False``: the input array itself when it is one already), or a
+    :class:`SketchError` that states the expected and the actual shape. Finiteness is
+    checked by the caller, over all strokes at once (:func:`_check_finite`).
     """
-    where = f"{_prefix(source)}stroke {index}"
     # Fast paths: an (n, 2) float64 array, or a list of pairs of real numbers. Strings,
     # booleans, dates and None are not coordinates, even where numpy would convert them.
     if isinstance(data, np.ndarray):
         if data.dtype == np.float64 and data.ndim == 2 and data.shape[1] == 2:
-            return np.array(data, order="C")
+            return np.array(data, order="C") if copy else np.ascontiguousarray(data)
     elif isinstance(data, list):
+        where = f"{_prefix(source)}stroke {index}"
         bad = _coordinate_type_error(data)
         if bad is not None:
             raise SketchError(f"{where}: {bad}")
@@ -157,6 +158,7 @@ def _as_stroke_array(data: object, index: int, source: str | None) -> np.ndarray
             a = None  # the general path below says what is wrong
         if a is not None and a.ndim == 2 and a.shape[1] == 2:
             return a
+    where = f"{_prefix(source)}stroke {index}"
     try:
         raw = np.asarray(data)
     except (TypeError, ValueError, OverflowError) as e:
@@ -266,6 +268,26 @@ class Sketch:
         clusters: Sequence[int] | None = None,
         source: PathLike | None = None,
     ) -> None:
+        self._init(strokes, closed, clusters, source, copy=True)
+
+    @classmethod
+    def _borrowing(cls, strokes: Sequence[object]) -> Sketch:
+        """A sketch of ``strokes`` (as :meth:`from_polylines`) that uses the input arrays
+        themselves where they are C-contiguous ``(n, 2)`` float64 arrays: for a sketch that
+        only lives during one call which copies the samples anyway (:func:`alpha_contours`).
+        """
+        sk = cls.__new__(cls)
+        sk._init(strokes, None, None, None, copy=False)
+        return sk
+
+    def _init(
+        self,
+        strokes: Sequence[object],
+        closed: bool | Sequence[bool] | None,
+        clusters: Sequence[int] | None,
+        source: PathLike | None,
+        copy: bool,
+    ) -> None:
         self.source: str | None = None if source is None else os.fspath(source)
         if isinstance(strokes, np.ndarray) and strokes.ndim == 2:
             raise SketchError(
@@ -273,7 +295,7 @@ class Sketch:
                 f"got one array of shape {strokes.shape}; wrap it in a list for a single stroke"
             )
         self.strokes: list[np.ndarray] = [
-            _as_stroke_array(s, i, self.source) for i, s in enumerate(strokes)
+            _as_stroke_array(s, i, self.source, copy) for i, s in enumerate(strokes)
         ]
         _check_finite(self.strokes, self.source)
         n = len(self.strokes)
@@ -446,7 +468,7 @@ def as_sketch(sketch: Sketch | Sequence[object]) -> Sketch:
     return sketch if isinstance(sketch, Sketch) else Sketch.from_polylines(sketch)
 
 
-_as_sketch = as_sketch  # the name alpha_contours' body uses
+_as_sketch = as_sketch  # the name fmap_search uses
 
 
 def alpha_contours(
@@ -516,7 +538,8 @@ def alpha_contours(
     from .options import resolve_options
     from .shape import SketchShape
 
-    sk = _as_sketch(sketch)
+    # (a sketch of arrays only for this call: the core copies the samples, no copy here)
+    sk = sketch if isinstance(sketch, Sketch) else Sketch._borrowing(sketch)
     if alpha is None or (isinstance(alpha, str) and alpha == "auto"):
         alpha_v = None
     else:
