@@ -306,6 +306,38 @@ mod tests {
     }
 
     #[test]
+    fn grid_index_is_the_clamped_floor() {
+        // the formula it replaces: `(t as usize).min(n - 1)` for t > 0, else 0
+        let old = |t: f64, n: usize| if t > 0.0 { (t as usize).min(n - 1) } else { 0 };
+        let ts = [
+            -1e300,
+            -1.0,
+            -0.0,
+            0.0,
+            1e-300,
+            0.5,
+            0.999_999_999_999_999_9,
+            1.0,
+            2.5,
+            6.999_999_999,
+            7.0,
+            7.5,
+            8.0,
+            1e9,
+            4.3e9,
+            1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for n in [1usize, 2, 8, 1000, u32::MAX as usize - 1] {
+            for &t in &ts {
+                assert_eq!(grid_index(t, (n - 1) as f64), old(t, n), "t = {t}, n = {n}");
+            }
+        }
+    }
+
+    #[test]
     fn key_hasher_spreads_integer_coordinates() {
         let mut m: PointMap<u32> = point_map(0);
         for i in 0..10000u32 {
