@@ -56,8 +56,6 @@ pub(crate) struct SegmentGrid {
     cell: f64,
     nx: usize,
     ny: usize,
-    /// `nx - 1` and `ny - 1` as `f64`, for [`crate::spatial::grid_index`].
-    max_i: [f64; 2],
     start: Vec<u32>,
     ids: Vec<u32>,
 }
@@ -108,7 +106,6 @@ impl SegmentGrid {
             cell,
             nx,
             ny,
-            max_i: [(nx - 1) as f64, (ny - 1) as f64],
             start: vec![0; nx * ny + 1],
             ids: Vec::new(),
         };
@@ -147,8 +144,9 @@ impl SegmentGrid {
     }
 
     fn cell_of(&self, v: f64, k: usize) -> usize {
-        // the floor, clamped into the grid; NaN gives 0
-        crate::spatial::grid_index((v - self.origin[k]) / self.cell, self.max_i[k])
+        let n = if k == 0 { self.nx } else { self.ny };
+        // (`as` truncates, which is the floor of a non-negative value; NaN gives 0)
+        (((v - self.origin[k]) / self.cell).max(0.0) as usize).min(n - 1)
     }
 
     /// The cells of the segment's bounding box.
