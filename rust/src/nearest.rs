@@ -90,16 +90,17 @@ impl SegmentGrid {
         if !(cell > 0.0 && cell.is_finite()) {
             cell = 1.0;
         }
-        let dims = |cell: f64| {
-            (
-                (w / cell).floor() as usize + 1,
-                (h / cell).floor() as usize + 1,
-            )
-        };
-        let (mut nx, mut ny) = dims(cell);
-        while (nx as f64) * (ny as f64) > 2.0 * target + 16.0 {
+        // (in floating point: for a box much longer than the cells, `as usize` would
+        // saturate and the `+ 1` wrap to 0)
+        let dims = |cell: f64| ((w / cell).floor() + 1.0, (h / cell).floor() + 1.0);
+        let (mut fx, mut fy) = dims(cell);
+        while fx * fy > 2.0 * target + 16.0 {
             cell *= 1.25;
-            (nx, ny) = dims(cell);
+            (fx, fy) = dims(cell);
+        }
+        let (nx, ny) = (fx as usize, fy as usize);
+        if nx == 0 || ny == 0 {
+            return None;
         }
         let mut g = SegmentGrid {
             origin: lo,
@@ -332,6 +333,38 @@ mod tests {
                 brute(&segs, p).to_bits(),
                 "{p:?}"
             );
+        }
+    }
+
+    /// A box 1e38 times longer than the segments (a fuzzed input): the cell counts are
+    /// computed in floating point, so the grid is either well formed or refused, and the
+    /// answers stay those of the brute force.
+    #[test]
+    fn huge_extents_give_a_valid_grid_or_none() {
+        for (w, h) in [
+            (3.4e38, 0.0),
+            (3.4e38, 3.4e38),
+            (1.7e308, 1.0),
+            (0.0, 1e300),
+        ] {
+            let mut segs: Vec<[Point; 2]> = (0..64)
+                .map(|i| {
+                    let x = i as f64;
+                    [[x, 0.0], [x + 0.5, 0.25]]
+                })
+                .collect();
+            segs.push([[0.0, 0.0], [w, h]]);
+            let idx = SegmentDistance::new(segs.clone());
+            if let SegmentDistance::Grid(g, _) = &idx {
+                assert!(g.nx >= 1 && g.ny >= 1 && g.start.len() == g.nx * g.ny + 1);
+            }
+            for p in [[3.0, 1.0], [-5.0, 2.0], [1e30, 1e30], [w * 0.5, h * 0.5]] {
+                assert_eq!(
+                    idx.distance(p).to_bits(),
+                    brute(&segs, p).to_bits(),
+                    "{p:?}"
+                );
+            }
         }
     }
 
