@@ -21,6 +21,21 @@ fn indices(py: Python<'_>, name: &str, a: &PyReadonlyArray1<'_, i64>) -> PyResul
         .map_err(|_| sketch_error(py, format!("LdlFactor: {name} has a negative entry")))
 }
 
+/// A CSC matrix's arrays as the core takes them: `indptr` and `indices` checked
+/// non-negative, `data` copied.
+fn csc_arrays(
+    py: Python<'_>,
+    indptr: &PyReadonlyArray1<'_, i64>,
+    indices_: &PyReadonlyArray1<'_, i64>,
+    data: &PyReadonlyArray1<'_, f64>,
+) -> PyResult<(Vec<usize>, Vec<usize>, Vec<f64>)> {
+    Ok((
+        indices(py, "indptr", indptr)?,
+        indices(py, "indices", indices_)?,
+        data.as_array().to_vec(),
+    ))
+}
+
 /// A sparse `L D L^T` factor: `L` unit lower triangular in CSC form (`indptr`,
 /// `indices`, `data`; entries on or above the diagonal are ignored), `D = diag(d)`.
 #[pyclass(name = "LdlFactor", module = "alphacontours._core", frozen)]
@@ -38,9 +53,7 @@ impl PyLdlFactor {
         data: PyReadonlyArray1<'_, f64>,
         d: PyReadonlyArray1<'_, f64>,
     ) -> PyResult<Self> {
-        let p = indices(py, "indptr", &indptr)?;
-        let i = indices(py, "indices", &indices_)?;
-        let x = data.as_array().to_vec();
+        let (p, i, x) = csc_arrays(py, &indptr, &indices_, &data)?;
         let d = d.as_array().to_vec();
         let inner = LdlFactor::new(p, i, x, d)
             .map_err(|e| to_pyerr(py, super::errors::Failure::Core(e)))?;
@@ -59,10 +72,8 @@ impl PyLdlFactor {
         data: PyReadonlyArray1<'_, f64>,
         perm: PyReadonlyArray1<'_, i64>,
     ) -> PyResult<Self> {
-        let p = indices(py, "indptr", &indptr)?;
-        let i = indices(py, "indices", &indices_)?;
+        let (p, i, x) = csc_arrays(py, &indptr, &indices_, &data)?;
         let q = indices(py, "perm", &perm)?;
-        let x = data.as_array().to_vec();
         let n = q.len();
         let result = py.detach(move || guarded(STAGE, || ldl_numeric(n, &p, &i, &x, &q)));
         let inner = result.map_err(|f| to_pyerr(py, f))?;
