@@ -852,3 +852,37 @@ def test_the_command_line_in_process_keeps_the_callers_sigint_handler(square_svg
     before = signal.getsignal(signal.SIGINT)
     assert cli("info", square_svg).returncode == 0
     assert signal.getsignal(signal.SIGINT) is before
+
+
+# A Ctrl-C that lands while the core fetches numpy's C API (the first array it returns):
+# the fetch runs Python code (numpy's version check), where a KeyboardInterrupt became a
+# panic with a traceback (seen once in CI, at 0.2 s after start-up). The signal is raised
+# exactly there: in numpy's version check, when native code called it from the package.
+TRIGGER = """import os, signal, sys
+import numpy.lib
+_init = numpy.lib.NumpyVersion.__init__
+def _at_the_fetch(self, v):
+    caller = sys._getframe(1)
+    if "alphacontours" in caller.f_code.co_filename:
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(1000):  # the handler runs between these bytecodes
+            pass
+    _init(self, v)
+numpy.lib.NumpyVersion.__init__ = _at_the_fetch
+sys.argv = ["alphacontours", "info", {demo!r}]
+from alphacontours._entry import main
+sys.exit(main())
+"""
+
+
+def test_ctrl_c_while_the_core_fetches_the_numpy_api_is_one_line(tmp_path: Path) -> None:
+    demo = Path(ac.__file__).with_name("data") / "demo_sketch.svg"
+    script = tmp_path / "trigger.py"
+    script.write_text(TRIGGER.format(demo=str(demo)))
+    env = dict(os.environ, PYTHONPATH=str(Path(ac.__file__).parents[1]))
+    p = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, env=env, timeout=120
+    )
+    assert "Traceback" not in p.stderr and "panicked" not in p.stderr, p.stderr
+    assert p.returncode == 130, (p.returncode, p.stderr)
+    assert p.stderr.strip() == "alphacontours: interrupted"

@@ -104,6 +104,10 @@ def _helper_threads_started() -> int:
     """Helper threads the core has started in this process (0 with
     ``ALPHACONTOURS_THREADS=1``); for tests."""
 
+def _load_numpy_api() -> int:
+    """Fetch numpy's C API now (the command line does it while Ctrl-C is still quiet);
+    returns 0."""
+
 def layer_potentials(
     nodes: _Points,
     end: npt.NDArray[np.int64],

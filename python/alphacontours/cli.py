@@ -358,6 +358,11 @@ def main(argv: list[str] | None = None) -> int:
     before = _progress.verbosity()
     _progress.set_verbosity(0 if args.quiet else 2 if args.verbose else 1)
     try:
+        # numpy's C API for the core's arrays, fetched while a Ctrl-C still ends the
+        # command quietly (the fetch runs Python code: an interrupt there would be a panic)
+        from . import _core
+
+        _core._load_numpy_api()
         _signals.interruptible()  # a Ctrl-C is a KeyboardInterrupt while the command runs
         out = sys.stdout
         sys.stdout = _EscapedText(out)  # result lines quote file names

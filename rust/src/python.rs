@@ -781,6 +781,14 @@ fn _helper_threads_started() -> usize {
     crate::parallel::helper_threads_started()
 }
 
+/// Fetch numpy's C API (what the first array the core returns would do): called by the
+/// command line while a Ctrl-C still ends it quietly, because fetching it runs Python code
+/// (numpy's version check), where a `KeyboardInterrupt` would become a panic.
+#[pyfunction]
+fn _load_numpy_api(py: Python<'_>) -> usize {
+    numpy::PyArray1::<f64>::zeros(py, 0, false).len()
+}
+
 #[pymodule]
 #[pyo3(name = "_core")]
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -803,6 +811,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(py_shape_pslg, m)?)?;
     m.add_function(wrap_pyfunction!(py_max_threads, m)?)?;
     m.add_function(wrap_pyfunction!(_helper_threads_started, m)?)?;
+    m.add_function(wrap_pyfunction!(_load_numpy_api, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     m.add_class::<sparse::PyLdlFactor>()?;
     Ok(())
