@@ -886,3 +886,30 @@ def test_ctrl_c_while_the_core_fetches_the_numpy_api_is_one_line(tmp_path: Path)
     assert "Traceback" not in p.stderr and "panicked" not in p.stderr, p.stderr
     assert p.returncode == 130, (p.returncode, p.stderr)
     assert p.stderr.strip() == "alphacontours: interrupted"
+
+
+# After the command, the interpreter's finalisation resets a Python-level SIGINT handler to
+# the system default: a Ctrl-C then killed the process silently (status -2, seen in CI at
+# 0.2 s, as `info` ends). The last atexit handler of the command ignores SIGINT instead;
+# an atexit handler registered before the package (so run after it) sees that.
+AT_EXIT = """import atexit, os, signal, sys
+def _last():
+    h = signal.getsignal(signal.SIGINT)
+    os.write(1, ("sigint at exit: " + ("ignored" if h == signal.SIG_IGN else repr(h))).encode())
+atexit.register(_last)
+sys.argv = ["alphacontours", "info", {demo!r}]
+from alphacontours._entry import main
+sys.exit(main())
+"""
+
+
+def test_the_command_ignores_ctrl_c_once_its_exit_handlers_have_run(tmp_path: Path) -> None:
+    demo = Path(ac.__file__).with_name("data") / "demo_sketch.svg"
+    script = tmp_path / "at_exit.py"
+    script.write_text(AT_EXIT.format(demo=str(demo)))
+    env = dict(os.environ, PYTHONPATH=str(Path(ac.__file__).parents[1]))
+    p = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, env=env, timeout=120
+    )
+    assert p.returncode == 0, p.stderr
+    assert "alpha" in p.stdout and p.stdout.endswith("sigint at exit: ignored"), p.stdout

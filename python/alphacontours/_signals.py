@@ -8,6 +8,10 @@ the command itself runs, SIGINT raises ``KeyboardInterrupt`` as usual, so that t
 commands can clean up (``batch`` writes the summary of what was done) and long core
 calls are cancelled; :func:`alphacontours.cli.main` turns it into the same line.
 
+After the last atexit handler SIGINT is ignored: the interpreter's finalisation resets a
+Python-level handler to the system default, and a Ctrl-C in that last moment would kill the
+process without a word; the command's work and status are final by then.
+
 The handler is installed by the package's ``__init__``, first thing, when the process is
 the command (:func:`early`). Before that Python itself starts (``site``, the wrapper's
 ``import re``): a Ctrl-C there ends the process by the signal, or with Python's own
@@ -16,6 +20,7 @@ traceback of its start-up, which no code of this package can prevent.
 
 from __future__ import annotations
 
+import atexit
 import os
 import signal
 import sys
@@ -27,6 +32,7 @@ INTERRUPTED = "alphacontours: interrupted"
 EXIT_INTERRUPTED = 130
 
 _installed = False
+_at_exit_registered = False
 
 
 def _quiet_exit(signum: int, frame: object) -> None:
@@ -41,11 +47,23 @@ def _quiet_exit(signum: int, frame: object) -> None:
         os._exit(EXIT_INTERRUPTED)
 
 
+def _ignore_from_here() -> None:
+    # The last atexit handler (registered first): from here on the interpreter finalises,
+    # and resets a Python-level SIGINT handler to the system default on the way, so a
+    # Ctrl-C in that last moment would kill the process silently (status -2). Ignored, it
+    # leaves the command's own status; the command's work is done by then.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def quiet() -> None:
     """SIGINT ends the process at once, with the line and status 130 (only when the
     process was started as the ``alphacontours`` command)."""
+    global _at_exit_registered
     if _installed:
         signal.signal(signal.SIGINT, _quiet_exit)
+        if not _at_exit_registered:  # first: atexit runs it after every other handler
+            _at_exit_registered = True
+            atexit.register(_ignore_from_here)
 
 
 def install() -> None:
