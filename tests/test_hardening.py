@@ -858,8 +858,7 @@ def test_the_command_line_in_process_keeps_the_callers_sigint_handler(square_svg
 # the fetch runs Python code (numpy's version check), where a KeyboardInterrupt became a
 # panic with a traceback (seen once in CI, at 0.2 s after start-up). The signal is raised
 # exactly there: in numpy's version check, when native code called it from the package.
-TRIGGER = """import os, signal, sys
-import numpy.lib
+TRIGGER = """import numpy.lib
 _init = numpy.lib.NumpyVersion.__init__
 def _at_the_fetch(self, v):
     caller = sys._getframe(1)
@@ -869,20 +868,29 @@ def _at_the_fetch(self, v):
             pass
     _init(self, v)
 numpy.lib.NumpyVersion.__init__ = _at_the_fetch
-sys.argv = ["alphacontours", "info", {demo!r}]
-from alphacontours._entry import main
-sys.exit(main())
 """
 
 
-def test_ctrl_c_while_the_core_fetches_the_numpy_api_is_one_line(tmp_path: Path) -> None:
+def _info_command_after(prelude: str, tmp_path: Path) -> subprocess.CompletedProcess:
+    """``alphacontours info`` on the demo, run as the command (``_entry.main``) in a fresh
+    interpreter after the Python code ``prelude`` (which may use ``os``, ``signal``,
+    ``sys`` and ``atexit``)."""
     demo = Path(ac.__file__).with_name("data") / "demo_sketch.svg"
-    script = tmp_path / "trigger.py"
-    script.write_text(TRIGGER.format(demo=str(demo)))
+    script = tmp_path / "command.py"
+    script.write_text(
+        "import atexit, os, signal, sys\n"
+        + prelude
+        + f"sys.argv = ['alphacontours', 'info', {str(demo)!r}]\n"
+        + "from alphacontours._entry import main\nsys.exit(main())\n"
+    )
     env = dict(os.environ, PYTHONPATH=str(Path(ac.__file__).parents[1]))
-    p = subprocess.run(
+    return subprocess.run(
         [sys.executable, str(script)], capture_output=True, text=True, env=env, timeout=120
     )
+
+
+def test_ctrl_c_while_the_core_fetches_the_numpy_api_is_one_line(tmp_path: Path) -> None:
+    p = _info_command_after(TRIGGER, tmp_path)
     assert "Traceback" not in p.stderr and "panicked" not in p.stderr, p.stderr
     assert p.returncode == 130, (p.returncode, p.stderr)
     assert p.stderr.strip() == "alphacontours: interrupted"
@@ -892,24 +900,14 @@ def test_ctrl_c_while_the_core_fetches_the_numpy_api_is_one_line(tmp_path: Path)
 # the system default: a Ctrl-C then killed the process silently (status -2, seen in CI at
 # 0.2 s, as `info` ends). The last atexit handler of the command ignores SIGINT instead;
 # an atexit handler registered before the package (so run after it) sees that.
-AT_EXIT = """import atexit, os, signal, sys
-def _last():
+AT_EXIT = """def _last():
     h = signal.getsignal(signal.SIGINT)
     os.write(1, ("sigint at exit: " + ("ignored" if h == signal.SIG_IGN else repr(h))).encode())
 atexit.register(_last)
-sys.argv = ["alphacontours", "info", {demo!r}]
-from alphacontours._entry import main
-sys.exit(main())
 """
 
 
 def test_the_command_ignores_ctrl_c_once_its_exit_handlers_have_run(tmp_path: Path) -> None:
-    demo = Path(ac.__file__).with_name("data") / "demo_sketch.svg"
-    script = tmp_path / "at_exit.py"
-    script.write_text(AT_EXIT.format(demo=str(demo)))
-    env = dict(os.environ, PYTHONPATH=str(Path(ac.__file__).parents[1]))
-    p = subprocess.run(
-        [sys.executable, str(script)], capture_output=True, text=True, env=env, timeout=120
-    )
+    p = _info_command_after(AT_EXIT, tmp_path)
     assert p.returncode == 0, p.stderr
     assert "alpha" in p.stdout and p.stdout.endswith("sigint at exit: ignored"), p.stdout

@@ -42,7 +42,7 @@ import time
 from pathlib import Path
 from typing import Any, NoReturn
 
-from . import _progress, _signals
+from . import _core, _progress, _signals
 from ._core import __version__
 from .commands._args import (
     add_gap_arguments,
@@ -360,8 +360,6 @@ def main(argv: list[str] | None = None) -> int:
     try:
         # numpy's C API for the core's arrays, fetched while a Ctrl-C still ends the
         # command quietly (the fetch runs Python code: an interrupt there would be a panic)
-        from . import _core
-
         _core._load_numpy_api()
         _signals.interruptible()  # a Ctrl-C is a KeyboardInterrupt while the command runs
         out = sys.stdout
