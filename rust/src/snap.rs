@@ -20,12 +20,16 @@ use rstar::primitives::Line;
 use rstar::PointDistance;
 
 use crate::geom::{dist2, dot, sub, Point, Polyline};
-use crate::spatial::{point_key, point_map, PointIndex, PointMap};
+use crate::spatial::{point_key, point_map, CellRange, PointGrid, PointIndex, PointMap};
 
 /// Points per thread of the merge queries of [`snap_curves_from`] (at least).
 const PARALLEL_MIN: usize = 20_000;
 /// Curves per thread of the segment queries of [`snap_curves_from`] (at least).
 const PARALLEL_MIN_CURVES: usize = 2_000;
+
+/// Mean number of points in the grid cell of a point above which the cells of the
+/// snap's grid are sorted by x (see [`PointGrid::sort_cells_by_x`]).
+const CROWDED: f64 = 16.0;
 
 /// What [`snap_curves`] changed.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -103,13 +107,30 @@ pub fn snap_curves_from(curves: &mut Vec<Polyline>, n_old: usize, tol: f64) -> S
     let cell = 2.0 * mean_segment_length(curves);
 
     // 1. Merge clusters of points closer than `tol` (queries from new points only).
-    let all_index = PointIndex::new(
+    let mut all_index = PointIndex::new(
         pts.iter()
             .enumerate()
             .map(|(i, p)| (*p, i as u32))
             .collect(),
         cell,
     );
+    if let PointIndex::Grid(g) = &mut all_index {
+        // (crossing points of gap segments crowd some cells on dense sketches)
+        if g.crowding() > CROWDED {
+            g.sort_cells_by_x();
+        }
+    }
+    // the cells of every point's box `[p - tol, p + tol]` in the grid (the queries of a
+    // point and of a segment are then a few comparisons, not four cell computations)
+    let ranges: Option<Vec<CellRange>> = match &all_index {
+        PointIndex::Grid(g) => Some(
+            pts.iter()
+                .map(|p| g.cell_range([p[0] - tol, p[1] - tol], [p[0] + tol, p[1] + tol]))
+                .collect(),
+        ),
+        PointIndex::Tree(_) => None,
+    };
+    let all_query = Query::new(&all_index, ranges.as_deref());
     let mut parent: Vec<u32> = (0..pts.len() as u32).collect();
     fn find(parent: &mut [u32], mut x: u32) -> u32 {
         while parent[x as usize] != x {
@@ -129,7 +150,7 @@ pub fn snap_curves_from(curves: &mut Vec<Polyline>, n_old: usize, tol: f64) -> S
             }
             let p = pts[i];
             let (lo, hi) = ([p[0] - tol, p[1] - tol], [p[0] + tol, p[1] + tol]);
-            all_index.for_each_in_box(lo, hi, |j, q| {
+            all_query.for_each_in_box(i as u32, i as u32, lo, hi, |j, q| {
                 if j as usize != i && dist2(q, p) < tol2 {
                     close.push((i as u32, j));
                 }
@@ -203,15 +224,21 @@ pub fn snap_curves_from(curves: &mut Vec<Polyline>, n_old: usize, tol: f64) -> S
         }
     }
     // new points (the only candidates of old segments), in their own small index
-    let new_index = (n_old > 0).then(|| {
-        PointIndex::new(
-            (n_old_pts..pts.len())
-                .filter(|&i| occurs[i])
-                .map(|i| (pts[i], i as u32))
-                .collect(),
-            cell,
-        )
+    let new_points = || -> Vec<(Point, u32)> {
+        (n_old_pts..pts.len())
+            .filter(|&i| occurs[i])
+            .map(|i| (pts[i], i as u32))
+            .collect()
+    };
+    // (with the cells of the grid of all points when there is one, so that the same
+    // ranges serve both)
+    let new_index: Option<PointIndex> = (n_old > 0).then(|| match (&all_index, &ranges) {
+        (PointIndex::Grid(g), Some(_)) => PointIndex::Grid(g.with_cells_of(&new_points())),
+        _ => PointIndex::new(new_points(), cell),
     });
+    let new_query = new_index
+        .as_ref()
+        .map(|ni| Query::new(ni, ranges.as_deref()));
     // (curve, segment, parameter, point) of every insertion, found in chunks of curves (on
     // several threads on large inputs), concatenated in order
     let (curves_ref, ids_ref, occurs_ref) = (&*curves, &ids, &occurs);
@@ -221,9 +248,9 @@ pub fn snap_curves_from(curves: &mut Vec<Polyline>, n_old: usize, tol: f64) -> S
             for ci in range {
                 let (c, cid) = (&curves_ref[ci], &ids_ref[ci]);
                 let old_seg = n_old > 0 && ci < n_old;
-                let idx = match (&new_index, old_seg) {
-                    (Some(ni), true) => ni,
-                    _ => &all_index,
+                let idx = match (&new_query, old_seg) {
+                    (Some(nq), true) => nq,
+                    _ => &all_query,
                 };
                 for si in 0..c.len() - 1 {
                     let (a, b) = (c[si], c[si + 1]);
@@ -233,7 +260,7 @@ pub fn snap_curves_from(curves: &mut Vec<Polyline>, n_old: usize, tol: f64) -> S
                     let l = Line::new(a, b);
                     let ab = sub(b, a);
                     let ab2 = dot(ab, ab);
-                    idx.for_each_in_box(lo, hi, |j, p| {
+                    idx.for_each_in_box(ia, ib, lo, hi, |j, p| {
                         // cheap rejection first: farther than tol from the segment's line
                         // (with a margin for rounding; the exact test follows)
                         let c = crate::geom::cross(ab, sub(p, a));
@@ -291,6 +318,40 @@ pub fn snap_curves_from(curves: &mut Vec<Polyline>, n_old: usize, tol: f64) -> S
         }
     }
     stats
+}
+
+/// The box queries of a snap: a point index, with the [`CellRange`] of every point's
+/// box `[p - tol, p + tol]` when it is a grid (the ranges of the grid of all points; a
+/// grid made [`PointGrid::with_cells_of`] it shares them).
+enum Query<'a> {
+    Cells(&'a PointGrid, &'a [CellRange]),
+    Index(&'a PointIndex),
+}
+
+impl<'a> Query<'a> {
+    fn new(index: &'a PointIndex, ranges: Option<&'a [CellRange]>) -> Query<'a> {
+        match (index, ranges) {
+            (PointIndex::Grid(g), Some(r)) => Query::Cells(g, r),
+            _ => Query::Index(index),
+        }
+    }
+
+    /// `f(id, point)` for every point in the closed box `[lo, hi]`, which must be the box
+    /// of points `a` and `b` grown by `tol` (`a == b` for a point's own box).
+    #[inline]
+    fn for_each_in_box(&self, a: u32, b: u32, lo: Point, hi: Point, f: impl FnMut(u32, Point)) {
+        match self {
+            Query::Cells(g, r) => {
+                let r = if a == b {
+                    r[a as usize]
+                } else {
+                    r[a as usize].union(r[b as usize])
+                };
+                g.for_each_in_cells(r, lo, hi, f)
+            }
+            Query::Index(i) => i.for_each_in_box(lo, hi, f),
+        }
+    }
 }
 
 /// [`snap_curves`], except for the curves that snapping would collapse to a point (all

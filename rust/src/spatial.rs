@@ -97,7 +97,15 @@ pub struct PointGrid {
     /// Points of cell `k`: `entries[start[k]..start[k + 1]]`.
     start: Vec<u32>,
     entries: Vec<(Point, u32)>,
+    /// Whether the points of every cell are sorted by x ([`PointGrid::sort_cells_by_x`]).
+    sorted: bool,
+    /// The sum over the cells of the squared number of points.
+    load: usize,
 }
+
+/// Cells with more points than this are searched by bisection on x in
+/// [`PointGrid::for_each_in_cells`] (when sorted), smaller ones scanned.
+const BISECT_MIN: usize = 8;
 
 /// Mean number of points per point above which a grid is refused (sum over cells of the
 /// squared count > `GRID_MAX_LOAD * n + 65536`): the R-tree copes better then.
@@ -180,6 +188,8 @@ impl PointGrid {
             max_iy,
             start,
             entries,
+            sorted: false,
+            load,
         })
     }
 
@@ -212,6 +222,170 @@ impl PointGrid {
                 }
             }
         }
+    }
+}
+
+/// `f(id, point)` for the points of `entries` in the closed box `[lo, hi]`.
+#[inline]
+fn scan(entries: &[(Point, u32)], lo: Point, hi: Point, f: &mut impl FnMut(u32, Point)) {
+    for &(p, id) in entries {
+        if p[0] >= lo[0] && p[0] <= hi[0] && p[1] >= lo[1] && p[1] <= hi[1] {
+            f(id, p);
+        }
+    }
+}
+
+/// The cells of a [`PointGrid`] that a box query scans: columns `x0..=x1` of rows
+/// `y0..=y1` (see [`PointGrid::cell_range`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CellRange {
+    x0: u32,
+    x1: u32,
+    y0: u32,
+    y1: u32,
+}
+
+impl CellRange {
+    /// The smallest range holding both.
+    #[inline]
+    pub fn union(self, o: CellRange) -> CellRange {
+        CellRange {
+            x0: self.x0.min(o.x0),
+            x1: self.x1.max(o.x1),
+            y0: self.y0.min(o.y0),
+            y1: self.y1.max(o.y1),
+        }
+    }
+}
+
+impl PointGrid {
+    /// The cells that hold every point of the grid in the closed box `[lo, hi]` (the
+    /// cells of `lo` and `hi`, clamped to the grid: a superset of what
+    /// [`PointGrid::for_each_in_box`] scans). Cell indices are non-decreasing functions of
+    /// the coordinates, so the range of a box whose corners are the minimum and maximum of
+    /// several boxes' corners is the [`CellRange::union`] of their ranges: a segment's box
+    /// `[min(a, b) - tol, max(a, b) + tol]` has the union of the ranges of its two ends'
+    /// boxes (`fl(min(a, b) - tol) = min(fl(a - tol), fl(b - tol))`), computed once per
+    /// point. A NaN coordinate gives column (or row) 0.
+    #[inline]
+    pub fn cell_range(&self, lo: Point, hi: Point) -> CellRange {
+        let ix = |x: f64| grid_index((x - self.origin[0]) * self.inv_cell, self.max_ix) as u32;
+        let iy = |y: f64| grid_index((y - self.origin[1]) * self.inv_cell, self.max_iy) as u32;
+        CellRange {
+            x0: ix(lo[0]),
+            x1: ix(hi[0]),
+            y0: iy(lo[1]),
+            y1: iy(hi[1]),
+        }
+    }
+
+    /// Call `f(id, point)` for every point in the closed box `[lo, hi]` that lies in the
+    /// cells `r` (the same calls as [`PointGrid::for_each_in_box`] when `r` holds the
+    /// box, as [`PointGrid::cell_range`] of the box does, possibly in another order).
+    #[inline]
+    pub fn for_each_in_cells(
+        &self,
+        r: CellRange,
+        lo: Point,
+        hi: Point,
+        mut f: impl FnMut(u32, Point),
+    ) {
+        let (x0, x1) = (r.x0 as usize, r.x1 as usize);
+        for iy in r.y0 as usize..=r.y1 as usize {
+            let row = iy * self.nx;
+            let (a, b) = (
+                self.start[row + x0] as usize,
+                self.start[row + x1 + 1] as usize,
+            );
+            if a >= b {
+                continue;
+            }
+            if !self.sorted || b - a <= BISECT_MIN {
+                scan(&self.entries[a..b], lo, hi, &mut f);
+                continue;
+            }
+            // cell by cell: the points of a cell with x in [lo, hi] are consecutive
+            for k in row + x0..=row + x1 {
+                let cell = &self.entries[self.start[k] as usize..self.start[k + 1] as usize];
+                if cell.len() <= BISECT_MIN {
+                    scan(cell, lo, hi, &mut f);
+                    continue;
+                }
+                let first = cell.partition_point(|e| e.0[0] < lo[0]);
+                for &(p, id) in &cell[first..] {
+                    if p[0] > hi[0] {
+                        break;
+                    }
+                    if p[1] >= lo[1] && p[1] <= hi[1] {
+                        f(id, p);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The mean number of points in the cell of a point (0 for no point).
+    pub fn crowding(&self) -> f64 {
+        if self.entries.is_empty() {
+            0.0
+        } else {
+            self.load as f64 / self.entries.len() as f64
+        }
+    }
+
+    /// Sort the points of every cell by x (any order among equal x), for the bisection
+    /// of [`PointGrid::for_each_in_cells`] in crowded cells. Only the order in which the
+    /// queries report points changes.
+    pub fn sort_cells_by_x(&mut self) {
+        for k in 0..self.start.len() - 1 {
+            let (a, b) = (self.start[k] as usize, self.start[k + 1] as usize);
+            if b - a > BISECT_MIN {
+                self.entries[a..b].sort_unstable_by(|p, q| p.0[0].total_cmp(&q.0[0]));
+            }
+        }
+        self.sorted = true;
+    }
+
+    /// A grid of `points` with the cells of `self` (the same origin, cell size and
+    /// number of cells; points outside `self`'s box go to its border cells, as its own
+    /// queries clamp), so that the [`CellRange`]s of `self` serve its queries too.
+    pub fn with_cells_of(&self, points: &[(Point, u32)]) -> PointGrid {
+        let ncell = self.start.len() - 1;
+        let cells: Vec<u32> = points
+            .iter()
+            .map(|(p, _)| {
+                let r = self.cell_range(*p, *p);
+                (r.y0 as usize * self.nx + r.x0 as usize) as u32
+            })
+            .collect();
+        let mut start = vec![0u32; ncell + 1];
+        for &c in &cells {
+            start[c as usize + 1] += 1;
+        }
+        for k in 0..ncell {
+            start[k + 1] += start[k];
+        }
+        let mut fill = start.clone();
+        let mut entries = vec![([0.0; 2], 0u32); points.len()];
+        for (i, &c) in cells.iter().enumerate() {
+            entries[fill[c as usize] as usize] = points[i];
+            fill[c as usize] += 1;
+        }
+        let mut g = PointGrid {
+            origin: self.origin,
+            inv_cell: self.inv_cell,
+            nx: self.nx,
+            max_ix: self.max_ix,
+            max_iy: self.max_iy,
+            start,
+            entries,
+            sorted: false,
+            load: 0,
+        };
+        if self.sorted {
+            g.sort_cells_by_x();
+        }
+        g
     }
 }
 
@@ -256,6 +430,7 @@ impl PointIndex {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geom::dist2;
 
     fn brute(points: &[(Point, u32)], lo: Point, hi: Point) -> Vec<u32> {
         let mut v: Vec<u32> = points
@@ -302,6 +477,63 @@ mod tests {
             let mut got = Vec::new();
             idx.for_each_in_box([100.0, 50.0], [200.0, 60.0], |i, _| got.push(i));
             assert_eq!(got, vec![10000]);
+        }
+    }
+
+    #[test]
+    fn cell_ranges_sorted_cells_and_shared_cells_answer_box_queries_exactly() {
+        let mut s = 777u64;
+        let mut rnd = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 11) as f64) / ((1u64 << 53) as f64)
+        };
+        let mut pts: Vec<(Point, u32)> = (0..3000)
+            .map(|i| ([rnd() * 100.0, rnd() * 50.0], i))
+            .collect();
+        // crowded cells (bisected once sorted), exact duplicates and equal x
+        for i in 0..400 {
+            pts.push(([20.0 + rnd() * 1e-3, 30.0 + rnd() * 1e-3], 3000 + i));
+        }
+        for i in 0..50 {
+            pts.push(([40.0, 10.0 + i as f64 * 1e-4], 3400 + i));
+        }
+        let tol = 1e-3;
+        for sorted in [false, true] {
+            let Some(mut g) = PointGrid::new(&pts, 2.0) else {
+                panic!("grid refused")
+            };
+            if sorted {
+                g.sort_cells_by_x();
+            }
+            let near = |p: Point| g.cell_range([p[0] - tol, p[1] - tol], [p[0] + tol, p[1] + tol]);
+            let sub: Vec<(Point, u32)> = pts.iter().step_by(7).copied().collect();
+            let h = g.with_cells_of(&sub);
+            for _ in 0..3000 {
+                // a "segment" between two grid points, or a point's own box
+                let a = pts[(rnd() * pts.len() as f64) as usize].0;
+                let b = if rnd() < 0.3 {
+                    a
+                } else {
+                    pts[(rnd() * pts.len() as f64) as usize].0
+                };
+                if dist2(a, b) > 400.0 {
+                    continue;
+                }
+                let lo = [a[0].min(b[0]) - tol, a[1].min(b[1]) - tol];
+                let hi = [a[0].max(b[0]) + tol, a[1].max(b[1]) + tol];
+                let r = near(a).union(near(b));
+                assert_eq!(r, g.cell_range(lo, hi));
+                let mut got = Vec::new();
+                g.for_each_in_cells(r, lo, hi, |i, _| got.push(i));
+                got.sort_unstable();
+                assert_eq!(got, brute(&pts, lo, hi));
+                let mut got = Vec::new();
+                h.for_each_in_cells(r, lo, hi, |i, _| got.push(i));
+                got.sort_unstable();
+                assert_eq!(got, brute(&sub, lo, hi));
+            }
         }
     }
 
