@@ -154,6 +154,19 @@ class LdlFactor:
         data: npt.NDArray[np.float64],
         d: npt.NDArray[np.float64],
     ) -> None: ...
+    @staticmethod
+    def factorize(
+        indptr: npt.NDArray[np.int64],
+        indices: npt.NDArray[np.int64],
+        data: npt.NDArray[np.float64],
+        perm: npt.NDArray[np.int64],
+    ) -> LdlFactor:
+        """``A[perm][:, perm] = L D L^T`` of a symmetric positive definite ``A`` in CSC form
+        (both triangles stored; ``perm[new] = old``). ``SketchError`` for inconsistent
+        arrays or a pivot that is not positive."""
+    @property
+    def nnz(self) -> int:
+        """Stored entries of ``L``."""
     @property
     def n(self) -> int:
         """The order."""
@@ -161,3 +174,13 @@ class LdlFactor:
         """``(L D L^T)^-1 b`` for an ``(n, m)`` float64 array (a new C-ordered array; the
         columns are solved together, on several threads for large blocks, each column's
         result independent of the block)."""
+
+def minimum_degree_order(
+    indptr: npt.NDArray[np.int64], indices: npt.NDArray[np.int64], n: int
+) -> npt.NDArray[np.int64]:
+    """SuperLU's ``MMD_AT_PLUS_A`` order of the ``n x n`` CSC pattern ``(indptr, indices)``
+    (``rust/src/sparse/order.rs``: Liu's multiple minimum degree on ``A^T + A``, ported
+    from SuperLU): ``order[k]`` is the row and column eliminated ``k``-th, equal to
+    ``numpy.argsort(spilu(A, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode":
+    True}).perm_c)`` for a canonical pattern (sorted indices, no duplicates).
+    ``SketchError`` for an inconsistent pattern."""

@@ -1,7 +1,8 @@
 """The sparse eigensolver of :func:`alphacontours.operators.eigenpairs`: the largest
 eigenpairs of a shift-inverted generalised problem by a (block) Lanczos iteration with
 full re-orthogonalisation and thick restarts, on one sparse ``L D L^T`` factorisation
-(SuperLU's minimum-degree order) computed and solved in the compiled core.
+(SuperLU's minimum-degree order, by the core's port of SuperLU's ordering) computed and
+solved in the compiled core.
 
 Against ARPACK's shift-invert ``eigsh`` (the previous solver: the same operator, ``ncv =
 2 k + 1``), for 50 pairs on a 42k-vertex mesh it spends 2.5x less CPU time (measured in
@@ -45,34 +46,50 @@ class LDLFactor:
     """``A = P^T L D L^T P`` of a sparse symmetric positive definite ``A``, solved for many
     right-hand sides at once.
 
-    The order is SuperLU's symmetric minimum degree (``MMD_AT_PLUS_A``, the column
-    elimination tree's postorder), taken from an incomplete factorisation that drops
-    every entry (``spilu``: the ordering without the numeric work); the numeric
-    factorisation (up-looking, no pivoting) and the solves (both triangular solves over
-    the rows of a block, one pass over the factor for all the columns) are the compiled
-    core's, ``_core.LdlFactor``. When that factorisation meets a pivot that is not
-    positive, SuperLU's own (``splu``, symmetric mode, no off-diagonal pivoting) is used
-    as before this order was taken apart: its ``L D L^T`` is solved in the core when
-    its row and column permutations agree, and by SuperLU's ``solve`` otherwise.
+    The order is SuperLU's symmetric minimum degree (``MMD_AT_PLUS_A``: Liu's multiple
+    minimum degree on the pattern of ``A^T + A``; SuperLU does not post-order it in
+    symmetric mode), computed by the compiled core's port of SuperLU's ordering
+    (``_core.minimum_degree_order``: the same permutation as SuperLU's ``perm_c``), or with
+    ``ordering="superlu"`` taken from SuperLU itself, from an incomplete factorisation that
+    drops every entry (``spilu``: the ordering with little numeric work; kept for the tests
+    and the benchmarks). The numeric factorisation (up-looking, no pivoting) and the solves
+    (both triangular solves over the rows of a block, one pass over the factor for all the
+    columns) are the compiled core's, ``_core.LdlFactor``. When that factorisation meets a
+    pivot that is not positive, SuperLU's own (``splu``, symmetric mode, no off-diagonal
+    pivoting) is used as before this order was taken apart: its ``L D L^T`` is solved in
+    the core when its row and column permutations agree, and by SuperLU's ``solve``
+    otherwise.
+
+    Parameters
+    ----------
+    A : scipy.sparse matrix, shape (n, n)
+        Symmetric (both triangles stored); converted to CSC and put in canonical form
+        (sorted indices, duplicates summed) in place when it is already CSC.
+    ordering : {"core", "superlu"}
+        Who computes the minimum-degree order (the same permutation either way).
     """
 
-    def __init__(self, A: sp.spmatrix) -> None:
+    def __init__(self, A: sp.spmatrix, ordering: str = "core") -> None:
         from . import _core
 
+        if ordering not in ("core", "superlu"):
+            raise ValueError(f"LDLFactor: ordering must be 'core' or 'superlu', not {ordering!r}")
         self.n = A.shape[0]
         A = sp.csc_matrix(A)
-        A.sort_indices()
+        A.sum_duplicates()  # sorted, no duplicates: the pattern SuperLU orders (spilu's)
         opts = {"diag_pivot_thresh": 0.0, "options": {"SymmetricMode": True}}
         self._lu = None
         self._fast = True
+        indptr, indices = A.indptr.astype(np.int64), A.indices.astype(np.int64)
         try:
-            ilu = spla.spilu(
-                A, drop_tol=np.inf, fill_factor=1.0, permc_spec="MMD_AT_PLUS_A", **opts
-            )
-            q = np.argsort(ilu.perm_c).astype(np.int64)  # q[new] = old
-            self._factor = _core.LdlFactor.factorize(
-                A.indptr.astype(np.int64), A.indices.astype(np.int64), A.data, q
-            )
+            if ordering == "core":
+                q = _core.minimum_degree_order(indptr, indices, self.n)  # q[new] = old
+            else:
+                ilu = spla.spilu(
+                    A, drop_tol=np.inf, fill_factor=1.0, permc_spec="MMD_AT_PLUS_A", **opts
+                )
+                q = np.argsort(ilu.perm_c).astype(np.int64)
+            self._factor = _core.LdlFactor.factorize(indptr, indices, A.data, q)
             self._nnz = int(self._factor.nnz) + self.n
         except (RuntimeError, ValueError):  # not positive definite (SketchError) or singular
             self._lu = lu = spla.splu(A, permc_spec="MMD_AT_PLUS_A", **opts)

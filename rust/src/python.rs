@@ -814,5 +814,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_load_numpy_api, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     m.add_class::<sparse::PyLdlFactor>()?;
+    m.add_function(wrap_pyfunction!(sparse::py_minimum_degree_order, m)?)?;
     Ok(())
 }

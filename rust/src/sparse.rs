@@ -13,6 +13,8 @@
 //! the number of threads.
 
 pub mod factor;
+mod mmd;
+pub mod order;
 
 use crate::parallel;
 use crate::{Error, Result};

@@ -1,5 +1,7 @@
 //! `_core.LdlFactor`: the bindings of [`crate::sparse::LdlFactor`] (a sparse `L D L^T`
-//! factor solved for blocks of right-hand sides; used by the package's `_eigensolver`).
+//! factor solved for blocks of right-hand sides; used by the package's `_eigensolver`),
+//! and `_core.minimum_degree_order` ([`crate::sparse::order`], SuperLU's
+//! `MMD_AT_PLUS_A` order).
 
 use numpy::PyUntypedArrayMethods;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
@@ -8,6 +10,7 @@ use pyo3::prelude::*;
 use super::errors::{sketch_error, to_pyerr};
 use super::guarded;
 use crate::sparse::factor::ldl_numeric;
+use crate::sparse::order::minimum_degree_order;
 use crate::sparse::LdlFactor;
 
 /// The stage named by errors of these calls.
@@ -18,7 +21,41 @@ fn indices(py: Python<'_>, name: &str, a: &PyReadonlyArray1<'_, i64>) -> PyResul
         .iter()
         .map(|&v| usize::try_from(v))
         .collect::<Result<Vec<usize>, _>>()
-        .map_err(|_| sketch_error(py, format!("LdlFactor: {name} has a negative entry")))
+        .map_err(|_| sketch_error(py, format!("{name} has a negative entry")))
+}
+
+/// SuperLU's `MMD_AT_PLUS_A` elimination order of the `n x n` matrix with compressed
+/// sparse column pattern `indptr`, `indices` (int64; canonical: sorted row indices, no
+/// duplicates, as SciPy's `spilu` makes it): `order[k]` is the row and column eliminated
+/// `k`-th, `numpy.argsort(perm_c)` of `spilu(A, permc_spec="MMD_AT_PLUS_A",
+/// options={"SymmetricMode": True}).perm_c`. `SketchError` for an inconsistent pattern
+/// (checked before anything is allocated for it).
+#[pyfunction]
+#[pyo3(name = "minimum_degree_order")]
+pub(super) fn py_minimum_degree_order<'py>(
+    py: Python<'py>,
+    indptr: PyReadonlyArray1<'py, i64>,
+    indices_: PyReadonlyArray1<'py, i64>,
+    n: usize,
+) -> PyResult<Bound<'py, PyArray1<i64>>> {
+    if indptr.len() != n.saturating_add(1) {
+        return Err(sketch_error(
+            py,
+            format!(
+                "minimum_degree_order: indptr has {} entries, expected n + 1 = {}",
+                indptr.len(),
+                n.saturating_add(1)
+            ),
+        ));
+    }
+    let p = indices(py, "minimum_degree_order: indptr", &indptr)?;
+    let i = indices(py, "minimum_degree_order: indices", &indices_)?;
+    let result = py.detach(move || guarded(STAGE, || minimum_degree_order(n, &p, &i)));
+    let order = result.map_err(|f| to_pyerr(py, f))?;
+    Ok(PyArray1::from_vec(
+        py,
+        order.into_iter().map(|v| v as i64).collect(),
+    ))
 }
 
 /// A CSC matrix's arrays as the core takes them: `indptr` and `indices` checked
@@ -30,8 +67,8 @@ fn csc_arrays(
     data: &PyReadonlyArray1<'_, f64>,
 ) -> PyResult<(Vec<usize>, Vec<usize>, Vec<f64>)> {
     Ok((
-        indices(py, "indptr", indptr)?,
-        indices(py, "indices", indices_)?,
+        indices(py, "LdlFactor: indptr", indptr)?,
+        indices(py, "LdlFactor: indices", indices_)?,
         data.as_array().to_vec(),
     ))
 }
@@ -73,7 +110,7 @@ impl PyLdlFactor {
         perm: PyReadonlyArray1<'_, i64>,
     ) -> PyResult<Self> {
         let (p, i, x) = csc_arrays(py, &indptr, &indices_, &data)?;
-        let q = indices(py, "perm", &perm)?;
+        let q = indices(py, "LdlFactor: perm", &perm)?;
         let n = q.len();
         let result = py.detach(move || guarded(STAGE, || ldl_numeric(n, &p, &i, &x, &q)));
         let inner = result.map_err(|f| to_pyerr(py, f))?;
