@@ -21,17 +21,20 @@
 //! storage, where a link (an eliminated node's storage taken over by a new element)
 //! continues the list in another node's storage.
 
+/// A node number (SuperLU's `int`: the caller checks that `n` and the storage fit).
+pub(super) type Ix = u32;
+
 /// No node.
-const NONE: usize = usize::MAX;
+const NONE: Ix = Ix::MAX;
 
 /// SuperLU's `maxint` (`2^31 - 1`): the marker of nodes never to be marked again, and the
 /// bound at which the tags are reset (as in the C code, so that the markers agree).
-const MAXINT: usize = 2_147_483_647;
+const MAXINT: Ix = 2_147_483_647;
 
 /// A slot of the quotient graph's storage: a node `v` is stored as `v + 1`, the end of a
 /// list as `0` ([`END`]), a link to node `v`'s storage as `-(v + 1)` (the C code's 1-based
 /// values, read through [`slot`]).
-type Slot = i64;
+type Slot = i32;
 
 /// The end of a list in its storage.
 const END: Slot = 0;
@@ -40,9 +43,9 @@ const END: Slot = 0;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Entry {
     /// A neighbour.
-    Node(usize),
+    Node(Ix),
     /// The list continues in this node's storage.
-    Link(usize),
+    Link(Ix),
     /// The list ends here.
     End,
 }
@@ -52,20 +55,20 @@ enum Entry {
 fn slot(s: Slot) -> Entry {
     match s {
         0 => Entry::End,
-        s if s > 0 => Entry::Node((s - 1) as usize),
-        s => Entry::Link((-s - 1) as usize),
+        s if s > 0 => Entry::Node((s - 1) as Ix),
+        s => Entry::Link((-s - 1) as Ix),
     }
 }
 
 /// A slot holding node `v`.
 #[inline]
-fn node_slot(v: usize) -> Slot {
+fn node_slot(v: Ix) -> Slot {
     v as Slot + 1
 }
 
 /// A slot linking to node `v`'s storage.
 #[inline]
-fn link_slot(v: usize) -> Slot {
+fn link_slot(v: Ix) -> Slot {
     -(v as Slot) - 1
 }
 
@@ -85,55 +88,63 @@ enum Status {
     Eliminated,
 }
 
-/// The working state of the ordering.
+/// The working state of the ordering. Node-indexed vectors hold [`Ix`] values and are
+/// indexed through [`u`].
 struct Mmd {
-    n: usize,
+    n: Ix,
     /// Start of each node's storage in `adj` (`n + 1` entries).
-    xadj: Vec<usize>,
+    xadj: Vec<Ix>,
     /// The quotient graph's storage.
     adj: Vec<Slot>,
     /// First node of the degree list of each degree (the C code's external degree + 1,
     /// from 1 to `n`), [`NONE`] for an empty list.
-    dhead: Vec<usize>,
+    dhead: Vec<Ix>,
     /// Next and previous node in a degree list ([`NONE`]: none; a node without a previous
     /// one is the head of the list `deg`).
-    next: Vec<usize>,
-    prev: Vec<usize>,
-    deg: Vec<usize>,
+    next: Vec<Ix>,
+    prev: Vec<Ix>,
+    deg: Vec<Ix>,
     status: Vec<Status>,
     /// Neighbours after the purge, plus 1 (`Update` and `Outmatched` nodes).
-    count: Vec<usize>,
+    count: Vec<Ix>,
     /// Representative of a `Merged` node; position (elimination number) of an
     /// `Eliminated` one.
-    label: Vec<usize>,
+    label: Vec<Ix>,
     /// Size of each supernode (0 once merged).
-    qsize: Vec<usize>,
+    qsize: Vec<Ix>,
     /// Temporary linked lists (new elements; eliminated neighbours; nodes to update).
-    llist: Vec<usize>,
-    marker: Vec<usize>,
+    llist: Vec<Ix>,
+    marker: Vec<Ix>,
+}
+
+/// A node number or storage position as an index.
+#[inline(always)]
+fn u(v: Ix) -> usize {
+    v as usize
 }
 
 impl Mmd {
     /// `MMDINT`: supernodes of size 1, the degree lists by initial degree (each node put
     /// at the head of its list, in increasing order).
-    fn new(n: usize, xadj: Vec<usize>, adj: Vec<Slot>) -> Self {
+    fn new(n: Ix, xadj: Vec<Ix>, adj: Vec<Slot>) -> Self {
+        let nn = u(n);
         let mut m = Mmd {
             n,
             xadj,
             adj,
-            dhead: vec![NONE; n + 2],
-            next: vec![NONE; n],
-            prev: vec![NONE; n],
-            deg: vec![0; n],
-            status: vec![Status::Listed; n],
-            count: vec![0; n],
-            label: vec![0; n],
-            qsize: vec![1; n],
-            llist: vec![NONE; n],
-            marker: vec![0; n],
+            dhead: vec![NONE; nn + 2],
+            next: vec![NONE; nn],
+            prev: vec![NONE; nn],
+            deg: vec![0; nn],
+            status: vec![Status::Listed; nn],
+            count: vec![0; nn],
+            label: vec![0; nn],
+            qsize: vec![1; nn],
+            llist: vec![NONE; nn],
+            marker: vec![0; nn],
         };
         for v in 0..n {
-            let d = m.xadj[v + 1] - m.xadj[v] + 1;
+            let d = m.xadj[u(v) + 1] - m.xadj[u(v)] + 1;
             m.push(v, d);
         }
         m
@@ -141,36 +152,36 @@ impl Mmd {
 
     /// Puts `v` at the head of the degree list `d`.
     #[inline]
-    fn push(&mut self, v: usize, d: usize) {
-        let first = self.dhead[d];
-        self.next[v] = first;
-        self.prev[v] = NONE;
-        self.deg[v] = d;
-        self.status[v] = Status::Listed;
+    fn push(&mut self, v: Ix, d: Ix) {
+        let first = self.dhead[u(d)];
+        self.next[u(v)] = first;
+        self.prev[u(v)] = NONE;
+        self.deg[u(v)] = d;
+        self.status[u(v)] = Status::Listed;
         if first != NONE {
-            self.prev[first] = v;
+            self.prev[u(first)] = v;
         }
-        self.dhead[d] = v;
+        self.dhead[u(d)] = v;
     }
 
     /// Takes `v` out of its degree list.
     #[inline]
-    fn unlink(&mut self, v: usize) {
-        let (nx, pv) = (self.next[v], self.prev[v]);
+    fn unlink(&mut self, v: Ix) {
+        let (nx, pv) = (self.next[u(v)], self.prev[u(v)]);
         if nx != NONE {
-            self.prev[nx] = pv;
+            self.prev[u(nx)] = pv;
         }
         if pv != NONE {
-            self.next[pv] = nx;
+            self.next[u(pv)] = nx;
         } else {
-            self.dhead[self.deg[v]] = nx;
+            self.dhead[u(self.deg[u(v)])] = nx;
         }
     }
 
     /// An eliminated or merged node (`DFORW < 0`).
     #[inline]
-    fn gone(&self, v: usize) -> bool {
-        matches!(self.status[v], Status::Eliminated | Status::Merged)
+    fn gone(&self, v: Ix) -> bool {
+        matches!(self.status[u(v)], Status::Eliminated | Status::Merged)
     }
 
     /// The tags start again at 1: every marker below `MAXINT` is cleared.
@@ -184,16 +195,16 @@ impl Mmd {
 
     /// The storage range of node `v`.
     #[inline]
-    fn storage(&self, v: usize) -> (usize, usize) {
-        (self.xadj[v], self.xadj[v + 1])
+    fn storage(&self, v: Ix) -> (usize, usize) {
+        (u(self.xadj[u(v)]), u(self.xadj[u(v) + 1]))
     }
 
     /// `MMDELM`: eliminates `mdnode`, forms its element (the reachable set, written over
     /// its own storage and, when that is full, over the storage of the elements it
     /// absorbs), takes the reachable nodes out of the degree lists, purges their lists and
     /// merges those left without other neighbours into `mdnode`.
-    fn eliminate(&mut self, mdnode: usize, tag: usize) {
-        self.marker[mdnode] = tag;
+    fn eliminate(&mut self, mdnode: Ix, tag: Ix) {
+        self.marker[u(mdnode)] = tag;
         let (istrt, istop) = self.storage(mdnode);
         // the eliminated neighbours (chained through llist) and the uneliminated ones
         // (compacted at the front of mdnode's storage)
@@ -205,12 +216,12 @@ impl Mmd {
                 Entry::Node(v) => v,
                 Entry::End | Entry::Link(_) => break,
             };
-            if self.marker[nabor] >= tag {
+            if self.marker[u(nabor)] >= tag {
                 continue;
             }
-            self.marker[nabor] = tag;
+            self.marker[u(nabor)] = tag;
             if self.gone(nabor) {
-                self.llist[nabor] = elmnt;
+                self.llist[u(nabor)] = elmnt;
                 elmnt = nabor;
             } else {
                 self.adj[rloc] = node_slot(nabor);
@@ -232,24 +243,24 @@ impl Mmd {
                         }
                         Entry::End => break 'walk,
                     };
-                    if self.marker[node] >= tag || self.gone(node) {
+                    if self.marker[u(node)] >= tag || self.gone(node) {
                         continue;
                     }
-                    self.marker[node] = tag;
+                    self.marker[u(node)] = tag;
                     // use the storage of the eliminated nodes when mdnode's is full
                     while rloc >= rlmt {
                         let Entry::Link(l) = slot(self.adj[rlmt]) else {
                             unreachable!("minimum degree: element storage without a link");
                         };
-                        rloc = self.xadj[l];
-                        rlmt = self.xadj[l + 1] - 1;
+                        (rloc, rlmt) = self.storage(l);
+                        rlmt -= 1;
                     }
                     self.adj[rloc] = node_slot(node);
                     rloc += 1;
                 }
                 break;
             }
-            elmnt = self.llist[elmnt];
+            elmnt = self.llist[u(elmnt)];
         }
         if rloc <= rlmt {
             self.adj[rloc] = END;
@@ -267,7 +278,7 @@ impl Mmd {
                     }
                     Entry::End => break 'reach,
                 };
-                if self.status[rnode] == Status::Listed {
+                if self.status[u(rnode)] == Status::Listed {
                     self.unlink(rnode);
                 }
                 // purge the inactive quotient neighbours of rnode
@@ -278,24 +289,25 @@ impl Mmd {
                         Entry::Node(v) => v,
                         Entry::End | Entry::Link(_) => break,
                     };
-                    if self.marker[nabor] >= tag {
+                    if self.marker[u(nabor)] >= tag {
                         continue;
                     }
                     self.adj[xqnbr] = node_slot(nabor);
                     xqnbr += 1;
                 }
-                let nqnbrs = xqnbr - jstrt;
+                let nqnbrs = (xqnbr - jstrt) as Ix;
+                let r = u(rnode);
                 if nqnbrs == 0 {
                     // no active neighbour left: merge rnode with mdnode
-                    self.qsize[mdnode] += self.qsize[rnode];
-                    self.qsize[rnode] = 0;
-                    self.marker[rnode] = MAXINT;
-                    self.status[rnode] = Status::Merged;
-                    self.label[rnode] = mdnode;
+                    self.qsize[u(mdnode)] += self.qsize[r];
+                    self.qsize[r] = 0;
+                    self.marker[r] = MAXINT;
+                    self.status[r] = Status::Merged;
+                    self.label[r] = mdnode;
                 } else {
                     // flag rnode for a degree update, mdnode becomes its neighbour
-                    self.status[rnode] = Status::Update;
-                    self.count[rnode] = nqnbrs + 1;
+                    self.status[r] = Status::Update;
+                    self.count[r] = nqnbrs + 1;
                     self.adj[xqnbr] = node_slot(mdnode);
                     xqnbr += 1;
                     if xqnbr < jstop {
@@ -307,11 +319,14 @@ impl Mmd {
         }
     }
 
-    /// Adds to `deg` the unmarked nodes of element `e`'s list (marking them), skipping
-    /// `skip` and, when `skip_merged`, the merged nodes; with `absorb`, the flagged nodes
-    /// met again are merged into `enode` (two neighbours: indistinguishable) or
-    /// outmatched (`MMDUPD`'s walk of the second element of a node with two neighbours).
-    fn element_degree(&mut self, e: usize, tag: usize, enode: Option<usize>) -> usize {
+    /// The total size of the nodes of element `e` (its list, links followed) not marked
+    /// with `tag`, marking them.
+    ///
+    /// With `enode` (`MMDUPD`'s walk of the other element of a node `enode` with two
+    /// neighbours), `enode` and merged nodes are skipped, and a node flagged for an
+    /// update that is already marked is merged into `enode` when it has two neighbours too
+    /// (indistinguishable) and outmatched otherwise.
+    fn element_degree(&mut self, e: Ix, tag: Ix, enode: Option<Ix>) -> Ix {
         let mut deg = 0;
         let mut link = e;
         'walk: loop {
@@ -325,30 +340,30 @@ impl Mmd {
                     }
                     Entry::End => break 'walk,
                 };
+                let v = u(node);
                 let Some(enode) = enode else {
-                    // the walk of an element neighbour of a node with more neighbours
-                    if self.marker[node] < tag {
-                        self.marker[node] = tag;
-                        deg += self.qsize[node];
+                    if self.marker[v] < tag {
+                        self.marker[v] = tag;
+                        deg += self.qsize[v];
                     }
                     continue;
                 };
-                if node == enode || self.qsize[node] == 0 {
+                if node == enode || self.qsize[v] == 0 {
                     continue;
                 }
-                if self.marker[node] < tag {
-                    self.marker[node] = tag;
-                    deg += self.qsize[node];
-                } else if self.status[node] == Status::Update {
-                    if self.count[node] == 2 {
+                if self.marker[v] < tag {
+                    self.marker[v] = tag;
+                    deg += self.qsize[v];
+                } else if self.status[v] == Status::Update {
+                    if self.count[v] == 2 {
                         // indistinguishable from enode: a new supernode
-                        self.qsize[enode] += self.qsize[node];
-                        self.qsize[node] = 0;
-                        self.marker[node] = MAXINT;
-                        self.status[node] = Status::Merged;
-                        self.label[node] = enode;
+                        self.qsize[u(enode)] += self.qsize[v];
+                        self.qsize[v] = 0;
+                        self.marker[v] = MAXINT;
+                        self.status[v] = Status::Merged;
+                        self.label[v] = enode;
                     } else {
-                        self.status[node] = Status::Outmatched;
+                        self.status[v] = Status::Outmatched;
                     }
                 }
             }
@@ -359,7 +374,7 @@ impl Mmd {
 
     /// `MMDUPD`: the external degrees of the nodes of the new elements `ehead` (chained
     /// through `llist`), put back in the degree lists; `mdeg` is lowered to the smallest.
-    fn update(&mut self, ehead: usize, mdeg: &mut usize, tag: &mut usize) {
+    fn update(&mut self, ehead: Ix, mdeg: &mut Ix, tag: &mut Ix) {
         let mdeg0 = *mdeg; // + delta, which is 0
         let mut elmnt = ehead;
         while elmnt != NONE {
@@ -386,19 +401,20 @@ impl Mmd {
                         }
                         Entry::End => break 'walk,
                     };
-                    if self.qsize[enode] == 0 {
+                    let e = u(enode);
+                    if self.qsize[e] == 0 {
                         continue;
                     }
-                    deg0 += self.qsize[enode];
-                    self.marker[enode] = mtag;
-                    if self.status[enode] != Status::Update {
+                    deg0 += self.qsize[e];
+                    self.marker[e] = mtag;
+                    if self.status[e] != Status::Update {
                         continue;
                     }
-                    if self.count[enode] == 2 {
-                        self.llist[enode] = q2head;
+                    if self.count[e] == 2 {
+                        self.llist[e] = q2head;
                         q2head = enode;
                     } else {
-                        self.llist[enode] = qxhead;
+                        self.llist[e] = qxhead;
                         qxhead = enode;
                     }
                 }
@@ -407,15 +423,16 @@ impl Mmd {
             for (head, two) in [(q2head, true), (qxhead, false)] {
                 let mut enode = head;
                 while enode != NONE {
-                    if self.status[enode] != Status::Update {
-                        enode = self.llist[enode];
+                    let e = u(enode);
+                    if self.status[e] != Status::Update {
+                        enode = self.llist[e];
                         continue;
                     }
                     *tag += 1;
                     let mut deg = deg0;
                     if two {
                         // the other neighbour of enode
-                        let istrt = self.xadj[enode];
+                        let istrt = u(self.xadj[e]);
                         let mut nabor = self.adj[istrt];
                         if nabor == node_slot(elmnt) {
                             nabor = self.adj[istrt + 1];
@@ -426,7 +443,7 @@ impl Mmd {
                         if self.gone(nabor) {
                             deg += self.element_degree(nabor, *tag, Some(enode));
                         } else {
-                            deg += self.qsize[nabor];
+                            deg += self.qsize[u(nabor)];
                         }
                     } else {
                         // every unmarked neighbour, and the nodes of element neighbours
@@ -436,56 +453,57 @@ impl Mmd {
                                 Entry::Node(v) => v,
                                 Entry::End | Entry::Link(_) => break,
                             };
-                            if self.marker[nabor] >= *tag {
+                            if self.marker[u(nabor)] >= *tag {
                                 continue;
                             }
-                            self.marker[nabor] = *tag;
+                            self.marker[u(nabor)] = *tag;
                             if self.gone(nabor) {
                                 deg += self.element_degree(nabor, *tag, None);
                             } else {
-                                deg += self.qsize[nabor];
+                                deg += self.qsize[u(nabor)];
                             }
                         }
                     }
                     // the external degree of enode, back in the degree lists
-                    let d = deg - self.qsize[enode] + 1;
+                    let d = deg - self.qsize[e] + 1;
                     self.push(enode, d);
                     if d < *mdeg {
                         *mdeg = d;
                     }
-                    enode = self.llist[enode];
+                    enode = self.llist[e];
                 }
             }
             *tag = mtag;
-            elmnt = self.llist[elmnt];
+            elmnt = self.llist[u(elmnt)];
         }
     }
 
     /// `MMDNUM`: the positions of the merged nodes, numbered after their supernode's
     /// representative in increasing order; returns `position[v]`.
-    fn number(mut self) -> Vec<usize> {
-        let n = self.n;
-        // the representative's running position, or the merged node's parent
-        for v in 0..n {
+    fn number(mut self) -> Vec<Ix> {
+        self.count.iter_mut().for_each(|c| *c = 0);
+        for v in 0..u(self.n) {
             if self.qsize[v] > 0 {
                 continue;
             }
+            // the representative (the root of the merged tree) and its running position
             let mut root = self.label[v];
-            while self.qsize[root] == 0 {
-                root = self.label[root];
+            while self.qsize[u(root)] == 0 {
+                root = self.label[u(root)];
             }
-            self.count[root] += 1;
-            let pos = self.label[root] + self.count[root];
+            let r = u(root);
+            self.count[r] += 1;
+            let pos = self.label[r] + self.count[r];
             // shorten the merged tree
             let mut father = v;
             while self.qsize[father] == 0 {
                 let up = self.label[father];
                 self.label[father] = root;
-                father = up;
+                father = u(up);
             }
             self.llist[v] = pos;
         }
-        (0..n)
+        (0..u(self.n))
             .map(|v| {
                 if self.qsize[v] > 0 {
                     self.label[v]
@@ -498,23 +516,24 @@ impl Mmd {
 }
 
 /// SuperLU's `genmmd_` with `delta = 0` on the adjacency structure (`xadj`, `adj`: the
-/// neighbours of `v` are `adj[xadj[v]..xadj[v + 1]]`, without `v`, each once, symmetric):
-/// returns `position[v]`, the step at which `v` is eliminated (SuperLU's `perm_c`, the
-/// `INVP` of `GENMMD`).
+/// neighbours of `v` are `adj[xadj[v]..xadj[v + 1]]`, without `v`, each once, symmetric;
+/// `adj` is taken over as the quotient graph's storage): returns `position[v]`, the step
+/// at which `v` is eliminated (SuperLU's `perm_c`, the `INVP` of `GENMMD`).
 ///
-/// The structure must be valid (the caller, [`super::order`], builds it); an empty one
-/// gives the identity.
-pub(super) fn genmmd(n: usize, xadj: Vec<usize>, adj: &[usize]) -> Vec<usize> {
+/// The structure must be valid, with `n` and `adj.len()` below `2^31 - 1` (the caller,
+/// [`super::order`], builds and checks it).
+pub(super) fn genmmd(n: Ix, xadj: Vec<Ix>, adj: Vec<Ix>) -> Vec<Ix> {
     if n == 0 {
         return Vec::new();
     }
-    let storage: Vec<Slot> = adj.iter().map(|&v| node_slot(v)).collect();
+    // the 0-based node numbers as slots (collected in place)
+    let storage: Vec<Slot> = adj.into_iter().map(node_slot).collect();
     let mut m = Mmd::new(n, xadj, storage);
     // the isolated nodes first
-    let mut num = 0;
+    let mut num: Ix = 0;
     let mut nextmd = m.dhead[1];
     while nextmd != NONE {
-        let mdnode = nextmd;
+        let mdnode = u(nextmd);
         nextmd = m.next[mdnode];
         m.marker[mdnode] = MAXINT;
         m.status[mdnode] = Status::Eliminated;
@@ -523,18 +542,18 @@ pub(super) fn genmmd(n: usize, xadj: Vec<usize>, adj: &[usize]) -> Vec<usize> {
     }
     if num < n {
         m.dhead[1] = NONE;
-        let mut tag = 1;
-        let mut mdeg = 2;
+        let mut tag: Ix = 1;
+        let mut mdeg: Ix = 2;
         'order: loop {
             // the minimum degree
-            while m.dhead[mdeg] == NONE {
+            while m.dhead[u(mdeg)] == NONE {
                 mdeg += 1;
             }
             // eliminate every node of that degree (delta = 0), then update
             let mdlmt = mdeg;
             let mut ehead = NONE;
             loop {
-                let mdnode = m.dhead[mdeg];
+                let mdnode = m.dhead[u(mdeg)];
                 if mdnode == NONE {
                     mdeg += 1;
                     if mdeg > mdlmt {
@@ -542,14 +561,15 @@ pub(super) fn genmmd(n: usize, xadj: Vec<usize>, adj: &[usize]) -> Vec<usize> {
                     }
                     continue;
                 }
-                let nextmd = m.next[mdnode];
-                m.dhead[mdeg] = nextmd;
+                let md = u(mdnode);
+                let nextmd = m.next[md];
+                m.dhead[u(mdeg)] = nextmd;
                 if nextmd != NONE {
-                    m.prev[nextmd] = NONE;
+                    m.prev[u(nextmd)] = NONE;
                 }
-                m.status[mdnode] = Status::Eliminated;
-                m.label[mdnode] = num;
-                if num + m.qsize[mdnode] >= n {
+                m.status[md] = Status::Eliminated;
+                m.label[md] = num;
+                if num + m.qsize[md] >= n {
                     break 'order;
                 }
                 tag += 1;
@@ -558,8 +578,8 @@ pub(super) fn genmmd(n: usize, xadj: Vec<usize>, adj: &[usize]) -> Vec<usize> {
                     m.reset_markers();
                 }
                 m.eliminate(mdnode, tag);
-                num += m.qsize[mdnode];
-                m.llist[mdnode] = ehead;
+                num += m.qsize[md];
+                m.llist[md] = ehead;
                 ehead = mdnode;
             }
             if num >= n {
@@ -568,6 +588,5 @@ pub(super) fn genmmd(n: usize, xadj: Vec<usize>, adj: &[usize]) -> Vec<usize> {
             m.update(ehead, &mut mdeg, &mut tag);
         }
     }
-    m.count.iter_mut().for_each(|c| *c = 0);
     m.number()
 }

@@ -9,8 +9,11 @@
 //! permutation for the same compressed sparse column pattern, provided that pattern is in
 //! SciPy's canonical form (sorted row indices, no duplicates), as `spilu` makes it.
 
-use super::mmd::genmmd;
+use super::mmd::{genmmd, Ix};
 use crate::{Error, Result};
+
+/// Bound of the order and of the structure of `A^T + A` (SuperLU's `maxint`, `2^31 - 1`).
+const LIMIT: usize = 2_147_483_647;
 
 /// Checks an `n x n` compressed sparse column pattern: `indptr` of `n + 1` non-decreasing
 /// entries from 0 to `indices.len()`, row indices below `n`.
@@ -35,15 +38,25 @@ fn check_pattern(n: usize, indptr: &[usize], indices: &[usize]) -> Result<()> {
     if indices.iter().any(|&i| i >= n) {
         return Err(Error::input("minimum degree order: row index out of range"));
     }
+    // SuperLU's 32-bit integers: n and the 2 nnz entries of A^T + A below 2^31 - 1
+    if n >= LIMIT || indices.len() >= LIMIT / 2 {
+        return Err(Error::input(format!(
+            "minimum degree order: {n} rows and {} entries are too many (at most {} and {})",
+            indices.len(),
+            LIMIT - 1,
+            LIMIT / 2 - 1
+        )));
+    }
     Ok(())
 }
 
 /// SuperLU's `at_plus_a`: the pattern of `A^T + A` without the diagonal, column by column:
 /// column `j` lists the rows of `A`'s column `j` in their stored order, then the columns
-/// of `A`'s row `j` in increasing order, each row once. Returns `(colptr, rowind)`.
-fn at_plus_a(n: usize, indptr: &[usize], indices: &[usize]) -> (Vec<usize>, Vec<usize>) {
+/// of `A`'s row `j` in increasing order, each row once. Returns `(colptr, rowind)` (the
+/// pattern is checked and small enough for [`Ix`]).
+fn at_plus_a(n: usize, indptr: &[usize], indices: &[usize]) -> (Vec<Ix>, Vec<Ix>) {
     // T = A^T by columns (row j of A, in increasing column order)
-    let mut tptr = vec![0usize; n + 1];
+    let mut tptr = vec![0 as Ix; n + 1];
     for &i in indices {
         tptr[i + 1] += 1;
     }
@@ -51,28 +64,34 @@ fn at_plus_a(n: usize, indptr: &[usize], indices: &[usize]) -> (Vec<usize>, Vec<
         tptr[i + 1] += tptr[i];
     }
     let mut fill = tptr[..n].to_vec();
-    let mut tind = vec![0usize; indices.len()];
+    let mut tind = vec![0 as Ix; indices.len()];
     for j in 0..n {
         for &i in &indices[indptr[j]..indptr[j + 1]] {
-            tind[fill[i]] = j;
+            tind[fill[i] as usize] = j as Ix;
             fill[i] += 1;
         }
     }
     drop(fill);
-    let mut marker = vec![usize::MAX; n];
+    let mut marker = vec![Ix::MAX; n];
     let mut colptr = Vec::with_capacity(n + 1);
-    let mut rowind = Vec::with_capacity(2 * indices.len());
+    let mut rowind: Vec<Ix> = Vec::with_capacity(2 * indices.len());
     colptr.push(0);
     for j in 0..n {
-        marker[j] = j; // no diagonal
-        let column = indices[indptr[j]..indptr[j + 1]].iter();
-        for &k in column.chain(&tind[tptr[j]..tptr[j + 1]]) {
-            if marker[k] != j {
-                marker[k] = j;
+        let jj = j as Ix;
+        marker[j] = jj; // no diagonal
+        for &k in &indices[indptr[j]..indptr[j + 1]] {
+            if marker[k] != jj {
+                marker[k] = jj;
+                rowind.push(k as Ix);
+            }
+        }
+        for &k in &tind[tptr[j] as usize..tptr[j + 1] as usize] {
+            if marker[k as usize] != jj {
+                marker[k as usize] = jj;
                 rowind.push(k);
             }
         }
-        colptr.push(rowind.len());
+        colptr.push(rowind.len() as Ix);
     }
     (colptr, rowind)
 }
@@ -95,7 +114,8 @@ pub fn minimum_degree_positions(
     if rowind.is_empty() {
         return Ok((0..n).collect());
     }
-    Ok(genmmd(n, colptr, &rowind))
+    let positions = genmmd(n as Ix, colptr, rowind);
+    Ok(positions.into_iter().map(|p| p as usize).collect())
 }
 
 /// The elimination order `order[k]` (the row and column eliminated `k`-th, the inverse
@@ -175,6 +195,10 @@ mod tests {
         // A = [[1, 0, 1], [1, 1, 0], [0, 0, 1]] by columns: col 0 rows {0, 1}, col 1 {1},
         // col 2 {0, 2}
         let (p, r) = at_plus_a(3, &[0, 2, 3, 5], &[0, 1, 1, 0, 2]);
+        let (p, r): (Vec<usize>, Vec<usize>) = (
+            p.iter().map(|&x| x as usize).collect(),
+            r.iter().map(|&x| x as usize).collect(),
+        );
         assert_eq!(p, [0, 2, 3, 4]);
         assert_eq!(r, [1, 2, 0, 0]);
     }
@@ -289,3 +313,4 @@ mod tests {
         assert!(minimum_degree_order(usize::MAX, &[0], &[]).is_err());
     }
 }
+
