@@ -15,8 +15,8 @@ import alphacontours as ac
 from alphacontours import _core, _eigensolver
 from alphacontours import operators as ops
 from alphacontours.errors import SketchError
-from conftest import sketch_params
 from alphacontours.shape import shape_from_polygons
+from conftest import sketch_params
 from test_operators import mesh_of, rectangle
 
 
@@ -97,13 +97,17 @@ def test_an_unsorted_pattern_with_duplicates_orders_as_its_canonical_form():
     rng = np.random.default_rng(3)
     A = spd(grid(9, 11), rng).tocoo()
     dup = sp.coo_matrix(
-        (np.concatenate([A.data, 0.5 * A.data[:40]]),
-         (np.concatenate([A.row, A.row[:40]]), np.concatenate([A.col, A.col[:40]]))),
+        (
+            np.concatenate([A.data, 0.5 * A.data[:40]]),
+            (np.concatenate([A.row, A.row[:40]]), np.concatenate([A.col, A.col[:40]])),
+        ),
         shape=A.shape,
     )
     C = sp.csc_matrix(dup)
     # shuffle the rows within each column (an unsorted, duplicated CSC)
-    perm = np.concatenate([rng.permutation(np.arange(a, b)) for a, b in zip(C.indptr, C.indptr[1:])])
+    perm = np.concatenate(
+        [rng.permutation(np.arange(a, b)) for a, b in zip(C.indptr, C.indptr[1:])]
+    )
     U = sp.csc_matrix((C.data[perm], C.indices[perm], C.indptr), shape=C.shape)
     assert not U.has_sorted_indices
     F = _eigensolver.LDLFactor(U)

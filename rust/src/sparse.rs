@@ -1,6 +1,7 @@
 //! Solves with a sparse `L D L^T` factorisation, many right-hand sides at a time (the
-//! Python package's eigensolver, `_eigensolver.py`, orders with SuperLU, factorises with
-//! [`factor::ldl_numeric`] and solves here).
+//! Python package's eigensolver, `_eigensolver.py`, orders with [`order`], SuperLU's
+//! minimum degree ported to Rust, factorises with [`factor::ldl_numeric`] and solves
+//! here).
 //!
 //! The factor `L` is unit lower triangular in compressed sparse column form (`indptr`,
 //! `indices`, `data`: column `j` holds the rows `indices[indptr[j]..indptr[j + 1]]`;

@@ -2,8 +2,8 @@
 //! (Davis's up-looking algorithm: elimination tree and column counts, then one sparse
 //! triangular solve per row of `L`), without pivoting.
 //!
-//! The package's eigensolver orders `L - sigma M` with SuperLU's minimum degree and
-//! factorises here: the matrices of triangle meshes fill little (about 7 entries per row
+//! The package's eigensolver orders `L - sigma M` with SuperLU's minimum degree
+//! ([`super::order`]) and factorises here: the matrices of triangle meshes fill little (about 7 entries per row
 //! of `L`), so the factorisation is a few flops per entry, where SuperLU's supernodal LU
 //! of the same matrix in the same order spends most of its time in set-up.
 
