@@ -260,6 +260,31 @@ mod tests {
     }
 
     #[test]
+    fn a_grid_is_ordered_as_superlus_genmmd() {
+        // the 7 x 5 grid (v = 5 i + j): the order of SuperLU's own mmd.c (get_perm_c's
+        // MMD_AT_PLUS_A on this pattern, compiled alone; argsort of its perm_c)
+        let (nx, ny) = (7, 5);
+        let mut edges = vec![];
+        for i in 0..nx {
+            for j in 0..ny {
+                let v = i * ny + j;
+                if j + 1 < ny {
+                    edges.push((v, v + 1));
+                }
+                if i + 1 < nx {
+                    edges.push((v, v + ny));
+                }
+            }
+        }
+        let (p, i) = pattern(nx * ny, &edges);
+        let superlu = [
+            34, 30, 4, 0, 29, 25, 3, 1, 32, 19, 15, 9, 5, 8, 6, 28, 26, 22, 12, 33, 24, 10, 18, 16,
+            23, 11, 31, 27, 2, 7, 14, 13, 17, 20, 21,
+        ];
+        assert_eq!(minimum_degree_order(nx * ny, &p, &i).unwrap(), superlu);
+    }
+
+    #[test]
     fn isolated_nodes_and_cliques() {
         // no off-diagonal entry: the identity
         let (p, i) = pattern(4, &[]);
@@ -313,4 +338,3 @@ mod tests {
         assert!(minimum_degree_order(usize::MAX, &[0], &[]).is_err());
     }
 }
-
