@@ -1,6 +1,6 @@
 //! SuperLU's fill-reducing order `MMD_AT_PLUS_A` (`get_perm_c.c`: the structure of
 //! `A^T + A` without its diagonal, `at_plus_a`, ordered by Liu's multiple minimum degree,
-//! [`super::mmd`]), so that the eigensolver's factorisation needs no SuperLU call.
+//! `sparse/mmd.rs`), so that the eigensolver's factorisation needs no SuperLU call.
 //!
 //! SciPy's `spilu` and `splu` with `permc_spec="MMD_AT_PLUS_A"` and
 //! `options={"SymmetricMode": True}` return this order as it is (`sp_preorder`
