@@ -19,7 +19,7 @@
 //! triangulation two-dimensional even for collinear input; the face containing the frame
 //! is the unbounded face ([`UNBOUNDED`]).
 
-use spade::handles::{FixedDirectedEdgeHandle, FixedVertexHandle};
+use spade::handles::{FixedDirectedEdgeHandle, FixedUndirectedEdgeHandle, FixedVertexHandle};
 use spade::{
     ConstrainedDelaunayTriangulation, DelaunayTriangulation, Point2, PositionInTriangulation,
     Triangulation,
@@ -85,6 +85,11 @@ pub struct Arrangement {
     /// was made (by [`Arrangement::build_noded`]; `None` otherwise, or when the
     /// constrained triangulation added vertices).
     pub(crate) sites: Option<SiteDt>,
+    /// Whether each undirected edge of [`Arrangement::cdt`] (by index) is a segment of
+    /// the arrangement (a stroke or gap piece). The segments that were edges of the
+    /// Delaunay triangulation already are marked here only, not as spade constraints
+    /// ([`constrain`]); always read this, never `is_constraint_edge`.
+    pub(crate) segment: Vec<bool>,
 }
 
 fn to_spade(p: Point) -> Point2<f64> {
@@ -246,31 +251,25 @@ impl Arrangement {
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                     let dt = site_triangulation(verts.clone()).ok()?;
                     let t_dt = t_cdt.elapsed().as_secs_f64();
-                    let mut cdt = Cdt::from(dt.clone());
-                    let mut conflicts = Vec::new();
-                    for &[a, b] in &edges {
-                        let (a, b) = (
-                            FixedVertexHandle::from_index(a),
-                            FixedVertexHandle::from_index(b),
-                        );
-                        if cdt.try_add_constraint(a, b).is_empty() && !cdt.exists_constraint(a, b) {
-                            // crosses a constraint (rounding): split below
-                            conflicts.push([a.index(), b.index()]);
-                        }
-                    }
+                    let (cdt, segment, conflicts) = constrain(&dt, &edges);
                     if prof {
                         eprintln!(
-                            "  arrangement: Delaunay {t_dt:.4} s, constraints {:.4} s",
-                            t_cdt.elapsed().as_secs_f64() - t_dt
+                            "  arrangement: Delaunay {t_dt:.4} s, constraints {:.4} s ({})",
+                            t_cdt.elapsed().as_secs_f64() - t_dt,
+                            if segment.is_some() {
+                                "Delaunay edges marked"
+                            } else {
+                                "all through spade"
+                            }
                         );
                     }
-                    Some((cdt, Some(dt), conflicts))
+                    Some((cdt, segment, Some(dt), conflicts))
                 }))
                 .ok()
                 .flatten()
             })
             .flatten();
-        let (mut cdt, sites, conflicts) = if let Some(built) = via_dt {
+        let (mut cdt, segment, sites, conflicts) = if let Some(built) = via_dt {
             built
         } else {
             let mut conflicts = Vec::new();
@@ -294,7 +293,7 @@ impl Arrangement {
             if prof {
                 eprintln!("  arrangement: CDT {:.4} s", t_cdt.elapsed().as_secs_f64());
             }
-            (cdt, None, conflicts)
+            (cdt, None, None, conflicts)
         };
         if prof {
             eprintln!(
@@ -314,12 +313,21 @@ impl Arrangement {
 
         // the sites are exactly the vertices unless splitting added some
         let sites = sites.filter(|_| cdt.num_vertices() == verts.len());
+        // (`constrain` reports no conflicts when it marked segments itself)
+        let segment = match segment {
+            Some(s) => s,
+            None => cdt
+                .undirected_edges()
+                .map(|e| e.is_constraint_edge())
+                .collect(),
+        };
         let mut arr = Arrangement {
             cdt,
             face_of: Vec::new(),
             faces: Vec::new(),
             n_frame,
             sites,
+            segment,
         };
         let t_faces = std::time::Instant::now();
         arr.label_faces();
@@ -345,7 +353,7 @@ impl Arrangement {
             x
         }
         for e in self.cdt.undirected_edges() {
-            if e.is_constraint_edge() {
+            if self.segment[e.fix().index()] {
                 continue;
             }
             let d = e.as_directed();
@@ -387,6 +395,11 @@ impl Arrangement {
         self.faces.len()
     }
 
+    /// Whether an edge of the triangulation is a segment of the arrangement.
+    pub(crate) fn is_segment(&self, e: FixedUndirectedEdgeHandle) -> bool {
+        self.segment[e.index()]
+    }
+
     /// Face id to the left of a directed edge.
     pub(crate) fn left_face(&self, e: FixedDirectedEdgeHandle) -> u32 {
         self.face_of[self.cdt.directed_edge(e).face().fix().index()]
@@ -404,7 +417,7 @@ impl Arrangement {
             PositionInTriangulation::OnEdge(e) => {
                 let edge = self.cdt.directed_edge(e);
                 *hint = edge.from().fix();
-                if edge.as_undirected().is_constraint_edge() {
+                if self.is_segment(edge.fix().as_undirected()) {
                     None
                 } else {
                     Some(self.face_of[edge.face().fix().index()])
@@ -422,7 +435,7 @@ impl Arrangement {
     pub fn constraint_segments(&self) -> Vec<[Point; 2]> {
         self.cdt
             .undirected_edges()
-            .filter(|e| e.is_constraint_edge())
+            .filter(|e| self.segment[e.fix().index()])
             .map(|e| {
                 let [a, b] = e.vertices();
                 let (a, b) = if a.fix().index() <= b.fix().index() {
@@ -446,6 +459,99 @@ impl Arrangement {
             })
             .collect()
     }
+}
+
+/// The constrained triangulation of the Delaunay triangulation `dt` with the segments
+/// `edges` (vertex indices), with which of its undirected edges are segments, and the
+/// segments left for [`add_constraint`] (crossings from rounding).
+///
+/// Most segments (the stroke segments, 78 % on the densest sketch) are Delaunay edges
+/// already: they are only marked, in the returned vector, which costs a walk around one
+/// vertex instead of spade's line walk and conflict bookkeeping. The others are inserted
+/// through spade in the same order as before. Leaving the marked ones unknown to spade
+/// changes nothing, because after noding no segment crosses another: spade flips only the
+/// edges a new constraint crosses and re-triangulates inside that region, so a marked edge
+/// is never touched. That is checked: if a segment conflicts, or a marked edge moved
+/// (rounding), the triangulation is rebuilt with every segment a spade constraint, as
+/// before (`None`: the caller reads spade's flags).
+fn constrain(dt: &SiteDt, edges: &[[usize; 2]]) -> (Cdt, Option<Vec<bool>>, Vec<[usize; 2]>) {
+    constrain_with(dt, edges, true)
+}
+
+/// [`constrain`]; `mark: false` takes the slow path directly (tests compare the two).
+fn constrain_with(
+    dt: &SiteDt,
+    edges: &[[usize; 2]],
+    mark: bool,
+) -> (Cdt, Option<Vec<bool>>, Vec<[usize; 2]>) {
+    if !mark {
+        return constrain_through_spade(dt, edges);
+    }
+    let mut cdt = Cdt::from(dt.clone());
+    let n_edges = cdt.num_undirected_edges();
+    let mut segment = vec![false; n_edges];
+    let mut marked: Vec<(FixedUndirectedEdgeHandle, [usize; 2])> = Vec::with_capacity(edges.len());
+    let mut rest: Vec<[usize; 2]> = Vec::new();
+    for &[a, b] in edges {
+        let (ha, hb) = (
+            FixedVertexHandle::from_index(a),
+            FixedVertexHandle::from_index(b),
+        );
+        match cdt.get_edge_from_neighbors(ha, hb) {
+            Some(e) => {
+                let u = e.fix().as_undirected();
+                segment[u.index()] = true;
+                marked.push((u, [a, b]));
+            }
+            None => rest.push([a, b]),
+        }
+    }
+    let mut clean = true;
+    for &[a, b] in &rest {
+        let (a, b) = (
+            FixedVertexHandle::from_index(a),
+            FixedVertexHandle::from_index(b),
+        );
+        if cdt.try_add_constraint(a, b).is_empty() && !cdt.exists_constraint(a, b) {
+            clean = false;
+            break;
+        }
+    }
+    clean = clean
+        && cdt.num_undirected_edges() == n_edges
+        && marked.iter().all(|&(u, [a, b])| {
+            let [p, q] = cdt.undirected_edge(u).vertices().map(|v| v.fix().index());
+            (p, q) == (a, b) || (p, q) == (b, a)
+        });
+    if clean {
+        for e in cdt.undirected_edges() {
+            if e.is_constraint_edge() {
+                segment[e.fix().index()] = true;
+            }
+        }
+        return (cdt, Some(segment), Vec::new());
+    }
+    constrain_through_spade(dt, edges)
+}
+
+/// Every segment a spade constraint (the slow path of [`constrain`]).
+fn constrain_through_spade(
+    dt: &SiteDt,
+    edges: &[[usize; 2]],
+) -> (Cdt, Option<Vec<bool>>, Vec<[usize; 2]>) {
+    let mut cdt = Cdt::from(dt.clone());
+    let mut conflicts = Vec::new();
+    for &[a, b] in edges {
+        let (a, b) = (
+            FixedVertexHandle::from_index(a),
+            FixedVertexHandle::from_index(b),
+        );
+        if cdt.try_add_constraint(a, b).is_empty() && !cdt.exists_constraint(a, b) {
+            // crosses a constraint (rounding): split by the caller
+            conflicts.push([a.index(), b.index()]);
+        }
+    }
+    (cdt, None, conflicts)
 }
 
 /// Add a constraint. After noding it crosses no other constraint; if rounding left a
@@ -650,6 +756,81 @@ mod tests {
     /// spade's bulk constrained load give the same faces and the same constraint segments,
     /// on random strokes and gap segments and on a lattice (many cocircular vertices, where
     /// the two triangulations differ).
+    #[test]
+    fn marking_delaunay_edges_gives_the_same_triangulation_as_spade_constraints() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..6 {
+            // random strokes (noded) and a lattice with diagonals (cocircular ties)
+            let mut polys: Vec<Polyline> = (0..40)
+                .map(|_| {
+                    let (x, y) = (100.0 * rnd(), 100.0 * rnd());
+                    (0..10)
+                        .map(|k| [x + 2.0 * k as f64 * rnd(), y + 2.0 * k as f64 * rnd()])
+                        .collect()
+                })
+                .collect();
+            if case % 2 == 1 {
+                for i in 0..=5 {
+                    let f = i as f64 * 10.0;
+                    polys.push(crate::test_support::line([f, 0.], [f, 50.], 5));
+                    polys.push(crate::test_support::line([0., f], [50., f], 5));
+                    polys.push(vec![[f, 0.], [50.0, 50.0 - f]]);
+                }
+            }
+            let polys = insert_intersections(&polys);
+            let mut index: PointMap<usize> = point_map(0);
+            let mut verts: Vec<Point2<f64>> = Vec::new();
+            let mut edges: Vec<[usize; 2]> = Vec::new();
+            for c in &polys {
+                let mut prev: Option<usize> = None;
+                for &p in c {
+                    let v = *index.entry(point_key(p)).or_insert_with(|| {
+                        verts.push(to_spade(p));
+                        verts.len() - 1
+                    });
+                    if let Some(u) = prev.filter(|&u| u != v) {
+                        edges.push([u.min(v), u.max(v)]);
+                    }
+                    prev = Some(v);
+                }
+            }
+            edges.sort_unstable();
+            edges.dedup();
+            let dt = site_triangulation(verts).unwrap();
+            let (fast, marked, c1) = constrain_with(&dt, &edges, true);
+            let (slow, flags, c2) = constrain_with(&dt, &edges, false);
+            assert!(c1.is_empty() && c2.is_empty() && flags.is_none());
+            let marked = marked.expect("no conflicts: the fast path");
+            let by_vertices = |cdt: &Cdt, seg: &dyn Fn(usize) -> bool| {
+                let mut all: Vec<([usize; 2], bool)> = cdt
+                    .undirected_edges()
+                    .map(|e| {
+                        let [a, b] = e.vertices().map(|v| v.fix().index());
+                        ([a.min(b), a.max(b)], seg(e.fix().index()))
+                    })
+                    .collect();
+                all.sort_unstable();
+                all
+            };
+            let a = by_vertices(&fast, &|i| marked[i]);
+            let spade_flags: Vec<bool> = slow
+                .undirected_edges()
+                .map(|e| e.is_constraint_edge())
+                .collect();
+            let b = by_vertices(&slow, &|i| spade_flags[i]);
+            assert_eq!(a, b, "case {case}");
+            assert_eq!(a.iter().filter(|x| x.1).count(), edges.len());
+            // and some segments were not Delaunay edges, so both parts ran
+            assert!(fast.num_constraints() > 0 && fast.num_constraints() < edges.len());
+        }
+    }
+
     #[test]
     fn delaunay_then_constraints_matches_the_bulk_constrained_load() {
         let mut seed = 0x9e37_79b9_7f4a_7c15u64;

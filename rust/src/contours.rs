@@ -62,7 +62,7 @@ pub fn boundary_cycles(
     let mut boundary = vec![false; n_dir];
     let mut both_exterior: Vec<(FixedDirectedEdgeHandle, Point)> = Vec::new();
     for e in cdt.undirected_edges() {
-        if !e.is_constraint_edge() {
+        if !arr.is_segment(e.fix()) {
             continue;
         }
         let d = e.as_directed();
