@@ -39,6 +39,12 @@ use rstar::AABB;
 /// Face id of the unbounded face.
 pub const UNBOUNDED: u32 = 0;
 
+/// Vertices (at least) for which [`Arrangement::build_noded_with`] runs its hook on
+/// another thread while the segments are inserted (both take about a millisecond per
+/// 2,500 vertices; below, a helper thread's start-up and, on a loaded machine, its wait
+/// for a time slice would cost about what it saves).
+pub const OVERLAP_MIN_VERTICES: usize = 3_000;
+
 pub(crate) type Cdt = ConstrainedDelaunayTriangulation<Point2<f64>>;
 
 /// The (unconstrained) Delaunay triangulation of all arrangement vertices, the four frame
@@ -126,6 +132,23 @@ impl Arrangement {
         segments: &[[Point; 2]],
         snap_tol: f64,
     ) -> Result<Arrangement> {
+        let none = None::<fn(&SiteDt, usize, bool)>;
+        Ok(Self::build_noded_with(curves, segments, snap_tol, none)?.0)
+    }
+
+    /// [`Arrangement::build_noded`], and `on_sites(dt, n_frame, parallel)` on its
+    /// Delaunay triangulation [`Arrangement::sites`] (the vertices, the first `n_frame`
+    /// of them the frame), run while the segments are inserted into the copy that
+    /// becomes the constrained triangulation: on another thread for sketches of
+    /// [`OVERLAP_MIN_VERTICES`] vertices or more (`parallel` is then `false`: the
+    /// function should not start threads of its own). Its result is `None` when the
+    /// arrangement has no such triangulation (see [`Arrangement::sites`]).
+    pub fn build_noded_with<T: Send>(
+        curves: &[Polyline],
+        segments: &[[Point; 2]],
+        snap_tol: f64,
+        on_sites: Option<impl FnOnce(&SiteDt, usize, bool) -> T + Send>,
+    ) -> Result<(Arrangement, Option<T>)> {
         let prof = std::env::var_os("ALPHACONTOURS_PROFILE").is_some();
         let t = std::time::Instant::now();
         let mut polys: Vec<Polyline> = curves.to_vec();
@@ -156,7 +179,7 @@ impl Arrangement {
             );
         }
         let t = std::time::Instant::now();
-        let r = Self::from_noded(polys, true);
+        let r = Self::from_noded_with(polys, true, on_sites);
         if prof {
             eprintln!(
                 "  arrangement: triangulation + faces {:.3} s",
@@ -169,6 +192,16 @@ impl Arrangement {
     /// `with_sites`: also build the Delaunay triangulation of the vertices for the
     /// empty-ball test ([`Arrangement::sites`]), concurrently.
     fn from_noded(polys: Vec<Polyline>, with_sites: bool) -> Result<Arrangement> {
+        let none = None::<fn(&SiteDt, usize, bool)>;
+        Ok(Self::from_noded_with(polys, with_sites, none)?.0)
+    }
+
+    /// [`Arrangement::from_noded`] with the hook of [`Arrangement::build_noded_with`].
+    fn from_noded_with<T: Send>(
+        polys: Vec<Polyline>,
+        with_sites: bool,
+        on_sites: Option<impl FnOnce(&SiteDt, usize, bool) -> T + Send>,
+    ) -> Result<(Arrangement, Option<T>)> {
         let all = polys.iter().flatten();
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for p in all {
@@ -251,7 +284,14 @@ impl Arrangement {
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                     let dt = site_triangulation(verts.clone()).ok()?;
                     let t_dt = t_cdt.elapsed().as_secs_f64();
-                    let (cdt, segment, conflicts) = constrain(&dt, &edges);
+                    let overlap = on_sites.is_some()
+                        && dt.num_vertices() >= OVERLAP_MIN_VERTICES
+                        && crate::parallel::max_threads() >= 2;
+                    let (extra, (cdt, segment, conflicts)) = crate::parallel::join(
+                        overlap,
+                        || on_sites.map(|f| f(&dt, n_frame, !overlap)),
+                        || constrain(&dt, &edges),
+                    );
                     if prof {
                         eprintln!(
                             "  arrangement: Delaunay {t_dt:.4} s, constraints {:.4} s ({})",
@@ -263,13 +303,13 @@ impl Arrangement {
                             }
                         );
                     }
-                    Some((cdt, segment, Some(dt), conflicts))
+                    Some((cdt, segment, Some(dt), conflicts, extra))
                 }))
                 .ok()
                 .flatten()
             })
             .flatten();
-        let (mut cdt, segment, sites, conflicts) = if let Some(built) = via_dt {
+        let (mut cdt, segment, sites, conflicts, extra) = if let Some(built) = via_dt {
             built
         } else {
             let mut conflicts = Vec::new();
@@ -293,7 +333,7 @@ impl Arrangement {
             if prof {
                 eprintln!("  arrangement: CDT {:.4} s", t_cdt.elapsed().as_secs_f64());
             }
-            (cdt, None, None, conflicts)
+            (cdt, None, None, conflicts, None)
         };
         if prof {
             eprintln!(
@@ -313,6 +353,7 @@ impl Arrangement {
 
         // the sites are exactly the vertices unless splitting added some
         let sites = sites.filter(|_| cdt.num_vertices() == verts.len());
+        let extra = extra.filter(|_| sites.is_some());
         // (`constrain` reports no conflicts when it marked segments itself)
         let segment = match segment {
             Some(s) => s,
@@ -337,7 +378,7 @@ impl Arrangement {
                 t_faces.elapsed().as_secs_f64()
             );
         }
-        Ok(arr)
+        Ok((arr, extra))
     }
 
     /// Union-find over spade faces across non-constraint edges.

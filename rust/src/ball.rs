@@ -202,10 +202,111 @@ pub fn empty_ball_test_with_input(
     distance: BallDistance,
     input: Option<&InputGeometry<'_>>,
 ) -> Result<BallTest> {
+    empty_ball_test_prepared(arr, alpha, distance, input, None)
+}
+
+/// The input geometry the test uses (only with [`BallDistance::Segments`] and a positive
+/// finite deviation), and that deviation (0 without).
+fn effective_input<'a, 'b>(
+    input: Option<&'b InputGeometry<'a>>,
+    distance: BallDistance,
+) -> (Option<&'b InputGeometry<'a>>, f64) {
     let input = input.filter(|g| {
         distance == BallDistance::Segments && g.deviation > 0.0 && g.deviation.is_finite()
     });
-    let dev = input.map_or(0.0, |g| g.deviation);
+    (input, input.map_or(0.0, |g| g.deviation))
+}
+
+/// The Voronoi vertices of the arrangement's vertices that can certify a face (see
+/// [`voronoi_candidates`]), computed before the faces are known.
+#[derive(Debug, Clone)]
+pub struct VoronoiCandidates {
+    /// Number of vertices of the Delaunay triangulation they were computed on.
+    n_sites: usize,
+    /// (a vertex of the triangle, as a walk hint; circumcentre; squared circumradius) in
+    /// the triangulation's order.
+    list: Vec<(u32, [f64; 2], f64)>,
+}
+
+/// The circumcentres of the Delaunay triangles of `dt` (the arrangement's vertices, its
+/// first `n_frame` the frame) that can certify a face at radius `alpha`: the triangles
+/// that do not touch the frame, with a finite circumcentre and a circumradius that
+/// reaches `alpha` (less the input deviation, with `input`). It needs only the sites, so
+/// the pipeline computes it while the arrangement's segments are being inserted
+/// ([`crate::arrangement::Arrangement::build_noded_with`]); `parallel: false` keeps it on
+/// the calling thread.
+pub fn voronoi_candidates(
+    dt: &SiteDt,
+    n_frame: usize,
+    alpha: f64,
+    distance: BallDistance,
+    input: Option<&InputGeometry<'_>>,
+    parallel: bool,
+) -> VoronoiCandidates {
+    let (input, dev) = effective_input(input, distance);
+    let alpha2 = alpha * alpha;
+    // With the input geometry, candidates down to circumradius `alpha - dev` are kept:
+    // the circumradius is the distance to the nearest arrangement vertex, within `dev` of
+    // the input.
+    let keep2 = (alpha - dev).max(0.0).powi(2);
+    let chunk = |range: std::ops::Range<usize>| -> Vec<(u32, [f64; 2], f64)> {
+        let mut out = Vec::new();
+        for fh in dt.fixed_inner_faces().skip(range.start).take(range.len()) {
+            let f = dt.face(fh);
+            // The triangles of the sites alone whose circumcentre lies in a bounded face
+            // are exactly the triangles here that do not touch the frame: the frame
+            // vertices are more than the sketch's diagonal away from it, so a disc centred
+            // inside the sketch that reaches one holds every vertex
+            // (docs/benchmarks_shape.md, §8).
+            let vs = f.vertices();
+            if vs.iter().any(|v| v.fix().index() < n_frame) {
+                continue;
+            }
+            let [a, _, _] = f.positions();
+            let c = f.circumcenter();
+            if !(c.x.is_finite() && c.y.is_finite()) {
+                continue;
+            }
+            let r2 = (c.x - a.x).powi(2) + (c.y - a.y).powi(2);
+            // The segment clearance never exceeds the distance to the nearest vertex (the
+            // circumradius), in particular near the face's medial-axis maximum: only
+            // Voronoi vertices with circumradius >= alpha can certify the face, so prune
+            // the others.
+            if r2 < alpha2 {
+                let local = input
+                    .and_then(|g| g.local)
+                    .map_or(dev, |l| l.near([c.x, c.y]));
+                if r2 < keep2 || r2.sqrt() + local.min(dev) < alpha {
+                    continue;
+                }
+            }
+            out.push((vs[0].fix().index() as u32, [c.x, c.y], r2));
+        }
+        out
+    };
+    let n = dt.num_inner_faces();
+    let list = if parallel {
+        crate::parallel::map_even_chunks(n, PARALLEL_MIN_TRIANGLES, chunk).concat()
+    } else {
+        chunk(0..n)
+    };
+    VoronoiCandidates {
+        n_sites: dt.num_vertices(),
+        list,
+    }
+}
+
+/// [`empty_ball_test_with_input`] with the Voronoi candidates computed already (`pre`,
+/// from [`voronoi_candidates`] on the arrangement's own [`Arrangement::sites`]); they are
+/// computed here when `pre` is `None` or was made on other sites.
+pub fn empty_ball_test_prepared(
+    arr: &Arrangement,
+    alpha: f64,
+    distance: BallDistance,
+    input: Option<&InputGeometry<'_>>,
+    pre: Option<VoronoiCandidates>,
+) -> Result<BallTest> {
+    let (input, dev) = effective_input(input, distance);
     let nf = arr.num_faces();
     let mut out = BallTest {
         exterior: vec![false; nf],
@@ -258,63 +359,23 @@ pub fn empty_ball_test_with_input(
     }
 
     let alpha2 = alpha * alpha;
-    // With the input geometry, candidates down to circumradius `alpha - dev` are kept:
-    // the circumradius is the distance to the nearest arrangement vertex, within `dev` of
-    // the input.
-    let keep2 = (alpha - dev).max(0.0).powi(2);
     let margin = 0.5 * spacing;
     // (face, circumcentre, squared circumradius) of every candidate in a face that is
-    // tested, in the triangulation's order (the triangles in chunks on several threads
-    // on large sketches, concatenated in order)
-    let n_frame = arr.n_frame;
-    let locate_chunk = |range: std::ops::Range<usize>| -> Vec<(u32, [f64; 2], f64)> {
-        let mut out = Vec::new();
-        for fh in dt.fixed_inner_faces().skip(range.start).take(range.len()) {
-            let f = dt.face(fh);
-            // The triangles of the sites alone whose circumcentre lies in a bounded face
-            // are exactly the triangles here that do not touch the frame: the frame
-            // vertices are more than the sketch's diagonal away from it, so a disc centred
-            // inside the sketch that reaches one holds every vertex
-            // (docs/benchmarks_shape.md, §8).
-            let vs = f.vertices();
-            if vs.iter().any(|v| v.fix().index() < n_frame) {
-                continue;
-            }
-            let [a, _, _] = f.positions();
-            let c = f.circumcenter();
-            if !(c.x.is_finite() && c.y.is_finite()) {
-                continue;
-            }
-            let r2 = (c.x - a.x).powi(2) + (c.y - a.y).powi(2);
-            // The segment clearance never exceeds the distance to the nearest vertex (the
-            // circumradius), in particular near the face's medial-axis maximum: only
-            // Voronoi vertices with circumradius >= alpha can certify the face, so prune
-            // the others.
-            if r2 < alpha2 {
-                let local = input
-                    .and_then(|g| g.local)
-                    .map_or(dev, |l| l.near([c.x, c.y]));
-                if r2 < keep2 || r2.sqrt() + local.min(dev) < alpha {
-                    continue;
-                }
-            }
-            // walk hint: the arrangement vertex at the same position as the site
-            let mut hint = vs[0].fix();
-            let Some(face) = arr.locate([c.x, c.y], &mut hint) else {
-                continue;
-            };
-            if candidate_face[face as usize] {
-                out.push((face, [c.x, c.y], r2));
-            }
-        }
-        out
+    // tested, in the triangulation's order
+    let pre = match pre {
+        Some(p) if arr.sites.is_some() && p.n_sites == dt.num_vertices() => p,
+        _ => voronoi_candidates(dt, arr.n_frame, alpha, distance, input, true),
     };
-    let located: Vec<(u32, [f64; 2], f64)> = crate::parallel::map_even_chunks(
-        dt.num_inner_faces(),
-        PARALLEL_MIN_TRIANGLES,
-        locate_chunk,
-    )
-    .concat();
+    let located: Vec<(u32, [f64; 2], f64)> = pre
+        .list
+        .into_iter()
+        .filter_map(|(v, c, r2)| {
+            // walk hint: the arrangement vertex at the same position as the site
+            let mut hint = spade::handles::FixedVertexHandle::from_index(v as usize);
+            let face = arr.locate(c, &mut hint)?;
+            candidate_face[face as usize].then_some((face, c, r2))
+        })
+        .collect();
     // The distance to the segments (exact: the nearest segment's distance, see
     // `crate::nearest`), for the few candidates that need it.
     let segments = crate::nearest::SegmentDistance::new(constraint_segs);
@@ -778,6 +839,59 @@ fn ascend_to(
 mod tests {
     use super::*;
     use crate::geom::Polyline;
+
+    #[test]
+    fn prepared_candidates_give_the_same_test_and_stale_ones_are_ignored() {
+        // rings of several sizes, some with a gap, and a few strokes across them
+        let mut curves: Vec<Polyline> = Vec::new();
+        for k in 0..12 {
+            let (cx, cy) = ((k % 4) as f64 * 30.0, (k / 4) as f64 * 30.0);
+            let mut c = circle(cx, cy, 4.0 + k as f64, 200 + 40 * k);
+            if k % 3 == 0 {
+                c.truncate(c.len() - 6);
+            }
+            curves.push(c);
+        }
+        curves.push(crate::test_support::line([-10.0, 5.0], [100.0, 40.0], 300));
+        let curves = crate::intersections::insert_intersections(&curves);
+        let a = Arrangement::build_noded(&curves, &[], 1e-9).unwrap();
+        let b = Arrangement::build_noded(&curves[..6], &[], 1e-9).unwrap();
+        let same = |x: &BallTest, y: &BallTest| {
+            assert_eq!(x.exterior, y.exterior);
+            assert_eq!(x.clearance, y.clearance);
+            assert_eq!(x.centre, y.centre);
+        };
+        for alpha in [1.0, 3.0, 6.0, 9.0] {
+            for distance in [BallDistance::Segments, BallDistance::Vertices] {
+                let dt = a.sites.as_ref().expect("the pipeline's triangulation");
+                let pre = voronoi_candidates(dt, a.n_frame, alpha, distance, None, false);
+                let plain = empty_ball_test_with_input(&a, alpha, distance, None).unwrap();
+                let prepared =
+                    empty_ball_test_prepared(&a, alpha, distance, None, Some(pre.clone())).unwrap();
+                same(&plain, &prepared);
+                // candidates of other sites are recomputed, not used
+                let plain_b = empty_ball_test_with_input(&b, alpha, distance, None).unwrap();
+                let stale = empty_ball_test_prepared(&b, alpha, distance, None, Some(pre)).unwrap();
+                same(&plain_b, &stale);
+            }
+        }
+        // the hook runs on the arrangement's own triangulation (on another thread when
+        // large and when there are two threads), with `parallel` false then
+        let n: usize = curves.iter().map(|c| c.len()).sum();
+        assert!(n + 4 >= crate::arrangement::OVERLAP_MIN_VERTICES);
+        let (arr, seen) = Arrangement::build_noded_with(
+            &curves,
+            &[],
+            1e-9,
+            Some(|dt: &SiteDt, n_frame: usize, parallel: bool| {
+                (dt.num_vertices(), n_frame, parallel)
+            }),
+        )
+        .unwrap();
+        let (nv, nf, parallel) = seen.expect("the hook's result");
+        assert_eq!((nv, nf), (arr.cdt.num_vertices(), arr.n_frame));
+        assert_eq!(parallel, crate::parallel::max_threads() < 2);
+    }
 
     fn circle(cx: f64, cy: f64, r: f64, n: usize) -> Polyline {
         let mut p: Polyline = (0..n)

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use crate::alpha::automatic_alpha;
 use crate::arrangement::Arrangement;
-use crate::ball::{empty_ball_test, empty_ball_test_with_input, DeviationGrid, InputGeometry};
+use crate::ball::{empty_ball_test_prepared, voronoi_candidates, DeviationGrid, InputGeometry};
 use crate::contours::boundary_cycles;
 use crate::frame::{curves_in_local_frame, strokes_in_local_frame};
 use crate::gaps::gap_segments_counted;
@@ -229,30 +229,38 @@ fn shape_of_curves(
     Stage::Gaps.enter();
     let (gaps, gap_work) = gap_segments_counted(&curves, alpha, opts.gaps, before_insertion);
     clock.lap(Stage::Gaps);
+    // The empty-ball test's input geometry (with resampled input), ready before the
+    // arrangement: the test's first step, the Voronoi candidates, runs while the
+    // arrangement's segments are inserted.
+    let slack = 2.0 * snap_tolerance(opts.snap_tol, diag);
+    let deviation_grid = input
+        .as_ref()
+        .filter(|inp| inp.deviation > 0.0)
+        .map(|inp| DeviationGrid::new(inp.edges, alpha + inp.deviation, slack));
+    let geometry = input
+        .as_ref()
+        .filter(|inp| inp.deviation > 0.0)
+        .map(|inp| InputGeometry {
+            curves: inp.curves,
+            spans: inp.edges,
+            gaps: &gaps,
+            // snapping moves vertices by up to the tolerance (twice, for the slack)
+            deviation: inp.deviation + slack,
+            local: deviation_grid.as_ref().and_then(|g| g.as_ref()),
+        });
     Stage::Arrangement.enter();
-    let arr = Arrangement::build_noded(&curves, &gaps, snap_tolerance(opts.snap_tol, diag))?;
+    let distance = opts.ball.distance;
+    let (arr, candidates) = Arrangement::build_noded_with(
+        &curves,
+        &gaps,
+        snap_tolerance(opts.snap_tol, diag),
+        Some(|dt: &_, n_frame, parallel| {
+            voronoi_candidates(dt, n_frame, alpha, distance, geometry.as_ref(), parallel)
+        }),
+    )?;
     clock.lap(Stage::Arrangement);
     Stage::Ball.enter();
-    let test = match input {
-        Some(inp) if inp.deviation > 0.0 => {
-            // snapping moves vertices by up to the tolerance (twice, for the slack)
-            let slack = 2.0 * snap_tolerance(opts.snap_tol, diag);
-            let grid = DeviationGrid::new(inp.edges, alpha + inp.deviation, slack);
-            empty_ball_test_with_input(
-                &arr,
-                alpha,
-                opts.ball.distance,
-                Some(&InputGeometry {
-                    curves: inp.curves,
-                    spans: inp.edges,
-                    gaps: &gaps,
-                    deviation: inp.deviation + slack,
-                    local: grid.as_ref(),
-                }),
-            )?
-        }
-        _ => empty_ball_test(&arr, alpha, opts.ball.distance)?,
-    };
+    let test = empty_ball_test_prepared(&arr, alpha, distance, geometry.as_ref(), candidates)?;
     clock.lap(Stage::Ball);
     let eps = opts.manifold.eps * diag.max(f64::MIN_POSITIVE);
     Stage::Contours.enter();
