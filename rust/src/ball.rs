@@ -41,8 +41,12 @@ use crate::options::BallDistance;
 use crate::preprocess::EdgeSpan;
 use crate::Result;
 
-/// Delaunay triangles per thread (at least) when the candidates are located.
+/// Delaunay triangles per thread (at least) when the Voronoi candidates are computed.
 const PARALLEL_MIN_TRIANGLES: usize = 20_000;
+
+/// Voronoi candidates per thread (at least) when they are located in the faces (a walk
+/// of a few microseconds each).
+const PARALLEL_MIN_CANDIDATES: usize = 600;
 
 /// Result of the empty-ball test.
 #[derive(Debug, Clone, Default)]
@@ -366,16 +370,20 @@ pub fn empty_ball_test_prepared(
         Some(p) if arr.sites.is_some() && p.n_sites == dt.num_vertices() => p,
         _ => voronoi_candidates(dt, arr.n_frame, alpha, distance, input, true),
     };
-    let located: Vec<(u32, [f64; 2], f64)> = pre
-        .list
-        .into_iter()
-        .filter_map(|(v, c, r2)| {
-            // walk hint: the arrangement vertex at the same position as the site
-            let mut hint = spade::handles::FixedVertexHandle::from_index(v as usize);
-            let face = arr.locate(c, &mut hint)?;
-            candidate_face[face as usize].then_some((face, c, r2))
+    // (in chunks on several threads when there are many, concatenated in order)
+    let located: Vec<(u32, [f64; 2], f64)> =
+        crate::parallel::map_even_chunks(pre.list.len(), PARALLEL_MIN_CANDIDATES, |range| {
+            pre.list[range]
+                .iter()
+                .filter_map(|&(v, c, r2)| {
+                    // walk hint: the arrangement vertex at the same position as the site
+                    let mut hint = spade::handles::FixedVertexHandle::from_index(v as usize);
+                    let face = arr.locate(c, &mut hint)?;
+                    candidate_face[face as usize].then_some((face, c, r2))
+                })
+                .collect::<Vec<_>>()
         })
-        .collect();
+        .concat();
     // The distance to the segments (exact: the nearest segment's distance, see
     // `crate::nearest`), for the few candidates that need it.
     let segments = crate::nearest::SegmentDistance::new(constraint_segs);
