@@ -4,7 +4,11 @@ Two Laplacians (:func:`laplacian`):
 
 * ``kind="intrinsic"`` (the default of every application): the intrinsic Delaunay
   Laplacian with intrinsic mollification of Sharp and Crane 2020 ("A Laplacian for
-  Nonmanifold Triangle Meshes"), through the ``robust-laplacian`` package. The meshes of
+  Nonmanifold Triangle Meshes"), built by the Rust core (``rust/src/operators``: the
+  intrinsic tufted cover, intrinsic Delaunay flips), which reproduces their
+  ``robust-laplacian`` package (geometry-central's ``buildTuftedLaplacian``) to round-off,
+  5 to 10 times faster; ``robust-laplacian`` itself builds it for the meshes the core does
+  not handle (an edge with more than two triangles), and on request (``backend``). The meshes of
   real sketches have needle triangles (the manifold fix's slivers, near-duplicate
   samples) whose cotangent weights reach 1e6 to 5e8 times the median diagonal entry;
   mollification lengthens every edge by the same small ``delta`` (just enough that every
@@ -42,6 +46,7 @@ from .mesh import SketchMesh
 
 __all__ = [
     "DEFAULT_MOLLIFY_FACTOR",
+    "INTRINSIC_BACKENDS",
     "LAPLACIAN_KINDS",
     "cotan_laplacian",
     "eigenpairs",
@@ -54,6 +59,8 @@ __all__ = [
 
 #: The Laplacians of :func:`laplacian`.
 LAPLACIAN_KINDS = ("intrinsic", "cotan")
+#: Implementations of the intrinsic Laplacian (:func:`laplacian`'s ``backend``).
+INTRINSIC_BACKENDS = ("auto", "rust", "robust_laplacian")
 #: Intrinsic mollification of the default Laplacian, relative to the mean edge length:
 #: the largest diagonal entry is ~0.6 / factor times the median on the corpus meshes
 #: (1e-5, the package's default, leaves 2e4 to 6e4; 1e-3 gives 130 to 800).
@@ -117,28 +124,62 @@ def cotan_laplacian(mesh: SketchMesh) -> sp.csr_matrix:
     return (off + sp.diags(diag)).tocsr()
 
 
-def _intrinsic(mesh: SketchMesh, mollify_factor: float) -> tuple[sp.csr_matrix, sp.csr_matrix]:
-    v, t = _mesh_arrays(mesh)
-    _double_areas(v, t)  # same validation as the cotangent Laplacian
+def _robust_laplacian(
+    v: np.ndarray, t: np.ndarray, mollify_factor: float
+) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+    """The reference: ``robust_laplacian.mesh_laplacian`` (the authors' package)."""
     try:
         import robust_laplacian
     except ImportError:  # pragma: no cover - a declared dependency
         raise AlphaContoursError(
-            "the intrinsic Laplacian needs the robust-laplacian package: "
+            "the intrinsic Laplacian of this mesh needs the robust-laplacian package: "
             "pip install robust-laplacian (or use kind='cotan')",
             stage="operators",
         ) from None
-    mf = float(mollify_factor)
-    if not (np.isfinite(mf) and mf >= 0):
-        raise SketchError(f"mollify_factor: expected a number >= 0, got {mollify_factor!r}")
     v3 = np.ascontiguousarray(np.c_[v, np.zeros(len(v))])
-    L, M = robust_laplacian.mesh_laplacian(v3, np.ascontiguousarray(t), mollify_factor=mf)
+    L, M = robust_laplacian.mesh_laplacian(
+        v3, np.ascontiguousarray(t), mollify_factor=mollify_factor
+    )
     L = sp.csr_matrix(L, dtype=np.float64)
     L = 0.5 * (L + L.T)
     # exact zero row sums (L @ 1 = 0) whatever the round-off of the package
     off = L - sp.diags(L.diagonal())
     L = (off - sp.diags(np.asarray(off.sum(axis=1)).ravel())).tocsr()
     return L, sp.csr_matrix(M, dtype=np.float64)
+
+
+def _intrinsic(
+    mesh: SketchMesh, mollify_factor: float, backend: str = "auto"
+) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+    """``(L, M)`` of the intrinsic Delaunay Laplacian (see :func:`laplacian`)."""
+    if backend not in INTRINSIC_BACKENDS:
+        raise SketchError(
+            f"laplacian: backend must be one of {INTRINSIC_BACKENDS}, got {backend!r}"
+        )
+    v, t = _mesh_arrays(mesh)
+    _double_areas(v, t)  # same validation as the cotangent Laplacian
+    mf = float(mollify_factor)
+    if not (np.isfinite(mf) and mf >= 0):
+        raise SketchError(f"mollify_factor: expected a number >= 0, got {mollify_factor!r}")
+    if backend == "robust_laplacian":
+        return _robust_laplacian(v, t, mf)
+    from . import _core
+
+    out = _core.intrinsic_laplacian(
+        np.ascontiguousarray(v), np.ascontiguousarray(t, dtype=np.int64), mf
+    )
+    if "unsupported" in out:
+        if backend == "rust":
+            raise AlphaContoursError(
+                f"the Rust intrinsic Laplacian does not handle this mesh: {out['unsupported']} "
+                "(use backend='auto' or 'robust_laplacian')",
+                stage="operators",
+            )
+        return _robust_laplacian(v, t, mf)
+    n = len(v)
+    L = sp.csr_matrix((out["data"], out["indices"], out["indptr"]), shape=(n, n))
+    M = sp.diags(out["mass"]).tocsr()
+    return L, M
 
 
 _NECKS = ("widen", "keep")
@@ -160,6 +201,7 @@ def laplacian_matrix(
     *,
     mollify_factor: float = DEFAULT_MOLLIFY_FACTOR,
     necks: str | None = None,
+    backend: str = "auto",
 ) -> sp.csr_matrix:
     """The stiffness Laplacian the applications use.
 
@@ -180,6 +222,13 @@ def laplacian_matrix(
         :func:`alphacontours.necks.neck_wires` along the strokes in the manifold fix's
         thin strips, so that regions joined by one stroke are joined as by a band one
         sampling step wide; ``"keep"`` (default for ``"cotan"``): the mesh as it is.
+    backend : {"auto", "rust", "robust_laplacian"}, default "auto"
+        ``"intrinsic"`` only: who builds it. ``"rust"``: the package's own implementation
+        (``rust/src/operators``; ``AlphaContoursError`` on a mesh it does not handle: an
+        edge with more than two triangles or two triangles on one side of an edge);
+        ``"robust_laplacian"``: the authors' package, the reference (the same matrices to
+        round-off, 5 to 10 times slower); ``"auto"``: ``"rust"``, or
+        ``"robust_laplacian"`` for the meshes ``"rust"`` does not handle.
 
     Returns
     -------
@@ -192,7 +241,13 @@ def laplacian_matrix(
         Laplacian.
     """
     return laplacian(
-        mesh, kind, "lumped", mollify_factor=mollify_factor, necks=necks, _mass=False
+        mesh,
+        kind,
+        "lumped",
+        mollify_factor=mollify_factor,
+        necks=necks,
+        backend=backend,
+        _mass=False,
     )[0]
 
 
@@ -203,6 +258,7 @@ def laplacian(
     *,
     mollify_factor: float = DEFAULT_MOLLIFY_FACTOR,
     necks: str | None = None,
+    backend: str = "auto",
     _mass: bool = True,
 ) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """The stiffness Laplacian and the mass matrix that goes with it, ``(L, M)``, like
@@ -214,16 +270,20 @@ def laplacian(
     area by the mollification, 0.2 % on the densest corpus sketch); with ``mass="full"``
     the consistent mass of the mesh's own triangles (:func:`mass_matrix`). ``"cotan"``
     returns :func:`cotan_laplacian` and :func:`mass_matrix` of kind ``mass``. The neck
-    wires (``necks="widen"``) add no mass.
+    wires (``necks="widen"``) add no mass. ``backend``: see :func:`laplacian_matrix`.
     """
     necks = _check_kind(kind, necks)
+    if backend not in INTRINSIC_BACKENDS:
+        raise SketchError(
+            f"laplacian: backend must be one of {INTRINSIC_BACKENDS}, got {backend!r}"
+        )
     if mass not in ("lumped", "full"):
         raise SketchError(f"mass_matrix: kind must be 'lumped' or 'full', got {mass!r}")
     if kind == "cotan":
         L = cotan_laplacian(mesh)
         M = mass_matrix(mesh, mass) if _mass else None
     else:
-        L, M = _intrinsic(mesh, mollify_factor)
+        L, M = _intrinsic(mesh, mollify_factor, backend)
         if mass == "full" and _mass:
             M = mass_matrix(mesh, "full")
     if necks == "widen":

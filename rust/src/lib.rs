@@ -29,7 +29,8 @@
 //! the pipeline: [`io`] reads SVG, `.scap` and the original code's `.m` files into
 //! [`geom::Stroke`]s, [`validate`] checks the output invariants (simple, disjoint
 //! contours; containment), [`mesh`] triangulates a shape with every stroke sample as a
-//! vertex (the Python package's `mesh` module), and [`bem`] assembles the
+//! vertex (the Python package's `mesh` module), [`operators`] builds the intrinsic
+//! Delaunay Laplacian of such a mesh (the package's default Laplacian), and [`bem`] assembles the
 //! boundary-element matrices of the Steklov operator (the Python package's `steklov`
 //! module). See `docs/architecture.md`.
 
@@ -49,6 +50,7 @@ pub mod manifold;
 pub mod memory;
 pub mod mesh;
 mod nearest;
+pub mod operators;
 pub mod options;
 pub mod parallel;
 pub mod pipeline;

@@ -41,6 +41,7 @@ use crate::stage::{self, Stage};
 use crate::{alpha, bem, io, mesh, pipeline, preprocess, validate, ErrorKind};
 
 mod errors;
+mod operators;
 mod options;
 mod sparse;
 
@@ -808,6 +809,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(py_validate_shape, m)?)?;
     m.add_function(wrap_pyfunction!(py_layer_potentials, m)?)?;
     m.add_function(wrap_pyfunction!(py_triangulate_shape, m)?)?;
+    m.add_function(wrap_pyfunction!(operators::py_intrinsic_laplacian, m)?)?;
     m.add_function(wrap_pyfunction!(py_shape_pslg, m)?)?;
     m.add_function(wrap_pyfunction!(py_max_threads, m)?)?;
     m.add_function(wrap_pyfunction!(_helper_threads_started, m)?)?;
