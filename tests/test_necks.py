@@ -94,3 +94,108 @@ def test_cli_snapping_rules(shared, tmp_path, capsys):
         == 0
     )
     assert "value 0 (235, 150) is 11.01 units" in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------------------------------
+# The vectorised neck_wires / thin_triangles against the per-stroke version they replaced
+# ---------------------------------------------------------------------------------------
+
+
+def thin_triangles_reference(mesh, neck_width=None):
+    """``necks.thin_triangles`` as it was (one stacked array of the edge lengths)."""
+    v = np.asarray(mesh.vertices, dtype=np.float64)
+    t = np.asarray(mesh.triangles, dtype=np.int64)
+    if len(t) == 0:
+        return np.zeros(0, dtype=bool)
+    if neck_width is None:
+        lo, hi = v.min(axis=0), v.max(axis=0)
+        neck_width = 4e-5 * float(np.hypot(*(hi - lo)))
+    lengths = np.stack(
+        [np.hypot(*(v[t[:, (k + 2) % 3]] - v[t[:, (k + 1) % 3]]).T) for k in range(3)], axis=1
+    )
+    e1, e2 = v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]]
+    a2 = np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    return a2 / np.maximum(lengths.max(axis=1), 1e-300) < float(neck_width)
+
+
+def neck_wires_reference(mesh, *, width=None, neck_width=None):
+    """``necks.neck_wires`` as it was (one array per stroke, unique rows)."""
+    import scipy.sparse as sp
+
+    n = len(mesh.vertices)
+    v = np.asarray(mesh.vertices, dtype=np.float64)
+    pairs = [
+        np.stack([ids[:-1], ids[1:]], axis=1)
+        for ids in (np.asarray(s, dtype=np.int64) for s in getattr(mesh, "stroke_vertices", []))
+        if len(ids) > 1
+    ]
+    if not pairs:
+        return sp.csr_matrix((n, n))
+    e = np.concatenate(pairs)
+    e = e[e[:, 0] != e[:, 1]]
+    lengths = np.hypot(*(v[e[:, 0]] - v[e[:, 1]]).T)
+    if width is None:
+        width = float(np.median(lengths)) if len(lengths) else 0.0
+    strip = strip_vertices(mesh, thin_triangles_reference(mesh, neck_width))
+    keep = strip[e[:, 0]] | strip[e[:, 1]]
+    e = np.sort(e[keep], axis=1)
+    e, first = np.unique(e, axis=0, return_index=True)
+    if len(e) == 0 or not width > 0:
+        return sp.csr_matrix((n, n))
+    w = float(width) / np.maximum(lengths[keep][first], float(width))
+    r = np.r_[e[:, 0], e[:, 1]]
+    c = np.r_[e[:, 1], e[:, 0]]
+    off = sp.coo_matrix((-np.r_[w, w], (r, c)), shape=(n, n)).tocsr()
+    return (off - sp.diags(np.asarray(off.sum(axis=1)).ravel())).tocsr()
+
+
+def assert_identical(a, b):
+    a, b = a.tocsr(), b.tocsr()
+    a.sort_indices()
+    b.sort_indices()
+    assert a.shape == b.shape
+    assert np.array_equal(a.indptr, b.indptr) and np.array_equal(a.indices, b.indices)
+    assert np.array_equal(a.data, b.data)
+
+
+def test_neck_wires_identical_to_the_per_stroke_version():
+    import dataclasses
+
+    mesh, eps, _, _ = dumbbell()
+    assert np.array_equal(thin_triangles(mesh), thin_triangles_reference(mesh))
+    W = neck_wires(mesh)
+    assert W.nnz > 0
+    assert_identical(W, neck_wires_reference(mesh))
+    for kw in ({"width": 0.02}, {"neck_width": 10 * eps}, {"width": 0.0}):
+        assert_identical(neck_wires(mesh, **kw), neck_wires_reference(mesh, **kw))
+    # strokes of 0 and 1 vertices, a stroke drawn twice, both ways, a repeated vertex
+    s = [np.asarray(ids) for ids in mesh.stroke_vertices]
+    first = s[0]
+    odd = [
+        first[:0],
+        first,
+        first[3:4],
+        first[::-1],
+        np.r_[first[:5], first[4], first[5:9]],
+        first[:0],
+        *s[1:],
+        first[2:3],
+    ]
+    odd_mesh = dataclasses.replace(mesh, stroke_vertices=odd)
+    assert_identical(neck_wires(odd_mesh), neck_wires_reference(odd_mesh))
+    for strokes in ([], [first[:1]], [first[:0], first[:1]], [first[:2]]):
+        m = dataclasses.replace(mesh, stroke_vertices=strokes)
+        assert_identical(neck_wires(m), neck_wires_reference(m))
+
+
+@pytest.mark.shared
+def test_neck_wires_identical_on_a_corpus_sketch(shared):
+    import alphacontours as ac
+
+    mesh = ac.alpha_contours(
+        ac.load(shared / "sketches/alphacontours-paper/Penguin.svg")
+    ).triangulate()
+    assert np.array_equal(thin_triangles(mesh), thin_triangles_reference(mesh))
+    W = neck_wires(mesh)
+    assert W.nnz > 0
+    assert_identical(W, neck_wires_reference(mesh))

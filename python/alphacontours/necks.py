@@ -42,15 +42,33 @@ def thin_triangles(mesh: Any, neck_width: float | None = None) -> np.ndarray:
     t = np.asarray(mesh.triangles, dtype=np.int64)
     if len(t) == 0:
         return np.zeros(0, dtype=bool)
+    x, y = v[:, 0], v[:, 1]
     if neck_width is None:
-        lo, hi = v.min(axis=0), v.max(axis=0)
-        neck_width = NECK_WIDTH * float(np.hypot(*(hi - lo)))
-    lengths = np.stack(
-        [np.hypot(*(v[t[:, (k + 2) % 3]] - v[t[:, (k + 1) % 3]]).T) for k in range(3)], axis=1
-    )
-    e1, e2 = v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]]
-    a2 = np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
-    return a2 / np.maximum(lengths.max(axis=1), 1e-300) < float(neck_width)
+        neck_width = NECK_WIDTH * float(np.hypot(x.max() - x.min(), y.max() - y.min()))
+    # the corners' coordinates, (3, F) each (np.take on one axis: much faster than v[t])
+    X, Y = np.take(x, t.T), np.take(y, t.T)
+    longest = np.hypot(X[2] - X[1], Y[2] - Y[1])  # edge k is opposite corner k
+    longest = np.maximum(longest, np.hypot(X[0] - X[2], Y[0] - Y[2]))
+    longest = np.maximum(longest, np.hypot(X[1] - X[0], Y[1] - Y[0]))
+    e1x, e1y, e2x, e2y = X[1] - X[0], Y[1] - Y[0], X[2] - X[0], Y[2] - Y[0]
+    a2 = np.abs(e1x * e2y - e1y * e2x)
+    return a2 / np.maximum(longest, 1e-300) < float(neck_width)
+
+
+def _stroke_edges(mesh: Any) -> np.ndarray:
+    """``(E, 2)`` int64: the consecutive vertex pairs of every stroke, in stroke order
+    (one concatenation instead of one array per stroke)."""
+    strokes = getattr(mesh, "stroke_vertices", [])
+    if len(strokes) == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    sizes = np.fromiter((len(s) for s in strokes), dtype=np.int64, count=len(strokes))
+    ids = np.concatenate(strokes, dtype=np.int64, casting="unsafe")
+    if len(ids) < 2:
+        return np.zeros((0, 2), dtype=np.int64)
+    inside = np.ones(len(ids) - 1, dtype=bool)
+    starts = np.cumsum(sizes)[:-1]  # the first vertex of every stroke but the first
+    inside[starts[(starts > 0) & (starts < len(ids))] - 1] = False  # pairs across strokes
+    return np.stack([ids[:-1], ids[1:]], axis=1)[inside]
 
 
 def strip_vertices(mesh: Any, thin: np.ndarray | None = None) -> np.ndarray:
@@ -90,14 +108,9 @@ def neck_wires(
     """
     n = len(mesh.vertices)
     v = np.asarray(mesh.vertices, dtype=np.float64)
-    pairs = [
-        np.stack([ids[:-1], ids[1:]], axis=1)
-        for ids in (np.asarray(s, dtype=np.int64) for s in getattr(mesh, "stroke_vertices", []))
-        if len(ids) > 1
-    ]
-    if not pairs:
+    e = _stroke_edges(mesh)
+    if len(e) == 0:
         return sp.csr_matrix((n, n))
-    e = np.concatenate(pairs)
     e = e[e[:, 0] != e[:, 1]]
     lengths = np.hypot(*(v[e[:, 0]] - v[e[:, 1]]).T)
     if width is None:
@@ -105,7 +118,9 @@ def neck_wires(
     strip = strip_vertices(mesh, thin_triangles(mesh, neck_width))
     keep = strip[e[:, 0]] | strip[e[:, 1]]
     e = np.sort(e[keep], axis=1)
-    e, first = np.unique(e, axis=0, return_index=True)
+    # unique vertex pairs, first occurrences (as np.unique(e, axis=0), on one int64 key)
+    _, first = np.unique(e[:, 0] * np.int64(n + 1) + e[:, 1], return_index=True)
+    e = e[first]
     if len(e) == 0 or not width > 0:
         return sp.csr_matrix((n, n))
     w = float(width) / np.maximum(lengths[keep][first], float(width))
