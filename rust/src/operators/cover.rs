@@ -165,57 +165,59 @@ impl Cover {
                 return Err(Unsupported::DegenerateTriangle { triangle: f });
             }
         }
-        let tail_of = |h: usize| triangles[h / 3][h % 3];
-        let head_of = |h: usize| triangles[h / 3][(h % 3 + 1) % 3];
-
-        // outgoing half-edges of every vertex and their heads (counting sort by tail)
-        let mut start = vec![0u32; nv + 1];
+        // tail and head of every front half-edge `3 f + k`
+        let mut tails: Vec<u32> = Vec::with_capacity(nh);
+        let mut heads: Vec<u32> = Vec::with_capacity(nh);
         for t in triangles {
-            for &v in t {
-                start[v + 1] += 1;
-            }
+            tails.extend([t[0] as u32, t[1] as u32, t[2] as u32]);
+            heads.extend([t[1] as u32, t[2] as u32, t[0] as u32]);
         }
-        for i in 0..nv {
-            start[i + 1] += start[i];
-        }
-        let mut cursor = start.clone();
-        let mut out_he = vec![0u32; nh];
-        let mut out_head = vec![0u32; nh];
-        for h in 0..nh {
-            let v = tail_of(h);
-            let k = cursor[v] as usize;
-            out_he[k] = h as u32;
-            out_head[k] = head_of(h) as u32;
-            cursor[v] += 1;
-        }
-        drop(cursor);
+        let tail_of = |h: usize| tails[h] as usize;
+        let head_of = |h: usize| heads[h] as usize;
 
-        // the other side of every front half-edge, if any
+        // outgoing and incoming half-edges of every vertex (counting sorts)
+        let csr = |key: &[u32]| {
+            let mut start = vec![0u32; nv + 1];
+            for &v in key {
+                start[v as usize + 1] += 1;
+            }
+            for i in 0..nv {
+                start[i + 1] += start[i];
+            }
+            let mut cursor = start.clone();
+            let mut list = vec![0u32; key.len()];
+            for (h, &v) in key.iter().enumerate() {
+                list[cursor[v as usize] as usize] = h as u32;
+                cursor[v as usize] += 1;
+            }
+            (start, list)
+        };
+        let (out_start, out_he) = csr(&tails);
+        let (in_start, in_he) = csr(&heads);
+
+        // the other side of every front half-edge, if any: at each vertex `a`, the
+        // outgoing half-edges are filed under their heads, the incoming ones look up
+        // their tails
         let mut mate = vec![NONE; nh];
+        let mut stamp = vec![NONE; nv];
+        let mut slot = vec![NONE; nv];
         for a in 0..nv {
-            let range = start[a] as usize..start[a + 1] as usize;
-            let heads = &out_head[range.clone()];
-            for (i, &b) in heads.iter().enumerate() {
-                if heads[i + 1..].contains(&b) {
-                    return Err(Unsupported::NonManifoldEdge { a, b: b as usize });
+            for &h in &out_he[out_start[a] as usize..out_start[a + 1] as usize] {
+                let b = heads[h as usize] as usize;
+                if stamp[b] == a as u32 {
+                    return Err(Unsupported::NonManifoldEdge { a, b });
                 }
-                let back = start[b as usize] as usize..start[b as usize + 1] as usize;
-                let mut found = NONE;
-                for (&g, &x) in out_he[back.clone()].iter().zip(&out_head[back]) {
-                    if x as usize == a {
-                        if found != NONE {
-                            return Err(Unsupported::NonManifoldEdge {
-                                a: b as usize,
-                                b: a,
-                            });
-                        }
-                        found = g;
-                    }
+                stamp[b] = a as u32;
+                slot[b] = h;
+            }
+            for &g in &in_he[in_start[a] as usize..in_start[a + 1] as usize] {
+                let b = tails[g as usize] as usize;
+                if stamp[b] == a as u32 {
+                    mate[slot[b] as usize] = g;
                 }
-                mate[out_he[range.start + i] as usize] = found;
             }
         }
-        drop((start, out_he, out_head));
+        drop((out_start, out_he, in_start, in_he, stamp, slot));
 
         // the mesh's edges, in order of first appearance
         let mut edge = vec![NONE; 2 * nh];
@@ -245,18 +247,23 @@ impl Cover {
         };
 
         // the cover: back half-edge `nh + h` is the copy of `h`, reversed
-        let mut next = vec![0u32; 2 * nh];
-        let mut tail = vec![0u32; 2 * nh];
-        let mut face = vec![0u32; 2 * nh];
-        for h in 0..nh {
-            let (f, k) = (h / 3, h % 3);
-            next[h] = (3 * f + (k + 1) % 3) as u32;
-            next[nh + h] = (nh + 3 * f + (k + 2) % 3) as u32;
-            tail[h] = tail_of(h) as u32;
-            tail[nh + h] = head_of(h) as u32;
-            face[h] = f as u32;
-            face[nh + h] = (nf + f) as u32;
+        let mut next: Vec<u32> = Vec::with_capacity(2 * nh);
+        let mut face: Vec<u32> = Vec::with_capacity(2 * nh);
+        for f in 0..nf as u32 {
+            next.extend([3 * f + 1, 3 * f + 2, 3 * f]);
+            face.extend([f, f, f]);
         }
+        for f in 0..nf as u32 {
+            let b = nh as u32 + 3 * f;
+            next.extend([b + 2, b, b + 1]);
+            let g = nf as u32 + f;
+            face.extend([g, g, g]);
+        }
+        let tail = {
+            let mut tail = tails;
+            tail.extend_from_slice(&heads);
+            tail
+        };
         let face_he: Vec<u32> = (0..2 * nf).map(|f| 3 * f as u32).collect();
         let mut twin = vec![NONE; 2 * nh];
         edge_he.reserve(ne);
@@ -278,13 +285,10 @@ impl Cover {
             twin[b1] = b2 as u32;
             twin[b2] = b1 as u32;
             let new = edge_he.len() as u32;
-            let opp = |h: usize| vertices[head_of(3 * (h / 3) + (h % 3 + 1) % 3)];
-            if first_face_first(
-                vertices[tail_of(h1)],
-                vertices[head_of(h1)],
-                opp(h1),
-                opp(h2),
-            ) {
+            // the vertex opposite a front half-edge: the head of the next one
+            let opp = |h: usize| vertices[tail[nh + 3 * (h / 3) + (h % 3 + 1) % 3] as usize];
+            let (p, q) = (vertices[tail[h1] as usize], vertices[tail[b1] as usize]);
+            if first_face_first(p, q, opp(h1), opp(h2)) {
                 // the front pair keeps the edge, the back pair is the new one
                 edge[b1] = new;
                 edge[b2] = new;
@@ -333,15 +337,6 @@ impl Cover {
     #[inline]
     pub(crate) fn len_of(&self, h: u32) -> f64 {
         self.length[self.edge[h as usize] as usize]
-    }
-
-    /// The three edge lengths of face `f`, from its first half-edge.
-    #[inline]
-    pub(crate) fn face_lengths(&self, f: usize) -> [f64; 3] {
-        let h0 = self.face_he[f];
-        let h1 = self.next[h0 as usize];
-        let h2 = self.next[h1 as usize];
-        [self.len_of(h0), self.len_of(h1), self.len_of(h2)]
     }
 
     /// The vertices of face `f`, from its first half-edge.
