@@ -24,6 +24,7 @@ import os
 import platform
 import sys
 import time
+from functools import partial
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -33,11 +34,11 @@ sys.path.insert(0, str(ROOT / "benches"))
 
 def main() -> int:
     import numpy as np
+    from operators_floor import make_shape
 
     from alphacontours import _core
     from alphacontours.necks import neck_wires
     from alphacontours.operators import laplacian
-    from operators_floor import make_shape
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
@@ -48,19 +49,19 @@ def main() -> int:
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_version()}")
     print(f"load average before: {os.getloadavg()[0]:.2f}")
     print(f"\n## Intrinsic Laplacian, mollify_factor = {mf}, best of {a.repeat} (ms)\n")
-    print("| case | V | F | flips | robust | rust | core | ratio | necks | max dL / max L | M equal |")
+    print("| case | V | F | flips | robust | rust | core | ratio | necks | dL / L | M equal |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for case in a.cases.split(","):
         mesh = make_shape(case)().triangulate()
         v = np.ascontiguousarray(mesh.vertices, dtype=np.float64)
         t = np.ascontiguousarray(mesh.triangles, dtype=np.int64)
         runs = {
-            "robust": lambda: laplacian(
-                mesh, mollify_factor=mf, necks="keep", backend="robust_laplacian"
+            "robust": partial(
+                laplacian, mesh, mollify_factor=mf, necks="keep", backend="robust_laplacian"
             ),
-            "rust": lambda: laplacian(mesh, mollify_factor=mf, necks="keep", backend="rust"),
-            "core": lambda: _core.intrinsic_laplacian(v, t, mf),
-            "necks": lambda: neck_wires(mesh),
+            "rust": partial(laplacian, mesh, mollify_factor=mf, necks="keep", backend="rust"),
+            "core": partial(_core.intrinsic_laplacian, v, t, mf),
+            "necks": partial(neck_wires, mesh),
         }
         best = dict.fromkeys(runs, float("inf"))
         out = {}

@@ -6,9 +6,12 @@ Delaunay tolerance, and evaluates the same formulas in the same order: on every 
 tried its off-diagonal entries and its mass are *bit for bit* those of the reference (the
 same edges flip, near-ties included). The diagonal is minus the row sum of the
 off-diagonal entries in both, summed in column order by the core and in scipy's order for
-the reference: they differ by round-off, at most 2.3e-16 of ``max |L|`` measured on the
-corpus meshes. The tolerances below are ``TOL_L = 1e-13`` of ``max |L|`` (entry-wise, the
-diagonal included) and exact equality for the off-diagonal entries and ``M``.
+the reference: they differ by round-off, at most 2.1e-16 of ``max |L|`` measured on
+Witch_08, Fox_07, Koala, DR_05 and gen25k. The tolerances below are ``TOL_L = 1e-13`` of
+``max |L|`` (entry-wise, the diagonal included) and exact equality for the off-diagonal
+entries and ``M``. With ``mollify_factor = 0`` a needle whose Heron area rounds to 0 has
+infinite weights: the reference's diagonal is then NaN, the core's infinite (see
+:func:`compare`).
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ from conftest import sketch_params
 
 pytest.importorskip("robust_laplacian")
 
-#: Entry-wise tolerance on ``L``, relative to ``max |L|`` (measured: 2.3e-16).
+#: Entry-wise tolerance on ``L``, relative to ``max |L|`` (measured: <= 2.1e-16).
 TOL_L = 1e-13
 MOLLIFY = (1e-3, 1e-5, 0.0)
 CORPUS = (

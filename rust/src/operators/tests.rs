@@ -1,5 +1,8 @@
 //! Unit tests of the intrinsic Laplacian on small meshes with known answers.
 
+// index loops read as the matrices they check
+#![allow(clippy::needless_range_loop)]
+
 use super::*;
 
 /// Dense `L` of the result.
