@@ -135,6 +135,17 @@ def triangulate_shape(
     int64 counter-clockwise, ``sample_vertex`` (int64, -1 outside the shape), ``loops`` and
     ``loop_offsets`` (the boundary loops concatenated), ``info``."""
 
+def intrinsic_laplacian(
+    vertices: _Points, triangles: npt.NDArray[np.int64], mollify_factor: float
+) -> dict[str, Any]:
+    """The intrinsic Delaunay Laplacian with intrinsic mollification (``rust/src/operators``,
+    robust_laplacian's tufted Laplacian): ``indptr``, ``indices`` (int32, or int64 when
+    needed), ``data`` of ``L`` in CSR form (symmetric, diagonal = minus the off-diagonal row
+    sum), ``mass`` (V,) the lumped mass (sketch units squared), ``flips``, ``mollify_eps``
+    (sketch units), ``cover_edges``; or only ``unsupported`` (the reason) for a mesh the core
+    does not handle. ``SketchError`` for out-of-range indices, non-finite coordinates or a
+    negative ``mollify_factor``."""
+
 def shape_pslg(contours: list[_Points], strokes: list[_Points], tol: float) -> dict[str, Any]:
     """The cleaned planar straight-line graph at ``tol`` (sketch units): ``points``,
     ``segments`` (E, 2) int64, ``sample_vertex``, ``info``."""
