@@ -52,32 +52,21 @@ def shifted_matrix(case: str):
 def run_case(case: str, repeat: int) -> dict:
     import numpy as np
     import scipy.sparse as sp
-    import scipy.sparse.linalg as spla
 
-    from alphacontours import _core
     from alphacontours import _eigensolver as es
 
     H = shifted_matrix(case)
 
-    def spilu_order():
-        A = sp.csc_matrix(H, copy=True)
-        A.sort_indices()
-        ilu = spla.spilu(
-            A,
-            drop_tol=np.inf,
-            fill_factor=1.0,
-            permc_spec="MMD_AT_PLUS_A",
-            diag_pivot_thresh=0.0,
-            options={"SymmetricMode": True},
-        )
-        return np.argsort(ilu.perm_c)
-
-    def core_order():
+    def canonical():
         A = sp.csc_matrix(H, copy=True)
         A.sum_duplicates()
-        return _core.minimum_degree_order(
-            A.indptr.astype(np.int64), A.indices.astype(np.int64), A.shape[0]
-        )
+        return A
+
+    def spilu_order():
+        return es.minimum_degree_order(canonical(), "superlu")
+
+    def core_order():
+        return es.minimum_degree_order(canonical(), "core")
 
     runs = {
         "spilu": spilu_order,

@@ -9,7 +9,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 import alphacontours as ac
 from alphacontours import _core, _eigensolver
@@ -24,24 +23,14 @@ def superlu_order(A: sp.spmatrix) -> np.ndarray:
     """``argsort(perm_c)`` of SuperLU's ordering as ``LDLFactor(ordering="superlu")`` takes
     it (an ILU dropping everything, symmetric mode)."""
     A = sp.csc_matrix(A, copy=True)
-    A.sort_indices()
-    ilu = spla.spilu(
-        A,
-        drop_tol=np.inf,
-        fill_factor=1.0,
-        permc_spec="MMD_AT_PLUS_A",
-        diag_pivot_thresh=0.0,
-        options={"SymmetricMode": True},
-    )
-    return np.argsort(ilu.perm_c)
+    A.sum_duplicates()
+    return _eigensolver.minimum_degree_order(A, "superlu")
 
 
 def core_order(A: sp.spmatrix) -> np.ndarray:
     A = sp.csc_matrix(A, copy=True)
     A.sum_duplicates()
-    return _core.minimum_degree_order(
-        A.indptr.astype(np.int64), A.indices.astype(np.int64), A.shape[0]
-    )
+    return _eigensolver.minimum_degree_order(A, "core")
 
 
 def spd(P: sp.spmatrix, rng: np.random.Generator) -> sp.csc_matrix:

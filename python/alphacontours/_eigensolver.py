@@ -42,6 +42,39 @@ class LanczosBreakdown(ArithmeticError):
     """The block Lanczos iteration lost rank or did not converge (callers fall back)."""
 
 
+def minimum_degree_order(A: sp.csc_matrix, ordering: str = "core") -> np.ndarray:
+    """SuperLU's symmetric minimum-degree order (``MMD_AT_PLUS_A``) of ``A``.
+
+    Parameters
+    ----------
+    A : scipy.sparse.csc_matrix, shape (n, n)
+        In canonical form (sorted indices, no duplicates: ``A.sum_duplicates()``).
+    ordering : {"core", "superlu"}
+        ``"core"``: ``_core.minimum_degree_order`` (the port); ``"superlu"``: read from
+        the ``perm_c`` of a ``spilu`` that drops every entry. The same permutation.
+
+    Returns
+    -------
+    q : ndarray of int64, shape (n,)
+        ``q[k]``: the vertex eliminated k-th (``argsort(perm_c)``).
+    """
+    if ordering == "core":
+        from . import _core
+
+        return _core.minimum_degree_order(
+            A.indptr.astype(np.int64), A.indices.astype(np.int64), A.shape[0]
+        )
+    ilu = spla.spilu(
+        A,
+        drop_tol=np.inf,
+        fill_factor=1.0,
+        permc_spec="MMD_AT_PLUS_A",
+        diag_pivot_thresh=0.0,
+        options={"SymmetricMode": True},
+    )
+    return np.argsort(ilu.perm_c).astype(np.int64)
+
+
 class LDLFactor:
     """``A = P^T L D L^T P`` of a sparse symmetric positive definite ``A``, solved for many
     right-hand sides at once.
@@ -82,13 +115,7 @@ class LDLFactor:
         self._fast = True
         indptr, indices = A.indptr.astype(np.int64), A.indices.astype(np.int64)
         try:
-            if ordering == "core":
-                q = _core.minimum_degree_order(indptr, indices, self.n)  # q[new] = old
-            else:
-                ilu = spla.spilu(
-                    A, drop_tol=np.inf, fill_factor=1.0, permc_spec="MMD_AT_PLUS_A", **opts
-                )
-                q = np.argsort(ilu.perm_c).astype(np.int64)
+            q = minimum_degree_order(A, ordering)  # q[new] = old
             self._factor = _core.LdlFactor.factorize(indptr, indices, A.data, q)
             self._nnz = int(self._factor.nnz) + self.n
         except (RuntimeError, ValueError):  # not positive definite (SketchError) or singular
