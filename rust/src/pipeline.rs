@@ -233,21 +233,17 @@ fn shape_of_curves(
     // arrangement: the test's first step, the Voronoi candidates, runs while the
     // arrangement's segments are inserted.
     let slack = 2.0 * snap_tolerance(opts.snap_tol, diag);
-    let deviation_grid = input
-        .as_ref()
-        .filter(|inp| inp.deviation > 0.0)
-        .map(|inp| DeviationGrid::new(inp.edges, alpha + inp.deviation, slack));
-    let geometry = input
-        .as_ref()
-        .filter(|inp| inp.deviation > 0.0)
-        .map(|inp| InputGeometry {
-            curves: inp.curves,
-            spans: inp.edges,
-            gaps: &gaps,
-            // snapping moves vertices by up to the tolerance (twice, for the slack)
-            deviation: inp.deviation + slack,
-            local: deviation_grid.as_ref().and_then(|g| g.as_ref()),
-        });
+    let resampled = input.as_ref().filter(|inp| inp.deviation > 0.0);
+    let deviation_grid =
+        resampled.map(|inp| DeviationGrid::new(inp.edges, alpha + inp.deviation, slack));
+    let geometry = resampled.map(|inp| InputGeometry {
+        curves: inp.curves,
+        spans: inp.edges,
+        gaps: &gaps,
+        // snapping moves vertices by up to the tolerance (twice, for the slack)
+        deviation: inp.deviation + slack,
+        local: deviation_grid.as_ref().and_then(|g| g.as_ref()),
+    });
     Stage::Arrangement.enter();
     let distance = opts.ball.distance;
     let (arr, candidates) = Arrangement::build_noded_with(

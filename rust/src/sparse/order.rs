@@ -158,6 +158,24 @@ mod tests {
         (indptr, indices)
     }
 
+    /// The edges of an `nx` x `ny` grid graph, vertex `v = i * ny + j` (the same edge
+    /// order as the loops the tests were written with).
+    fn grid_edges(nx: usize, ny: usize) -> Vec<(usize, usize)> {
+        let mut edges = vec![];
+        for i in 0..nx {
+            for j in 0..ny {
+                let v = i * ny + j;
+                if j + 1 < ny {
+                    edges.push((v, v + 1));
+                }
+                if i + 1 < nx {
+                    edges.push((v, v + ny));
+                }
+            }
+        }
+        edges
+    }
+
     fn is_permutation(p: &[usize]) -> bool {
         let mut seen = vec![false; p.len()];
         p.iter()
@@ -236,18 +254,7 @@ mod tests {
     #[test]
     fn a_grid_is_ordered_with_less_fill_than_its_natural_order() {
         let k = 12;
-        let mut edges = vec![];
-        for r in 0..k {
-            for c in 0..k {
-                let v = r * k + c;
-                if c + 1 < k {
-                    edges.push((v, v + 1));
-                }
-                if r + 1 < k {
-                    edges.push((v, v + k));
-                }
-            }
-        }
+        let edges = grid_edges(k, k);
         let n = k * k;
         let (p, i) = pattern(n, &edges);
         let order = minimum_degree_order(n, &p, &i).unwrap();
@@ -264,18 +271,7 @@ mod tests {
         // the 7 x 5 grid (v = 5 i + j): the order of SuperLU's own mmd.c (get_perm_c's
         // MMD_AT_PLUS_A on this pattern, compiled alone; argsort of its perm_c)
         let (nx, ny) = (7, 5);
-        let mut edges = vec![];
-        for i in 0..nx {
-            for j in 0..ny {
-                let v = i * ny + j;
-                if j + 1 < ny {
-                    edges.push((v, v + 1));
-                }
-                if i + 1 < nx {
-                    edges.push((v, v + ny));
-                }
-            }
-        }
+        let edges = grid_edges(nx, ny);
         let (p, i) = pattern(nx * ny, &edges);
         let superlu = [
             34, 30, 4, 0, 29, 25, 3, 1, 32, 19, 15, 9, 5, 8, 6, 28, 26, 22, 12, 33, 24, 10, 18, 16,
