@@ -678,8 +678,10 @@ def slow_folder(tmp_path: Path) -> Path:
     inp = tmp_path / "in"
     inp.mkdir()
     t = np.linspace(0, 2 * np.pi, 2000, endpoint=False)
-    for i in range(6):
-        ring = np.c_[50 + 40 * np.cos(t), 50 + (40 - i) * np.sin(t)]
+    # 2.0-2.3 s from the batch's start to its end on 2 workers here (6 sketches: 1.4 s): the
+    # signals at 0.05 s and 0.65 s land before its end on a machine 3x faster
+    for i in range(12):
+        ring = np.c_[50 + 40 * np.cos(t), 50 + (40 - i / 2) * np.sin(t)]
         hatch = [np.c_[np.full(50, x), np.linspace(20, 80, 50)] for x in range(20, 80, 4)]
         sk = ac.Sketch([ring, *hatch], closed=[True] + [False] * len(hatch))
         sk.save_json(inp / f"s{i}.json")
@@ -810,6 +812,12 @@ if __name__ == '__main__':
 """
 
 
+def _wall_time(cmd: list[str], env: dict[str, str]) -> float:
+    t = time.perf_counter()
+    subprocess.run(cmd, env=env, check=True, capture_output=True)
+    return time.perf_counter() - t
+
+
 def test_ctrl_c_during_start_up_is_one_line_and_status_130(tmp_path: Path) -> None:
     # the console script exactly as pip writes it, run on the package imported here
     script = tmp_path / "bin" / "alphacontours"
@@ -818,33 +826,36 @@ def test_ctrl_c_during_start_up_is_one_line_and_status_130(tmp_path: Path) -> No
     script.chmod(0o755)
     env = dict(os.environ, PYTHONPATH=str(Path(ac.__file__).parents[1]))
     demo = Path(ac.__file__).with_name("data") / "demo_sketch.svg"
+    command = [str(script), "info", str(demo)]
     # Python's own start-up (site, the wrapper's `import re`) comes before any code of the
-    # package and can print its own traceback: the delays count from its end
-    starts = []
-    for _ in range(3):
-        t = time.perf_counter()
-        subprocess.run([sys.executable, "-c", "import re, sys"], env=env, check=True)
-        starts.append(time.perf_counter() - t)
-    offset = 2 * sorted(starts)[1]
+    # package and can print its own traceback: the signals come after twice its time.
+    # The command's own time (the fastest of three runs) sets where the others land, so
+    # that a fast machine does not finish before them and a slow one does not move them
+    # into Python's start-up.
+    start = (
+        2 * sorted(_wall_time([sys.executable, "-c", "import re, sys"], env) for _ in range(3))[1]
+    )
+    whole = min(_wall_time(command, env) for _ in range(3))
+    assert whole > start, (whole, start)
+    fractions = (0.0, 0.1, 0.2, 0.3, 0.6, 0.9)
     codes = []
-    for delay in (0.0, 0.05, 0.1, 0.2, 0.4):
+    for f in fractions:
+        at = start + f * (whole - start)
+        t = time.perf_counter()
         p = subprocess.Popen(
-            [str(script), "info", str(demo)],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            env=env,
-            text=True,
+            command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, text=True
         )
-        time.sleep(offset + delay)
+        time.sleep(max(0.0, at - (time.perf_counter() - t)))
         p.send_signal(signal.SIGINT)
         _, err = p.communicate(timeout=60)
-        assert "Traceback" not in err, (delay, err)
+        assert "Traceback" not in err, (f, err)
         if p.returncode != 0:  # (0: the command was done before the signal)
-            assert (p.returncode, err) == (130, "alphacontours: interrupted\n"), (delay, err)
+            assert (p.returncode, err) == (130, "alphacontours: interrupted\n"), (f, err)
         codes.append(p.returncode)
-    assert codes[:3] == [130, 130, 130], codes
+    # the first four land within the first third of the fastest run: before its end
+    assert codes[:4] == [130] * 4, (codes, start, whole)
     # without a signal the same script runs the command
-    r = subprocess.run([str(script), "info", str(demo)], capture_output=True, text=True, env=env)
+    r = subprocess.run(command, capture_output=True, text=True, env=env)
     assert r.returncode == 0 and "alpha" in r.stdout, r.stderr
 
 
