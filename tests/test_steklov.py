@@ -352,6 +352,68 @@ def test_cli_steklov(tmp_path, capsys):
         assert message in err and err.count("\n") == 1, err
 
 
+def _steklov_module():
+    import sys
+
+    import alphacontours.steklov  # noqa: F401  (the package's top level has a function of that name)
+
+    return sys.modules["alphacontours.steklov"]
+
+
+def test_sketch_steklov_raises_the_radius_geometrically_and_checks_the_last_build(monkeypatch):
+    """A coarsening tolerance that follows the radius (tol = 0.51 radius, so always "more
+    than half of it"): the radius used to be set to 2 tol, which crept by 2 % per build
+    and spent 7 of the 8 builds without a positive semi-definite check (seen on
+    strokestrip-examples/ring_SA_cluster, whose returned operator had eigenvalues down
+    to -2e-4 of its diagonal). It now grows by half at least, and the build returned is
+    checked."""
+    st = _steklov_module()
+    radii: list[float] = []
+    checked: list[object] = []
+    regularize, coarsen, is_psd = st.regularize_shape, st.coarsen_boundary, st._is_psd
+
+    def regularize_recorded(shape, radius):
+        radii.append(radius)
+        return regularize(shape, radius)
+
+    def coarsen_following_the_radius(shape, max_vertices):
+        coarse, _ = coarsen(shape, max_vertices)
+        return coarse, 0.51 * radii[-1] if len(radii) < 4 else 0.0
+
+    def is_psd_recorded(op):
+        checked.append(op)
+        return is_psd(op)
+
+    monkeypatch.setattr(st, "regularize_shape", regularize_recorded)
+    monkeypatch.setattr(st, "coarsen_boundary", coarsen_following_the_radius)
+    monkeypatch.setattr(st, "_is_psd", is_psd_recorded)
+    shape = shape_from_polygons([circle(200)], strokes=[circle(50, 0.5)])
+    shape.alpha = 0.1
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        built = st.sketch_steklov(shape, regularize=0.05, max_elements=400)
+    assert len(radii) >= 4
+    assert all(b >= 1.5 * a * (1 - 1e-12) for a, b in zip(radii, radii[1:])), radii
+    assert checked and checked[-1] is built.operator
+    assert built.radius == radii[-1]
+
+
+def test_sketch_steklov_says_when_the_operator_stays_indefinite(monkeypatch):
+    """When no build within the attempts is positive semi-definite, the warning says so
+    (it used to claim the raised radius gave "a positive semi-definite operator")."""
+    st = _steklov_module()
+    monkeypatch.setattr(st, "_is_psd", lambda op: False)
+    shape = sliver_shape()
+    shape.alpha = 0.1
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        built = st.sketch_steklov(shape, regularize=1e-4, max_elements=400)
+    messages = [str(w.message) for w in caught]
+    assert any("still not positive semi-definite after 8 builds" in m for m in messages), messages
+    assert not any("for a positive semi-definite operator" in m for m in messages), messages
+    assert built.radius == pytest.approx(1e-5 * 1.5**7)
+
+
 def test_sketch_steklov_raises_the_radius_until_positive():
     """The sliver (half-width 3.6e-5) survives a regularization radius of 1e-5: with 600
     elements the operator is indefinite, so the radius is raised by half until the opening

@@ -7,11 +7,14 @@ positive semi-definite; the ``alphacontours steklov`` default) followed by
 below ``-1e-8`` times the largest computed one, the constants (one per connected
 component) the only zero modes.
 
-The whole corpus takes about 10 minutes on 2 cores (every build is ``O(N^3)`` with
+The whole corpus takes about 6 minutes on 2 cores (every build is ``O(N^3)`` with
 ``N ~ 2,700``; every sketch passes), so by default a fixed subset (:data:`SUBSET`) runs:
 two sketches on which the requested radius gives an indefinite operator
 (``Body_cage_upd``, ``Hummingbird_112``: the radius is raised), one that needs no change
-(``Eye05``) and a TU-Berlin sketch with manifold-fix slivers (``tu-berlin/162``).
+(``Eye05``), a TU-Berlin sketch with manifold-fix slivers (``tu-berlin/162``) and
+the one that needs the largest radius (``ring_SA_cluster``: 0.38 alpha, 6 builds; until
+the radius grew by half at least per build, it crept up by 2 % per build and the
+operator returned was indefinite).
 ``ALPHACONTOURS_FULL_CORPUS=1`` runs every ``.svg`` and ``.scap`` sketch. Skipped without
 ``../shared``.
 """
@@ -32,6 +35,7 @@ SUBSET = (
     "alphacontours-paper/Hummingbird_112.svg",
     "alphacontours-paper/Eye05.svg",
     "tu-berlin/162.svg",
+    "strokestrip-examples/ring_SA_cluster.scap",
 )
 
 
@@ -52,7 +56,7 @@ def test_corpus_steklov_is_positive_semidefinite(path):
     # the constants are the only zero modes; the spectrum above them is positive
     np.testing.assert_allclose(w[:c], 0.0, atol=1e-8 * w.max())
     assert np.all(w[c:] > 1e-8 * w.max())
-    # the regularization kept the bulk of the shape (largest area changes on the corpus:
-    # -18 % on LbkSmart03, 138 components sharing the 3000 elements; +24 % on
-    # tu-berlin/81, where the closing fills narrow gaps)
+    # the regularization kept the bulk of the shape (largest area changes on the corpus,
+    # benches/steklov_corpus.py: -13 % on Kettle_simp, 65 components sharing the 3000
+    # elements; +12 % on tu-berlin/81, where the closing fills narrow gaps)
     assert abs(built.domain.area / shape.area - 1) < 0.3

@@ -53,12 +53,13 @@ slivers and pinches needing more elements than an ``O(N^3)`` solve affords, and 
 at ``0.05 alpha`` (removes the slivers, fills the pinches), :func:`coarsen_boundary` to
 the budget, :func:`steklov`, and, while the operator is not positive semi-definite, the
 regularization radius raised by half and the operator rebuilt. On all 59 ``.svg`` /
-``.scap`` sketches of the shared corpus (3000 elements) this gives no NaN and no eigenvalue
-below ``-2e-12`` times the largest of the ``c + 10`` smallest (``c`` components; the
-negative ones are round-off of the zero modes); the radius stays at 0.05 alpha on 38
-sketches and is raised up to 0.41 alpha on the others; the area changes by at most a few
-percent (< 5 %) on 48 sketches, by up to 18 % on drawings with many thin parts (``LbkSmart03``,
-138 components) and by +24 % where the closing fills narrow gaps (``tu-berlin/81``)
+``.scap`` sketches of the shared corpus (3000 elements; ``python benches/steklov_corpus.py``)
+this gives no NaN and no eigenvalue below ``-3e-12`` times the largest of the ``c + 10``
+smallest (``c`` components; the negative ones are round-off of the zero modes); the
+radius stays at 0.05 alpha on 41 sketches and is raised up to 0.38 alpha on the others
+(``ring_SA_cluster``, 6 builds); the area changes by less than 5 % on 49 sketches, by up
+to 13 % on drawings with many thin parts (``Kettle_simp``, 65 components sharing the
+3000 elements) and by +12 % where the closing fills narrow gaps (``tu-berlin/81``)
 (``tests/test_steklov_corpus.py``). :func:`fem_steklov_eigenpairs` (the
 Dirichlet-to-Neumann map of the cotangent Laplacian) is the alternative that keeps the
 shape exactly.
@@ -705,15 +706,16 @@ def sketch_steklov(
     2. :func:`coarsen_boundary` to ``0.6 * max_elements`` contour vertices (the rest of
        the budget for the refinement of near gaps); should that move the boundary by more
        than half the radius (parts closer than an element again), the radius is raised to
-       twice the coarsening tolerance and step 1 repeated;
+       twice the coarsening tolerance, and by half at least, and step 1 repeated;
     3. :func:`steklov` with ``max_elements``; should the operator not be positive
        semi-definite to round-off (an eigenvalue below ``-PSD_TOLERANCE`` times the
        largest diagonal entry of the scaled energy form: near-touching parts the budget
        does not resolve), the radius is raised by half and steps 1-3 repeated (up to 8
-       builds in all; warned, with the area change).
+       builds in all; warned, with the area change). The build returned is always
+       checked: should the last one still be indefinite, a warning says so.
 
     On every sketch of the shared corpus the result is positive semi-definite to
-    round-off (``tests/test_steklov_corpus.py``).
+    round-off (``tests/test_steklov_corpus.py`` with ``ALPHACONTOURS_FULL_CORPUS=1``).
 
     Parameters
     ----------
@@ -742,6 +744,7 @@ def sketch_steklov(
     radius = r * alpha if r > 0 else 0.0
     budget = int(0.6 * max_elements)
     attempts = 0
+    psd: bool | None = None  # not checked (radius 0)
     while True:
         attempts += 1
         info(f"Steklov: build {attempts}, regularization radius {radius:.3g}")
@@ -751,25 +754,39 @@ def sketch_steklov(
         with stage("Steklov: coarsening the boundary"):
             coarse, tol = coarsen_boundary(domain, budget)
         # coarsening by more than half the radius brings boundary parts closer than an
-        # element again (an indefinite operator): regularize more coarsely instead
+        # element again (an indefinite operator): regularize more coarsely instead. The
+        # tolerance grows with the radius (a larger radius rounds more corners, which
+        # need vertices too), so the radius grows by half at least: raised only to
+        # 2 tol, it crept to the fixed point of tol(radius) = radius / 2 and spent the
+        # attempts on builds that were never checked (ring_SA_cluster: 7 of 8).
         if radius > 0 and tol > 0.5 * radius and attempts < _MAX_ATTEMPTS:
-            radius = 2.0 * tol
+            radius = max(2.0 * tol, 1.5 * radius)
             continue
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             op = steklov(coarse, max_elements=int(max_elements))
-        # near-touching parts the element budget does not resolve make the operator
-        # indefinite (spurious negative modes): regularize more coarsely until it is not
-        if radius == 0 or attempts >= _MAX_ATTEMPTS:
+        if radius == 0:
             break
+        # near-touching parts the element budget does not resolve make the operator
+        # indefinite (spurious negative modes): regularize more coarsely until it is not.
+        # The last build is checked too, so that the warning below says what it is.
         with stage("Steklov: positive semi-definite check"):
             psd = _is_psd(op)
-        if psd:
+        if psd or attempts >= _MAX_ATTEMPTS:
             break
         radius *= 1.5
     for w in caught:
         warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-    if r > 0 and radius > r * alpha:
+    if psd is False:
+        warnings.warn(
+            f"the Steklov operator is still not positive semi-definite after {attempts} "
+            f"builds (regularization radius up to {radius / alpha:.3g} alpha, area "
+            f"{100 * (domain.area / shape.area - 1):+.2g} %): its lowest eigenpairs are "
+            f"spurious; raise max_elements (now {max_elements}) or regularize",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    elif r > 0 and radius > r * alpha:
         warnings.warn(
             f"regularization radius raised to {radius / alpha:.3g} alpha (area "
             f"{100 * (domain.area / shape.area - 1):+.2g} %) for a positive semi-definite "
