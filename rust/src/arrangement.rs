@@ -56,8 +56,9 @@ pub(crate) type SiteDt = DelaunayTriangulation<Point2<f64>>;
 /// `vertices` must be distinct).
 pub(crate) fn site_triangulation(vertices: Vec<Point2<f64>>) -> Result<SiteDt> {
     let n = vertices.len();
-    let dt = SiteDt::bulk_load_stable(vertices).map_err(|e| {
-        Error::precision(Stage::Ball, format!("Delaunay triangulation failed: {e:?}"))
+    // (spade's bulk load, checked: it is not always Delaunay on nearly collinear points)
+    let dt = crate::triangulation::delaunay_triangulation(vertices).map_err(|e| {
+        Error::precision(Stage::Ball, format!("Delaunay triangulation failed: {e}"))
     })?;
     if dt.num_vertices() != n {
         return Err(Error::precision(
@@ -316,8 +317,15 @@ impl Arrangement {
             let bulk = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 Cdt::try_bulk_load_cdt(verts.clone(), edges.clone(), |e| conflicts.push(e))
             }));
+            // (spade's bulk loads are not always Delaunay on nearly collinear points:
+            // checked, as in `crate::triangulation`)
+            let checked = |cdt: &Cdt| {
+                crate::triangulation::is_locally_delaunay(cdt, |u| {
+                    cdt.undirected_edge(u).is_constraint_edge()
+                })
+            };
             let cdt = match bulk {
-                Ok(Ok(cdt)) if cdt.num_vertices() == verts.len() => cdt,
+                Ok(Ok(cdt)) if cdt.num_vertices() == verts.len() && checked(&cdt) => cdt,
                 _ => {
                     // Fallback: incremental insertion.
                     conflicts.clear();

@@ -61,6 +61,7 @@ pub mod sparse;
 pub mod spatial;
 pub mod stage;
 pub mod tolerance;
+pub mod triangulation;
 pub mod validate;
 
 #[cfg(test)]

@@ -392,6 +392,44 @@ mod tests {
     }
 
     #[test]
+    fn a_long_straight_stroke_keeps_its_first_sample() {
+        // Found by the property tests: resampled at 0.25 (52 steps that do not divide its
+        // length exactly), the stroke's samples lie off its line by an ulp on either side,
+        // and spade's bulk load gave a triangulation with a dent in its outer face along
+        // them; the first segment was missing from the arrangement and the shape left the
+        // stroke's first sample outside (crate::triangulation).
+        let strokes = [
+            Stroke::open(vec![[10.0, 8.0], [0.0, 0.0]]),
+            Stroke::open(vec![[8.0, 0.0], [9.0, 0.0]]),
+        ];
+        let mut opts = ShapeOptions {
+            alpha: Some(0.6),
+            ..Default::default()
+        };
+        opts.preprocess.step = crate::preprocess::Step::Absolute(0.25);
+        for scale in [1.0, 2.0, 0.5, 8.0] {
+            let scaled: Vec<Stroke> = strokes
+                .iter()
+                .map(|s| {
+                    Stroke::open(
+                        s.points
+                            .iter()
+                            .map(|p| [p[0] * scale, p[1] * scale])
+                            .collect(),
+                    )
+                })
+                .collect();
+            let mut o = opts.clone();
+            o.alpha = Some(0.6 * scale);
+            o.preprocess.step = crate::preprocess::Step::Absolute(0.25 * scale);
+            let s = alpha_contours(&scaled, &o).unwrap();
+            let diag = bbox_diagonal(&s.strokes);
+            let rep = crate::validate::validate(&s.contours, &s.strokes, 1e-9 * diag);
+            assert!(rep.is_valid(), "scale {scale}: {}", rep.summary());
+        }
+    }
+
+    #[test]
     fn details_resolvable_only_in_the_input_frame_give_a_shape() {
         // Found by fuzzing: two short strokes at the input's origin and one stroke 4e10
         // long from there. Relative to the bounding-box centre the short strokes lie at
