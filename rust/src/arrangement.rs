@@ -317,15 +317,14 @@ impl Arrangement {
             let bulk = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 Cdt::try_bulk_load_cdt(verts.clone(), edges.clone(), |e| conflicts.push(e))
             }));
-            // (spade's bulk loads are not always Delaunay on nearly collinear points:
-            // checked, as in `crate::triangulation`)
-            let checked = |cdt: &Cdt| {
-                crate::triangulation::is_locally_delaunay(cdt, |u| {
-                    cdt.undirected_edge(u).is_constraint_edge()
-                })
-            };
             let cdt = match bulk {
-                Ok(Ok(cdt)) if cdt.num_vertices() == verts.len() && checked(&cdt) => cdt,
+                // (checked: spade's bulk loads are not always right on nearly collinear points)
+                Ok(Ok(cdt))
+                    if cdt.num_vertices() == verts.len()
+                        && crate::triangulation::is_constrained_delaunay(&cdt) =>
+                {
+                    cdt
+                }
                 _ => {
                     // Fallback: incremental insertion.
                     conflicts.clear();

@@ -4,22 +4,24 @@
 //! which starts from them) can return a triangulation that is not Delaunay when many
 //! points are nearly collinear: a long straight stroke resampled at a step that does not
 //! divide its length, whose samples lie off the line by an ulp on either side. Found by
-//! the property tests: the stroke (10, 8)-(0, 0) at step 0.25 next to a short stroke
-//! gave a triangulation in which a sample and its nearest neighbour were not joined
-//! (nearest neighbours always are, in a Delaunay triangulation); the segment between
-//! them then could not be inserted, and the shape left the stroke's first sample
-//! outside. spade's incremental insertion gives the Delaunay triangulation of the same
-//! points.
+//! the property tests: for the stroke (10, 8)-(0, 0) at step 0.25 next to a short stroke,
+//! the outer face of the triangulation (inside the arrangement's frame) had a dent that
+//! ran along the samples and back, the inner faces covered 982 of the frame's 1197 square
+//! units, a sample and its nearest neighbour were not joined (they always are in a
+//! Delaunay triangulation), the segment between them could not be inserted, and the
+//! shape left the stroke's first sample outside. spade's incremental insertion gives the
+//! Delaunay triangulation of the same points.
 //!
-//! So every bulk load is followed by [`is_locally_delaunay`]: every inner face
-//! counter-clockwise and every edge between two inner faces (but the constraints of a
-//! constrained triangulation) locally Delaunay, by exact predicates. A triangulation
-//! all of whose edges are locally Delaunay is the Delaunay triangulation (Delaunay's
-//! lemma). It costs about a tenth of the bulk load; when it fails, the caller builds
-//! the triangulation by incremental insertion.
+//! So every bulk load is followed by [`is_locally_delaunay`], by exact predicates: every
+//! inner face counter-clockwise, the outer face's boundary convex and traversed once, and
+//! every edge between two inner faces (but the constraints of a constrained
+//! triangulation) locally Delaunay. A triangulation of the convex hull all of whose edges
+//! are locally Delaunay is the Delaunay triangulation (Delaunay's lemma). The check costs
+//! 4-5 % of the shape's instructions (docs/benchmarks_shape.md, section 12); when it
+//! fails, the caller builds the triangulation by incremental insertion.
 
 use spade::handles::FixedUndirectedEdgeHandle;
-use spade::{DelaunayTriangulation, Point2, Triangulation};
+use spade::{ConstrainedDelaunayTriangulation, DelaunayTriangulation, Point2, Triangulation};
 
 use crate::geom::orient2d;
 use crate::Result;
@@ -74,6 +76,12 @@ where
         })
     });
     ok.into_iter().all(|b| b)
+}
+
+/// [`is_locally_delaunay`] for a constrained triangulation: its constraint edges need not
+/// be locally Delaunay.
+pub fn is_constrained_delaunay(cdt: &ConstrainedDelaunayTriangulation<Point2<f64>>) -> bool {
+    is_locally_delaunay(cdt, |u| cdt.undirected_edge(u).is_constraint_edge())
 }
 
 /// Whether the boundary of the outer face is a convex polygon, traversed once: it turns
@@ -236,9 +244,7 @@ mod tests {
         assert!(is_locally_delaunay(&cdt, |_| false));
         // forcing the other diagonal as a constraint: not Delaunay, but constrained-Delaunay
         cdt.add_constraint(v[0], v[2]);
-        let constrained =
-            |u: FixedUndirectedEdgeHandle| cdt.undirected_edge(u).is_constraint_edge();
         assert!(!is_locally_delaunay(&cdt, |_| false));
-        assert!(is_locally_delaunay(&cdt, constrained));
+        assert!(is_constrained_delaunay(&cdt));
     }
 }

@@ -49,15 +49,14 @@ pub(crate) fn build_cdt(pslg: &Pslg) -> Result<Cdt> {
     let bulk = catch_unwind(AssertUnwindSafe(|| {
         Cdt::try_bulk_load_cdt(verts.clone(), edges.clone(), |e| conflicts.push(e))
     }));
-    // (spade's bulk loads are not always Delaunay on nearly collinear points: checked, see
-    // `crate::triangulation`)
-    let checked = |cdt: &Cdt| {
-        crate::triangulation::is_locally_delaunay(cdt, |u| {
-            cdt.undirected_edge(u).is_constraint_edge()
-        })
-    };
     let mut cdt = match bulk {
-        Ok(Ok(cdt)) if cdt.num_vertices() == verts.len() && checked(&cdt) => cdt,
+        // (checked: spade's bulk loads are not always right on nearly collinear points)
+        Ok(Ok(cdt))
+            if cdt.num_vertices() == verts.len()
+                && crate::triangulation::is_constrained_delaunay(&cdt) =>
+        {
+            cdt
+        }
         _ => {
             // incremental fallback: every vertex, then every segment
             conflicts.clear();
