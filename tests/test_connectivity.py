@@ -9,7 +9,7 @@ import pytest
 import alphacontours as ac
 from alphacontours.errors import SketchError
 from alphacontours.options import CONNECTIVITIES, ShapeOptions
-from conftest import corpus_params
+from conftest import SKETCH_SUFFIXES, corpus_params
 
 
 def _junction() -> list[np.ndarray]:
@@ -91,10 +91,9 @@ def _same(a: ac.SketchShape, b: ac.SketchShape) -> bool:
     )
 
 
-@pytest.mark.parametrize("path", corpus_params()[::9])
+# every 9th sketch (the .m files repeat the .svg sketches)
+@pytest.mark.parametrize("path", corpus_params(SKETCH_SUFFIXES)[::9])
 def test_paper_is_the_default_bit_for_bit(path):
-    if path.suffix == ".m":
-        pytest.skip("the .m files repeat the .svg sketches")
     sk = ac.load(path)
     default = ac.alpha_contours(sk)
     assert _same(default, ac.alpha_contours(sk, connectivity="paper"))
