@@ -12,6 +12,7 @@ About 6 minutes for the 59 ``.svg`` / ``.scap`` sketches on 2 cores. Runs the
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import sys
 import time
@@ -23,9 +24,9 @@ from _corpus import SKETCHES, sketch_files
 
 def measure(path, max_elements: int) -> dict:
     import alphacontours as ac
-    import alphacontours.steklov  # (the top level has a function of that name)
 
-    st = sys.modules["alphacontours.steklov"]
+    # (not `alphacontours.steklov`: the package's top level has a function of that name)
+    st = importlib.import_module("alphacontours.steklov")
     builds = []
     regularize = st.regularize_shape
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import warnings
 
 import numpy as np
@@ -353,11 +354,8 @@ def test_cli_steklov(tmp_path, capsys):
 
 
 def _steklov_module():
-    import sys
-
-    import alphacontours.steklov  # noqa: F401  (the package's top level has a function of that name)
-
-    return sys.modules["alphacontours.steklov"]
+    # (not `alphacontours.steklov`: the package's top level has a function of that name)
+    return importlib.import_module("alphacontours.steklov")
 
 
 def test_sketch_steklov_raises_the_radius_geometrically_and_checks_the_last_build(monkeypatch):

@@ -20,10 +20,7 @@
 //! is the unbounded face ([`UNBOUNDED`]).
 
 use spade::handles::{FixedDirectedEdgeHandle, FixedUndirectedEdgeHandle, FixedVertexHandle};
-use spade::{
-    ConstrainedDelaunayTriangulation, DelaunayTriangulation, Point2, PositionInTriangulation,
-    Triangulation,
-};
+use spade::{DelaunayTriangulation, Point2, PositionInTriangulation, Triangulation};
 
 use crate::geom::{Point, Polyline};
 use crate::intersections::{
@@ -45,7 +42,7 @@ pub const UNBOUNDED: u32 = 0;
 /// for a time slice would cost about what it saves).
 pub const OVERLAP_MIN_VERTICES: usize = 3_000;
 
-pub(crate) type Cdt = ConstrainedDelaunayTriangulation<Point2<f64>>;
+pub(crate) use crate::triangulation::Cdt;
 
 /// The (unconstrained) Delaunay triangulation of all arrangement vertices, the four frame
 /// vertices included, with the arrangement's vertex indices (the empty-ball test uses it;
@@ -313,28 +310,18 @@ impl Arrangement {
         let (mut cdt, segment, sites, conflicts, extra) = if let Some(built) = via_dt {
             built
         } else {
-            let mut conflicts = Vec::new();
-            let bulk = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                Cdt::try_bulk_load_cdt(verts.clone(), edges.clone(), |e| conflicts.push(e))
-            }));
-            let cdt = match bulk {
-                // (checked: spade's bulk loads are not always right on nearly collinear points)
-                Ok(Ok(cdt))
-                    if cdt.num_vertices() == verts.len()
-                        && crate::triangulation::is_constrained_delaunay(&cdt) =>
-                {
-                    cdt
-                }
-                _ => {
+            // (checked: spade's bulk loads are not always right on nearly collinear points)
+            let (cdt, conflicts) = match crate::triangulation::constrained_bulk_load(&verts, &edges)
+            {
+                Some(built) => built,
+                None => {
                     // Fallback: incremental insertion.
-                    conflicts.clear();
                     let mut cdt = Cdt::new();
                     let mut hint = FixedVertexHandle::from_index(0);
                     for v in &verts {
                         hint = insert(&mut cdt, [v.x, v.y], hint)?;
                     }
-                    conflicts.extend(edges.iter().copied());
-                    cdt
+                    (cdt, edges.clone())
                 }
             };
             if prof {

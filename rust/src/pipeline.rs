@@ -402,11 +402,6 @@ mod tests {
             Stroke::open(vec![[10.0, 8.0], [0.0, 0.0]]),
             Stroke::open(vec![[8.0, 0.0], [9.0, 0.0]]),
         ];
-        let mut opts = ShapeOptions {
-            alpha: Some(0.6),
-            ..Default::default()
-        };
-        opts.preprocess.step = crate::preprocess::Step::Absolute(0.25);
         for scale in [1.0, 2.0, 0.5, 8.0] {
             let scaled: Vec<Stroke> = strokes
                 .iter()
@@ -419,10 +414,12 @@ mod tests {
                     )
                 })
                 .collect();
-            let mut o = opts.clone();
-            o.alpha = Some(0.6 * scale);
-            o.preprocess.step = crate::preprocess::Step::Absolute(0.25 * scale);
-            let s = alpha_contours(&scaled, &o).unwrap();
+            let mut opts = ShapeOptions {
+                alpha: Some(0.6 * scale),
+                ..Default::default()
+            };
+            opts.preprocess.step = crate::preprocess::Step::Absolute(0.25 * scale);
+            let s = alpha_contours(&scaled, &opts).unwrap();
             let diag = bbox_diagonal(&s.strokes);
             let rep = crate::validate::validate(&s.contours, &s.strokes, 1e-9 * diag);
             assert!(rep.is_valid(), "scale {scale}: {}", rep.summary());

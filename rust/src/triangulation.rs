@@ -18,13 +18,18 @@
 //! triangulation) locally Delaunay. A triangulation of the convex hull all of whose edges
 //! are locally Delaunay is the Delaunay triangulation (Delaunay's lemma). The check costs
 //! 4-5 % of the shape's instructions (docs/benchmarks_shape.md, section 12); when it
-//! fails, the caller builds the triangulation by incremental insertion.
+//! fails, the triangulation is built by incremental insertion ([`delaunay_triangulation`]
+//! here; the callers of [`constrained_bulk_load`], which add their own segments).
 
 use spade::handles::FixedUndirectedEdgeHandle;
 use spade::{ConstrainedDelaunayTriangulation, DelaunayTriangulation, Point2, Triangulation};
 
 use crate::geom::orient2d;
 use crate::Result;
+
+/// A constrained Delaunay triangulation of `f64` points, as the arrangement and the mesh
+/// build it.
+pub type Cdt = ConstrainedDelaunayTriangulation<Point2<f64>>;
 
 /// Undirected edges per thread (at least) of the check.
 const PARALLEL_MIN_EDGES: usize = 60_000;
@@ -80,7 +85,7 @@ where
 
 /// [`is_locally_delaunay`] for a constrained triangulation: its constraint edges need not
 /// be locally Delaunay.
-pub fn is_constrained_delaunay(cdt: &ConstrainedDelaunayTriangulation<Point2<f64>>) -> bool {
+pub fn is_constrained_delaunay(cdt: &Cdt) -> bool {
     is_locally_delaunay(cdt, |u| cdt.undirected_edge(u).is_constraint_edge())
 }
 
@@ -126,6 +131,28 @@ pub fn delaunay_triangulation(
         }
     }
     incremental(&vertices)
+}
+
+/// spade's bulk-loaded constrained Delaunay triangulation of `vertices` (vertex `i` of it
+/// being `vertices[i]`) with the segments `edges` (pairs of vertex indices), checked
+/// ([`is_constrained_delaunay`]): the triangulation and the segments the bulk load could
+/// not insert because they cross others, in its order, for the caller to add. `None` when
+/// spade panicked or failed, merged vertices, or returned a triangulation that is not
+/// constrained-Delaunay; the caller then builds it by incremental insertion.
+pub fn constrained_bulk_load(
+    vertices: &[Point2<f64>],
+    edges: &[[usize; 2]],
+) -> Option<(Cdt, Vec<[usize; 2]>)> {
+    let mut conflicts = Vec::new();
+    let bulk = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        Cdt::try_bulk_load_cdt(vertices.to_vec(), edges.to_vec(), |e| conflicts.push(e))
+    }));
+    match bulk {
+        Ok(Ok(cdt)) if cdt.num_vertices() == vertices.len() && is_constrained_delaunay(&cdt) => {
+            Some((cdt, conflicts))
+        }
+        _ => None,
+    }
 }
 
 /// The Delaunay triangulation of `vertices` by insertion in order (each from the last
@@ -230,6 +257,24 @@ mod tests {
             e
         };
         assert_eq!(edges(&dt), edges(&bulk));
+    }
+
+    #[test]
+    fn a_constrained_bulk_load_is_checked() {
+        // the points of the first test, no segments: spade's bulk load is not Delaunay
+        // there, so the caller is told to build it
+        assert!(constrained_bulk_load(&near_collinear(), &[]).is_none());
+        // points in general position, with two crossing segments: the triangulation, and
+        // the segment the bulk load left for the caller
+        let pts: Vec<Point2<f64>> = [[0.0, 0.0], [4.0, 0.3], [0.2, 4.0], [4.1, 4.2], [2.0, 1.9]]
+            .iter()
+            .map(|p| Point2::new(p[0], p[1]))
+            .collect();
+        let (cdt, conflicts) = constrained_bulk_load(&pts, &[[0, 3], [1, 2]]).unwrap();
+        assert_eq!(cdt.num_vertices(), pts.len());
+        assert!(is_constrained_delaunay(&cdt));
+        assert_eq!(conflicts.len() + cdt.num_constraints(), 2);
+        assert_eq!(conflicts.len(), 1);
     }
 
     #[test]

@@ -6,9 +6,7 @@ use std::collections::HashSet;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use spade::handles::{FixedDirectedEdgeHandle, FixedVertexHandle};
-use spade::{
-    AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation,
-};
+use spade::{AngleLimit, Point2, RefinementParameters, Triangulation};
 
 use crate::geom::{dist2, dot, orient2d, sub, Point};
 use crate::{Error, Result};
@@ -16,7 +14,7 @@ use crate::{Error, Result};
 use super::pslg::Pslg;
 use super::{MeshInfo, MeshOptions};
 
-pub(crate) type Cdt = ConstrainedDelaunayTriangulation<Point2<f64>>;
+pub(crate) use crate::triangulation::Cdt;
 
 const STAGE: crate::stage::Stage = crate::stage::Stage::Triangulate;
 
@@ -45,21 +43,11 @@ pub(crate) fn build_cdt(pslg: &Pslg) -> Result<Cdt> {
         .iter()
         .map(|s| [s[0] as usize, s[1] as usize])
         .collect();
-    let mut conflicts = Vec::new();
-    let bulk = catch_unwind(AssertUnwindSafe(|| {
-        Cdt::try_bulk_load_cdt(verts.clone(), edges.clone(), |e| conflicts.push(e))
-    }));
-    let mut cdt = match bulk {
-        // (checked: spade's bulk loads are not always right on nearly collinear points)
-        Ok(Ok(cdt))
-            if cdt.num_vertices() == verts.len()
-                && crate::triangulation::is_constrained_delaunay(&cdt) =>
-        {
-            cdt
-        }
-        _ => {
+    // (checked: spade's bulk loads are not always right on nearly collinear points)
+    let (mut cdt, conflicts) = match crate::triangulation::constrained_bulk_load(&verts, &edges) {
+        Some(built) => built,
+        None => {
             // incremental fallback: every vertex, then every segment
-            conflicts.clear();
             let mut cdt = Cdt::new();
             for v in &verts {
                 cdt.insert(*v).map_err(|e| {
@@ -72,8 +60,7 @@ pub(crate) fn build_cdt(pslg: &Pslg) -> Result<Cdt> {
                     "duplicate vertices reached the triangulation",
                 ));
             }
-            conflicts.extend(edges.iter().copied());
-            cdt
+            (cdt, edges)
         }
     };
     for [a, b] in conflicts {
