@@ -411,3 +411,34 @@ def test_without_pyarrow_csv_only(
     assert res.summary_paths == [tmp_path / "out" / SUMMARY_CSV]
     with pytest.raises(ac.SketchError, match="needs pyarrow"):
         ac.batch(corpus, tmp_path / "out", jobs=1, summary_format="parquet")
+
+
+def test_a_ctrl_c_as_the_batch_winds_up_keeps_the_summary(
+    corpus: Path, tmp_path: Path, monkeypatch
+) -> None:
+    """A real SIGINT delivered while the batch closes its progress bar (just after the last
+    sketch, or after a first Ctrl-C stopped it): the summary is still written and the
+    caller's SIGINT handler is back afterwards. Closing the bar and the journal used to run
+    before SIGINT was ignored for the summary: the KeyboardInterrupt left ``batch`` with
+    no summary written."""
+    import signal
+    import time
+
+    batch_module = importlib.import_module("alphacontours.batch")  # (ac.batch: a function)
+    close = batch_module._Progress.close
+
+    def close_with_a_ctrl_c(self) -> None:
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.05)  # the handler runs here, in the main thread, if SIGINT is handled
+        close(self)
+
+    monkeypatch.setattr(batch_module._Progress, "close", close_with_a_ctrl_c)
+    before = signal.getsignal(signal.SIGINT)
+    out = tmp_path / "out"
+    try:
+        res = ac.batch(corpus, out, jobs=1)
+    except KeyboardInterrupt:
+        pytest.fail("the Ctrl-C while the batch wound up left it with no summary")
+    assert signal.getsignal(signal.SIGINT) is before
+    assert (out / SUMMARY_CSV).exists()
+    assert (res.n_ok, res.n_error, res.interrupted) == (4, 1, False)

@@ -407,21 +407,42 @@ def _terminate(ex: ProcessPoolExecutor) -> None:
             pass
 
 
+def _sigint_handler() -> Any:
+    """The current SIGINT handler, to give to :func:`_restore_sigint`."""
+    return signal.getsignal(signal.SIGINT)
+
+
+def _ignore_sigint() -> None:
+    """SIGINT ignored from here on (in the main thread; elsewhere nothing to do)."""
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except (ValueError, OSError):  # not the main thread
+        pass
+
+
+def _restore_sigint(handler: Any) -> None:
+    """SIGINT handled by ``handler`` again (from :func:`_sigint_handler`; ``None``, a
+    handler not installed from Python, is left as it is)."""
+    if handler is None:
+        return
+    try:
+        signal.signal(signal.SIGINT, handler)
+    except (ValueError, OSError):  # not the main thread
+        pass
+
+
 @contextmanager
 def _sigint_ignored() -> Iterator[None]:
     """SIGINT ignored for a moment: worker processes spawned now start with SIGINT ignored
     (an ignored signal stays ignored across exec, and Python then installs no
     KeyboardInterrupt handler), so a Ctrl-C cannot kill them half-way through their
     start-up; the parent decides what stops."""
-    try:
-        old = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    except (ValueError, OSError):  # not the main thread: nothing to do
-        yield
-        return
+    handler = _sigint_handler()
+    _ignore_sigint()
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, old)
+        _restore_sigint(handler)
 
 
 @contextmanager
@@ -873,30 +894,37 @@ def batch(
         bar.update(row)
 
     interrupted = False
+    handler = _sigint_handler()
     try:
-        if not todo:
-            pass
-        elif scheduler is not None:
-            _run_dask(todo, opts, scheduler, on_row, bar)
-        else:
-            n = min(jobs or _default_jobs(), len(todo))
-            if n == 1:
-                _run_inline(todo, opts, on_row)
+        try:
+            if not todo:
+                pass
+            elif scheduler is not None:
+                _run_dask(todo, opts, scheduler, on_row, bar)
             else:
-                _run_pool(todo, opts, n, on_row, bar)
-    except (_Interrupted, KeyboardInterrupt):
-        interrupted = True
-    finally:
-        jf.close()
-        bar.close()
-
-    ordered = [rows[i] for i in sorted(rows)]
-    columns = _summary_columns(ordered, opts.operators)
-    with _sigint_ignored():  # a Ctrl-C now must not lose the summary of what was done
+                n = min(jobs or _default_jobs(), len(todo))
+                if n == 1:
+                    _run_inline(todo, opts, on_row)
+                else:
+                    _run_pool(todo, opts, n, on_row, bar)
+        except (_Interrupted, KeyboardInterrupt):
+            interrupted = True
+        finally:
+            # From the runner's end to the summary a Ctrl-C must not lose what was done:
+            # SIGINT is ignored first thing (closing the progress bar and the journal and
+            # ordering the rows used to run before, where a second Ctrl-C right after the
+            # batch stopped raised out of here with no summary written).
+            _ignore_sigint()
+            jf.close()
+            bar.close()
+        ordered = [rows[i] for i in sorted(rows)]
+        columns = _summary_columns(ordered, opts.operators)
         paths = _write_summary(out, ordered, columns, parquet)
         if not interrupted:  # compact the journal: the current ok rows only
             lines = [journal_line(r) for r in ordered if r["status"] == "ok"]
             _write_atomic(str(journal_path), "".join(lines))
+    finally:
+        _restore_sigint(handler)
     return BatchResult(
         ordered,
         out_dir=out,
